@@ -1,0 +1,69 @@
+//! # snake-core
+//!
+//! The dynamics and the sliding-mode path-following controllers of a wheel-less planar snake
+//! robot, after *"Sliding mode path following control of snake robots"* (the paper; see
+//! `SPEC.md`). `no_std`, no heap allocation, fixed-size [`nalgebra`] types throughout.
+//!
+//! ## Coordinates
+//! `N` links (link 1 the tail, link `N` the head), `J = N − 1` joints, and `D = N + 2`
+//! generalised coordinates `q = [φ_1, …, φ_{N−1}, θ_N, p_x, p_y]` (paper eq. (2)): joint angles
+//! `φ_i = θ_i − θ_{i+1}`, the head's absolute angle, and the centre of mass of the robot.
+//! Generalised forces are `τ = [ψ; 0, 0, 0]` for joint torques `ψ`. SI units throughout.
+//!
+//! ## Dimensions: three const generics, one macro
+//! Stable Rust cannot write `N − 1` or `N + 2` in a type, so the model is
+//! [`Snake<N, J, D>`](Snake) with all three as const parameters and a compile-time assertion
+//! that `J == N − 1` and `D == N + 2`; [`snake!`] spells the type from `N` alone. Every vector and
+//! matrix is then a plain `SVector`/`SMatrix` (`Copy`, stack-allocated), the math reads like the
+//! paper, and no `DimNameSub`/allocator bounds leak into user code. A wrong triple is a build
+//! error (post-monomorphisation: `cargo check` does not see it, `cargo build` does). Run-time
+//! dispatch on `N` (the Python layer) is one `match` over the supported sizes.
+//!
+//! ## Fast formulation
+//! All model terms use the absolute-angle closed form (Liljebäck et al. 2013) and the block
+//! structure of the metric; see [`model`]. The full Christoffel tensors are available
+//! ([`Snake::christoffel_first_kind`]) but never needed by the dynamics.
+//!
+//! ## Assumption A.II (`β_i < 0`)
+//! The paper assumes the head's response `β` to every joint acceleration is negative in every
+//! configuration. That is false in general; see [`Snake::beta`] and the tests in
+//! `tests/beta.rs` for the region where it holds.
+//!
+//! # Example
+//! ```
+//! use snake_core::{snake, RobotParams};
+//! use nalgebra::SVector;
+//!
+//! let robot = <snake!(4)>::new(RobotParams::paper()).unwrap();
+//! let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 0.0, -5.0]);
+//! let qd = SVector::<f64, 6>::zeros();
+//! let torques = SVector::<f64, 3>::new(0.1, 0.0, -0.1);
+//! let qdd = robot.forward_dynamics(&q, &qd, &torques).unwrap();
+//! assert!(qdd.iter().all(|a| a.is_finite()));
+//! ```
+#![no_std]
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod error;
+pub mod integrate;
+pub mod model;
+pub mod params;
+pub mod pfl;
+
+pub use error::SnakeError;
+pub use integrate::{OdeState, PlantState, rk4_step};
+pub use model::Snake;
+pub use params::{Friction, RobotParams};
+pub use pfl::{MetricBlocks, PartialLinearization};
+
+/// The model type for `N` links: `snake!(4)` is `Snake<4, 3, 6>`.
+#[macro_export]
+macro_rules! snake {
+    ($n:literal) => {
+        $crate::Snake<$n, { $n - 1 }, { $n + 2 }>
+    };
+}

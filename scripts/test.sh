@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The whole test suite: formatting, lints, the no_std proof, and every test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "formatting"
+cargo fmt --all -- --check
+
+step "lints"
+cargo clippy --workspace --all-targets -- -D warnings
+
+step "no_std: the core alone, no default features"
+cargo build -p snake-core --no-default-features
+step "no_std: the core linked into a no_std staticlib with its own panic handler"
+cargo build --manifest-path ci/nostd-check/Cargo.toml
+step "no_std: no std feature anywhere in the core's dependency graph"
+if cargo tree -p snake-core -F serde -e features,normal | grep 'feature "std"'; then
+  echo "error: std is enabled in the core's dependency graph" >&2
+  exit 1
+fi
+
+step "Rust tests (unit, integration, doc)"
+cargo test --workspace
+
+printf '\nall tests passed\n'

@@ -1,0 +1,187 @@
+//! The paper's geometric formulation, written independently of the library: link positions by
+//! walking the chain from the tail, explicit Jacobians and their derivatives, the metric as
+//! `Σ m JᵀJ + J J_θᵀ J_θ` (eq. (4)–(6)), Christoffel symbols from `∂G/∂q` (eq. (17)), friction
+//! through the Jacobians (eq. (11)–(16)) and `q̈ = G⁻¹(τ − c − F_diss)` by LU. Dynamic-size
+//! matrices and no shared code with `snake-core`: agreement is a real check.
+
+use nalgebra::{DMatrix, DVector};
+use snakepf::RobotParams;
+
+pub struct Reference {
+    pub p: RobotParams,
+    n: usize,
+    /// `b[(i, k)]`: coefficient of `l cos θ_k` in `x_i − p_x` (and of `l sin θ_k` in `y_i − p_y`).
+    b: DMatrix<f64>,
+}
+
+impl Reference {
+    pub fn new(p: RobotParams) -> Self {
+        let n = p.n_links;
+        // Walking from the tail: x'_i = Σ_{j<i} l (cos θ_j + cos θ_{j+1}).
+        let a = DMatrix::from_fn(n, n, |i, k| {
+            f64::from(u8::from(k < i)) + f64::from(u8::from(k >= 1 && k <= i))
+        });
+        // Shift so the mean of the CMs is p.
+        let mean = DVector::from_fn(n, |k, _| (0..n).map(|i| a[(i, k)]).sum::<f64>() / n as f64);
+        let b = DMatrix::from_fn(n, n, |i, k| a[(i, k)] - mean[k]);
+        Self { p, n, b }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.n + 2
+    }
+
+    /// `∂θ_k/∂q_j`.
+    fn t(&self, k: usize, j: usize) -> f64 {
+        f64::from(u8::from(j < self.n && j >= k))
+    }
+
+    pub fn angles(&self, q: &DVector<f64>) -> DVector<f64> {
+        DVector::from_fn(self.n, |k, _| {
+            (0..self.n).map(|j| self.t(k, j) * q[j]).sum()
+        })
+    }
+
+    pub fn positions(&self, q: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
+        let th = self.angles(q);
+        let l = self.p.half_length;
+        let x = DVector::from_fn(self.n, |i, _| {
+            q[self.n]
+                + l * (0..self.n)
+                    .map(|k| self.b[(i, k)] * th[k].cos())
+                    .sum::<f64>()
+        });
+        let y = DVector::from_fn(self.n, |i, _| {
+            q[self.n + 1]
+                + l * (0..self.n)
+                    .map(|k| self.b[(i, k)] * th[k].sin())
+                    .sum::<f64>()
+        });
+        (x, y)
+    }
+
+    /// `(∂x/∂q, ∂y/∂q)`, each `N × (N + 2)`.
+    pub fn jacobians(&self, q: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+        let th = self.angles(q);
+        let (n, d, l) = (self.n, self.dim(), self.p.half_length);
+        let jx = DMatrix::from_fn(n, d, |i, j| {
+            if j == n {
+                1.0
+            } else {
+                (0..n)
+                    .map(|k| -l * self.b[(i, k)] * th[k].sin() * self.t(k, j))
+                    .sum()
+            }
+        });
+        let jy = DMatrix::from_fn(n, d, |i, j| {
+            if j == n + 1 {
+                1.0
+            } else {
+                (0..n)
+                    .map(|k| l * self.b[(i, k)] * th[k].cos() * self.t(k, j))
+                    .sum()
+            }
+        });
+        (jx, jy)
+    }
+
+    /// `(∂²x_i/∂q_j∂q_r, ∂²y_i/∂q_j∂q_r)` for link `i`, each `(N + 2) × (N + 2)`.
+    fn hessians(&self, q: &DVector<f64>, i: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+        let th = self.angles(q);
+        let (n, d, l) = (self.n, self.dim(), self.p.half_length);
+        let hx = DMatrix::from_fn(d, d, |j, r| {
+            (0..n)
+                .map(|k| -l * self.b[(i, k)] * th[k].cos() * self.t(k, j) * self.t(k, r))
+                .sum()
+        });
+        let hy = DMatrix::from_fn(d, d, |j, r| {
+            (0..n)
+                .map(|k| -l * self.b[(i, k)] * th[k].sin() * self.t(k, j) * self.t(k, r))
+                .sum()
+        });
+        (hx, hy)
+    }
+
+    /// `J_θ`: `∂θ/∂q`, `N × (N + 2)`.
+    fn angle_jacobian(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.n, self.dim(), |k, j| self.t(k, j))
+    }
+
+    pub fn metric(&self, q: &DVector<f64>) -> DMatrix<f64> {
+        let (jx, jy) = self.jacobians(q);
+        let jt = self.angle_jacobian();
+        (jx.transpose() * &jx + jy.transpose() * &jy) * self.p.link_mass
+            + jt.transpose() * &jt * self.p.link_inertia
+    }
+
+    /// `out[r] = ∂G/∂q^r`.
+    pub fn metric_derivatives(&self, q: &DVector<f64>) -> Vec<DMatrix<f64>> {
+        let (jx, jy) = self.jacobians(q);
+        let d = self.dim();
+        let mut out = vec![DMatrix::zeros(d, d); d];
+        for i in 0..self.n {
+            let (hx, hy) = self.hessians(q, i);
+            let (rx, ry) = (jx.row(i), jy.row(i));
+            for (r, dg) in out.iter_mut().enumerate() {
+                // ∂(J_iᵀ J_i)/∂q^r with (∂J_i/∂q^r)_j = H_i[(j, r)].
+                let dx = hx.column(r).transpose();
+                let dy = hy.column(r).transpose();
+                *dg += (dx.transpose() * rx
+                    + rx.transpose() * &dx
+                    + dy.transpose() * ry
+                    + ry.transpose() * &dy)
+                    * self.p.link_mass;
+            }
+        }
+        out
+    }
+
+    /// `out[k][(i, j)] = Γ_{ij,k}`.
+    pub fn christoffel_first_kind(&self, q: &DVector<f64>) -> Vec<DMatrix<f64>> {
+        let dg = self.metric_derivatives(q);
+        let d = self.dim();
+        (0..d)
+            .map(|k| {
+                DMatrix::from_fn(d, d, |i, j| {
+                    0.5 * (dg[i][(k, j)] + dg[j][(k, i)] - dg[k][(i, j)])
+                })
+            })
+            .collect()
+    }
+
+    pub fn coriolis(&self, q: &DVector<f64>, qd: &DVector<f64>) -> DVector<f64> {
+        let gamma = self.christoffel_first_kind(q);
+        DVector::from_fn(self.dim(), |k, _| (qd.transpose() * &gamma[k] * qd)[0])
+    }
+
+    pub fn dissipative_force(&self, q: &DVector<f64>, qd: &DVector<f64>) -> DVector<f64> {
+        let (jx, jy) = self.jacobians(q);
+        let th = self.angles(q);
+        let (vx, vy) = (&jx * qd, &jy * qd);
+        let mut force = DVector::zeros(self.dim());
+        for i in 0..self.n {
+            // Rotate into the link frame, apply (−c_t v_t, −c_n v_n), rotate back (eq. (11)–(14)).
+            let (s, c) = th[i].sin_cos();
+            let (vt, vn) = (c * vx[i] + s * vy[i], -s * vx[i] + c * vy[i]);
+            let (ft, fnrm) = (-self.p.ct * vt, -self.p.cn * vn);
+            let (fx, fy) = (c * ft - s * fnrm, s * ft + c * fnrm);
+            force -= jx.row(i).transpose() * fx + jy.row(i).transpose() * fy;
+        }
+        force
+    }
+
+    pub fn forward_dynamics(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        torques: &DVector<f64>,
+    ) -> DVector<f64> {
+        let mut tau = DVector::zeros(self.dim());
+        tau.rows_mut(0, self.n - 1).copy_from(torques);
+        let rhs = tau - self.coriolis(q, qd) - self.dissipative_force(q, qd);
+        self.metric(q)
+            .lu()
+            .solve(&rhs)
+            .expect("reference metric is invertible")
+    }
+}

@@ -1,0 +1,273 @@
+//! The closed-form model against the paper's geometric formulation, finite differences and the
+//! structural identities of a Lagrangian system.
+
+mod common;
+
+use common::reference::Reference;
+use common::{Rng, random_params, rel_err};
+use nalgebra::{DVector, SMatrix, SVector};
+use snakepf::{Snake, snake};
+
+const STATES_PER_SIZE: usize = 20;
+
+fn to_dyn<const D: usize>(v: &SVector<f64, D>) -> DVector<f64> {
+    DVector::from_column_slice(v.as_slice())
+}
+
+fn min_eigenvalue<const D: usize>(m: &SMatrix<f64, D, D>) -> f64 {
+    nalgebra::DMatrix::from_column_slice(D, D, m.as_slice())
+        .symmetric_eigenvalues()
+        .min()
+}
+
+/// A random state: joint angles in ±π (folded shapes included), any heading and position.
+fn random_state<const D: usize>(rng: &mut Rng) -> (SVector<f64, D>, SVector<f64, D>) {
+    let mut q = rng.vector::<D>(-core::f64::consts::PI, core::f64::consts::PI);
+    q[D - 2] = rng.uniform(-10.0, 10.0);
+    q[D - 1] = rng.uniform(-10.0, 10.0);
+    (q, rng.vector::<D>(-2.0, 2.0))
+}
+
+fn agrees_with_geometric_model<const N: usize, const J: usize, const D: usize>(seed: u64) {
+    let mut rng = Rng::new(seed);
+    for _ in 0..STATES_PER_SIZE {
+        let params = random_params(&mut rng, N);
+        let robot = Snake::<N, J, D>::new(params).unwrap();
+        let reference = Reference::new(params);
+        let (q, qd) = random_state::<D>(&mut rng);
+        let torques = rng.vector::<J>(-1.0, 1.0);
+        let (qx, qdx) = (to_dyn(&q), to_dyn(&qd));
+
+        let g = robot.metric(&q);
+        let g_ref = reference.metric(&qx);
+        assert!(
+            rel_err(g.iter(), g_ref.iter()) < 1e-10,
+            "N={N}: metric {g} vs {g_ref}"
+        );
+
+        let (px, py) = reference.positions(&qx);
+        let pos = robot.link_positions(&q);
+        assert!(
+            rel_err(pos.column(0).iter(), px.iter()) < 1e-10,
+            "N={N}: x positions"
+        );
+        assert!(
+            rel_err(pos.column(1).iter(), py.iter()) < 1e-10,
+            "N={N}: y positions"
+        );
+
+        let c = robot.coriolis(&q, &qd);
+        let c_ref = reference.coriolis(&qx, &qdx);
+        assert!(
+            rel_err(c.iter(), c_ref.iter()) < 1e-10,
+            "N={N}: coriolis {c} vs {c_ref}"
+        );
+
+        let f = robot.dissipative_force(&q, &qd);
+        let f_ref = reference.dissipative_force(&qx, &qdx);
+        assert!(
+            rel_err(f.iter(), f_ref.iter()) < 1e-10,
+            "N={N}: friction {f} vs {f_ref}"
+        );
+
+        let qdd = robot.forward_dynamics(&q, &qd, &torques).unwrap();
+        let qdd_ref = reference.forward_dynamics(&qx, &qdx, &to_dyn(&torques));
+        assert!(
+            rel_err(qdd.iter(), qdd_ref.iter()) < 1e-10,
+            "N={N}: qdd {qdd} vs {qdd_ref}"
+        );
+
+        let gamma = robot.christoffel_first_kind(&q);
+        let gamma_ref = reference.christoffel_first_kind(&qx);
+        let all =
+            |g: &[SMatrix<f64, D, D>]| g.iter().flat_map(|m| m.iter().copied()).collect::<Vec<_>>();
+        let flat_ref: Vec<f64> = gamma_ref.iter().flat_map(|m| m.iter().copied()).collect();
+        assert!(
+            rel_err(all(&gamma).iter(), flat_ref.iter()) < 1e-10,
+            "N={N}: Christoffel symbols"
+        );
+    }
+}
+
+#[test]
+fn closed_form_matches_geometric_formulation() {
+    agrees_with_geometric_model::<2, 1, 4>(2);
+    agrees_with_geometric_model::<3, 2, 5>(3);
+    agrees_with_geometric_model::<4, 3, 6>(4);
+    agrees_with_geometric_model::<7, 6, 9>(7);
+    agrees_with_geometric_model::<10, 9, 12>(10);
+    agrees_with_geometric_model::<16, 15, 18>(16);
+}
+
+fn derivatives_match_finite_differences<const N: usize, const J: usize, const D: usize>(seed: u64) {
+    let mut rng = Rng::new(seed);
+    let h = 1e-6;
+    for _ in 0..STATES_PER_SIZE {
+        let robot = Snake::<N, J, D>::new(random_params(&mut rng, N)).unwrap();
+        let (q, qd) = random_state::<D>(&mut rng);
+        let dg = robot.metric_derivatives(&q);
+        let mut dg_fd = [SMatrix::<f64, D, D>::zeros(); D];
+        for (k, fd) in dg_fd.iter_mut().enumerate() {
+            let mut e = SVector::<f64, D>::zeros();
+            e[k] = h;
+            *fd = (robot.metric(&(q + e)) - robot.metric(&(q - e))) / (2.0 * h);
+            let scale = robot.metric(&q).amax();
+            assert!(
+                (dg[k] - *fd).amax() < 1e-7 * scale,
+                "N={N}: ∂G/∂q^{k}: {} vs {}",
+                dg[k],
+                fd
+            );
+        }
+
+        // Christoffel symbols from the finite-difference derivatives.
+        let gamma = robot.christoffel_first_kind(&q);
+        let gamma_scale = gamma.iter().map(|m| m.amax()).fold(1e-12, f64::max);
+        for k in 0..D {
+            let from_fd = SMatrix::<f64, D, D>::from_fn(|i, j| {
+                0.5 * (dg_fd[i][(k, j)] + dg_fd[j][(k, i)] - dg_fd[k][(i, j)])
+            });
+            assert!(
+                (gamma[k] - from_fd).amax() < 1e-7 * gamma_scale,
+                "N={N}: Γ_{{..,{k}}} vs finite differences"
+            );
+            assert_eq!(
+                gamma[k],
+                gamma[k].transpose(),
+                "N={N}: Γ_{{ij,{k}}} = Γ_{{ji,{k}}}"
+            );
+        }
+
+        // c = Σ Γ_{ij,k} q̇^i q̇^j equals the tensor-free Coriolis vector.
+        let c_tensor = SVector::<f64, D>::from_fn(|k, _| (qd.transpose() * gamma[k] * qd)[0]);
+        let c = robot.coriolis(&q, &qd);
+        assert!(
+            rel_err(c.iter(), c_tensor.iter()) < 1e-10,
+            "N={N}: coriolis vs tensor"
+        );
+
+        // Ġ − 2C is skew-symmetric, with C_kj = Σ_i Γ_{ij,k} q̇^i.
+        let g_dot = (0..D).fold(SMatrix::<f64, D, D>::zeros(), |acc, i| acc + dg[i] * qd[i]);
+        let c_matrix =
+            SMatrix::<f64, D, D>::from_fn(|k, j| (0..D).map(|i| gamma[k][(i, j)] * qd[i]).sum());
+        let n_matrix = g_dot - c_matrix * 2.0;
+        let skew_err = (n_matrix + n_matrix.transpose()).amax();
+        assert!(
+            skew_err < 1e-12 * g_dot.amax().max(1.0),
+            "N={N}: Ġ − 2C not skew ({skew_err:e})"
+        );
+
+        // Second kind: G Γ^·_ij = Γ_ij,·.
+        let second = robot.christoffel_second_kind(&q).unwrap();
+        let g = robot.metric(&q);
+        for i in 0..D {
+            for j in 0..D {
+                let raised = SVector::<f64, D>::from_fn(|k, _| second[k][(i, j)]);
+                let lowered = SVector::<f64, D>::from_fn(|k, _| gamma[k][(i, j)]);
+                assert!(
+                    (g * raised - lowered).amax() < 1e-10 * gamma_scale,
+                    "N={N}: Γ^k_ij"
+                );
+            }
+        }
+
+        // Friction is linear in q̇ through the damping matrix, which is symmetric PSD.
+        let damping = robot.damping_matrix(&q);
+        let f = robot.dissipative_force(&q, &qd);
+        assert!(
+            rel_err((damping * qd).iter(), f.iter()) < 1e-10,
+            "N={N}: F_diss = D q̇"
+        );
+        assert!((damping - damping.transpose()).amax() < 1e-12 * damping.amax());
+        let min_eig = min_eigenvalue(&damping);
+        assert!(
+            min_eig > -1e-10 * damping.amax(),
+            "N={N}: D(q) has eigenvalue {min_eig}"
+        );
+        assert!(f.dot(&qd) >= 0.0, "N={N}: friction adds energy");
+    }
+}
+
+#[test]
+fn metric_derivatives_and_christoffel_symbols_match_finite_differences() {
+    derivatives_match_finite_differences::<2, 1, 4>(20);
+    derivatives_match_finite_differences::<3, 2, 5>(30);
+    derivatives_match_finite_differences::<4, 3, 6>(40);
+    derivatives_match_finite_differences::<7, 6, 9>(70);
+    derivatives_match_finite_differences::<10, 9, 12>(100);
+}
+
+fn metric_is_spd_and_invariant<const N: usize, const J: usize, const D: usize>(seed: u64) {
+    let mut rng = Rng::new(seed);
+    for _ in 0..STATES_PER_SIZE {
+        let robot = Snake::<N, J, D>::new(random_params(&mut rng, N)).unwrap();
+        let (q, _) = random_state::<D>(&mut rng);
+        let g = robot.metric(&q);
+        assert_eq!(g, g.transpose(), "N={N}: G symmetric");
+        assert!(g.cholesky().is_some(), "N={N}: G positive definite");
+        assert!(min_eigenvalue(&g) > 0.0);
+        // Block diagonal: p decouples from the angles.
+        assert!(g.fixed_view::<N, 2>(0, N).iter().all(|&x| x == 0.0));
+        // Turning (θ_N) and moving (p) the whole robot leaves G unchanged.
+        let mut moved = q;
+        moved[J] += rng.uniform(-3.0, 3.0);
+        moved[N] += rng.uniform(-5.0, 5.0);
+        moved[N + 1] += rng.uniform(-5.0, 5.0);
+        assert!(
+            rel_err(robot.metric(&moved).iter(), g.iter()) < 1e-13,
+            "N={N}: G not invariant"
+        );
+    }
+}
+
+#[test]
+fn metric_is_symmetric_positive_definite_and_invariant() {
+    metric_is_spd_and_invariant::<2, 1, 4>(200);
+    metric_is_spd_and_invariant::<4, 3, 6>(400);
+    metric_is_spd_and_invariant::<10, 9, 12>(1000);
+    metric_is_spd_and_invariant::<20, 19, 22>(2000);
+}
+
+#[test]
+fn inverse_dynamics_inverts_forward_dynamics() {
+    let mut rng = Rng::new(77);
+    let robot = <snake!(5)>::new(random_params(&mut rng, 5)).unwrap();
+    for _ in 0..STATES_PER_SIZE {
+        let (q, qd) = random_state::<7>(&mut rng);
+        let torques = rng.vector::<4>(-2.0, 2.0);
+        let qdd = robot.forward_dynamics(&q, &qd, &torques).unwrap();
+        let tau = robot.inverse_dynamics(&q, &qd, &qdd);
+        let expected = SVector::<f64, 7>::from_fn(|i, _| if i < 4 { torques[i] } else { 0.0 });
+        assert!((tau - expected).amax() < 1e-10, "{tau} vs {expected}");
+    }
+}
+
+#[test]
+fn link_velocities_are_time_derivatives_of_positions() {
+    let mut rng = Rng::new(5);
+    let robot = <snake!(6)>::new(random_params(&mut rng, 6)).unwrap();
+    let (q, qd) = random_state::<8>(&mut rng);
+    let h = 1e-6;
+    let fd =
+        (robot.link_positions(&(q + qd * h)) - robot.link_positions(&(q - qd * h))) / (2.0 * h);
+    assert!((robot.link_velocities(&q, &qd) - fd).amax() < 1e-8);
+    let (jx, jy) = robot.link_jacobians(&q);
+    assert!((jx * qd - robot.link_velocities(&q, &qd).column(0)).amax() < 1e-12);
+    assert!((jy * qd - robot.link_velocities(&q, &qd).column(1)).amax() < 1e-12);
+    // The mean of the link CMs is p, and consecutive links meet at their joint.
+    let pos = robot.link_positions(&q);
+    assert!(
+        (pos.column(0).mean() - q[6]).abs() < 1e-12 && (pos.column(1).mean() - q[7]).abs() < 1e-12
+    );
+    let theta = robot.link_angles(&q);
+    let l = robot.params().half_length;
+    for i in 0..5 {
+        let front = pos.row(i) + nalgebra::RowVector2::new(theta[i].cos(), theta[i].sin()) * l;
+        let back =
+            pos.row(i + 1) - nalgebra::RowVector2::new(theta[i + 1].cos(), theta[i + 1].sin()) * l;
+        assert!((front - back).amax() < 1e-12, "joint {i} is broken");
+    }
+    let head = robot.head_position(&q);
+    assert!((head.x - pos[(5, 0)] - l * theta[5].cos()).abs() < 1e-12);
+    assert!((head.y - pos[(5, 1)] - l * theta[5].sin()).abs() < 1e-12);
+}
