@@ -1,21 +1,26 @@
-//! The paper's robot (§VI): its model at the initial state and at a bent shape.
+//! The paper's scenario (§VI, SPEC §5): a 4-link robot starting 5 m off the x-axis, controlled
+//! on a nominal model with half the true friction. Prints the summary.
 //!
 //! Run: `cargo run --release --example paper`
 
-use nalgebra::SVector;
-use snakepf::{RobotParams, SnakeError, snake};
+use snakepf::{Scenario, run};
+use std::time::Instant;
 
-fn main() -> Result<(), SnakeError> {
-    let robot = <snake!(4)>::new(RobotParams::paper())?;
-    let q = SVector::<f64, 6>::from_column_slice(&[0.5, -0.3, 0.2, 0.0, 0.0, -5.0]);
-    let qd = SVector::<f64, 6>::from_column_slice(&[0.1, 0.2, -0.1, 0.05, 0.01, 0.0]);
-    println!("paper robot {:?}\nq = {}", robot.params(), q.transpose());
-    println!("G(q) = {}", robot.metric(&q));
-    println!("c(q, q̇) = {}", robot.coriolis(&q, &qd).transpose());
+fn main() {
+    let scenario = Scenario::<4, 3, 6>::paper();
+    let started = Instant::now();
+    let result = run(&scenario);
+    let elapsed = started.elapsed();
+    let summary = result.summary();
+    println!("snakepf — the paper's scenario (N = 4, true c_t, c_n = 2, 20; nominal 1, 10)");
+    println!("{summary}");
     println!(
-        "F_diss(q, q̇) = {}",
-        robot.dissipative_force(&q, &qd).transpose()
+        "simulated {:.0} s of robot time in {:.2} s of wall time",
+        summary.final_time,
+        elapsed.as_secs_f64()
     );
-    println!("β(q) = {}", robot.beta(&q).transpose());
-    Ok(())
+    if let Err(error) = result.outcome {
+        eprintln!("the run failed: {error}");
+        std::process::exit(1);
+    }
 }

@@ -1,27 +1,31 @@
-//! Links the core's model and dynamics into a `no_std` artifact.
+//! Links the core's model, controller and closed-loop simulation into a `no_std` artifact.
 #![no_std]
 
 use core::panic::PanicInfo;
-use nalgebra::SVector;
-use snake_core::{PlantState, RobotParams, rk4_step, snake};
+use snake_core::{Compensator, Controller, ControllerConfig, RobotParams, Scenario, SummaryBuilder, simulate};
 
 #[panic_handler]
 fn panic(_: &PanicInfo) -> ! {
     loop {}
 }
 
-/// One RK4 step of the paper's robot from a bent shape; returns `|q̇|` or NaN on error.
+/// The paper's robot: one control step, then a short closed-loop run; returns the torque norm
+/// plus the final cross-track error, or NaN on error.
 #[unsafe(no_mangle)]
-pub extern "C" fn nostd_check_step(joint_angle: f64) -> f64 {
-    let Ok(robot) = <snake!(4)>::new(RobotParams::paper()) else {
+pub extern "C" fn nostd_check_step(t: f64) -> f64 {
+    let Ok(mut controller) =
+        Controller::<4, 3, 6>::new(RobotParams::paper(), ControllerConfig::paper(), Compensator::default())
+    else {
         return f64::NAN;
     };
-    let mut q = SVector::<f64, 6>::zeros();
-    q[0] = joint_angle;
-    let x = PlantState { q, qd: SVector::zeros() };
-    let torques = robot.partial_linearization(&x.q, &x.qd).joint_torques(&SVector::repeat(1.0));
-    match rk4_step(0.0, &x, 1e-3, |_, s| robot.plant_rate(s, &torques)) {
-        Ok(next) => next.qd.norm(),
+    let mut scenario = Scenario::<4, 3, 6>::paper();
+    let Ok(output) = controller.step(t, &scenario.initial.q, &scenario.initial.qd, 1e-3) else {
+        return f64::NAN;
+    };
+    scenario.simulation.duration = 1.0;
+    let mut summary = SummaryBuilder::new(0.01, 0.05);
+    match simulate(&scenario, |sample| summary.observe(sample)) {
+        Ok(_) => output.torques.norm() + summary.finish().final_cross_track,
         Err(_) => f64::NAN,
     }
 }

@@ -37,9 +37,11 @@ pub enum SnakeError {
     /// `Σβ_i` (the head's response to the joint accelerations, eq. (57)) is too close to zero for
     /// the head-angle compensator to divide by it.
     #[error(
-        "head-angle compensator is singular: sum of beta = {sum:e}, |sum| must exceed {threshold:e}"
+        "head-angle compensator is singular at t = {time} s: sum of beta = {sum:e}, |sum| must be at least {threshold:e}"
     )]
     SingularCompensator {
+        /// Time of the control step, s.
+        time: f64,
         /// The value of `Σβ_i`.
         sum: f64,
         /// The configured lower bound on `|Σβ_i|`.

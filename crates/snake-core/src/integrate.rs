@@ -75,3 +75,84 @@ impl<const N: usize, const J: usize, const D: usize> crate::model::Snake<N, J, D
         })
     }
 }
+
+/// Error-control settings of the adaptive Dormand–Prince 5(4) integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance, `> 0`.
+    pub rtol: f64,
+    /// Absolute tolerance, `> 0`.
+    pub atol: f64,
+}
+
+/// One Dormand–Prince 5(4) step of size `h` (Dormand & Prince 1980; the tableau of Hairer,
+/// Nørsett & Wanner, *Solving ODEs I*, Table 5.2). Returns the fifth-order solution and the
+/// scaled RMS error estimate (`<= 1` means the step meets `tol`).
+pub fn dormand_prince_step<S: OdeState>(
+    t: f64,
+    x: &S,
+    h: f64,
+    tol: Tolerances,
+    mut rhs: impl FnMut(f64, &S) -> Result<S, SnakeError>,
+) -> Result<(S, f64), SnakeError> {
+    const C: [f64; 6] = [1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+    const A2: [f64; 1] = [1.0 / 5.0];
+    const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
+    const A4: [f64; 3] = [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0];
+    const A5: [f64; 4] = [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+    ];
+    const A6: [f64; 5] = [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+    ];
+    const B: [f64; 6] = [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ];
+    // Fifth- minus fourth-order weights.
+    const E: [f64; 7] = [
+        71.0 / 57600.0,
+        0.0,
+        -71.0 / 16695.0,
+        71.0 / 1920.0,
+        -17253.0 / 339200.0,
+        22.0 / 525.0,
+        -1.0 / 40.0,
+    ];
+    let combine = |k: &[S], a: &[f64]| {
+        k.iter()
+            .zip(a)
+            .fold(*x, |acc, (ki, ai)| acc.add_scaled(ki, h * ai))
+    };
+    let k1 = rhs(t, x)?;
+    let k2 = rhs(t + C[0] * h, &combine(&[k1], &A2))?;
+    let k3 = rhs(t + C[1] * h, &combine(&[k1, k2], &A3))?;
+    let k4 = rhs(t + C[2] * h, &combine(&[k1, k2, k3], &A4))?;
+    let k5 = rhs(t + C[3] * h, &combine(&[k1, k2, k3, k4], &A5))?;
+    let k6 = rhs(t + C[4] * h, &combine(&[k1, k2, k3, k4, k5], &A6))?;
+    let next = combine(&[k1, k2, k3, k4, k5, k6], &B);
+    let k7 = rhs(t + C[5] * h, &next)?;
+    let stages = [k1, k2, k3, k4, k5, k6, k7];
+    let zero = x.zip_map(x, |_, _| 0.0);
+    let error = stages
+        .iter()
+        .zip(E)
+        .fold(zero, |acc, (k, e)| acc.add_scaled(k, h * e));
+    let scale = x.zip_map(&next, |a, b| {
+        tol.atol + tol.rtol * libm::fmax(libm::fabs(a), libm::fabs(b))
+    });
+    let ratio = error.zip_map(&scale, |e, s| (e / s) * (e / s));
+    let count = x.fold(0.0, |n, _| n + 1.0);
+    Ok((next, libm::sqrt(ratio.fold(0.0, |acc, r| acc + r) / count)))
+}

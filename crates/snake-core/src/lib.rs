@@ -48,17 +48,29 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod control;
 pub mod error;
 pub mod integrate;
 pub mod model;
 pub mod params;
 pub mod pfl;
+pub mod simulate;
+pub mod summary;
 
+pub use control::{
+    Compensator, ControlOutput, Controller, ControllerConfig, Gait, Guidance, HeadControl,
+    JointControl, Path, Switching,
+};
 pub use error::SnakeError;
-pub use integrate::{OdeState, PlantState, rk4_step};
+pub use integrate::{OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step};
 pub use model::Snake;
 pub use params::{Friction, RobotParams};
 pub use pfl::{MetricBlocks, PartialLinearization};
+pub use simulate::{
+    ControlMode, InitialState, Integrator, Limits, LoopState, RunStats, Sample, Scenario,
+    SimulationConfig, simulate,
+};
+pub use summary::{Summary, SummaryBuilder};
 
 /// The model type for `N` links: `snake!(4)` is `Snake<4, 3, 6>`.
 #[macro_export]

@@ -1,0 +1,339 @@
+//! The closed-loop control law: partial feedback linearisation on the nominal model (eq. (26)),
+//! sliding-mode joint tracking (eq. (40)–(46)) and the sliding-mode head-angle compensator
+//! (eq. (52)–(57)) steered by line-of-sight guidance (eq. (59)).
+
+use super::gait::{Gait, GaitReference};
+use super::guidance::{Guidance, HeadingReference};
+use super::switching::Switching;
+use crate::error::SnakeError;
+use crate::model::{Snake, ensure_finite};
+use crate::params::{Friction, RobotParams, check_non_negative, check_positive};
+use nalgebra::{SVector, Vector2};
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// Gains of the joint-tracking law `ϑ = q̈_ref + K Φ̇ + γ σ(s)`, `s = Φ̇ + K Φ` (eq. (40)–(46)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct JointControl<const J: usize> {
+    /// `K = diag(k_i)`, 1/s, each `> 0`: the slope of the sliding surface; on it the joint
+    /// errors decay like `e^{−k_i t}`. Length `N − 1`.
+    pub k: SVector<f64, J>,
+    /// `γ = diag(γ_i)`, rad/s², each `>= 0`: the robust gain, which must exceed the bound on the
+    /// model error `‖G_i‖` (eq. (48)). Length `N − 1`.
+    pub gamma: SVector<f64, J>,
+    /// Optional symmetric actuator limit: every torque is clamped to `±torque_limit` (N m, `> 0`).
+    /// With a limit the linearisation is no longer exact while it is active.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub torque_limit: Option<f64>,
+}
+
+/// Gains of the head-angle law `s_θ = θ̃̇ + Λθ̃` (eq. (52)) and its compensator (eq. (57)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct HeadControl {
+    /// `Λ`, 1/s, `> 0`: on `s_θ = 0` the head error decays like `e^{−Λt}`.
+    pub lambda: f64,
+    /// `γ_θ`, rad/s², `>= 0`: the robust gain of the head-angle law.
+    pub gamma_theta: f64,
+    /// The compensator divides by `Σβ_i`; below this magnitude (`> 0`) the step fails with
+    /// [`SnakeError::SingularCompensator`] rather than produce a huge or infinite `φ̈_o`.
+    pub min_beta_sum: f64,
+}
+
+/// Everything the controller needs besides the robot's geometry and inertia.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct ControllerConfig<const J: usize> {
+    /// The friction the controller believes in (the identified `ĉ_t, ĉ_n`).
+    pub nominal_friction: Friction,
+    /// The gait the joints track.
+    pub gait: Gait,
+    /// Joint-tracking gains.
+    pub joint_control: JointControl<J>,
+    /// Head-angle gains.
+    pub head_control: HeadControl,
+    /// The switching function `σ` of both sliding-mode laws.
+    pub switching: Switching,
+    /// Line-of-sight guidance and the path.
+    pub guidance: Guidance,
+}
+
+impl<const J: usize> ControllerConfig<J> {
+    /// The paper's controller (§VI): nominal `c_t = 1`, `c_n = 10`; `K = 2I`, `γ = 15I`,
+    /// `Λ = 4`, `γ_θ = 10`, `Δ = 3 m`, `sgn`, no torque limit, `|Σβ| >= 1e-6`.
+    pub fn paper() -> Self {
+        Self {
+            nominal_friction: Friction { ct: 1.0, cn: 10.0 },
+            gait: Gait::paper(),
+            joint_control: JointControl {
+                k: SVector::repeat(2.0),
+                gamma: SVector::repeat(15.0),
+                torque_limit: None,
+            },
+            head_control: HeadControl {
+                lambda: 4.0,
+                gamma_theta: 10.0,
+                min_beta_sum: 1e-6,
+            },
+            switching: Switching::Sign,
+            guidance: Guidance::paper(),
+        }
+    }
+
+    /// Checks every field; the error names the first invalid one.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        self.nominal_friction.validate(
+            "controller.nominal_friction.ct",
+            "controller.nominal_friction.cn",
+        )?;
+        self.gait.validate()?;
+        for &k in self.joint_control.k.iter() {
+            check_positive("controller.joint_control.k", k)?;
+        }
+        for &gamma in self.joint_control.gamma.iter() {
+            check_non_negative("controller.joint_control.gamma", gamma)?;
+        }
+        if let Some(limit) = self.joint_control.torque_limit {
+            check_positive("controller.joint_control.torque_limit", limit)?;
+        }
+        check_positive("controller.head_control.lambda", self.head_control.lambda)?;
+        check_non_negative(
+            "controller.head_control.gamma_theta",
+            self.head_control.gamma_theta,
+        )?;
+        check_positive(
+            "controller.head_control.min_beta_sum",
+            self.head_control.min_beta_sum,
+        )?;
+        self.switching.validate()?;
+        self.guidance.validate()
+    }
+}
+
+/// The state of the dynamic compensator: the joint offset `φ_o` (rad) and its rate `φ̇_o` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct Compensator {
+    /// `φ_o`, rad.
+    pub phi_o: f64,
+    /// `φ̇_o`, rad/s.
+    pub phi_o_dot: f64,
+}
+
+impl Compensator {
+    /// The compensator after `dt` seconds of constant `φ̈_o` (exact zero-order-hold integration).
+    pub fn advanced(&self, phi_o_ddot: f64, dt: f64) -> Self {
+        Self {
+            phi_o: self.phi_o + dt * self.phi_o_dot + 0.5 * dt * dt * phi_o_ddot,
+            phi_o_dot: self.phi_o_dot + dt * phi_o_ddot,
+        }
+    }
+}
+
+/// One evaluation of the control law: the torques and everything a user plots.
+/// Vectors have length `N − 1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlOutput<const J: usize> {
+    /// Joint torques `ψ` (eq. (26)), after the optional limit, N m.
+    pub torques: SVector<f64, J>,
+    /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s².
+    pub vartheta: SVector<f64, J>,
+    /// The gait at this time.
+    pub gait: GaitReference<J>,
+    /// Joint references `φ_ref = S + φ_o` (eq. (50)), rad.
+    pub joint_reference: SVector<f64, J>,
+    /// Joint errors `Φ = φ_ref − φ` (eq. (39)), rad.
+    pub joint_error: SVector<f64, J>,
+    /// `Φ̇`, rad/s.
+    pub joint_error_rate: SVector<f64, J>,
+    /// Joint sliding variables `s = Φ̇ + KΦ` (eq. (40)), rad/s.
+    pub joint_surface: SVector<f64, J>,
+    /// The LOS heading reference `θ_ref` with derivatives and the path frame.
+    pub heading: HeadingReference,
+    /// Head-angle error `θ̃ = θ_ref − θ_N`, wrapped to `[−π, π)`, rad.
+    pub head_error: f64,
+    /// `θ̃̇`, rad/s.
+    pub head_error_rate: f64,
+    /// Head sliding variable `s_θ = θ̃̇ + Λθ̃` (eq. (52)), rad/s.
+    pub head_surface: f64,
+    /// The compensator state this output was computed with.
+    pub compensator: Compensator,
+    /// The compensator input `φ̈_o` (eq. (57)), rad/s².
+    pub phi_o_ddot: f64,
+    /// `Σβ_i` of the nominal model, the divisor of eq. (57).
+    pub beta_sum: f64,
+}
+
+/// The path-following controller: the control law plus, for sampled use, the compensator state.
+///
+/// [`Controller::evaluate`] is the pure law (continuous-time use: the compensator is part of the
+/// integrated state). [`Controller::step`] is the digital controller: it evaluates the law with
+/// its own compensator state, and advances that state over the sampling interval with the
+/// output held (zero-order hold), as firmware would.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller<const N: usize, const J: usize, const D: usize> {
+    nominal: Snake<N, J, D>,
+    config: ControllerConfig<J>,
+    compensator: Compensator,
+}
+
+impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
+    /// A controller for the robot `robot` (its geometry and inertia; its friction is replaced by
+    /// `config.nominal_friction`), starting with the compensator state `compensator`.
+    pub fn new(
+        robot: RobotParams,
+        config: ControllerConfig<J>,
+        compensator: Compensator,
+    ) -> Result<Self, SnakeError> {
+        config.validate()?;
+        ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])?;
+        Ok(Self {
+            nominal: Snake::new(robot.with_friction(config.nominal_friction))?,
+            config,
+            compensator,
+        })
+    }
+
+    /// The configuration.
+    pub const fn config(&self) -> &ControllerConfig<J> {
+        &self.config
+    }
+
+    /// The nominal model the controller linearises.
+    pub const fn nominal_model(&self) -> &Snake<N, J, D> {
+        &self.nominal
+    }
+
+    /// The current compensator state (used by [`Controller::step`]).
+    pub const fn compensator(&self) -> Compensator {
+        self.compensator
+    }
+
+    /// One sampled control step at time `t` (s) from the measured state `(q, q̇)`: evaluates the
+    /// law with the controller's compensator state, then advances that state over the coming
+    /// `dt` seconds with `φ̈_o` held. Returns the torques to hold for `dt` and the diagnostics.
+    pub fn step(
+        &mut self,
+        t: f64,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        dt: f64,
+    ) -> Result<ControlOutput<J>, SnakeError> {
+        check_non_negative("dt", dt)?;
+        let output = self.evaluate(t, q, qd, &self.compensator)?;
+        self.compensator = self.compensator.advanced(output.phi_o_ddot, dt);
+        Ok(output)
+    }
+
+    /// The control law at time `t` (s), state `(q, q̇)` (length `N + 2`) and compensator state.
+    pub fn evaluate(
+        &self,
+        t: f64,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        compensator: &Compensator,
+    ) -> Result<ControlOutput<J>, SnakeError> {
+        ensure_finite("t", &[t])?;
+        ensure_finite("q", q.as_slice())?;
+        ensure_finite("qd", qd.as_slice())?;
+        ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])?;
+        let ControllerConfig {
+            gait,
+            joint_control,
+            head_control,
+            switching,
+            guidance,
+            ..
+        } = &self.config;
+        let pfl = self.nominal.partial_linearization(q, qd);
+
+        // Guidance (eq. (59)); p̈ = (f_x, f_y) does not depend on the input (eq. (30)–(31)).
+        let heading = guidance.heading(
+            &Vector2::new(q[N], q[N + 1]),
+            &Vector2::new(qd[N], qd[N + 1]),
+            &Vector2::new(pfl.f[1], pfl.f[2]),
+        );
+        let head_error = wrap_angle(heading.theta - q[J]);
+        let head_error_rate = heading.theta_dot - qd[J];
+        let head_surface = head_error_rate + head_control.lambda * head_error;
+
+        // Joint errors and sliding variables (eq. (39)–(40), (50)).
+        let gait_ref = gait.reference::<J>(t);
+        let phi = q.fixed_rows::<J>(0);
+        let phi_dot = qd.fixed_rows::<J>(0);
+        let joint_reference = gait_ref.s.add_scalar(compensator.phi_o);
+        let joint_error = joint_reference - phi;
+        let joint_error_rate = gait_ref.s_dot.add_scalar(compensator.phi_o_dot) - phi_dot;
+        let joint_surface = joint_error_rate + joint_control.k.component_mul(&joint_error);
+        let robust = joint_control
+            .gamma
+            .component_mul(&joint_surface.map(|s| switching.apply(s)));
+
+        // The commanded joint acceleration without φ̈_o: S̈ + KΦ̇ + γσ(s).
+        let vartheta_without_offset =
+            gait_ref.s_ddot + joint_control.k.component_mul(&joint_error_rate) + robust;
+
+        // The dynamic compensator (eq. (57)).
+        let beta_sum = pfl.beta.sum();
+        // Below the bound, or NaN (incomparable).
+        if matches!(
+            libm::fabs(beta_sum).partial_cmp(&head_control.min_beta_sum),
+            None | Some(core::cmp::Ordering::Less)
+        ) {
+            return Err(SnakeError::SingularCompensator {
+                time: t,
+                sum: beta_sum,
+                threshold: head_control.min_beta_sum,
+            });
+        }
+        let phi_o_ddot = (heading.theta_ddot - pfl.f[0] - pfl.beta.dot(&vartheta_without_offset)
+            + head_control.lambda * head_error_rate
+            + head_control.gamma_theta * switching.apply(head_surface))
+            / beta_sum;
+
+        let vartheta = vartheta_without_offset.add_scalar(phi_o_ddot);
+        let mut torques = pfl.joint_torques(&vartheta);
+        if let Some(limit) = joint_control.torque_limit {
+            torques.apply(|tau| *tau = tau.clamp(-limit, limit));
+        }
+        Ok(ControlOutput {
+            torques,
+            vartheta,
+            gait: gait_ref,
+            joint_reference,
+            joint_error,
+            joint_error_rate,
+            joint_surface,
+            heading,
+            head_error,
+            head_error_rate,
+            head_surface,
+            compensator: *compensator,
+            phi_o_ddot,
+            beta_sum,
+        })
+    }
+}
+
+/// `x` wrapped to `[−π, π)`, rad.
+fn wrap_angle(x: f64) -> f64 {
+    let two_pi = 2.0 * core::f64::consts::PI;
+    x - two_pi * libm::floor((x + core::f64::consts::PI) / two_pi)
+}

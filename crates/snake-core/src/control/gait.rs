@@ -1,0 +1,78 @@
+//! Lateral undulation (paper eq. (37), (50)).
+
+use crate::error::SnakeError;
+use crate::params::check_positive;
+use nalgebra::SVector;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// The serpenoid gait `S_i(t) = α sin(ωt + (i − 1)δ)`; the joint references are
+/// `φ_ref,i = S_i + φ_o` with the compensator's offset `φ_o`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct Gait {
+    /// Amplitude `α` of the joint motion, rad, `> 0`.
+    pub amplitude: f64,
+    /// Angular frequency `ω`, rad/s, `> 0`.
+    pub frequency: f64,
+    /// Phase shift `δ` between consecutive joints, rad (finite).
+    pub phase_shift: f64,
+}
+
+/// The sinusoidal part of the joint references and its first two time derivatives, each of
+/// length `N − 1`: `S` (rad), `Ṡ` (rad/s), `S̈` (rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitReference<const J: usize> {
+    /// `S_i = α sin(ωt + (i − 1)δ)`.
+    pub s: SVector<f64, J>,
+    /// `Ṡ_i = αω cos(ωt + (i − 1)δ)`.
+    pub s_dot: SVector<f64, J>,
+    /// `S̈_i = −αω² sin(ωt + (i − 1)δ)`.
+    pub s_ddot: SVector<f64, J>,
+}
+
+impl Gait {
+    /// The paper's gait (§VI): `α = π/6`, `ω = 80π/180 rad/s`, `δ = 2π/3`.
+    pub const fn paper() -> Self {
+        Self {
+            amplitude: core::f64::consts::FRAC_PI_6,
+            frequency: 80.0 * core::f64::consts::PI / 180.0,
+            phase_shift: 2.0 * core::f64::consts::FRAC_PI_3,
+        }
+    }
+
+    /// Checks the fields; errors name `gait.<field>`.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        check_positive("gait.amplitude", self.amplitude)?;
+        check_positive("gait.frequency", self.frequency)?;
+        if !self.phase_shift.is_finite() {
+            return Err(SnakeError::InvalidParameter {
+                field: "gait.phase_shift",
+                value: self.phase_shift,
+                reason: "must be finite",
+            });
+        }
+        Ok(())
+    }
+
+    /// `S`, `Ṡ`, `S̈` at time `t` (s) for `J` joints.
+    pub fn reference<const J: usize>(&self, t: f64) -> GaitReference<J> {
+        let (alpha, omega) = (self.amplitude, self.frequency);
+        let mut out = GaitReference {
+            s: SVector::zeros(),
+            s_dot: SVector::zeros(),
+            s_ddot: SVector::zeros(),
+        };
+        for i in 0..J {
+            let (sin, cos) = libm::sincos(omega * t + i as f64 * self.phase_shift);
+            out.s[i] = alpha * sin;
+            out.s_dot[i] = alpha * omega * cos;
+            out.s_ddot[i] = -alpha * omega * omega * sin;
+        }
+        out
+    }
+}

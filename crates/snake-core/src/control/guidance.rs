@@ -1,0 +1,180 @@
+//! Paths and line-of-sight guidance (paper §V.B, eq. (59)).
+
+use crate::error::SnakeError;
+use crate::params::check_positive;
+use nalgebra::Vector2;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// A desired path in the plane. The guidance law only asks a path for the robot's
+/// [`PathFrame`]; a new kind of path is a new variant with its own frame, and the controllers do
+/// not change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
+pub enum Path {
+    /// The straight line through `from` and `to` (m), travelled from `from` towards `to`.
+    /// The paper's path is the x-axis: `from = [0, 0]`, `to = [1, 0]`.
+    Straight {
+        /// A point on the line, m.
+        from: [f64; 2],
+        /// A second point, which sets the direction of travel, m.
+        to: [f64; 2],
+    },
+}
+
+/// Where the robot is relative to the path, with time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathFrame {
+    /// Signed cross-track error `e`, m: positive to the left of the direction of travel.
+    pub cross_track: f64,
+    /// `ė`, m/s.
+    pub cross_track_rate: f64,
+    /// `ë`, m/s².
+    pub cross_track_accel: f64,
+    /// Along-track coordinate of the robot's projection on the path, m.
+    pub along_track: f64,
+    /// The path's course angle `χ` at the projection, rad.
+    pub course: f64,
+    /// `χ̇`, rad/s (zero for a straight line).
+    pub course_rate: f64,
+    /// `χ̈`, rad/s² (zero for a straight line).
+    pub course_accel: f64,
+}
+
+impl Path {
+    /// The paper's path: the global x-axis, travelled towards `+x`.
+    pub const fn x_axis() -> Self {
+        Self::Straight {
+            from: [0.0, 0.0],
+            to: [1.0, 0.0],
+        }
+    }
+
+    /// Checks the geometry; errors name `guidance.path.<field>`.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        match *self {
+            Self::Straight { from, to } => {
+                for (field, value) in [
+                    ("guidance.path.from", from[0]),
+                    ("guidance.path.from", from[1]),
+                    ("guidance.path.to", to[0]),
+                    ("guidance.path.to", to[1]),
+                ] {
+                    if !value.is_finite() {
+                        return Err(SnakeError::InvalidParameter {
+                            field,
+                            value,
+                            reason: "must be finite",
+                        });
+                    }
+                }
+                let length = libm::hypot(to[0] - from[0], to[1] - from[1]);
+                if length.is_finite() && length > 0.0 {
+                    Ok(())
+                } else {
+                    Err(SnakeError::InvalidParameter {
+                        field: "guidance.path.to",
+                        value: length,
+                        reason: "must differ from `from` (the distance is shown)",
+                    })
+                }
+            }
+        }
+    }
+
+    /// The frame of a point `p` moving with velocity `ṗ` and acceleration `p̈`.
+    pub fn frame(
+        &self,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> PathFrame {
+        match *self {
+            Self::Straight { from, to } => {
+                let course = libm::atan2(to[1] - from[1], to[0] - from[0]);
+                let (sin, cos) = libm::sincos(course);
+                let tangent = Vector2::new(cos, sin);
+                let normal = Vector2::new(-sin, cos);
+                let offset = p - Vector2::new(from[0], from[1]);
+                PathFrame {
+                    cross_track: normal.dot(&offset),
+                    cross_track_rate: normal.dot(p_dot),
+                    cross_track_accel: normal.dot(p_ddot),
+                    along_track: tangent.dot(&offset),
+                    course,
+                    course_rate: 0.0,
+                    course_accel: 0.0,
+                }
+            }
+        }
+    }
+}
+
+/// Line-of-sight guidance: steer towards the point a look-ahead distance `Δ` down the path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct Guidance {
+    /// Look-ahead distance `Δ`, m, `> 0`.
+    pub look_ahead: f64,
+    /// The desired path.
+    pub path: Path,
+}
+
+/// The heading reference and its time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingReference {
+    /// `θ_ref = χ − arctan(e/Δ)`, rad (eq. (59) for the x-axis: `−arctan(p_y/Δ)`).
+    pub theta: f64,
+    /// `θ̇_ref`, rad/s.
+    pub theta_dot: f64,
+    /// `θ̈_ref`, rad/s².
+    pub theta_ddot: f64,
+    /// The robot's frame on the path.
+    pub frame: PathFrame,
+}
+
+impl Guidance {
+    /// The paper's guidance: `Δ = 3 m` along the x-axis.
+    pub const fn paper() -> Self {
+        Self {
+            look_ahead: 3.0,
+            path: Path::x_axis(),
+        }
+    }
+
+    /// Checks the look-ahead distance and the path.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        check_positive("guidance.look_ahead", self.look_ahead)?;
+        self.path.validate()
+    }
+
+    /// The LOS heading for a robot at `p` with velocity `ṗ` and acceleration `p̈` (all m-based).
+    /// With `u = e/Δ`: `d/dt arctan(u) = u̇/(1 + u²)` and
+    /// `d²/dt² arctan(u) = ü/(1 + u²) − 2u u̇²/(1 + u²)²`.
+    pub fn heading(
+        &self,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> HeadingReference {
+        let frame = self.path.frame(p, p_dot, p_ddot);
+        let u = frame.cross_track / self.look_ahead;
+        let u_dot = frame.cross_track_rate / self.look_ahead;
+        let u_ddot = frame.cross_track_accel / self.look_ahead;
+        let w = 1.0 / (1.0 + u * u);
+        HeadingReference {
+            theta: frame.course - libm::atan(u),
+            theta_dot: frame.course_rate - u_dot * w,
+            theta_ddot: frame.course_accel - (u_ddot * w - 2.0 * u * u_dot * u_dot * w * w),
+            frame,
+        }
+    }
+}

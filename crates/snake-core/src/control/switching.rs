@@ -1,0 +1,61 @@
+//! The switching function `σ` of the sliding-mode laws (eq. (46), Remark II).
+
+use crate::error::SnakeError;
+use crate::params::check_positive;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// How a sliding variable `s` is turned into the robust correction `γ σ(s)`.
+///
+/// `Sign` is the paper's discontinuous law: finite-time reaching and exact sliding, but
+/// chattering, and solutions only in Filippov's sense. Integrate it with fixed steps (RK4):
+/// an adaptive solver would shrink its step at every crossing of `s = 0`. The boundary-layer
+/// laws are continuous: the errors stay in an `O(ε)` band instead of reaching zero.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
+pub enum Switching {
+    /// `sgn(s)` (with `sgn(0) = 0`), the paper's law.
+    Sign,
+    /// `sat(s/ε)`: linear inside the boundary layer `|s| < ε`, `±1` outside (Remark II).
+    Saturation {
+        /// Boundary-layer width `ε > 0`, in the units of `s`.
+        boundary_layer: f64,
+    },
+    /// `tanh(s/ε)`: smooth everywhere.
+    Tanh {
+        /// Boundary-layer width `ε > 0`, in the units of `s`.
+        boundary_layer: f64,
+    },
+}
+
+impl Switching {
+    /// `σ(s)`, in `[−1, 1]`.
+    pub fn apply(&self, s: f64) -> f64 {
+        match *self {
+            Self::Sign if s > 0.0 => 1.0,
+            Self::Sign if s < 0.0 => -1.0,
+            Self::Sign => 0.0,
+            Self::Saturation { boundary_layer } => (s / boundary_layer).clamp(-1.0, 1.0),
+            Self::Tanh { boundary_layer } => libm::tanh(s / boundary_layer),
+        }
+    }
+
+    /// Checks the boundary layer; the error names `switching.boundary_layer`.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        match *self {
+            Self::Sign => Ok(()),
+            Self::Saturation { boundary_layer } | Self::Tanh { boundary_layer } => {
+                check_positive("switching.boundary_layer", boundary_layer)
+            }
+        }
+    }
+
+    /// `true` for the continuous laws, which an adaptive integrator can handle.
+    pub const fn is_continuous(&self) -> bool {
+        !matches!(self, Self::Sign)
+    }
+}

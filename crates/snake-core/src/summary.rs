@@ -1,0 +1,216 @@
+//! The summary of a run that the paper's figures show (§VI), accumulated sample by sample
+//! without allocation.
+
+use crate::simulate::Sample;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// Times at which the cross-track error is reported, s.
+pub const CROSS_TRACK_CHECKPOINTS: [f64; 5] = [10.0, 20.0, 60.0, 120.0, 300.0];
+
+/// The metrics of one closed-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct Summary {
+    /// Error threshold for the settling times, rad.
+    pub angle_threshold: f64,
+    /// Band around the path that counts as "on the path", m.
+    pub path_band: f64,
+    /// Time after which every joint error stays below `angle_threshold`, s; `None` if it is
+    /// above it at the end.
+    pub joint_settling_time: Option<f64>,
+    /// Time after which the head-angle error stays below `angle_threshold`, s.
+    pub head_settling_time: Option<f64>,
+    /// Time after which the cross-track error stays within `path_band`, s.
+    pub path_settling_time: Option<f64>,
+    /// `(t, e(t))` at [`CROSS_TRACK_CHECKPOINTS`]; `e` is `None` past the end of the run.
+    pub cross_track_at: [(f64, Option<f64>); 5],
+    /// Cross-track error at the end, m.
+    pub final_cross_track: f64,
+    /// Average speed along the path from `path_settling_time` to the end, m/s.
+    pub forward_speed: Option<f64>,
+    /// Largest `|ψ_i|` over the samples, N m.
+    pub peak_torque: f64,
+    /// Smallest and largest `φ_o`, rad.
+    pub phi_o_range: (f64, f64),
+    /// Time of the last sample, s.
+    pub final_time: f64,
+}
+
+/// Accumulates a [`Summary`] from the samples of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct SummaryBuilder {
+    summary: Summary,
+    // The last sample that violated each criterion (time), and the along-track position then.
+    last_joint_violation: Option<f64>,
+    last_head_violation: Option<f64>,
+    last_path_violation: Option<f64>,
+    along_track_at_path_entry: f64,
+    final_along_track: f64,
+    started: bool,
+}
+
+impl SummaryBuilder {
+    /// A builder with the paper summary's thresholds: 0.01 rad for the angles, `path_band` m
+    /// for the path.
+    pub fn new(angle_threshold: f64, path_band: f64) -> Self {
+        Self {
+            summary: Summary {
+                angle_threshold,
+                path_band,
+                joint_settling_time: None,
+                head_settling_time: None,
+                path_settling_time: None,
+                cross_track_at: CROSS_TRACK_CHECKPOINTS.map(|t| (t, None)),
+                final_cross_track: f64::NAN,
+                forward_speed: None,
+                peak_torque: 0.0,
+                phi_o_range: (f64::INFINITY, f64::NEG_INFINITY),
+                final_time: 0.0,
+            },
+            last_joint_violation: None,
+            last_head_violation: None,
+            last_path_violation: None,
+            along_track_at_path_entry: 0.0,
+            final_along_track: 0.0,
+            started: false,
+        }
+    }
+
+    /// Takes one sample (samples must arrive in time order).
+    pub fn observe<const J: usize, const D: usize>(&mut self, sample: &Sample<J, D>) {
+        let s = &mut self.summary;
+        let out = &sample.output;
+        let t = sample.t;
+        let frame = &out.heading.frame;
+        if !self.started || out.joint_error.amax() > s.angle_threshold {
+            self.last_joint_violation = Some(t);
+        }
+        if !self.started || libm::fabs(out.head_error) > s.angle_threshold {
+            self.last_head_violation = Some(t);
+        }
+        if !self.started || libm::fabs(frame.cross_track) > s.path_band {
+            self.last_path_violation = Some(t);
+            self.along_track_at_path_entry = frame.along_track;
+        }
+        self.started = true;
+        for (checkpoint, value) in s.cross_track_at.iter_mut() {
+            if value.is_none() && t >= *checkpoint - 1e-9 {
+                *value = Some(frame.cross_track);
+            }
+        }
+        s.peak_torque = s.peak_torque.max(out.torques.amax());
+        let phi_o = sample.state.compensator.phi_o;
+        s.phi_o_range = (s.phi_o_range.0.min(phi_o), s.phi_o_range.1.max(phi_o));
+        s.final_cross_track = frame.cross_track;
+        s.final_time = t;
+        self.final_along_track = frame.along_track;
+        // A criterion violated at the latest sample has not settled.
+        s.joint_settling_time = self.last_joint_violation.filter(|&v| v < t);
+        s.head_settling_time = self.last_head_violation.filter(|&v| v < t);
+        s.path_settling_time = self.last_path_violation.filter(|&v| v < t);
+    }
+
+    /// The summary of the samples seen so far.
+    pub fn finish(&self) -> Summary {
+        let mut s = self.summary;
+        s.forward_speed = s.path_settling_time.map(|entry| {
+            (self.final_along_track - self.along_track_at_path_entry) / (s.final_time - entry)
+        });
+        s
+    }
+}
+
+impl core::fmt::Display for Summary {
+    /// The summary as an aligned two-column table (the paper example and the CLI print it).
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        fn row(
+            f: &mut core::fmt::Formatter<'_>,
+            label: &str,
+            value: core::fmt::Arguments<'_>,
+        ) -> core::fmt::Result {
+            writeln!(f, "{label:<36}{value}")
+        }
+        fn settled(
+            f: &mut core::fmt::Formatter<'_>,
+            label: &str,
+            t: Option<f64>,
+            bound: f64,
+            unit: &str,
+        ) -> core::fmt::Result {
+            match t {
+                Some(t) => row(f, label, format_args!("{t:.2} s (within {bound} {unit})")),
+                None => row(
+                    f,
+                    label,
+                    format_args!("not reached (within {bound} {unit})"),
+                ),
+            }
+        }
+        settled(
+            f,
+            "joint errors settle after",
+            self.joint_settling_time,
+            self.angle_threshold,
+            "rad",
+        )?;
+        settled(
+            f,
+            "head-angle error settles after",
+            self.head_settling_time,
+            self.angle_threshold,
+            "rad",
+        )?;
+        settled(
+            f,
+            "on the path after",
+            self.path_settling_time,
+            self.path_band,
+            "m",
+        )?;
+        for (t, e) in self.cross_track_at {
+            match e {
+                Some(e) => row(
+                    f,
+                    "cross-track error",
+                    format_args!("{e:+.4} m at {t:.0} s"),
+                )?,
+                None => row(
+                    f,
+                    "cross-track error",
+                    format_args!("(run ended before {t:.0} s)"),
+                )?,
+            }
+        }
+        row(
+            f,
+            "cross-track error at the end",
+            format_args!(
+                "{:+.4} m at {:.0} s",
+                self.final_cross_track, self.final_time
+            ),
+        )?;
+        match self.forward_speed {
+            Some(v) => row(
+                f,
+                "average forward speed on the path",
+                format_args!("{:.2} cm/s", 100.0 * v),
+            )?,
+            None => row(
+                f,
+                "average forward speed on the path",
+                format_args!("(path not reached)"),
+            )?,
+        }
+        row(
+            f,
+            "peak joint torque",
+            format_args!("{:.4} N m", self.peak_torque),
+        )?;
+        write!(
+            f,
+            "{:<36}[{:+.4}, {:+.4}] rad",
+            "range of phi_o", self.phi_o_range.0, self.phi_o_range.1
+        )
+    }
+}

@@ -1,0 +1,458 @@
+//! The controllers and the closed loop against the theory (§IV–§V) and the paper's results (§VI).
+
+use nalgebra::SVector;
+use snakepf::{
+    Compensator, ControlMode, Controller, Friction, Integrator, PlantState, Scenario, SnakeError,
+    Switching, rk4_step, run, simulate,
+};
+
+type Paper = Scenario<4, 3, 6>;
+
+/// The paper's scenario with the controller's model equal to the plant (no uncertainty).
+fn exact_model(mut scenario: Paper) -> Paper {
+    scenario.controller.nominal_friction = scenario.robot.friction();
+    scenario
+}
+
+#[test]
+fn on_the_sliding_manifold_joint_errors_decay_exponentially() {
+    // Start exactly on s = 0 (Φ̇ = −KΦ) with the exact model and a continuous switching law:
+    // s stays 0 and Φ(t) = Φ(0) e^{−k t}.
+    let mut scenario = exact_model(Paper::paper());
+    scenario.controller.switching = Switching::Saturation {
+        boundary_layer: 0.01,
+    };
+    scenario.controller.joint_control.k = SVector::from([1.0, 2.0, 3.0]);
+    scenario.simulation.duration = 3.0;
+    scenario.simulation.output_interval = 0.5;
+    let gait = scenario.controller.gait.reference::<3>(0.0);
+    let error0 = SVector::<f64, 3>::new(0.2, -0.15, 0.1);
+    let k = scenario.controller.joint_control.k;
+    for i in 0..3 {
+        scenario.initial.q[i] = gait.s[i] - error0[i];
+        scenario.initial.qd[i] = gait.s_dot[i] + k[i] * error0[i];
+    }
+    let result = run(&scenario);
+    result.outcome.unwrap();
+    for sample in &result.samples {
+        for i in 0..3 {
+            let expected = error0[i] * (-k[i] * sample.t).exp();
+            let actual = sample.output.joint_error[i];
+            assert!(
+                (actual - expected).abs() < 1e-6,
+                "t={}: Φ_{i} = {actual}, e^(-kt) law gives {expected}",
+                sample.t
+            );
+            assert!(
+                sample.output.joint_surface[i].abs() < 1e-6,
+                "left the sliding manifold"
+            );
+        }
+    }
+}
+
+#[test]
+fn with_the_exact_model_the_joints_follow_the_commanded_acceleration() {
+    let mut scenario = exact_model(Paper::paper());
+    scenario.simulation.duration = 20.0;
+    let plant = snakepf::Snake::<4, 3, 6>::new(scenario.robot).unwrap();
+    let result = run(&scenario);
+    result.outcome.unwrap();
+    for sample in &result.samples {
+        let (q, qd) = (sample.state.plant.q, sample.state.plant.qd);
+        let qdd = plant
+            .forward_dynamics(&q, &qd, &sample.output.torques)
+            .unwrap();
+        let err = (qdd.fixed_rows::<3>(0) - sample.output.vartheta).amax();
+        assert!(
+            err < 1e-9 * sample.output.vartheta.amax().max(1.0),
+            "t={}: q̈_a − ϑ = {err:e}",
+            sample.t
+        );
+    }
+}
+
+#[test]
+fn paper_scenario_reproduces_the_reported_behaviour() {
+    let result = run(&Paper::paper());
+    result.outcome.unwrap();
+    let summary = result.summary();
+    // Figures 3–4: joint and head errors converge within a few seconds.
+    assert!(summary.joint_settling_time.unwrap() < 5.0, "{summary}");
+    assert!(summary.head_settling_time.unwrap() < 10.0, "{summary}");
+    // Figure 2: the compensator states stay bounded.
+    let (lo, hi) = summary.phi_o_range;
+    assert!(lo > -1.0 && hi < 1.0, "{summary}");
+    let max_phi_o_dot = result
+        .samples
+        .iter()
+        .map(|s| s.state.compensator.phi_o_dot.abs())
+        .fold(0.0, f64::max);
+    assert!(max_phi_o_dot < 5.0, "φ̇_o reached {max_phi_o_dot}");
+    // Figure 5: the cross-track error decreases (on average over 50 s windows) until the robot is
+    // on the path, and stays in a small band after.
+    let window = (50.0 / Paper::paper().simulation.output_interval) as usize;
+    let means: Vec<f64> = result
+        .samples
+        .chunks(window)
+        .map(|c| {
+            c.iter()
+                .map(|s| s.output.heading.frame.cross_track.abs())
+                .sum::<f64>()
+                / c.len() as f64
+        })
+        .collect();
+    let entered = summary
+        .path_settling_time
+        .expect("the robot reaches the path");
+    for (i, pair) in means.windows(2).enumerate() {
+        if ((i + 1) * 50) as f64 <= entered {
+            assert!(
+                pair[1] < pair[0],
+                "cross-track error grew in window {i}: {pair:?}"
+            );
+        }
+    }
+    assert!(entered < 900.0, "{summary}");
+    for sample in result.samples.iter().filter(|s| s.t > entered) {
+        assert!(sample.output.heading.frame.cross_track.abs() < 0.05);
+    }
+    // …and travels along it, forwards.
+    assert!(summary.forward_speed.unwrap() > 0.01, "{summary}");
+}
+
+/// The head angle converges for true friction from 0.5× to 4× the nominal. The joints settle
+/// to 0.01 rad up to 2×; beyond, `γ = 15` no longer dominates the model error and joint tracking
+/// degrades (at 4× the joint errors reach about 0.9 rad) while the head still converges.
+#[test]
+fn head_angle_converges_for_true_friction_from_half_to_four_times_nominal() {
+    for factor in [0.5, 1.0, 2.0, 3.0, 4.0] {
+        let mut scenario = Paper::paper();
+        let nominal = scenario.controller.nominal_friction;
+        scenario.robot.ct = factor * nominal.ct;
+        scenario.robot.cn = factor * nominal.cn;
+        scenario.simulation.duration = 40.0;
+        let result = run(&scenario);
+        result.outcome.unwrap();
+        let summary = result.summary();
+        assert!(
+            summary.head_settling_time.is_some_and(|t| t < 10.0),
+            "friction ×{factor}: {summary}"
+        );
+        if factor <= 2.0 {
+            assert!(
+                summary.joint_settling_time.is_some_and(|t| t < 10.0),
+                "friction ×{factor}: {summary}"
+            );
+        }
+    }
+}
+
+/// A smooth scenario (tanh switching) for comparing integrators.
+fn smooth() -> Paper {
+    let mut scenario = Paper::paper();
+    scenario.controller.switching = Switching::Tanh {
+        boundary_layer: 0.05,
+    };
+    scenario.simulation.duration = 20.0;
+    scenario.simulation.output_interval = 0.5;
+    scenario
+}
+
+#[test]
+fn rk4_and_dormand_prince_agree_on_a_smooth_scenario() {
+    let mut fixed = smooth();
+    fixed.simulation.integrator = Integrator::Rk4 { step: 5e-4 };
+    let mut adaptive = smooth();
+    adaptive.simulation.integrator = Integrator::DormandPrince {
+        rtol: 1e-9,
+        atol: 1e-11,
+        max_step: 0.05,
+        min_step: 1e-9,
+    };
+    let (a, b) = (run(&fixed), run(&adaptive));
+    let stats = b.outcome.unwrap();
+    a.outcome.unwrap();
+    assert_eq!(a.samples.len(), b.samples.len());
+    assert!(
+        stats.steps < 40_000 / 2,
+        "the adaptive solver took {} steps",
+        stats.steps
+    );
+    for (x, y) in a.samples.iter().zip(&b.samples) {
+        assert_eq!(x.t, y.t);
+        let dq = (x.state.plant.q - y.state.plant.q).amax();
+        let dqd = (x.state.plant.qd - y.state.plant.qd).amax();
+        assert!(
+            dq < 1e-7 && dqd < 1e-6,
+            "t={}: |Δq| = {dq:e}, |Δq̇| = {dqd:e}",
+            x.t
+        );
+    }
+}
+
+#[test]
+fn runs_are_deterministic() {
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 30.0;
+    let (a, b) = (run(&scenario), run(&scenario));
+    assert_eq!(a.outcome, b.outcome);
+    assert_eq!(a.samples, b.samples, "two runs of one scenario differ");
+}
+
+#[test]
+fn sampled_controller_is_a_zero_order_hold_of_controller_step() {
+    // simulate() in sampled mode equals a hand-written digital loop around Controller::step.
+    let mut scenario = Paper::paper();
+    let (period, h) = (0.01, 1e-3);
+    scenario.simulation.duration = 5.0;
+    scenario.simulation.output_interval = period;
+    scenario.simulation.control = ControlMode::Sampled { period };
+    let result = run(&scenario);
+    result.outcome.unwrap();
+
+    let plant = snakepf::Snake::<4, 3, 6>::new(scenario.robot).unwrap();
+    let mut controller =
+        Controller::<4, 3, 6>::new(scenario.robot, scenario.controller, Compensator::default())
+            .unwrap();
+    let mut x = PlantState {
+        q: scenario.initial.q,
+        qd: scenario.initial.qd,
+    };
+    for (k, sample) in result.samples.iter().enumerate() {
+        let t = k as f64 * period;
+        assert_eq!(sample.t, t);
+        assert!(
+            (sample.state.plant.q - x.q).amax() < 1e-12,
+            "t={t}: states differ"
+        );
+        let output = controller.step(t, &x.q, &x.qd, period).unwrap();
+        assert!(
+            (output.torques - sample.output.torques).amax() < 1e-12,
+            "t={t}: torques differ"
+        );
+        for i in 0..10 {
+            x = rk4_step(t + i as f64 * h, &x, h, |_, s| {
+                plant.plant_rate(s, &output.torques)
+            })
+            .unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_fast_digital_controller_behaves_like_the_continuous_one() {
+    // With `sign`, the sampled loop chatters with an amplitude that grows with the period
+    // (about 0.003 rad at 1 kHz, 0.03 rad at 100 Hz).
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 30.0;
+    scenario.simulation.control = ControlMode::Sampled { period: 1e-3 };
+    let result = run(&scenario);
+    result.outcome.unwrap();
+    let summary = result.summary();
+    assert!(
+        summary.head_settling_time.is_some_and(|t| t < 10.0),
+        "{summary}"
+    );
+    let late = result.samples.iter().filter(|s| s.t > 10.0);
+    let joint_error = late
+        .map(|s| s.output.joint_error.amax())
+        .fold(0.0, f64::max);
+    assert!(
+        joint_error < 0.005,
+        "joint errors after 10 s reach {joint_error}"
+    );
+}
+
+#[test]
+fn torque_limit_is_respected() {
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 10.0;
+    scenario.controller.joint_control.torque_limit = Some(0.1);
+    let result = run(&scenario);
+    result.outcome.unwrap();
+    let peak = result
+        .samples
+        .iter()
+        .map(|s| s.output.torques.amax())
+        .fold(0.0, f64::max);
+    assert!(peak <= 0.1 && peak > 0.09, "peak torque {peak}");
+}
+
+#[test]
+fn divergence_stops_the_run_with_time_and_quantity_and_keeps_the_samples() {
+    // Absurd gains with a coarse step blow up.
+    let mut scenario = Paper::paper();
+    scenario.controller.joint_control.k = SVector::repeat(1e6);
+    scenario.controller.joint_control.gamma = SVector::repeat(1e6);
+    scenario.simulation.duration = 10.0;
+    scenario.simulation.integrator = Integrator::Rk4 { step: 0.05 };
+    scenario.simulation.output_interval = 0.05;
+    let result = run(&scenario);
+    match result.outcome {
+        Err(SnakeError::Diverged { time, quantity, .. }) => {
+            assert!(time > 0.0 && time < 10.0);
+            assert!(!quantity.is_empty());
+            assert!(
+                !result.samples.is_empty(),
+                "samples before the divergence are kept"
+            );
+            assert!(result.samples.last().unwrap().t <= time);
+        }
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+}
+
+#[test]
+fn singular_compensator_is_an_error_not_an_infinity() {
+    let mut scenario = Paper::paper();
+    scenario.controller.head_control.min_beta_sum = 10.0; // |Σβ| is about 1.5
+    let mut samples = 0;
+    let outcome = simulate(&scenario, |_| samples += 1);
+    assert!(
+        matches!(outcome, Err(SnakeError::SingularCompensator { time, .. }) if time == 0.0),
+        "{outcome:?}"
+    );
+    assert_eq!(samples, 0);
+}
+
+#[test]
+fn adaptive_step_collapse_is_reported() {
+    // The discontinuous sign law with an absurdly tight tolerance: the adaptive solver's step
+    // collapses at the switching surface, and the run says so instead of crawling.
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 10.0;
+    scenario.simulation.integrator = Integrator::DormandPrince {
+        rtol: 1e-13,
+        atol: 1e-15,
+        max_step: 0.01,
+        min_step: 1e-7,
+    };
+    let outcome = run(&scenario).outcome;
+    assert!(
+        matches!(outcome, Err(SnakeError::Diverged { quantity, .. }) if quantity.contains("step")),
+        "{outcome:?}"
+    );
+}
+
+#[test]
+fn step_budget_bounds_the_work() {
+    let mut scenario = smooth();
+    scenario.simulation.integrator = Integrator::DormandPrince {
+        rtol: 1e-6,
+        atol: 1e-9,
+        max_step: 0.01,
+        min_step: 1e-12,
+    };
+    scenario.simulation.limits.max_steps = 100;
+    let outcome = run(&scenario).outcome;
+    assert!(
+        matches!(outcome, Err(SnakeError::Diverged { quantity, value, .. }) if quantity.contains("max_steps") && value == 100.0),
+        "{outcome:?}"
+    );
+}
+
+#[test]
+fn invalid_scenarios_name_the_field() {
+    type Mutation = Box<dyn Fn(&mut Paper)>;
+    let cases: Vec<(Mutation, &str)> = vec![
+        (Box::new(|s| s.robot.link_mass = -1.0), "robot.link_mass"),
+        (
+            Box::new(|s| {
+                s.controller.nominal_friction = Friction {
+                    ct: f64::NAN,
+                    cn: 1.0,
+                }
+            }),
+            "controller.nominal_friction.ct",
+        ),
+        (
+            Box::new(|s| s.controller.gait.amplitude = 0.0),
+            "gait.amplitude",
+        ),
+        (
+            Box::new(|s| s.controller.joint_control.k[1] = -2.0),
+            "controller.joint_control.k",
+        ),
+        (
+            Box::new(|s| s.controller.joint_control.gamma[0] = f64::INFINITY),
+            "controller.joint_control.gamma",
+        ),
+        (
+            Box::new(|s| s.controller.joint_control.torque_limit = Some(0.0)),
+            "controller.joint_control.torque_limit",
+        ),
+        (
+            Box::new(|s| s.controller.head_control.lambda = 0.0),
+            "controller.head_control.lambda",
+        ),
+        (
+            Box::new(|s| s.controller.head_control.min_beta_sum = 0.0),
+            "controller.head_control.min_beta_sum",
+        ),
+        (
+            Box::new(|s| {
+                s.controller.switching = Switching::Tanh {
+                    boundary_layer: -1.0,
+                }
+            }),
+            "switching.boundary_layer",
+        ),
+        (
+            Box::new(|s| s.controller.guidance.look_ahead = f64::NAN),
+            "guidance.look_ahead",
+        ),
+        (
+            Box::new(|s| {
+                s.controller.guidance.path = snakepf::Path::Straight {
+                    from: [1.0, 1.0],
+                    to: [1.0, 1.0],
+                }
+            }),
+            "guidance.path.to",
+        ),
+        (Box::new(|s| s.initial.q[2] = f64::NAN), "initial.q"),
+        (
+            Box::new(|s| s.simulation.duration = 0.0),
+            "simulation.duration",
+        ),
+        (
+            Box::new(|s| s.simulation.output_interval = 0.0012345),
+            "simulation.output_interval",
+        ),
+        (
+            Box::new(|s| s.simulation.integrator = Integrator::Rk4 { step: -1e-3 }),
+            "simulation.integrator.step",
+        ),
+        (
+            Box::new(|s| s.simulation.control = ControlMode::Sampled { period: 0.03 }),
+            "simulation.output_interval",
+        ),
+        (
+            Box::new(|s| s.simulation.control = ControlMode::Sampled { period: 0.0125 }),
+            "simulation.control.period",
+        ),
+        (
+            Box::new(|s| s.simulation.limits.max_steps = 10),
+            "simulation.duration",
+        ),
+    ];
+    for (mutate, field) in cases {
+        let mut scenario = Paper::paper();
+        mutate(&mut scenario);
+        match scenario.validate() {
+            Err(SnakeError::InvalidParameter { field: got, .. }) => assert_eq!(got, field),
+            other => panic!("expected an error naming {field}, got {other:?}"),
+        }
+        assert!(run(&scenario).outcome.is_err() && run(&scenario).samples.is_empty());
+    }
+    let mut wrong_n = Paper::paper();
+    wrong_n.robot.n_links = 5;
+    assert_eq!(
+        wrong_n.validate(),
+        Err(SnakeError::LinkCountMismatch {
+            found: 5,
+            expected: 4
+        })
+    );
+}
