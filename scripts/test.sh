@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: formatting, lints, the no_std proof, and every test.
+# The whole test suite: formatting, lints, the no_std proof, the Rust tests, and the Python
+# package (built into .venv) with its tests and stub check.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,5 +24,12 @@ fi
 
 step "Rust tests (unit, integration, doc)"
 cargo test --workspace
+
+step "Python package: build into .venv"
+scripts/setup-python.sh
+
+step "Python tests (pytest, stubtest)"
+cargo build --quiet --release --example paper
+SNAKEPF_PAPER_EXAMPLE="$PWD/target/release/examples/paper" .venv/bin/python -m pytest -q python/tests
 
 printf '\nall tests passed\n'

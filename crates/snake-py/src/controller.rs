@@ -1,0 +1,229 @@
+//! `snakepf_rs.Controller`: the digital path-following controller, one step per call.
+
+use crate::convert::{finite, to_array1, vector};
+use crate::dispatch::dispatch;
+use crate::errors::{config_err, to_py_err};
+use crate::scenario::{links_of_json, parse, scenario_text};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use snakepf::{Compensator, ControlMode, ControlOutput, Controller as CoreController, Integrator};
+
+type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
+
+/// The controller for one `N`, behind a vtable.
+pub(crate) trait DynController: Send + Sync {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>>;
+    fn step_diagnostics<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyDict>>;
+    fn compensator(&self) -> Compensator;
+    fn reset(&mut self, compensator: Compensator) -> PyResult<()>;
+}
+
+/// The core controller for one `N`.
+struct TypedController<const N: usize, const J: usize, const D: usize> {
+    controller: CoreController<N, J, D>,
+}
+
+impl<const N: usize, const J: usize, const D: usize> TypedController<N, J, D> {
+    fn output(
+        &mut self,
+        t: f64,
+        q: Arg<'_, '_>,
+        qd: Arg<'_, '_>,
+        dt: f64,
+    ) -> PyResult<ControlOutput<J>> {
+        let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
+        finite("t", t)?;
+        if finite("dt", dt)? < 0.0 {
+            return Err(config_err("dt", format!("`dt` must be >= 0, got {dt}")));
+        }
+        self.controller.step(t, &q, &qd, dt).map_err(to_py_err)
+    }
+}
+
+impl<const N: usize, const J: usize, const D: usize> DynController for TypedController<N, J, D> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(to_array1(&self.output(t, q, qd, dt)?.torques).into_pyarray(py))
+    }
+    fn step_diagnostics<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        output_dict(py, &self.output(t, q, qd, dt)?)
+    }
+    fn compensator(&self) -> Compensator {
+        self.controller.compensator()
+    }
+    fn reset(&mut self, compensator: Compensator) -> PyResult<()> {
+        let config = *self.controller.config();
+        let robot = *self.controller.nominal_model().params();
+        self.controller = CoreController::new(robot, config, compensator).map_err(to_py_err)?;
+        Ok(())
+    }
+}
+
+/// Everything a control step computed, as a dict of floats and `(N-1,)` arrays.
+pub(crate) fn output_dict<'py, const J: usize>(
+    py: Python<'py>,
+    out: &ControlOutput<J>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("torques", to_array1(&out.torques).into_pyarray(py))?;
+    d.set_item("vartheta", to_array1(&out.vartheta).into_pyarray(py))?;
+    d.set_item(
+        "joint_reference",
+        to_array1(&out.joint_reference).into_pyarray(py),
+    )?;
+    d.set_item("joint_error", to_array1(&out.joint_error).into_pyarray(py))?;
+    d.set_item(
+        "joint_error_rate",
+        to_array1(&out.joint_error_rate).into_pyarray(py),
+    )?;
+    d.set_item(
+        "joint_surface",
+        to_array1(&out.joint_surface).into_pyarray(py),
+    )?;
+    d.set_item("theta_ref", out.heading.theta)?;
+    d.set_item("theta_ref_dot", out.heading.theta_dot)?;
+    d.set_item("theta_ref_ddot", out.heading.theta_ddot)?;
+    d.set_item("cross_track", out.heading.frame.cross_track)?;
+    d.set_item("along_track", out.heading.frame.along_track)?;
+    d.set_item("head_error", out.head_error)?;
+    d.set_item("head_error_rate", out.head_error_rate)?;
+    d.set_item("head_surface", out.head_surface)?;
+    d.set_item("phi_o", out.compensator.phi_o)?;
+    d.set_item("phi_o_dot", out.compensator.phi_o_dot)?;
+    d.set_item("phi_o_ddot", out.phi_o_ddot)?;
+    d.set_item("beta_sum", out.beta_sum)?;
+    Ok(d)
+}
+
+fn build<const N: usize, const J: usize, const D: usize>(
+    text: &str,
+) -> PyResult<(Box<dyn DynController>, f64)> {
+    let scenario = parse::<N, J, D>(text)?;
+    let controller = CoreController::<N, J, D>::new(
+        scenario.robot,
+        scenario.controller,
+        scenario.initial.compensator,
+    )
+    .map_err(to_py_err)?;
+    let period = match (scenario.simulation.control, scenario.simulation.integrator) {
+        (ControlMode::Sampled { period }, _) => period,
+        (ControlMode::Continuous, Integrator::Rk4 { step }) => step,
+        (ControlMode::Continuous, Integrator::DormandPrince { max_step, .. }) => max_step,
+    };
+    Ok((Box::new(TypedController { controller }), period))
+}
+
+/// The path-following controller of a scenario (its `robot` geometry, `controller` gains and
+/// nominal friction, `initial.compensator`), as it would run on the robot: each `step` computes
+/// the joint torques from the measured state and advances the compensator `(φ_o, φ̇_o)` over
+/// `dt` with zero-order hold. `dt` defaults to the scenario's control period (sampled mode) or
+/// integrator step.
+#[pyclass(module = "snakepf_rs")]
+pub(crate) struct Controller {
+    inner: Box<dyn DynController>,
+    period: f64,
+    n_links: usize,
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text = scenario_text(scenario)?;
+        let n_links = links_of_json(&text)?;
+        let (inner, period) = dispatch!(n_links, build(&text))?;
+        Ok(Self {
+            inner,
+            period,
+            n_links,
+        })
+    }
+
+    /// Number of links `N`.
+    #[getter]
+    fn n_links(&self) -> usize {
+        self.n_links
+    }
+    /// The default `dt` of `step`, s.
+    #[getter]
+    fn period(&self) -> f64 {
+        self.period
+    }
+    /// The compensator state `(φ_o, φ̇_o)`.
+    #[getter]
+    fn compensator(&self) -> (f64, f64) {
+        let c = self.inner.compensator();
+        (c.phi_o, c.phi_o_dot)
+    }
+
+    /// Sets the compensator state `(φ_o, φ̇_o)` (default zero).
+    #[pyo3(signature = (phi_o = 0.0, phi_o_dot = 0.0))]
+    fn reset(&mut self, phi_o: f64, phi_o_dot: f64) -> PyResult<()> {
+        self.inner.reset(Compensator { phi_o, phi_o_dot })
+    }
+
+    /// One control step at time `t` from the measured `q`, `qd` (each `(N+2,)`): the joint
+    /// torques `ψ`, shape `(N-1,)`, to hold for the next `dt` seconds.
+    #[pyo3(signature = (t, q, qd, dt = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.inner.step(py, t, q, qd, dt.unwrap_or(self.period))
+    }
+
+    /// Like `step`, but returns everything the step computed as a dict (torques, references,
+    /// errors, sliding variables, `theta_ref`, the compensator state …).
+    #[pyo3(signature = (t, q, qd, dt = None))]
+    fn step_diagnostics<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        self.inner
+            .step_diagnostics(py, t, q, qd, dt.unwrap_or(self.period))
+    }
+
+    fn __repr__(&self) -> String {
+        let (phi_o, phi_o_dot) = self.compensator();
+        format!(
+            "Controller(n_links={}, period={}, phi_o={phi_o}, phi_o_dot={phi_o_dot})",
+            self.n_links, self.period
+        )
+    }
+}

@@ -1,0 +1,52 @@
+//! The one conversion point from core errors to Python exceptions.
+//!
+//! The exception classes live in `snakepf_rs/_errors.py` so that they can inherit from both
+//! `snakepf_rs.SnakeError` and the builtin they refine: `ConfigError(SnakeError, ValueError)`,
+//! `SimulationError(SnakeError, RuntimeError)`.
+
+use pyo3::PyErr;
+use pyo3::exceptions::PyTypeError;
+use snakepf::SnakeError;
+use snakepf::io::ScenarioError;
+
+pyo3::import_exception!(snakepf_rs._errors, ConfigError);
+pyo3::import_exception!(snakepf_rs._errors, SimulationError);
+
+/// `ConfigError(message, field)` for bad input, `SimulationError(message, time, quantity)` for
+/// a run or control step that failed numerically.
+pub(crate) fn to_py_err(error: SnakeError) -> PyErr {
+    let message = error.to_string();
+    match error {
+        SnakeError::Diverged { time, quantity, .. } => {
+            SimulationError::new_err((message, time, quantity))
+        }
+        SnakeError::SingularCompensator { time, .. } => {
+            SimulationError::new_err((message, time, "sum of beta"))
+        }
+        SnakeError::InvalidParameter { field, .. } => ConfigError::new_err((message, field)),
+        SnakeError::LinkCountMismatch { .. } => ConfigError::new_err((message, "robot.n_links")),
+        SnakeError::NonFiniteInput { argument } => ConfigError::new_err((message, argument)),
+        _ => ConfigError::new_err((message, None::<String>)),
+    }
+}
+
+/// A scenario document that did not parse or validate.
+pub(crate) fn scenario_err(error: ScenarioError) -> PyErr {
+    match error {
+        ScenarioError::Parse { ref path, .. } => {
+            ConfigError::new_err((error.to_string(), path.clone()))
+        }
+        ScenarioError::Invalid(inner) => to_py_err(inner),
+        other => ConfigError::new_err((other.to_string(), None::<String>)),
+    }
+}
+
+/// A `ConfigError` naming `field`.
+pub(crate) fn config_err(field: &str, message: String) -> PyErr {
+    ConfigError::new_err((message, field.to_owned()))
+}
+
+/// A `TypeError` for an argument of the wrong kind.
+pub(crate) fn type_err(argument: &str, expected: &str, found: &str) -> PyErr {
+    PyTypeError::new_err(format!("`{argument}` must be {expected}, got {found}"))
+}

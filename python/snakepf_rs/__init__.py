@@ -1,0 +1,41 @@
+"""snakepf_rs: sliding-mode path following of planar snake robots, in Rust, from Python.
+
+>>> import snakepf_rs as sp
+>>> robot = sp.Robot(n_links=4, link_mass=0.5, half_length=0.1, link_inertia=0.0016, ct=1.0, cn=10.0)
+>>> robot.n_dof
+6
+>>> result = sp.simulate(sp.paper_scenario())     # doctest: +SKIP
+"""
+
+from snakepf_rs._errors import ConfigError, SimulationError, SnakeError
+from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, step
+from snakepf_rs._api import (
+    Scenario,
+    SimulationResult,
+    load_scenario,
+    paper_scenario,
+    save_scenario,
+    scenario_to_toml,
+    simulate,
+    validate_scenario,
+)
+
+__all__ = [
+    "MAX_LINKS",
+    "MIN_LINKS",
+    "ConfigError",
+    "Controller",
+    "Robot",
+    "Scenario",
+    "SimulationError",
+    "SimulationResult",
+    "SnakeError",
+    "__version__",
+    "load_scenario",
+    "paper_scenario",
+    "save_scenario",
+    "scenario_to_toml",
+    "simulate",
+    "step",
+    "validate_scenario",
+]

@@ -1,0 +1,88 @@
+"""``python -m snakepf_rs``: run scenarios and print presets.
+
+    python -m snakepf_rs run [SCENARIO] --out DIR [--no-figures] [--gif]
+    python -m snakepf_rs scenario paper [--n-links N] [--format toml|json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import List, Optional
+
+from snakepf_rs import SimulationError, SnakeError, load_scenario, paper_scenario, scenario_to_toml, simulate
+from snakepf_rs._api import SimulationResult
+
+
+def _write_outputs(result: SimulationResult, out: Path, figures: bool, gif: bool) -> List[Path]:
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "summary.json", out / "timeseries.npz", out / "timeseries.csv", out / "scenario.toml"]
+    written[0].write_text(json.dumps(result.summary(), indent=2), encoding="utf-8")
+    result.to_npz(written[1])
+    result.to_csv(written[2])
+    written[3].write_text(scenario_to_toml(result.scenario), encoding="utf-8")
+    if figures:
+        try:
+            from snakepf_rs import plotting
+        except ImportError as error:  # pragma: no cover - depends on the environment
+            print(f"warning: no figures ({error})", file=sys.stderr)
+        else:
+            written += plotting.paper_figures(result, out)
+            if gif:
+                written.append(plotting.animate(result, out / "snake.gif"))
+    return written
+
+
+def _run(args: argparse.Namespace) -> int:
+    scenario = paper_scenario() if args.scenario is None else load_scenario(args.scenario)
+    name = "the paper's scenario" if args.scenario is None else args.scenario
+    robot = scenario["robot"]
+    print(f"snakepf_rs: {name} (N = {robot['n_links']}, {scenario['simulation']['duration']:g} s)")
+    started = time.perf_counter()
+    status = 0
+    try:
+        result = simulate(scenario)
+    except SimulationError as error:
+        print(f"error: {error}", file=sys.stderr)
+        result, status = error.result, 1
+    elapsed = time.perf_counter() - started
+    print(result.summary_table)
+    print(f"simulated {result.t[-1] if len(result.t) else 0:.0f} s of robot time in {elapsed:.2f} s")
+    written = _write_outputs(result, Path(args.out), figures=not args.no_figures, gif=args.gif)
+    print(f"wrote {len(written)} files to {args.out}: " + ", ".join(p.name for p in written))
+    return status
+
+
+def _scenario(args: argparse.Namespace) -> int:
+    scenario = paper_scenario(args.n_links)
+    print(scenario_to_toml(scenario) if args.format == "toml" else json.dumps(scenario, indent=2))
+    return 0
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m snakepf_rs", description=__doc__.split("\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="run a scenario: summary, time series and figures")
+    run.add_argument("scenario", nargs="?", help="a .toml or .json scenario (default: the paper's)")
+    run.add_argument("--out", default="out", help="output directory (default: out)")
+    run.add_argument("--no-figures", action="store_true", help="skip the figures")
+    run.add_argument("--gif", action="store_true", help="also write an animation (snake.gif)")
+    run.set_defaults(handler=_run)
+    preset = commands.add_parser("scenario", help="print a preset scenario")
+    preset.add_argument("name", choices=["paper"])
+    preset.add_argument("--n-links", type=int, default=4)
+    preset.add_argument("--format", choices=["toml", "json"], default="toml")
+    preset.set_defaults(handler=_scenario)
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except SnakeError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,44 @@
+"""The exceptions of snakepf_rs. Each refines a builtin, so callers may catch either."""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+
+class SnakeError(Exception):
+    """Base class of every error snakepf_rs raises on purpose."""
+
+
+class ConfigError(SnakeError, ValueError):
+    """An invalid value: a parameter out of range, an array of the wrong length, a NaN, an
+    unknown or missing scenario key. ``field`` names the offending argument or the dotted path
+    of the scenario field (``"controller.joint_control.k"``), when known."""
+
+    def __init__(self, message: str, field: Optional[str] = None) -> None:
+        super().__init__(message)
+        self.field = field
+
+    def __reduce__(self) -> Any:
+        return (type(self), (str(self), self.field))
+
+
+class SimulationError(SnakeError, RuntimeError):
+    """A run or a control step failed numerically: the state diverged (non-finite, or beyond
+    ``simulation.limits``), the head-angle compensator became singular, or the adaptive
+    integrator's step collapsed. ``time`` (s) and ``quantity`` say when and what; for
+    :func:`snakepf_rs.simulate`, ``result`` holds every sample recorded before the failure."""
+
+    def __init__(self, message: str, time: Optional[float] = None, quantity: Optional[str] = None) -> None:
+        super().__init__(message)
+        self.time = time
+        self.quantity = quantity
+        self.result: Any = None
+
+    def __reduce__(self) -> Any:
+        return (_rebuild_simulation_error, (str(self), self.time, self.quantity, self.result))
+
+
+def _rebuild_simulation_error(message: str, time: Optional[float], quantity: Optional[str], result: Any) -> SimulationError:
+    error = SimulationError(message, time, quantity)
+    error.result = result
+    return error

@@ -1,0 +1,193 @@
+"""Figures of a run, after the paper's figures 2–5, plus body snapshots and an animation.
+
+Needs matplotlib (``pip install 'snakepf-rs[plot]'``). Every function writes files and returns
+their paths; nothing is shown on screen (the Agg backend is used).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, List, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from snakepf_rs._api import SimulationResult
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as error:  # pragma: no cover - depends on the environment
+        raise ImportError("snakepf_rs.plotting needs matplotlib: pip install 'snakepf-rs[plot]'") from error
+    return plt
+
+
+def link_angles(result: SimulationResult) -> npt.NDArray[np.float64]:
+    """Absolute link angles ``θ`` (tail first), shape ``(T, N)``: ``θ_N = q[N-1]``,
+    ``θ_i = θ_{i+1} + φ_i``."""
+    n = result.n_links
+    phi = result.q[:, : n - 1]
+    theta_head = result.q[:, n - 1 : n]
+    tail_sums = np.cumsum(phi[:, ::-1], axis=1)[:, ::-1]
+    return np.hstack([tail_sums + theta_head, theta_head])
+
+
+def body_segments(result: SimulationResult, index: int) -> npt.NDArray[np.float64]:
+    """The links at sample ``index`` as segments, shape ``(N, 2, 2)``: ``[link, end, xy]``."""
+    half = float(result.scenario["robot"]["half_length"])
+    theta = link_angles(result)[index]
+    centres = result.link_positions[index]
+    direction = np.stack([np.cos(theta), np.sin(theta)], axis=1) * half
+    return np.stack([centres - direction, centres + direction], axis=1)
+
+
+def _window(t: npt.NDArray[np.float64], end: float) -> npt.NDArray[np.bool_]:
+    return t <= min(end, float(t[-1]))
+
+
+def _save(fig: Any, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    _pyplot().close(fig)
+    return path
+
+
+def compensator_figure(result: SimulationResult, path: PathLike) -> Path:
+    """Figure 2: the compensator states ``φ_o`` and ``φ̇_o``."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    axes[0].plot(result.t, result.phi_o, lw=0.8)
+    axes[0].set_ylabel(r"$\phi_o$ [rad]")
+    axes[1].plot(result.t, result.phi_o_dot, lw=0.8, color="tab:orange")
+    axes[1].set_ylabel(r"$\dot\phi_o$ [rad/s]")
+    axes[1].set_xlabel("Time [s]")
+    axes[0].set_title("Dynamic compensator states (paper fig. 2)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return _save(fig, Path(path))
+
+
+def joints_figure(result: SimulationResult, path: PathLike) -> Path:
+    """Figure 3: joint angles over the first 18 s and joint errors over the first 5 s."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6))
+    early = _window(result.t, 18.0)
+    for i in range(result.n_links - 1):
+        axes[0].plot(result.t[early], result.q[early, i], lw=1, label=rf"$\phi_{i + 1}$")
+    axes[0].set_ylabel(r"$\phi_i$ [rad]")
+    axes[0].set_xlabel("Time [s]")
+    axes[0].legend(loc="upper right", ncol=min(4, result.n_links - 1))
+    axes[0].set_title("Joint angles and joint tracking errors (paper fig. 3)")
+    first = _window(result.t, 5.0)
+    for i in range(result.n_links - 1):
+        axes[1].plot(result.t[first], result.joint_errors[first, i], lw=1, label=rf"$\tilde\phi_{i + 1}$")
+    axes[1].set_ylabel(r"$\tilde\phi_i$ [rad]")
+    axes[1].set_xlabel("Time [s]")
+    axes[1].legend(loc="upper right", ncol=min(4, result.n_links - 1))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return _save(fig, Path(path))
+
+
+def head_error_figure(result: SimulationResult, path: PathLike) -> Path:
+    """Figure 4: the head-angle error ``θ̃`` over the first 15 s."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    early = _window(result.t, 15.0)
+    ax.plot(result.t[early], result.head_error[early], lw=1)
+    ax.set_xlabel("Time [s]")
+    ax.set_ylabel(r"$\tilde\theta$ [rad]")
+    ax.set_title("Head-angle tracking error (paper fig. 4)")
+    ax.grid(alpha=0.3)
+    return _save(fig, Path(path))
+
+
+def _desired_path(result: SimulationResult, ax: Any) -> None:
+    straight = result.scenario["controller"]["guidance"]["path"]["straight"]
+    (x0, y0), (x1, y1) = straight["from"], straight["to"]
+    direction = np.array([x1 - x0, y1 - y0]) / np.hypot(x1 - x0, y1 - y0)
+    along = result.along_track
+    start, end = min(0.0, float(along.min())) - 0.5, float(along.max()) + 0.5
+    ends = np.array([x0, y0]) + np.outer([start, end], direction)
+    ax.plot(ends[:, 0], ends[:, 1], "k--", lw=1, label="desired path")
+
+
+def path_figure(result: SimulationResult, path: PathLike, snapshots: int = 0) -> Path:
+    """Figure 5: the robot's CM against the desired path; with ``snapshots > 0``, the body is
+    drawn at that many instants along the way."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    _desired_path(result, ax)
+    ax.plot(result.q[:, -2], result.q[:, -1], lw=1, label="centre of mass")
+    if snapshots > 0:
+        indices = np.linspace(0, len(result.t) - 1, snapshots).astype(int)
+        colours = plt.cm.viridis(np.linspace(0, 1, snapshots))
+        for colour, index in zip(colours, indices):
+            for (a, b) in body_segments(result, int(index)):
+                ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, lw=2.5, solid_capstyle="round")
+            ax.annotate(f"{result.t[index]:.0f} s", result.link_positions[index, -1], fontsize=7)
+    ax.set_xlabel(r"$p_x$ [m]")
+    ax.set_ylabel(r"$p_y$ [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="lower right")
+    title = "Robot body along its path" if snapshots else "Centre of mass and desired path (paper fig. 5)"
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    return _save(fig, Path(path))
+
+
+def paper_figures(result: SimulationResult, outdir: PathLike) -> List[Path]:
+    """Writes the paper's figures 2–5 and a snapshot figure into ``outdir``; returns the paths."""
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        compensator_figure(result, out / "fig2_compensator.png"),
+        joints_figure(result, out / "fig3_joints.png"),
+        head_error_figure(result, out / "fig4_head_error.png"),
+        path_figure(result, out / "fig5_path.png"),
+        path_figure(result, out / "snapshots.png", snapshots=8),
+    ]
+
+
+def animate(
+    result: SimulationResult,
+    path: PathLike,
+    frames: int = 120,
+    fps: int = 15,
+    window: Optional[Sequence[float]] = None,
+) -> Path:
+    """An animated GIF of the body moving along the path (``frames`` frames spread over the
+    run, or over ``window = (t0, t1)`` seconds). Uses matplotlib's Pillow writer."""
+    plt = _pyplot()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    t0, t1 = (float(result.t[0]), float(result.t[-1])) if window is None else (float(window[0]), float(window[1]))
+    indices = np.searchsorted(result.t, np.linspace(t0, t1, frames)).clip(0, len(result.t) - 1)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    _desired_path(result, ax)
+    ax.plot(result.q[:, -2], result.q[:, -1], lw=0.6, color="0.6")
+    (body,) = ax.plot([], [], "o-", color="tab:green", lw=3, ms=3)
+    label = ax.text(0.02, 0.92, "", transform=ax.transAxes)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(r"$x$ [m]")
+    ax.set_ylabel(r"$y$ [m]")
+
+    def draw(frame: int) -> Any:
+        segments = body_segments(result, int(indices[frame]))
+        points = np.vstack([segments[:, 0, :], segments[-1:, 1, :]])
+        body.set_data(points[:, 0], points[:, 1])
+        label.set_text(f"t = {result.t[indices[frame]]:.1f} s")
+        return body, label
+
+    animation = FuncAnimation(fig, draw, frames=frames, blit=True)
+    target = Path(path)
+    animation.save(target, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return target

@@ -1,0 +1,147 @@
+"""Every bad input raises at once, with the named exception and the offending argument."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+import snakepf_rs as sp
+
+
+def test_exception_hierarchy() -> None:
+    assert issubclass(sp.ConfigError, ValueError) and issubclass(sp.ConfigError, sp.SnakeError)
+    assert issubclass(sp.SimulationError, RuntimeError) and issubclass(sp.SimulationError, sp.SnakeError)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"n_links": 1}, "robot.n_links"),
+        ({"n_links": 21}, "robot.n_links"),
+        ({"link_mass": -0.5}, "robot.link_mass"),
+        ({"link_mass": math.nan}, "robot.link_mass"),
+        ({"half_length": 0.0}, "robot.half_length"),
+        ({"link_inertia": math.inf}, "robot.link_inertia"),
+        ({"ct": -1.0}, "robot.ct"),
+        ({"cn": math.nan}, "robot.cn"),
+    ],
+)
+def test_bad_robot_parameters(kwargs: dict, field: str) -> None:
+    with pytest.raises(sp.ConfigError) as info:
+        sp.Robot(**kwargs)
+    assert info.value.field == field
+    assert field.split(".")[-1] in str(info.value)
+
+
+def test_wrong_types_are_type_errors() -> None:
+    robot = sp.Robot()
+    with pytest.raises(TypeError):
+        sp.Robot(n_links="four")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="`q`"):
+        robot.mass_matrix("not an array")
+    with pytest.raises(TypeError, match="`qd`"):
+        robot.coriolis(np.zeros(6), {"a": 1})
+    with pytest.raises(TypeError, match="scenario"):
+        sp.simulate(42)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "call, argument",
+    [
+        (lambda r: r.mass_matrix(np.zeros(5)), "q"),
+        (lambda r: r.mass_matrix(np.zeros((2, 3))), "q"),
+        (lambda r: r.coriolis(np.zeros(6), np.zeros(7)), "qd"),
+        (lambda r: r.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(4)), "torques"),
+        (lambda r: r.forward_dynamics(np.full(6, np.nan), np.zeros(6), np.zeros(3)), "q"),
+        (lambda r: r.friction(np.zeros(6), np.array([0, 0, 0, np.inf, 0, 0])), "qd"),
+        (lambda r: r.christoffel(np.zeros(6), kind=3), "kind"),
+        (lambda r: sp.step(r, np.zeros(6), np.zeros(6), np.zeros(3), -1.0), "dt"),
+    ],
+)
+def test_bad_arrays_name_the_argument(call, argument: str) -> None:
+    with pytest.raises(sp.ConfigError) as info:
+        call(sp.Robot(n_links=4))
+    assert info.value.field == argument
+    assert f"`{argument}`" in str(info.value)
+
+
+def mutate(path: str, value):
+    scenario = sp.paper_scenario()
+    *parents, last = path.split(".")
+    node = scenario
+    for key in parents:
+        node = node[key]
+    node[last] = value
+    return scenario
+
+
+@pytest.mark.parametrize(
+    "path, value, field",
+    [
+        ("robot.link_mass", -1.0, "robot.link_mass"),
+        ("robot.link_mass", math.nan, "robot.link_mass"),
+        ("robot.n_links", 30, "robot.n_links"),
+        ("robot.link_mas", 1.0, "robot.link_mas"),
+        ("controller.joint_control.k", [2.0, 2.0], "controller.joint_control.k"),
+        ("controller.joint_control.k", [2.0, -2.0, 2.0], "controller.joint_control.k"),
+        ("controller.gait.amplitude", "big", "controller.gait.amplitude"),
+        ("controller.switching", "bang_bang", "controller.switching"),
+        ("controller.head_control.lambda", math.inf, "controller.head_control.lambda"),
+        ("simulation.duration", -5.0, "simulation.duration"),
+        ("initial.q", [0.0] * 5, "initial.q"),
+    ],
+)
+def test_bad_scenarios_name_the_field(path: str, value, field: str) -> None:
+    scenario = mutate(path, value)
+    for entry in (sp.simulate, sp.Controller, sp.validate_scenario):
+        with pytest.raises(sp.ConfigError) as info:
+            entry(copy.deepcopy(scenario))
+        assert info.value.field == field, (entry, str(info.value))
+
+
+def test_missing_keys_are_reported() -> None:
+    scenario = sp.paper_scenario()
+    del scenario["simulation"]["duration"]
+    with pytest.raises(sp.ConfigError, match="duration"):
+        sp.simulate(scenario)
+    del scenario["robot"]
+    with pytest.raises(sp.ConfigError) as info:
+        sp.simulate(scenario)
+    assert info.value.field == "robot.n_links"
+
+
+def test_divergence_raises_simulation_error_with_the_samples_so_far() -> None:
+    scenario = sp.paper_scenario()
+    scenario["controller"]["joint_control"]["k"] = [1e6] * 3
+    scenario["controller"]["joint_control"]["gamma"] = [1e6] * 3
+    scenario["simulation"]["integrator"] = {"rk4": {"step": 0.05}}
+    scenario["simulation"]["duration"] = 10.0
+    with pytest.raises(sp.SimulationError) as info:
+        sp.simulate(scenario)
+    error = info.value
+    assert 0.0 < error.time < 10.0
+    assert error.quantity
+    assert error.result is not None and len(error.result.t) >= 1
+    assert error.result.t[-1] <= error.time
+
+
+def test_singular_compensator_in_a_control_step() -> None:
+    scenario = sp.paper_scenario()
+    scenario["controller"]["head_control"]["min_beta_sum"] = 10.0
+    controller = sp.Controller(scenario)
+    with pytest.raises(sp.SimulationError, match="beta"):
+        controller.step(0.0, scenario["initial"]["q"], scenario["initial"]["qd"])
+
+
+def test_load_scenario_rejects_unknown_formats(tmp_path) -> None:
+    path = tmp_path / "run.yaml"
+    path.write_text("robot: {}")
+    with pytest.raises(sp.ConfigError):
+        sp.load_scenario(path)
+    broken = tmp_path / "run.toml"
+    broken.write_text("[robot\nn_links = 4")
+    with pytest.raises(sp.ConfigError):
+        sp.load_scenario(broken)
