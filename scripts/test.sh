@@ -25,6 +25,9 @@ fi
 step "Rust tests (unit, integration, doc)"
 cargo test --workspace
 
+step "benchmarks, quick mode (so they never rot; numbers in README come from full runs)"
+cargo bench -p snake-benches --bench step -- --quick --noplot
+
 step "Python package: build into .venv"
 scripts/setup-python.sh
 

@@ -456,3 +456,18 @@ fn invalid_scenarios_name_the_field() {
         })
     );
 }
+
+#[test]
+fn gait_reference_matches_the_formula() {
+    let gait = snakepf::Gait::paper();
+    for t in [0.0, 0.37, 12.5, 999.9] {
+        let reference = gait.reference::<19>(t);
+        for i in 0..19 {
+            let phase = gait.frequency * t + i as f64 * gait.phase_shift;
+            let (alpha, omega) = (gait.amplitude, gait.frequency);
+            assert!((reference.s[i] - alpha * phase.sin()).abs() < 1e-13);
+            assert!((reference.s_dot[i] - alpha * omega * phase.cos()).abs() < 1e-13);
+            assert!((reference.s_ddot[i] + alpha * omega * omega * phase.sin()).abs() < 1e-13);
+        }
+    }
+}

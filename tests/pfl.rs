@@ -21,10 +21,13 @@ fn linearises<const N: usize, const J: usize, const D: usize>(seed: u64) {
         let (h_a, h_u) = (h.fixed_rows::<J>(0), h.fixed_rows::<3>(J));
         let m_bar = blocks.g_aa - blocks.g_au * g_uu_inv * blocks.g_ua;
         assert!(
-            (pfl.m_bar - m_bar).amax() < 1e-12 * m_bar.amax(),
+            (pfl.m_bar() - m_bar).amax() < 1e-12 * m_bar.amax(),
             "N={N}: M̄"
         );
-        assert!(pfl.m_bar.cholesky().is_some(), "N={N}: M̄ positive definite");
+        assert!(
+            pfl.m_bar().cholesky().is_some(),
+            "N={N}: M̄ positive definite"
+        );
         let f = -g_uu_inv * h_u;
         assert!((pfl.f - f).amax() < 1e-12 * f.amax().max(1.0), "N={N}: f");
         let g = -g_uu_inv * blocks.g_ua;

@@ -48,6 +48,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+mod chain;
 pub mod control;
 pub mod error;
 pub mod integrate;

@@ -4,10 +4,12 @@
 //! All hot-path quantities are computed in *absolute link angles* `θ` with the closed form of
 //! Liljebäck et al. (*Snake Robots*, 2013, ch. 2) and mapped to the paper's coordinates
 //! `q = [φ; θ_N; p]` through the constant triangular matrix `T` (`θ = T [φ; θ_N]`). `T` is never
-//! multiplied out: `Tᵀ M T` is two passes of prefix sums, `T⁻¹` is a difference. That keeps the
-//! metric, the Coriolis vector and the friction force `O(N²)`, and forward dynamics one `N × N`
-//! Cholesky solve.
+//! multiplied out: `Tᵀ M T` is two passes of prefix sums, `T⁻¹` is a difference. The constant
+//! matrices `V` and `K` are applied in `O(N)` (see `chain` module), so the Coriolis vector, the
+//! friction force and forward dynamics are all `O(N)`; only the matrices themselves (the metric,
+//! its derivatives, the Christoffel symbols, the damping matrix) cost `O(N²)` and more.
 
+use crate::chain::{Pair, apply_k, apply_kt, apply_v, solve_link_inertia};
 use crate::error::SnakeError;
 use crate::params::RobotParams;
 use nalgebra::{Cholesky, SMatrix, SVector, Vector2};
@@ -27,10 +29,10 @@ pub struct Snake<const N: usize, const J: usize, const D: usize> {
 /// The link-space view of a state: sines, cosines and rates of the absolute link angles, the
 /// common intermediate of every model term, so trigonometry runs once per state.
 #[derive(Debug, Clone, Copy)]
-struct LinkState<const N: usize> {
-    sin: SVector<f64, N>,
-    cos: SVector<f64, N>,
-    theta_dot: SVector<f64, N>,
+pub(crate) struct LinkState<const N: usize> {
+    pub(crate) sin: SVector<f64, N>,
+    pub(crate) cos: SVector<f64, N>,
+    pub(crate) theta_dot: SVector<f64, N>,
 }
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
@@ -104,12 +106,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// Link centres of mass, m: row `i` is `(x_i, y_i)` of link `i + 1` (tail first). Uses the
     /// closed form `X = −l Kᵀ cos θ + p_x`, `Y = −l Kᵀ sin θ + p_y`.
     pub fn link_positions(&self, q: &SVector<f64, D>) -> SMatrix<f64, N, 2> {
-        let theta = self.link_angles(q);
+        let ls = self.link_state(q, &SVector::zeros());
         let l = self.params.half_length;
-        let kt = self.k.transpose();
-        let x = kt * theta.map(libm::cos) * -l;
-        let y = kt * theta.map(libm::sin) * -l;
-        SMatrix::<f64, N, 2>::from_fn(|i, c| if c == 0 { x[i] + q[N] } else { y[i] + q[N + 1] })
+        let offsets = apply_kt::<N, J>(&Pair::<N>::from_columns(&[ls.cos, ls.sin])) * -l;
+        SMatrix::<f64, N, 2>::from_fn(|i, c| offsets[(i, c)] + q[N + c])
     }
 
     /// Link centre-of-mass velocities, m/s: row `i` is `(ẋ_i, ẏ_i)` of link `i + 1`.
@@ -284,9 +284,9 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// Forward dynamics: `q̈ = G⁻¹(τ − c − F_diss)` with `τ = [ψ; 0, 0, 0]` (length `N + 2`) for
     /// joint torques `ψ` (N m, length `N − 1`).
     ///
-    /// Solved in link space: the joint torques act on the links as `τ_θ = T⁻ᵀτ` (joint `i` pushes
-    /// `+ψ_i` on link `i` and `−ψ_i` on link `i + 1`), `M_θ θ̈ = τ_θ − c_θ − F_θ` by Cholesky, then
-    /// `q̈ = T⁻¹θ̈` (differences). Fails only for non-finite input, which it reports as
+    /// Solved in link space in `O(N)`: the joint torques act on the links as `τ_θ = T⁻ᵀτ` (joint
+    /// `i` pushes `+ψ_i` on link `i` and `−ψ_i` on link `i + 1`), `M_θ θ̈ = τ_θ − c_θ − F_θ` by the
+    /// Woodbury/block-tridiagonal solve of `chain` module, then `q̈ = T⁻¹θ̈` (differences). Fails only for non-finite input, which it reports as
     /// [`SnakeError::NonFiniteInput`] naming the argument.
     pub fn forward_dynamics(
         &self,
@@ -305,9 +305,14 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             ahead - behind
         });
         let rhs = link_torques - self.link_coriolis(&ls) - diss_theta;
-        let theta_ddot = Cholesky::new(self.link_inertia_matrix(&ls))
-            .ok_or(SnakeError::NotPositiveDefinite)?
-            .solve(&rhs);
+        let theta_ddot = solve_link_inertia::<N, J>(
+            self.params.link_inertia,
+            self.ml2(),
+            &ls.sin,
+            &ls.cos,
+            &rhs,
+        )
+        .ok_or(SnakeError::NotPositiveDefinite)?;
         let mut qdd = SVector::<f64, D>::zeros();
         for i in 0..J {
             qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
@@ -362,7 +367,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     // ---------------------------------------------------------------- link-space internals
 
-    fn link_state(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> LinkState<N> {
+    pub(crate) fn link_state(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> LinkState<N> {
         let theta = self.link_angles(q);
         let mut sin = SVector::<f64, N>::zeros();
         let mut cos = SVector::<f64, N>::zeros();
@@ -378,7 +383,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`, the inertia in absolute angles.
     fn link_inertia_matrix(&self, ls: &LinkState<N>) -> SMatrix<f64, N, N> {
-        let ml2 = self.params.link_mass * self.params.half_length * self.params.half_length;
+        let ml2 = self.ml2();
         SMatrix::<f64, N, N>::from_fn(|i, j| {
             let cos_ij = ls.cos[i] * ls.cos[j] + ls.sin[i] * ls.sin[j];
             let diagonal = if i == j {
@@ -392,15 +397,25 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// `W = m l² V ∘ sin(θ_i − θ_j)`.
     fn sine_coupling(&self, ls: &LinkState<N>) -> SMatrix<f64, N, N> {
-        let ml2 = self.params.link_mass * self.params.half_length * self.params.half_length;
+        let ml2 = self.ml2();
         SMatrix::<f64, N, N>::from_fn(|i, j| {
             ml2 * self.v[(i, j)] * (ls.sin[i] * ls.cos[j] - ls.cos[i] * ls.sin[j])
         })
     }
 
-    /// Coriolis force in link space, `W θ̇²`.
-    fn link_coriolis(&self, ls: &LinkState<N>) -> SVector<f64, N> {
-        self.sine_coupling(ls) * ls.theta_dot.component_mul(&ls.theta_dot)
+    /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
+    pub(crate) fn link_coriolis(&self, ls: &LinkState<N>) -> SVector<f64, N> {
+        let w2 = ls.theta_dot.component_mul(&ls.theta_dot);
+        let v = apply_v::<N, J>(&Pair::<N>::from_columns(&[
+            ls.cos.component_mul(&w2),
+            ls.sin.component_mul(&w2),
+        ]));
+        (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
+    }
+
+    /// `m l²`, kg m².
+    pub(crate) fn ml2(&self) -> f64 {
+        self.params.link_mass * self.params.half_length * self.params.half_length
     }
 
     /// Link CM velocities `Ẋ = l Kᵀ (sin θ ∘ θ̇) + ṗ_x`, `Ẏ = −l Kᵀ (cos θ ∘ θ̇) + ṗ_y`.
@@ -410,10 +425,15 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qd: &SVector<f64, D>,
     ) -> (SVector<f64, N>, SVector<f64, N>) {
         let l = self.params.half_length;
-        let kt = self.k.transpose();
-        let vx = kt * ls.sin.component_mul(&ls.theta_dot) * l;
-        let vy = kt * ls.cos.component_mul(&ls.theta_dot) * -l;
-        (vx.add_scalar(qd[N]), vy.add_scalar(qd[N + 1]))
+        let rates = Pair::<N>::from_columns(&[
+            ls.sin.component_mul(&ls.theta_dot),
+            -ls.cos.component_mul(&ls.theta_dot),
+        ]);
+        let v = apply_kt::<N, J>(&rates) * l;
+        (
+            v.column(0).add_scalar(qd[N]),
+            v.column(1).add_scalar(qd[N + 1]),
+        )
     }
 
     /// Global friction forces on the links, `(f_x, f_y)`.
@@ -438,16 +458,16 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// `F_diss` split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its
     /// position part `−(Σ f_x, Σ f_y)`.
-    fn link_dissipation(
+    pub(crate) fn link_dissipation(
         &self,
         ls: &LinkState<N>,
         qd: &SVector<f64, D>,
     ) -> (SVector<f64, N>, Vector2<f64>) {
         let (fx, fy) = self.link_friction(ls, qd);
         let l = self.params.half_length;
-        let kfx = self.k * fx;
-        let kfy = self.k * fy;
-        let theta_part = (ls.cos.component_mul(&kfy) - ls.sin.component_mul(&kfx)) * l;
+        let kf = apply_k::<N, J>(&Pair::<N>::from_columns(&[fx, fy]));
+        let theta_part =
+            (ls.cos.component_mul(&kf.column(1)) - ls.sin.component_mul(&kf.column(0))) * l;
         (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
     }
 }

@@ -2,11 +2,18 @@
 //!
 //! With `q = [q_a; q_u]`, `q_a = φ` (actuated, `N − 1`) and `q_u = [θ_N, p_x, p_y]`, the torque
 //! `ψ = M̄ ϑ − G_au G_uu⁻¹ ĥ_u + ĥ_a` (eq. (26)) makes `q̈_a = ϑ` and `q̈_u = f + g ϑ` on the model
-//! it was computed from. The structure of the metric (`p` decouples, SPEC §2) makes every block
-//! operation a rank-one update: `G_uu = diag(G_θθ, N m, N m)` and only the `θ_N` row of `G_ua` is
-//! non-zero, so no 3 × 3 inverse is needed.
+//! it was computed from.
+//!
+//! The control loop never forms `M̄`. Because `p` decouples (`G_uu = diag(G_θθ, N m, N m)`) and
+//! only the `θ_N` row of `G_ua` is non-zero, eq. (26) is a hybrid-dynamics problem in link
+//! space: with `ϑ` given, every link's angular acceleration is `θ̈_i = θ̈_N + σ_i`,
+//! `σ_i = Σ_{k>=i} ϑ_k`; joint torques cannot turn the whole robot, so the sum of the link-space
+//! equations `1ᵀ(M_θ θ̈ + c_θ + F_θ) = 0` fixes `θ̈_N`, and `ψ` is the prefix sum of
+//! `M_θ θ̈ + c_θ + F_θ`. With `u = M_θ 1`: `β_k = −Σ_{i<=k} u_i / Σ_i u_i` (= `−G_{θN,k}/G_{θN,θN}`)
+//! and `f_θN = −1ᵀ(c_θ + F_θ)/Σ_i u_i`. Every step is `O(N)`.
 
-use crate::model::Snake;
+use crate::chain::apply_link_inertia;
+use crate::model::{LinkState, Snake};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// The blocks of the metric in the actuated/unactuated split (eq. (22)).
@@ -22,32 +29,70 @@ pub struct MetricBlocks<const J: usize> {
     pub g_uu: Matrix3<f64>,
 }
 
-/// The partially linearised model at one state (eq. (26)–(31)), computed from the model whose
-/// friction the controller believes in (the hats of the paper).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PartialLinearization<const J: usize> {
-    /// `M̄ = G_aa − G_au G_uu⁻¹ G_ua` (Schur complement, positive definite), `(N − 1) × (N − 1)`.
-    pub m_bar: SMatrix<f64, J, J>,
-    /// The drift `f = −G_uu⁻¹ ĥ_u = [f_θN, f_x, f_y]`, rad/s², m/s², m/s².
+/// The partially linearised model at one state (eq. (26)–(31)), for the friction of the model
+/// it was computed from (the controller's nominal model: the hats of the paper).
+#[derive(Debug, Clone, Copy)]
+pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usize> {
+    model: &'a Snake<N, J, D>,
+    q: SVector<f64, D>,
+    links: LinkState<N>,
+    /// `u = M_θ 1`.
+    rotation_inertia: SVector<f64, N>,
+    /// `c_θ + F_θ`: the link-space bias force.
+    link_bias: SVector<f64, N>,
+    /// The drift `f = −G_uu⁻¹ ĥ_u = [f_θN, f_x, f_y]` (eq. (28)), rad/s², m/s², m/s².
     pub f: Vector3<f64>,
-    /// `β`, the `θ_N` row of `g = −G_uu⁻¹ G_ua` (the other two rows are zero), length `N − 1`:
-    /// the head's angular acceleration per unit joint acceleration.
+    /// `β`, the `θ_N` row of `g = −G_uu⁻¹ G_ua` (eq. (28); the other rows are zero), length
+    /// `N − 1`: the head's angular acceleration per unit joint acceleration.
     pub beta: SVector<f64, J>,
-    /// `ĥ_a − G_au G_uu⁻¹ ĥ_u`, N m: the torque at `ϑ = 0`.
-    pub torque_offset: SVector<f64, J>,
 }
 
-impl<const J: usize> PartialLinearization<J> {
+impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N, J, D> {
     /// Joint torques `ψ = M̄ ϑ + ĥ_a − G_au G_uu⁻¹ ĥ_u` (eq. (26)), N m, for the commanded joint
-    /// accelerations `ϑ` (rad/s², length `N − 1`).
+    /// accelerations `ϑ` (rad/s², length `N − 1`); `O(N)`.
     pub fn joint_torques(&self, vartheta: &SVector<f64, J>) -> SVector<f64, J> {
-        self.m_bar * vartheta + self.torque_offset
+        let theta_ddot_head = self.f[0] + self.beta.dot(vartheta);
+        // θ̈ = θ̈_N 1 + σ with σ_i = Σ_{k>=i} ϑ_k.
+        let mut sigma = SVector::<f64, N>::zeros();
+        for i in (0..J).rev() {
+            sigma[i] = sigma[i + 1] + vartheta[i];
+        }
+        let p = self.model.params();
+        let link_torques = self.rotation_inertia * theta_ddot_head
+            + apply_link_inertia::<N, J>(
+                p.link_inertia,
+                self.model.ml2(),
+                &self.links.sin,
+                &self.links.cos,
+                &sigma,
+            )
+            + self.link_bias;
+        let mut torques = SVector::<f64, J>::zeros();
+        let mut running = 0.0;
+        for i in 0..J {
+            running += link_torques[i];
+            torques[i] = running;
+        }
+        torques
     }
 
     /// The unactuated accelerations `q̈_u = f + g ϑ` (eq. (27)) that these torques produce on the
     /// model, `[θ̈_N, p̈_x, p̈_y]`.
     pub fn unactuated_acceleration(&self, vartheta: &SVector<f64, J>) -> Vector3<f64> {
         self.f + Vector3::new(self.beta.dot(vartheta), 0.0, 0.0)
+    }
+
+    /// `ĥ_a − G_au G_uu⁻¹ ĥ_u`, N m: the torques at `ϑ = 0`.
+    pub fn torque_offset(&self) -> SVector<f64, J> {
+        self.joint_torques(&SVector::zeros())
+    }
+
+    /// `M̄ = G_aa − G_au G_uu⁻¹ G_ua` (Schur complement, positive definite), `(N − 1) × (N − 1)`.
+    /// Built from the metric, `O(N²)`: for analysis; the torque law does not need it.
+    pub fn m_bar(&self) -> SMatrix<f64, J, J> {
+        let g = self.model.metric(&self.q);
+        let coupling = g.fixed_view::<J, 1>(0, J).into_owned();
+        g.fixed_view::<J, J>(0, 0) - coupling * coupling.transpose() / g[(J, J)]
     }
 }
 
@@ -63,33 +108,61 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         }
     }
 
-    /// `β = −G_{θN,a} / G_{θN,θN}` (the non-zero row of `g`, eq. (27)), length `N − 1`.
+    /// `β = −G_{θN,a} / G_{θN,θN}` (the non-zero row of `g`, eq. (27)), length `N − 1`, in `O(N)`.
     /// The paper assumes `β_i < 0` everywhere (A.II); see the crate docs for where that holds.
     pub fn beta(&self, q: &SVector<f64, D>) -> SVector<f64, J> {
-        let g = self.metric(q);
-        SVector::<f64, J>::from_fn(|i, _| -g[(J, i)] / g[(J, J)])
+        let links = self.link_state(q, &SVector::zeros());
+        beta_from(&self.rotation_inertia(&links))
     }
 
-    /// The partial feedback linearisation at `(q, q̇)` with this model's friction (eq. (26)–(31)).
+    /// The partial feedback linearisation at `(q, q̇)` with this model's friction (eq. (26)–(31)),
+    /// `O(N)`.
     pub fn partial_linearization(
         &self,
         q: &SVector<f64, D>,
         qd: &SVector<f64, D>,
-    ) -> PartialLinearization<J> {
-        let g = self.metric(q);
-        let h = self.bias_force(q, qd);
-        let head_inertia = g[(J, J)];
-        let coupling = g.fixed_view::<J, 1>(0, J).into_owned();
-        let h_a = h.fixed_rows::<J>(0).into_owned();
+    ) -> PartialLinearization<'_, N, J, D> {
+        let links = self.link_state(q, qd);
+        let rotation_inertia = self.rotation_inertia(&links);
+        let (dissipation, planar) = self.link_dissipation(&links, qd);
+        let link_bias = self.link_coriolis(&links) + dissipation;
         PartialLinearization {
-            m_bar: g.fixed_view::<J, J>(0, 0) - coupling * coupling.transpose() / head_inertia,
-            f: Vector3::new(-h[J], -h[N], -h[N + 1]).component_div(&Vector3::new(
-                head_inertia,
-                self.total_mass(),
-                self.total_mass(),
-            )),
-            beta: -coupling / head_inertia,
-            torque_offset: h_a - coupling * (h[J] / head_inertia),
+            model: self,
+            q: *q,
+            links,
+            rotation_inertia,
+            link_bias,
+            f: Vector3::new(
+                -link_bias.sum() / rotation_inertia.sum(),
+                -planar[0] / self.total_mass(),
+                -planar[1] / self.total_mass(),
+            ),
+            beta: beta_from(&rotation_inertia),
         }
     }
+
+    /// `u = M_θ 1`.
+    fn rotation_inertia(&self, links: &LinkState<N>) -> SVector<f64, N> {
+        apply_link_inertia::<N, J>(
+            self.params().link_inertia,
+            self.ml2(),
+            &links.sin,
+            &links.cos,
+            &SVector::repeat(1.0),
+        )
+    }
+}
+
+/// `β_k = −Σ_{i<=k} u_i / Σ_i u_i`.
+fn beta_from<const N: usize, const J: usize>(
+    rotation_inertia: &SVector<f64, N>,
+) -> SVector<f64, J> {
+    let total = rotation_inertia.sum();
+    let mut beta = SVector::<f64, J>::zeros();
+    let mut running = 0.0;
+    for k in 0..J {
+        running += rotation_inertia[k];
+        beta[k] = -running / total;
+    }
+    beta
 }

@@ -280,12 +280,12 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         let pfl =
             Snake::partial_linearization(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
         let out = PyDict::new(py);
-        out.set_item("m_bar", to_array2(&pfl.m_bar).into_pyarray(py))?;
+        out.set_item("m_bar", to_array2(&pfl.m_bar()).into_pyarray(py))?;
         out.set_item("f", to_array1(&pfl.f).into_pyarray(py))?;
         out.set_item("beta", to_array1(&pfl.beta).into_pyarray(py))?;
         out.set_item(
             "torque_offset",
-            to_array1(&pfl.torque_offset).into_pyarray(py),
+            to_array1(&pfl.torque_offset()).into_pyarray(py),
         )?;
         Ok(out)
     }

@@ -59,19 +59,25 @@ impl Gait {
         Ok(())
     }
 
-    /// `S`, `Ṡ`, `S̈` at time `t` (s) for `J` joints.
+    /// `S`, `Ṡ`, `S̈` at time `t` (s) for `J` joints. Two `sincos` whatever `J`: joint `i + 1`'s
+    /// phase is joint `i`'s turned by `δ` (angle addition), which drifts by a few ulps per joint.
     pub fn reference<const J: usize>(&self, t: f64) -> GaitReference<J> {
         let (alpha, omega) = (self.amplitude, self.frequency);
+        let (step_sin, step_cos) = libm::sincos(self.phase_shift);
+        let (mut sin, mut cos) = libm::sincos(omega * t);
         let mut out = GaitReference {
             s: SVector::zeros(),
             s_dot: SVector::zeros(),
             s_ddot: SVector::zeros(),
         };
         for i in 0..J {
-            let (sin, cos) = libm::sincos(omega * t + i as f64 * self.phase_shift);
             out.s[i] = alpha * sin;
             out.s_dot[i] = alpha * omega * cos;
             out.s_ddot[i] = -alpha * omega * omega * sin;
+            (sin, cos) = (
+                sin * step_cos + cos * step_sin,
+                cos * step_cos - sin * step_sin,
+            );
         }
         out
     }

@@ -95,10 +95,10 @@ impl Path {
     ) -> PathFrame {
         match *self {
             Self::Straight { from, to } => {
-                let course = libm::atan2(to[1] - from[1], to[0] - from[0]);
-                let (sin, cos) = libm::sincos(course);
-                let tangent = Vector2::new(cos, sin);
-                let normal = Vector2::new(-sin, cos);
+                let direction = Vector2::new(to[0] - from[0], to[1] - from[1]);
+                let tangent = direction / direction.norm();
+                let normal = Vector2::new(-tangent.y, tangent.x);
+                let course = libm::atan2(direction.y, direction.x);
                 let offset = p - Vector2::new(from[0], from[1]);
                 PathFrame {
                     cross_track: normal.dot(&offset),

@@ -1,0 +1,112 @@
+//! Instruction counts of the hot paths, for `benches/callgrind.sh` (callgrind counts are stable
+//! on a shared, noisy machine where times are not). Each `count_*` function runs its operation
+//! `REPEATS` times; the script divides callgrind's inclusive count by `REPEATS`.
+
+use nalgebra::SVector;
+use snakepf::{
+    Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Snake, rk4_step,
+};
+use std::hint::black_box;
+
+const REPEATS: usize = 1000;
+
+fn setup<const N: usize, const J: usize, const D: usize>() -> (
+    Snake<N, J, D>,
+    Controller<N, J, D>,
+    SVector<f64, D>,
+    SVector<f64, D>,
+) {
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let plant = Snake::new(params).unwrap();
+    let controller =
+        Controller::new(params, ControllerConfig::paper(), Compensator::default()).unwrap();
+    let q = SVector::<f64, D>::from_fn(|i, _| 0.3 * ((i as f64) * 1.7).sin());
+    let qd = SVector::<f64, D>::from_fn(|i, _| 0.5 * ((i as f64) * 0.9).cos());
+    (plant, controller, q, qd)
+}
+
+fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
+    let (plant, _, q, qd) = setup::<N, J, D>();
+    let torques = SVector::<f64, J>::repeat(0.1);
+    for _ in 0..REPEATS {
+        black_box(
+            plant
+                .forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques))
+                .unwrap(),
+        );
+    }
+}
+
+fn control_step<const N: usize, const J: usize, const D: usize>() {
+    let (_, controller, q, qd) = setup::<N, J, D>();
+    let compensator = Compensator {
+        phi_o: 0.1,
+        phi_o_dot: -0.05,
+    };
+    for _ in 0..REPEATS {
+        black_box(
+            controller
+                .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &compensator)
+                .unwrap(),
+        );
+    }
+}
+
+fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>() {
+    let (plant, controller, q, qd) = setup::<N, J, D>();
+    let x = LoopState {
+        plant: PlantState { q, qd },
+        compensator: Compensator::default(),
+    };
+    for _ in 0..REPEATS {
+        let next = rk4_step(1.5, black_box(&x), 1e-3, |t, s| {
+            let out = controller.evaluate(t, &s.plant.q, &s.plant.qd, &s.compensator)?;
+            Ok(LoopState {
+                plant: plant.plant_rate(&s.plant, &out.torques)?,
+                compensator: Compensator {
+                    phi_o: s.compensator.phi_o_dot,
+                    phi_o_dot: out.phi_o_ddot,
+                },
+            })
+        });
+        black_box(next.unwrap());
+    }
+}
+
+/// One non-generic, never-inlined entry point per (operation, N), so each gets its own line in
+/// the callgrind profile: `count_<operation>_n<N>`.
+macro_rules! entry_points {
+    ($($name:ident => $operation:ident::<$n:literal, $j:literal, $d:literal>),* $(,)?) => {
+        $(
+            #[inline(never)]
+            fn $name() {
+                $operation::<$n, $j, $d>();
+            }
+        )*
+        fn run_all() {
+            $($name();)*
+        }
+    };
+}
+
+entry_points! {
+    count_forward_dynamics_n4 => forward_dynamics::<4, 3, 6>,
+    count_forward_dynamics_n10 => forward_dynamics::<10, 9, 12>,
+    count_forward_dynamics_n20 => forward_dynamics::<20, 19, 22>,
+    count_control_step_n4 => control_step::<4, 3, 6>,
+    count_control_step_n10 => control_step::<10, 9, 12>,
+    count_control_step_n20 => control_step::<20, 19, 22>,
+    count_closed_loop_rk4_step_n4 => closed_loop_rk4_step::<4, 3, 6>,
+    count_closed_loop_rk4_step_n10 => closed_loop_rk4_step::<10, 9, 12>,
+    count_closed_loop_rk4_step_n20 => closed_loop_rk4_step::<20, 19, 22>,
+}
+
+fn main() {
+    // `cargo bench` runs every bench target; this one only counts when asked.
+    if std::env::args().any(|a| a == "--count") {
+        run_all();
+    }
+}

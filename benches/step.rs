@@ -1,0 +1,137 @@
+//! Criterion benchmarks: the cost of every control step, for N = 4, 10, 20.
+//!
+//! `cargo bench -p snake-benches` (full), `cargo bench -p snake-benches -- --quick --noplot`
+//! (seconds). Inputs are seeded, so runs are comparable.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::SVector;
+use snakepf::{
+    Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Scenario, Snake,
+    rk4_step, simulate,
+};
+use std::hint::black_box;
+
+/// A reproducible state: joint angles within the gait's range, moderate rates.
+fn state<const D: usize>(seed: u64) -> (SVector<f64, D>, SVector<f64, D>) {
+    let mut x = seed;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let q = SVector::<f64, D>::from_fn(|_, _| 0.5 * next());
+    let qd = SVector::<f64, D>::from_fn(|_, _| next());
+    (q, qd)
+}
+
+fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
+    let robot = Snake::<N, J, D>::new(RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    })
+    .unwrap();
+    let (q, qd) = state::<D>(N as u64);
+    let torques = SVector::<f64, J>::repeat(0.1);
+    let mut group = c.benchmark_group("model");
+    group.bench_with_input(BenchmarkId::new("metric", N), &N, |b, _| {
+        b.iter(|| robot.metric(black_box(&q)))
+    });
+    group.bench_with_input(BenchmarkId::new("coriolis", N), &N, |b, _| {
+        b.iter(|| robot.coriolis(black_box(&q), black_box(&qd)))
+    });
+    group.bench_with_input(BenchmarkId::new("friction", N), &N, |b, _| {
+        b.iter(|| robot.dissipative_force(black_box(&q), black_box(&qd)))
+    });
+    group.bench_with_input(BenchmarkId::new("metric_and_bias", N), &N, |b, _| {
+        b.iter(|| {
+            (
+                robot.metric(black_box(&q)),
+                robot.bias_force(black_box(&q), black_box(&qd)),
+            )
+        })
+    });
+    group.bench_with_input(BenchmarkId::new("forward_dynamics", N), &N, |b, _| {
+        b.iter(|| robot.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques)))
+    });
+    group.finish();
+}
+
+fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let plant = Snake::<N, J, D>::new(params).unwrap();
+    let controller =
+        Controller::<N, J, D>::new(params, ControllerConfig::paper(), Compensator::default())
+            .unwrap();
+    let (q, qd) = state::<D>(7 * N as u64);
+    let compensator = Compensator {
+        phi_o: 0.1,
+        phi_o_dot: -0.05,
+    };
+    let mut group = c.benchmark_group("control");
+    group.bench_with_input(BenchmarkId::new("control_step", N), &N, |b, _| {
+        b.iter(|| {
+            controller.evaluate(
+                black_box(1.5),
+                black_box(&q),
+                black_box(&qd),
+                black_box(&compensator),
+            )
+        })
+    });
+    let x = LoopState {
+        plant: PlantState { q, qd },
+        compensator,
+    };
+    let h = 1e-3;
+    group.bench_with_input(BenchmarkId::new("closed_loop_rk4_step", N), &N, |b, _| {
+        b.iter(|| {
+            rk4_step(1.5, black_box(&x), h, |t, s| {
+                let out = controller.evaluate(t, &s.plant.q, &s.plant.qd, &s.compensator)?;
+                Ok(LoopState {
+                    plant: plant.plant_rate(&s.plant, &out.torques)?,
+                    compensator: Compensator {
+                        phi_o: s.compensator.phi_o_dot,
+                        phi_o_dot: out.phi_o_ddot,
+                    },
+                })
+            })
+        })
+    });
+    group.finish();
+}
+
+fn paper_run(c: &mut Criterion) {
+    let mut scenario = Scenario::<4, 3, 6>::paper();
+    scenario.simulation.duration = 300.0;
+    scenario.simulation.output_interval = 0.05;
+    let mut group = c.benchmark_group("scenario");
+    group.sample_size(10);
+    group.bench_function("paper_300s_1kHz", |b| {
+        b.iter(|| {
+            let mut last = 0.0;
+            simulate(black_box(&scenario), |s| {
+                last = s.output.heading.frame.cross_track
+            })
+            .unwrap();
+            last
+        })
+    });
+    group.finish();
+}
+
+fn all(c: &mut Criterion) {
+    model_terms::<4, 3, 6>(c);
+    model_terms::<10, 9, 12>(c);
+    model_terms::<20, 19, 22>(c);
+    control::<4, 3, 6>(c);
+    control::<10, 9, 12>(c);
+    control::<20, 19, 22>(c);
+    paper_run(c);
+}
+
+criterion_group!(benches, all);
+criterion_main!(benches);
