@@ -8,7 +8,7 @@
 """
 
 from snakepf_rs._errors import ConfigError, SimulationError, SnakeError
-from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, step
+from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, rollout, step
 from snakepf_rs._api import (
     Scenario,
     SimulationResult,
@@ -17,6 +17,7 @@ from snakepf_rs._api import (
     save_scenario,
     scenario_to_toml,
     simulate,
+    simulate_batch,
     validate_scenario,
 )
 
@@ -33,9 +34,11 @@ __all__ = [
     "__version__",
     "load_scenario",
     "paper_scenario",
+    "rollout",
     "save_scenario",
     "scenario_to_toml",
     "simulate",
+    "simulate_batch",
     "step",
     "validate_scenario",
 ]

@@ -7,13 +7,13 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from snakepf_rs import _snakepf_rs as _rs
-from snakepf_rs._errors import ConfigError
+from snakepf_rs._errors import ConfigError, SimulationError
 
 Scenario = Dict[str, Any]
 """A scenario: a plain, JSON/TOML-compatible dict with the Rust serde schema
@@ -157,18 +157,62 @@ class SimulationResult:
             writer.writerows(table.tolist())
 
 
+def _result(scenario: Union[Scenario, str], output: Tuple[Any, str, str, Optional[BaseException]]) -> SimulationResult:
+    arrays, summary_json, summary_table, error = output
+    normalised = scenario if isinstance(scenario, dict) else json.loads(scenario)
+    result = SimulationResult(**arrays, scenario=normalised, summary_json=summary_json, summary_table=summary_table)
+    if error is not None:
+        error.result = result  # type: ignore[attr-defined]
+        raise error
+    return result
+
+
 def simulate(scenario: Union[Scenario, str]) -> SimulationResult:
     """Runs a scenario to its end in Rust (the GIL is released meanwhile).
 
     Raises :class:`ConfigError` for an invalid scenario, and :class:`SimulationError` if the
     run diverges; its ``result`` attribute then holds the samples recorded before the failure.
     """
-    arrays, summary_json, summary_table, error = _rs.simulate_raw(scenario)
-    normalised = scenario if isinstance(scenario, dict) else json.loads(scenario)
-    result = SimulationResult(
-        **arrays, scenario=normalised, summary_json=summary_json, summary_table=summary_table
-    )
-    if error is not None:
-        error.result = result
-        raise error
-    return result
+    return _result(scenario, _rs.simulate_raw(scenario))
+
+
+def simulate_batch(
+    scenarios: Sequence[Union[Scenario, str]],
+    threads: Optional[int] = None,
+    errors: str = "raise",
+    progress: Optional[Callable[[int, int], None]] = None,
+    chunk_size: Optional[int] = None,
+) -> List[Union[SimulationResult, SimulationError]]:
+    """Runs many scenarios in parallel in Rust (rayon, ``threads`` threads, default one per
+    core; the GIL is released) and returns their results in order. Robot sizes may differ.
+
+    Every scenario is validated before any runs (a bad one raises :class:`ConfigError` naming
+    its index). ``errors="raise"`` raises the first :class:`SimulationError` once all have run;
+    ``errors="return"`` puts the error (with its ``.result``) in that scenario's place.
+    ``progress(done, total)`` is called after each chunk of ``chunk_size`` scenarios (default
+    ``4 × threads``) when given.
+    """
+    if errors not in ("raise", "return"):
+        raise ConfigError(f"errors must be 'raise' or 'return', got {errors!r}", "errors")
+    scenarios = list(scenarios)
+    for index, scenario in enumerate(scenarios):  # fail fast, before any chunk runs
+        try:
+            _rs.validate_scenario_json(scenario)
+        except ConfigError as error:
+            raise ConfigError(f"scenarios[{index}]: {error}", error.field) from None
+    size = len(scenarios) if progress is None else (chunk_size or 4 * (threads or os.cpu_count() or 1))
+    results: List[Union[SimulationResult, SimulationError]] = []
+    for start in range(0, len(scenarios), max(size, 1)):
+        chunk = scenarios[start : start + max(size, 1)]
+        for scenario, output in zip(chunk, _rs.simulate_batch_raw(chunk, threads)):
+            try:
+                results.append(_result(scenario, output))
+            except SimulationError as error:
+                results.append(error)
+        if progress is not None:
+            progress(len(results), len(scenarios))
+    if errors == "raise":
+        for item in results:
+            if isinstance(item, SimulationError):
+                raise item
+    return results

@@ -1,6 +1,6 @@
 """Type stubs of the compiled module (kept by hand; checked with ``mypy.stubtest``)."""
 
-from typing import Any, Dict, Optional, Sequence, Tuple, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -12,8 +12,10 @@ __all__ = [
     "Robot",
     "__version__",
     "paper_scenario_json",
+    "rollout",
     "scenario_to_toml_text",
     "scenario_toml_to_json",
+    "simulate_batch_raw",
     "simulate_raw",
     "step",
     "validate_scenario_json",
@@ -87,6 +89,9 @@ class Controller:
         self, t: float, q: _ArrayLike, qd: _ArrayLike, dt: Optional[float] = None
     ) -> Dict[str, Any]: ...
 
+def rollout(
+    robot: Robot, q: _ArrayLike, qd: _ArrayLike, torques: _FloatArray, dt: float
+) -> Tuple[_FloatArray, _FloatArray]: ...
 def step(
     robot: Robot, q: _ArrayLike, qd: _ArrayLike, torques: _ArrayLike, dt: float
 ) -> Tuple[_FloatArray, _FloatArray]: ...
@@ -94,6 +99,9 @@ def paper_scenario_json(n_links: int = 4) -> str: ...
 def validate_scenario_json(scenario: _ScenarioLike) -> str: ...
 def scenario_toml_to_json(text: str) -> str: ...
 def scenario_to_toml_text(scenario: _ScenarioLike) -> str: ...
+def simulate_batch_raw(
+    scenarios: Sequence[_ScenarioLike], threads: Optional[int] = None
+) -> List[Tuple[Dict[str, _FloatArray], str, str, Optional[BaseException]]]: ...
 def simulate_raw(
     scenario: _ScenarioLike,
 ) -> Tuple[Dict[str, _FloatArray], str, str, Optional[BaseException]]: ...

@@ -145,3 +145,15 @@ def test_load_scenario_rejects_unknown_formats(tmp_path) -> None:
     broken.write_text("[robot\nn_links = 4")
     with pytest.raises(sp.ConfigError):
         sp.load_scenario(broken)
+
+
+def test_rollout_rejects_bad_torques() -> None:
+    robot = sp.Robot(n_links=4)
+    with pytest.raises(sp.ConfigError) as info:
+        sp.rollout(robot, np.zeros(6), np.zeros(6), np.zeros((10, 2)), 1e-3)
+    assert info.value.field == "torques"
+    with pytest.raises(sp.ConfigError):
+        sp.rollout(robot, np.zeros(6), np.zeros(6), np.full((10, 3), np.nan), 1e-3)
+    with pytest.raises(sp.ConfigError) as info:
+        sp.rollout(robot, np.zeros(6), np.zeros(6), np.zeros((10, 3)), 0.0)
+    assert info.value.field == "dt"

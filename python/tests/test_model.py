@@ -131,3 +131,17 @@ def test_inputs_may_be_lists_ints_float32_or_strided() -> None:
     strided = np.zeros(12)
     strided[::2] = q
     assert np.array_equal(robot.mass_matrix(strided[::2]), expected)
+
+
+def test_rollout_is_repeated_steps_in_one_call() -> None:
+    robot = sp.Robot(n_links=5)
+    rng = np.random.default_rng(5)
+    q0, qd0 = rng.uniform(-0.5, 0.5, 7), rng.uniform(-0.5, 0.5, 7)
+    torques = rng.uniform(-0.1, 0.1, (50, 4))
+    qs, qds = sp.rollout(robot, q0, qd0, torques, 2e-3)
+    assert qs.shape == qds.shape == (51, 7)
+    assert np.array_equal(qs[0], q0) and np.array_equal(qds[0], qd0)
+    q, qd = q0, qd0
+    for k in range(50):
+        q, qd = sp.step(robot, q, qd, torques[k], 2e-3)
+        assert np.array_equal(qs[k + 1], q) and np.array_equal(qds[k + 1], qd)

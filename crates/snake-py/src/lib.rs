@@ -20,13 +20,13 @@ mod _snakepf_rs {
     #[pymodule_export]
     use super::controller::Controller;
     #[pymodule_export]
-    use super::robot::{Robot, step};
+    use super::robot::{Robot, rollout, step};
     #[pymodule_export]
     use super::scenario::{
         paper_scenario_json, scenario_to_toml_text, scenario_toml_to_json, validate_scenario_json,
     };
     #[pymodule_export]
-    use super::simulation::simulate_raw;
+    use super::simulation::{simulate_batch_raw, simulate_raw};
 
     use pyo3::prelude::*;
 

@@ -4,8 +4,8 @@ use crate::convert::{finite, to_array1, to_array2, vector};
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, to_py_err};
 use nalgebra::SVector;
-use numpy::ndarray::Array3;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use snakepf::{PlantState, RobotParams, Snake, rk4_step};
@@ -14,6 +14,9 @@ type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
 /// `(q, q̇)` as two `(N+2,)` arrays.
 type StatePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// `(q, q̇)` trajectories, each `(steps + 1, N+2)`.
+type Trajectory<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// The model for one `N`, behind a vtable: every method reads and writes NumPy arrays.
 pub(crate) trait DynRobot: Send + Sync {
@@ -114,6 +117,14 @@ pub(crate) trait DynRobot: Send + Sync {
         torques: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<StatePair<'py>>;
+    fn rollout<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        torques: PyReadonlyArray2<'py, f64>,
+        dt: f64,
+    ) -> PyResult<Trajectory<'py>>;
 }
 
 impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D> {
@@ -310,6 +321,59 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
             to_array1(&next.q).into_pyarray(py),
             to_array1(&next.qd).into_pyarray(py),
         ))
+    }
+    fn rollout<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        torques: PyReadonlyArray2<'py, f64>,
+        dt: f64,
+    ) -> PyResult<Trajectory<'py>> {
+        let mut x = PlantState {
+            q: vector::<D>("q", q)?,
+            qd: vector::<D>("qd", qd)?,
+        };
+        if finite("dt", dt)? <= 0.0 {
+            return Err(config_err("dt", format!("`dt` must be > 0, got {dt}")));
+        }
+        let torques = torques.as_array();
+        if torques.ncols() != J {
+            return Err(config_err(
+                "torques",
+                format!(
+                    "`torques` must have shape (steps, {J}), got {:?}",
+                    torques.shape()
+                ),
+            ));
+        }
+        if torques.iter().any(|t| !t.is_finite()) {
+            return Err(config_err(
+                "torques",
+                "`torques` contains a non-finite value".to_owned(),
+            ));
+        }
+        let inputs: Vec<SVector<f64, J>> = torques
+            .rows()
+            .into_iter()
+            .map(|row| SVector::from_iterator(row.iter().copied()))
+            .collect();
+        let mut qs = Array2::<f64>::zeros((inputs.len() + 1, D));
+        let mut qds = Array2::<f64>::zeros((inputs.len() + 1, D));
+        let outcome = py.detach(|| {
+            for k in 0..=inputs.len() {
+                for i in 0..D {
+                    qs[(k, i)] = x.q[i];
+                    qds[(k, i)] = x.qd[i];
+                }
+                if let Some(input) = inputs.get(k) {
+                    x = rk4_step(k as f64 * dt, &x, dt, |_, s| self.plant_rate(s, input))?;
+                }
+            }
+            Ok(())
+        });
+        outcome.map_err(to_py_err)?;
+        Ok((qs.into_pyarray(py), qds.into_pyarray(py)))
     }
 }
 
@@ -556,6 +620,21 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyDict>> {
         self.model.partial_linearization(py, q, qd)
     }
+}
+
+/// An open-loop trajectory: RK4 steps of `dt` seconds from `(q, q̇)`, the joint torques of row
+/// `k` of `torques` (shape `(steps, N-1)`) held during step `k`; the GIL is released. Returns
+/// `(q, q̇)`, each of shape `(steps + 1, N+2)` (the initial state first).
+#[pyfunction]
+pub(crate) fn rollout<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    q: Arg<'_, 'py>,
+    qd: Arg<'_, 'py>,
+    torques: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+) -> PyResult<Trajectory<'py>> {
+    robot.model.rollout(py, q, qd, torques, dt)
 }
 
 /// One RK4 step of the robot (no controller) under joint torques held for `dt` seconds:

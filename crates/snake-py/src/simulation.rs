@@ -2,13 +2,16 @@
 //! NumPy arrays with time along axis 0.
 
 use crate::dispatch::dispatch;
-use crate::errors::to_py_err;
+use crate::errors::{ConfigError, config_err, to_py_err};
 use crate::scenario::{links_of_json, parse, scenario_text};
 use numpy::IntoPyArray;
-use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::ndarray::{Array1, Array2, Array3, ArrayD};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use snakepf::{Run, Sample, Snake, run};
+use rayon::ThreadPoolBuilder;
+use rayon::prelude::*;
+use snakepf::{Run, Sample, Scenario, Snake, SnakeError, run};
 
 /// `(arrays, summary_json, summary_text, error)`: `error` is `None` or the exception the
 /// Python layer raises with the partial result attached.
@@ -35,70 +38,22 @@ fn column<const J: usize, const D: usize>(
     samples.iter().map(f).collect()
 }
 
-fn arrays<'py, const N: usize, const J: usize, const D: usize>(
-    py: Python<'py>,
+/// Every per-sample series of a run, built without the GIL (on the worker thread): only the
+/// hand-over to NumPy, which moves the buffers, happens with it.
+struct Series {
+    arrays: Vec<(&'static str, ArrayD<f64>)>,
+    summary_json: String,
+    summary_text: String,
+    error: Option<SnakeError>,
+}
+
+fn series<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     result: &Run<J, D>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> Series {
     let s = &result.samples;
-    let d = PyDict::new(py);
     let vec_d = |v: &nalgebra::SVector<f64, D>| -> [f64; D] { core::array::from_fn(|i| v[i]) };
     let vec_j = |v: &nalgebra::SVector<f64, J>| -> [f64; J] { core::array::from_fn(|i| v[i]) };
-    d.set_item("t", column(s, |x| x.t).into_pyarray(py))?;
-    d.set_item("q", rows(s, |x| vec_d(&x.state.plant.q)).into_pyarray(py))?;
-    d.set_item("qd", rows(s, |x| vec_d(&x.state.plant.qd)).into_pyarray(py))?;
-    d.set_item(
-        "phi_o",
-        column(s, |x| x.state.compensator.phi_o).into_pyarray(py),
-    )?;
-    d.set_item(
-        "phi_o_dot",
-        column(s, |x| x.state.compensator.phi_o_dot).into_pyarray(py),
-    )?;
-    d.set_item(
-        "phi_o_ddot",
-        column(s, |x| x.output.phi_o_ddot).into_pyarray(py),
-    )?;
-    d.set_item(
-        "torques",
-        rows(s, |x| vec_j(&x.output.torques)).into_pyarray(py),
-    )?;
-    d.set_item(
-        "joint_references",
-        rows(s, |x| vec_j(&x.output.joint_reference)).into_pyarray(py),
-    )?;
-    d.set_item(
-        "joint_errors",
-        rows(s, |x| vec_j(&x.output.joint_error)).into_pyarray(py),
-    )?;
-    d.set_item(
-        "joint_surfaces",
-        rows(s, |x| vec_j(&x.output.joint_surface)).into_pyarray(py),
-    )?;
-    d.set_item(
-        "head_error",
-        column(s, |x| x.output.head_error).into_pyarray(py),
-    )?;
-    d.set_item(
-        "head_surface",
-        column(s, |x| x.output.head_surface).into_pyarray(py),
-    )?;
-    d.set_item(
-        "theta_ref",
-        column(s, |x| x.output.heading.theta).into_pyarray(py),
-    )?;
-    d.set_item(
-        "cross_track",
-        column(s, |x| x.output.heading.frame.cross_track).into_pyarray(py),
-    )?;
-    d.set_item(
-        "along_track",
-        column(s, |x| x.output.heading.frame.along_track).into_pyarray(py),
-    )?;
-    d.set_item(
-        "beta_sum",
-        column(s, |x| x.output.beta_sum).into_pyarray(py),
-    )?;
     let mut links = Array3::zeros((s.len(), N, 2));
     for (i, x) in s.iter().enumerate() {
         let positions = plant.link_positions(&x.state.plant.q);
@@ -107,26 +62,102 @@ fn arrays<'py, const N: usize, const J: usize, const D: usize>(
             links[(i, k, 1)] = positions[(k, 1)];
         }
     }
-    d.set_item("link_positions", links.into_pyarray(py))?;
-    Ok(d)
+    let arrays = vec![
+        ("t", column(s, |x| x.t).into_dyn()),
+        ("q", rows(s, |x| vec_d(&x.state.plant.q)).into_dyn()),
+        ("qd", rows(s, |x| vec_d(&x.state.plant.qd)).into_dyn()),
+        ("phi_o", column(s, |x| x.state.compensator.phi_o).into_dyn()),
+        (
+            "phi_o_dot",
+            column(s, |x| x.state.compensator.phi_o_dot).into_dyn(),
+        ),
+        ("phi_o_ddot", column(s, |x| x.output.phi_o_ddot).into_dyn()),
+        ("torques", rows(s, |x| vec_j(&x.output.torques)).into_dyn()),
+        (
+            "joint_references",
+            rows(s, |x| vec_j(&x.output.joint_reference)).into_dyn(),
+        ),
+        (
+            "joint_errors",
+            rows(s, |x| vec_j(&x.output.joint_error)).into_dyn(),
+        ),
+        (
+            "joint_surfaces",
+            rows(s, |x| vec_j(&x.output.joint_surface)).into_dyn(),
+        ),
+        ("head_error", column(s, |x| x.output.head_error).into_dyn()),
+        (
+            "head_surface",
+            column(s, |x| x.output.head_surface).into_dyn(),
+        ),
+        (
+            "theta_ref",
+            column(s, |x| x.output.heading.theta).into_dyn(),
+        ),
+        (
+            "cross_track",
+            column(s, |x| x.output.heading.frame.cross_track).into_dyn(),
+        ),
+        (
+            "along_track",
+            column(s, |x| x.output.heading.frame.along_track).into_dyn(),
+        ),
+        ("beta_sum", column(s, |x| x.output.beta_sum).into_dyn()),
+        ("link_positions", links.into_dyn()),
+    ];
+    let summary = result.summary();
+    Series {
+        arrays,
+        // A summary of finite floats and options always serialises.
+        summary_json: serde_json::to_string(&summary).unwrap_or_default(),
+        summary_text: summary.to_string(),
+        error: result.outcome.err(),
+    }
 }
 
-fn simulate_n<'py, const N: usize, const J: usize, const D: usize>(
-    py: Python<'py>,
-    text: &str,
-) -> PyResult<RunOutput<'py>> {
+/// A parsed scenario waiting to run, and then its result: type-erased over `N` so that a batch
+/// may mix robot sizes.
+trait Job: Send + Sync {
+    /// Runs the scenario and collects its series (pure Rust: called with the GIL released,
+    /// possibly on a rayon thread).
+    fn run(&self) -> Series;
+}
+
+struct TypedJob<const N: usize, const J: usize, const D: usize> {
+    scenario: Scenario<N, J, D>,
+    plant: Snake<N, J, D>,
+}
+
+impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
+    fn run(&self) -> Series {
+        series(&self.plant, &run(&self.scenario))
+    }
+}
+
+/// The hand-over to Python: `(arrays, summary_json, summary_text, error)`.
+fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
+    let arrays = PyDict::new(py);
+    for (name, array) in series.arrays {
+        arrays.set_item(name, array.into_pyarray(py))?;
+    }
+    Ok((
+        arrays,
+        series.summary_json,
+        series.summary_text,
+        series.error.map(to_py_err),
+    ))
+}
+
+fn job<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<Box<dyn Job>> {
     let scenario = parse::<N, J, D>(text)?;
     let plant = Snake::<N, J, D>::new(scenario.robot).map_err(to_py_err)?;
-    let result = py.detach(|| run(&scenario));
-    let summary = result.summary();
-    let summary_json = serde_json::to_string(&summary)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    Ok((
-        arrays(py, &plant, &result)?,
-        summary_json,
-        summary.to_string(),
-        result.outcome.err().map(to_py_err),
-    ))
+    Ok(Box::new(TypedJob { scenario, plant }))
+}
+
+/// Parses and validates a scenario (dict or JSON text) into a job.
+fn make_job(scenario: &Bound<'_, PyAny>) -> PyResult<Box<dyn Job>> {
+    let text = scenario_text(scenario)?;
+    dispatch!(links_of_json(&text)?, job(&text))
 }
 
 /// Runs a scenario (dict or JSON text) to its end or to its failure, with the GIL released.
@@ -136,6 +167,47 @@ pub(crate) fn simulate_raw<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
 ) -> PyResult<RunOutput<'py>> {
-    let text = scenario_text(scenario)?;
-    dispatch!(links_of_json(&text)?, simulate_n(py, &text))
+    let job = make_job(scenario)?;
+    let series = py.detach(|| job.run());
+    output(py, series)
+}
+
+/// Runs many scenarios in parallel on `threads` rayon threads (default: one per core), with
+/// the GIL released; returns their outputs in order. Every scenario is validated before any
+/// runs: a bad one raises `ConfigError` naming its index.
+#[pyfunction]
+#[pyo3(signature = (scenarios, threads = None))]
+pub(crate) fn simulate_batch_raw<'py>(
+    py: Python<'py>,
+    scenarios: Vec<Bound<'py, PyAny>>,
+    threads: Option<usize>,
+) -> PyResult<Vec<RunOutput<'py>>> {
+    if threads == Some(0) {
+        return Err(config_err("threads", "`threads` must be >= 1".to_owned()));
+    }
+    let jobs = scenarios
+        .iter()
+        .enumerate()
+        .map(|(i, scenario)| make_job(scenario).map_err(|e| with_index(py, e, i)))
+        .collect::<PyResult<Vec<_>>>()?;
+    let pool = ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("could not start the thread pool: {e}")))?;
+    let all: Vec<Series> =
+        py.detach(|| pool.install(|| jobs.par_iter().map(|job| job.run()).collect()));
+    all.into_iter().map(|series| output(py, series)).collect()
+}
+
+/// The same error, its message prefixed with the index of the scenario it came from.
+fn with_index(py: Python<'_>, error: PyErr, index: usize) -> PyErr {
+    if !error.is_instance_of::<ConfigError>(py) {
+        return error;
+    }
+    let value = error.value(py);
+    let field = value
+        .getattr("field")
+        .ok()
+        .and_then(|f| f.extract::<String>().ok());
+    ConfigError::new_err((format!("scenarios[{index}]: {value}"), field))
 }
