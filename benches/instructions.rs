@@ -4,7 +4,8 @@
 
 use nalgebra::SVector;
 use snakepf::{
-    Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Snake, rk4_step,
+    Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Snake,
+    closed_loop_rate, rk4_step,
 };
 use std::hint::black_box;
 
@@ -63,14 +64,7 @@ fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>() {
     };
     for _ in 0..REPEATS {
         let next = rk4_step(1.5, black_box(&x), 1e-3, |t, s| {
-            let out = controller.evaluate(t, &s.plant.q, &s.plant.qd, &s.compensator)?;
-            Ok(LoopState {
-                plant: plant.plant_rate(&s.plant, &out.torques)?,
-                compensator: Compensator {
-                    phi_o: s.compensator.phi_o_dot,
-                    phi_o_dot: out.phi_o_ddot,
-                },
-            })
+            closed_loop_rate(&plant, &controller, t, s)
         });
         black_box(next.unwrap());
     }

@@ -7,7 +7,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use snakepf::{
     Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Scenario, Snake,
-    rk4_step, simulate,
+    closed_loop_rate, rk4_step, simulate,
 };
 use std::hint::black_box;
 
@@ -90,14 +90,7 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
     group.bench_with_input(BenchmarkId::new("closed_loop_rk4_step", N), &N, |b, _| {
         b.iter(|| {
             rk4_step(1.5, black_box(&x), h, |t, s| {
-                let out = controller.evaluate(t, &s.plant.q, &s.plant.qd, &s.compensator)?;
-                Ok(LoopState {
-                    plant: plant.plant_rate(&s.plant, &out.torques)?,
-                    compensator: Compensator {
-                        phi_o: s.compensator.phi_o_dot,
-                        phi_o_dot: out.phi_o_ddot,
-                    },
-                })
+                closed_loop_rate(&plant, &controller, t, s)
             })
         })
     });

@@ -69,7 +69,7 @@ pub use params::{Friction, RobotParams};
 pub use pfl::{MetricBlocks, PartialLinearization};
 pub use simulate::{
     ControlMode, InitialState, Integrator, Limits, LoopState, RunStats, Sample, Scenario,
-    SimulationConfig, simulate,
+    SimulationConfig, closed_loop_rate, simulate,
 };
 pub use summary::{Summary, SummaryBuilder};
 

@@ -442,15 +442,7 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
                 Some(output) => output,
                 None => evaluate(ts, s)?,
             };
-            Ok(LoopState {
-                plant: plant
-                    .plant_rate(&s.plant, &output.torques)
-                    .map_err(|e| in_time(e, ts))?,
-                compensator: Compensator {
-                    phi_o: s.compensator.phi_o_dot,
-                    phi_o_dot: output.phi_o_ddot,
-                },
-            })
+            loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts))
         };
 
         match sim.integrator {
@@ -514,6 +506,34 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
         }
         t = next_event;
     }
+}
+
+/// The closed loop's right-hand side `ẋ` at `(t, x)` with the controller evaluated there: the
+/// plant under the controller's torques, and the compensator driven by its `φ̈_o`
+/// (continuous-time control, as in the paper).
+pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    controller: &Controller<N, J, D>,
+    t: f64,
+    x: &LoopState<D>,
+) -> Result<LoopState<D>, SnakeError> {
+    let output = controller.evaluate(t, &x.plant.q, &x.plant.qd, &x.compensator)?;
+    loop_rate(plant, x, &output)
+}
+
+/// `ẋ` for a given control output (held or live).
+fn loop_rate<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    x: &LoopState<D>,
+    output: &ControlOutput<J>,
+) -> Result<LoopState<D>, SnakeError> {
+    Ok(LoopState {
+        plant: plant.plant_rate(&x.plant, &output.torques)?,
+        compensator: Compensator {
+            phi_o: x.compensator.phi_o_dot,
+            phi_o_dot: output.phi_o_ddot,
+        },
+    })
 }
 
 /// Attaches the simulation time to an error raised by a model or controller evaluation.
