@@ -471,3 +471,32 @@ fn gait_reference_matches_the_formula() {
         }
     }
 }
+
+#[test]
+fn too_large_a_step_and_extreme_friction_are_reported_with_time_and_quantity() {
+    let mut coarse = Paper::paper();
+    coarse.simulation.duration = 50.0;
+    coarse.simulation.integrator = Integrator::Rk4 { step: 0.25 };
+    coarse.simulation.output_interval = 0.25;
+    let mut sticky = Paper::paper();
+    sticky.simulation.duration = 5.0;
+    sticky.robot.cn = 1e7;
+    sticky.robot.ct = 1e6;
+    for (name, scenario) in [("step 0.25 s", coarse), ("c_n = 1e7", sticky)] {
+        let result = run(&scenario);
+        match result.outcome {
+            Err(SnakeError::Diverged { time, quantity, .. }) => {
+                assert!(
+                    time > 0.0 && time <= scenario.simulation.duration,
+                    "{name}: t = {time}"
+                );
+                assert!(!quantity.is_empty());
+                assert!(
+                    !result.samples.is_empty() && result.samples.last().unwrap().t <= time,
+                    "{name}"
+                );
+            }
+            other => panic!("{name}: expected a divergence, got {other:?}"),
+        }
+    }
+}

@@ -271,3 +271,46 @@ fn link_velocities_are_time_derivatives_of_positions() {
     assert!((head.x - pos[(5, 0)] - l * theta[5].cos()).abs() < 1e-12);
     assert!((head.y - pos[(5, 1)] - l * theta[5].sin()).abs() < 1e-12);
 }
+
+/// Forward dynamics is backward stable even when the link inertia is tiny against `m l²`
+/// (nearly point-like links make `M_θ` ill-conditioned, worst when the chain is straight):
+/// `G q̈ + h` reproduces the torques to rounding level.
+fn backward_stable<const N: usize, const J: usize, const D: usize>(seed: u64) {
+    let mut rng = Rng::new(seed);
+    for ratio in [1e-4, 1e-3, 1e-2, 0.099, 0.101, 0.32, 1.0] {
+        let params = snakepf::RobotParams {
+            n_links: N,
+            link_mass: 2.0,
+            half_length: 0.5,
+            link_inertia: ratio * 2.0 * 0.25,
+            ct: 1.0,
+            cn: 10.0,
+        };
+        let robot = Snake::<N, J, D>::new(params).unwrap();
+        for trial in 0..10 {
+            let q = if trial == 0 {
+                SVector::<f64, D>::zeros()
+            } else {
+                rng.vector::<D>(-0.3, 0.3)
+            };
+            let qd = rng.vector::<D>(-1.0, 1.0);
+            let torques = rng.vector::<J>(-1.0, 1.0);
+            let qdd = robot.forward_dynamics(&q, &qd, &torques).unwrap();
+            let tau = robot.inverse_dynamics(&q, &qd, &qdd);
+            let expected = SVector::<f64, D>::from_fn(|i, _| if i < J { torques[i] } else { 0.0 });
+            let scale = robot.bias_force(&q, &qd).amax().max(torques.amax());
+            let residual = (tau - expected).amax() / scale;
+            assert!(
+                residual < 1e-11,
+                "N={N}, J/(ml²)={ratio}: residual {residual:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn forward_dynamics_is_backward_stable_for_thin_links() {
+    backward_stable::<4, 3, 6>(41);
+    backward_stable::<10, 9, 12>(42);
+    backward_stable::<20, 19, 22>(43);
+}

@@ -169,3 +169,31 @@ def test_other_sizes_run(n: int) -> None:
     result = sp.simulate(scenario)
     assert result.q.shape == (41, n + 2)
     assert np.isfinite(result.q).all()
+
+
+def test_threads_stepping_controllers_and_simulating_agree_with_sequential_runs(short_paper) -> None:
+    rng = np.random.default_rng(9)
+    states = [(rng.uniform(-0.5, 0.5, 6), rng.uniform(-0.5, 0.5, 6)) for _ in range(500)]
+
+    def control_run() -> np.ndarray:
+        controller = sp.Controller(short_paper)
+        return np.array([controller.step(0.001 * k, q, qd) for k, (q, qd) in enumerate(states)])
+
+    expected_torques = control_run()
+    expected_run = sp.simulate(short_paper)
+    outputs: dict = {}
+
+    def work(key: int) -> None:
+        outputs[key] = control_run() if key % 2 else sp.simulate(short_paper)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(outputs) == 8
+    for key, value in outputs.items():
+        if key % 2:
+            assert np.array_equal(value, expected_torques)
+        else:
+            assert np.array_equal(value.q, expected_run.q)
