@@ -105,123 +105,90 @@ pub(crate) fn apply_link_inertia<const N: usize, const J: usize>(
     x * inertia + (sin.component_mul(&v.column(0)) + cos.component_mul(&v.column(1))) * ml2
 }
 
-/// The link-space inertia `M_θ = J I + m l² (S V S + C V C)`, factored for `O(N)` solves.
-///
-/// With `U = [S Aᵀ, C Aᵀ]`, `M_θ = J I + m l² U blockdiag(L⁻¹, L⁻¹) Uᵀ`, so by the Woodbury
-/// identity `M_θ⁻¹ r = (r − U y)/J` where `(J/(m l²) blockdiag(L, L) + UᵀU) y = Uᵀ r`. Grouping
-/// `y` per joint makes that matrix block tridiagonal with 2 × 2 blocks
+/// `M_θ⁻¹ r` in `O(N)`, one pass: with `U = [S Aᵀ, C Aᵀ]`, `M_θ = J I + m l² U blockdiag(L⁻¹, L⁻¹) Uᵀ`,
+/// so `M_θ⁻¹ r = (r − U y)/J` where `(J/(m l²) blockdiag(L, L) + UᵀU) y = Uᵀ r`. Grouping `y`
+/// per joint makes that matrix block tridiagonal with 2 × 2 blocks
 /// `(2J/(m l²)) I + E_k + E_{k+1}` on the diagonal and `−(J/(m l²)) I + E_{k+1}` beside it,
 /// `E_i = (sin θ_i, cos θ_i)ᵀ(sin θ_i, cos θ_i)`; it is symmetric positive definite, so block
-/// Gaussian elimination without pivoting is stable. The division by `J` in the last step is
-/// not backward stable when `J ≪ m l²` (a nearly straight chain of nearly point-like links
-/// makes `M_θ` ill-conditioned: the relative residual grows like `10⁻¹⁵ N/(J/(m l²))`, about
-/// `10⁻⁸` at `N = 20`, `J/(m l²) = 10⁻³`). Below [`REFINE_BELOW`], [`LinkInertia::solve`]
-/// therefore adds one step of iterative refinement, which brings the residual back to rounding
-/// level; uniform rods (`J/(m l²) = 1/3`) do not need it.
-/// `J/(m l²)` below which [`LinkInertia::solve`] refines its solution.
-pub(crate) const REFINE_BELOW: f64 = 0.1;
-
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LinkInertia<'a, const N: usize, const J: usize> {
+/// Gaussian elimination without pivoting is stable. `None` if a pivot block is singular
+/// (non-finite input).
+fn solve_link_inertia_once<const N: usize, const J: usize>(
     inertia: f64,
     ml2: f64,
-    sin: &'a SVector<f64, N>,
-    cos: &'a SVector<f64, N>,
-    /// Inverses of the eliminated diagonal blocks.
-    pivots_inv: [Matrix2<f64>; J],
-    /// Off-diagonal blocks `(k, k+1)` (symmetric; also `(k+1, k)`).
-    couplings: [Matrix2<f64>; J],
+    sin: &SVector<f64, N>,
+    cos: &SVector<f64, N>,
+    r: &SVector<f64, N>,
+) -> Option<SVector<f64, N>> {
+    let ratio = inertia / ml2;
+    let outer = |i: usize| {
+        let (s, c) = (sin[i], cos[i]);
+        Matrix2::new(s * s, s * c, s * c, c * c)
+    };
+    // Forward elimination: pivots P_k and the reduced right-hand sides z_k.
+    let mut pivots_inv = [Matrix2::<f64>::zeros(); J];
+    let mut z = [Vector2::<f64>::zeros(); J];
+    let mut coupling_prev = Matrix2::<f64>::zeros(); // block (k−1, k)
+    for k in 0..J {
+        let (e_k, e_next) = (outer(k), outer(k + 1));
+        let rhs_k = Vector2::new(
+            sin[k] * r[k] + sin[k + 1] * r[k + 1],
+            cos[k] * r[k] + cos[k + 1] * r[k + 1],
+        );
+        let mut pivot = Matrix2::identity() * (2.0 * ratio) + e_k + e_next;
+        let mut rhs = rhs_k;
+        if k > 0 {
+            // Block (k, k−1) is the transpose of (k−1, k); both are symmetric here.
+            let factor = coupling_prev * pivots_inv[k - 1];
+            pivot -= factor * coupling_prev;
+            rhs -= factor * z[k - 1];
+        }
+        pivots_inv[k] = pivot.try_inverse()?;
+        z[k] = rhs;
+        coupling_prev = Matrix2::identity() * -ratio + e_next;
+    }
+    // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}), B_k the block (k, k+1).
+    let mut y = [Vector2::<f64>::zeros(); J];
+    for k in (0..J).rev() {
+        let mut rhs = z[k];
+        if k + 1 < J {
+            let coupling = Matrix2::identity() * -ratio + outer(k + 1);
+            rhs -= coupling * y[k + 1];
+        }
+        y[k] = pivots_inv[k] * rhs;
+    }
+    // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
+    Some(SVector::<f64, N>::from_fn(|i, _| {
+        let mut acc = Vector2::zeros();
+        if i > 0 {
+            acc += y[i - 1];
+        }
+        if i < J {
+            acc += y[i];
+        }
+        (r[i] - (sin[i] * acc.x + cos[i] * acc.y)) / inertia
+    }))
 }
 
-impl<'a, const N: usize, const J: usize> LinkInertia<'a, N, J> {
-    /// Factors `M_θ` at the link angles with sines `sin` and cosines `cos`; `None` if a pivot
-    /// block is singular (non-finite input).
-    pub(crate) fn factor(
-        inertia: f64,
-        ml2: f64,
-        sin: &'a SVector<f64, N>,
-        cos: &'a SVector<f64, N>,
-    ) -> Option<Self> {
-        let ratio = inertia / ml2;
-        let outer = |i: usize| {
-            let (s, c) = (sin[i], cos[i]);
-            Matrix2::new(s * s, s * c, s * c, c * c)
-        };
-        let mut pivots_inv = [Matrix2::<f64>::zeros(); J];
-        let mut couplings = [Matrix2::<f64>::zeros(); J];
-        for k in 0..J {
-            let mut pivot = Matrix2::identity() * (2.0 * ratio) + outer(k) + outer(k + 1);
-            if k > 0 {
-                pivot -= couplings[k - 1] * pivots_inv[k - 1] * couplings[k - 1];
-            }
-            pivots_inv[k] = pivot.try_inverse()?;
-            couplings[k] = Matrix2::identity() * -ratio
-                + if k + 1 < J {
-                    outer(k + 1)
-                } else {
-                    Matrix2::zeros()
-                };
-        }
-        Some(Self {
-            inertia,
-            ml2,
-            sin,
-            cos,
-            pivots_inv,
-            couplings,
-        })
-    }
+/// `J/(m l²)` below which [`solve_link_inertia`] refines its solution.
+pub(crate) const REFINE_BELOW: f64 = 0.1;
 
-    /// `M_θ x`.
-    pub(crate) fn apply(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
-        apply_link_inertia::<N, J>(self.inertia, self.ml2, self.sin, self.cos, x)
+/// `M_θ⁻¹ r` in `O(N)` (see [`solve_link_inertia_once`]). The last step of the Woodbury solve
+/// divides by `J`, which is not backward stable when `J ≪ m l²` (a nearly straight chain of
+/// nearly point-like links makes `M_θ` ill-conditioned: the relative residual grows like
+/// `10⁻¹⁵ N/(J/(m l²))`, about `10⁻⁸` at `N = 20`, `J/(m l²) = 10⁻³`). Below [`REFINE_BELOW`]
+/// one step of iterative refinement brings the residual back to rounding level; uniform rods
+/// (`J/(m l²) = 1/3`) do not need it and pay nothing. `None` for non-finite input.
+pub(crate) fn solve_link_inertia<const N: usize, const J: usize>(
+    inertia: f64,
+    ml2: f64,
+    sin: &SVector<f64, N>,
+    cos: &SVector<f64, N>,
+    r: &SVector<f64, N>,
+) -> Option<SVector<f64, N>> {
+    let x = solve_link_inertia_once::<N, J>(inertia, ml2, sin, cos, r)?;
+    if inertia >= REFINE_BELOW * ml2 {
+        return Some(x);
     }
-
-    /// `M_θ⁻¹ r` by the Woodbury solve, without refinement.
-    fn solve_once(&self, r: &SVector<f64, N>) -> SVector<f64, N> {
-        let (sin, cos) = (self.sin, self.cos);
-        // Forward elimination of the right-hand side Uᵀ r.
-        let mut z = [Vector2::<f64>::zeros(); J];
-        for k in 0..J {
-            z[k] = Vector2::new(
-                sin[k] * r[k] + sin[k + 1] * r[k + 1],
-                cos[k] * r[k] + cos[k + 1] * r[k + 1],
-            );
-            if k > 0 {
-                z[k] -= self.couplings[k - 1] * (self.pivots_inv[k - 1] * z[k - 1]);
-            }
-        }
-        // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}).
-        let mut y = [Vector2::<f64>::zeros(); J];
-        for k in (0..J).rev() {
-            let rhs = if k + 1 < J {
-                z[k] - self.couplings[k] * y[k + 1]
-            } else {
-                z[k]
-            };
-            y[k] = self.pivots_inv[k] * rhs;
-        }
-        // (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
-        SVector::<f64, N>::from_fn(|i, _| {
-            let mut acc = Vector2::zeros();
-            if i > 0 {
-                acc += y[i - 1];
-            }
-            if i < J {
-                acc += y[i];
-            }
-            (r[i] - (sin[i] * acc.x + cos[i] * acc.y)) / self.inertia
-        })
-    }
-
-    /// `M_θ⁻¹ r` in `O(N)`, with one step of iterative refinement when `J/(m l²)` is below
-    /// [`REFINE_BELOW`].
-    pub(crate) fn solve(&self, r: &SVector<f64, N>) -> SVector<f64, N> {
-        let x = self.solve_once(r);
-        if self.inertia < REFINE_BELOW * self.ml2 {
-            x + self.solve_once(&(r - self.apply(&x)))
-        } else {
-            x
-        }
-    }
+    let residual = r - apply_link_inertia::<N, J>(inertia, ml2, sin, cos, &x);
+    Some(x + solve_link_inertia_once::<N, J>(inertia, ml2, sin, cos, &residual)?)
 }

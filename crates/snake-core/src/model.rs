@@ -9,7 +9,7 @@
 //! friction force and forward dynamics are all `O(N)`; only the matrices themselves (the metric,
 //! its derivatives, the Christoffel symbols, the damping matrix) cost `O(N²)` and more.
 
-use crate::chain::{LinkInertia, Pair, apply_k, apply_kt, apply_v};
+use crate::chain::{Pair, apply_k, apply_kt, apply_v, solve_link_inertia};
 use crate::error::SnakeError;
 use crate::params::RobotParams;
 use nalgebra::{Cholesky, SMatrix, SVector, Vector2};
@@ -305,10 +305,14 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             ahead - behind
         });
         let rhs = link_torques - self.link_coriolis(&ls) - diss_theta;
-        let theta_ddot =
-            LinkInertia::<N, J>::factor(self.params.link_inertia, self.ml2(), &ls.sin, &ls.cos)
-                .ok_or(SnakeError::NotPositiveDefinite)?
-                .solve(&rhs);
+        let theta_ddot = solve_link_inertia::<N, J>(
+            self.params.link_inertia,
+            self.ml2(),
+            &ls.sin,
+            &ls.cos,
+            &rhs,
+        )
+        .ok_or(SnakeError::NotPositiveDefinite)?;
         let mut qdd = SVector::<f64, D>::zeros();
         for i in 0..J {
             qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
