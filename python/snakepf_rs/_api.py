@@ -195,12 +195,14 @@ def simulate_batch(
     if errors not in ("raise", "return"):
         raise ConfigError(f"errors must be 'raise' or 'return', got {errors!r}", "errors")
     scenarios = list(scenarios)
-    for index, scenario in enumerate(scenarios):  # fail fast, before any chunk runs
-        try:
-            _rs.validate_scenario_json(scenario)
-        except ConfigError as error:
-            raise ConfigError(f"scenarios[{index}]: {error}", error.field) from None
     size = len(scenarios) if progress is None else (chunk_size or 4 * (threads or os.cpu_count() or 1))
+    if size < len(scenarios):
+        # Chunked: fail fast, before any chunk runs (one call validates a whole chunk itself).
+        for index, scenario in enumerate(scenarios):
+            try:
+                _rs.validate_scenario_json(scenario)
+            except ConfigError as error:
+                raise ConfigError(f"scenarios[{index}]: {error}", error.field) from None
     results: List[Union[SimulationResult, SimulationError]] = []
     for start in range(0, len(scenarios), max(size, 1)):
         chunk = scenarios[start : start + max(size, 1)]

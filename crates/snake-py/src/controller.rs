@@ -33,29 +33,23 @@ pub(crate) trait DynController: Send + Sync {
     fn reset(&mut self, compensator: Compensator) -> PyResult<()>;
 }
 
-/// The core controller for one `N`.
-struct TypedController<const N: usize, const J: usize, const D: usize> {
-    controller: CoreController<N, J, D>,
-}
-
-impl<const N: usize, const J: usize, const D: usize> TypedController<N, J, D> {
-    fn output(
-        &mut self,
-        t: f64,
-        q: Arg<'_, '_>,
-        qd: Arg<'_, '_>,
-        dt: f64,
-    ) -> PyResult<ControlOutput<J>> {
-        let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
-        finite("t", t)?;
-        if finite("dt", dt)? < 0.0 {
-            return Err(config_err("dt", format!("`dt` must be >= 0, got {dt}")));
-        }
-        self.controller.step(t, &q, &qd, dt).map_err(to_py_err)
+/// One sampled step of `controller` from Python arguments, validated.
+fn measured_step<const N: usize, const J: usize, const D: usize>(
+    controller: &mut CoreController<N, J, D>,
+    t: f64,
+    q: Arg<'_, '_>,
+    qd: Arg<'_, '_>,
+    dt: f64,
+) -> PyResult<ControlOutput<J>> {
+    let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
+    finite("t", t)?;
+    if finite("dt", dt)? < 0.0 {
+        return Err(config_err("dt", format!("`dt` must be >= 0, got {dt}")));
     }
+    controller.step(t, &q, &qd, dt).map_err(to_py_err)
 }
 
-impl<const N: usize, const J: usize, const D: usize> DynController for TypedController<N, J, D> {
+impl<const N: usize, const J: usize, const D: usize> DynController for CoreController<N, J, D> {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -64,7 +58,7 @@ impl<const N: usize, const J: usize, const D: usize> DynController for TypedCont
         qd: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1(&self.output(t, q, qd, dt)?.torques).into_pyarray(py))
+        Ok(to_array1(&measured_step(self, t, q, qd, dt)?.torques).into_pyarray(py))
     }
     fn step_diagnostics<'py>(
         &mut self,
@@ -74,15 +68,14 @@ impl<const N: usize, const J: usize, const D: usize> DynController for TypedCont
         qd: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        output_dict(py, &self.output(t, q, qd, dt)?)
+        output_dict(py, &measured_step(self, t, q, qd, dt)?)
     }
     fn compensator(&self) -> Compensator {
-        self.controller.compensator()
+        CoreController::compensator(self)
     }
     fn reset(&mut self, compensator: Compensator) -> PyResult<()> {
-        let config = *self.controller.config();
-        let robot = *self.controller.nominal_model().params();
-        self.controller = CoreController::new(robot, config, compensator).map_err(to_py_err)?;
+        *self = CoreController::new(*self.nominal_model().params(), *self.config(), compensator)
+            .map_err(to_py_err)?;
         Ok(())
     }
 }
@@ -138,7 +131,7 @@ fn build<const N: usize, const J: usize, const D: usize>(
         (ControlMode::Continuous, Integrator::Rk4 { step }) => step,
         (ControlMode::Continuous, Integrator::DormandPrince { max_step, .. }) => max_step,
     };
-    Ok((Box::new(TypedController { controller }), period))
+    Ok((Box::new(controller), period))
 }
 
 /// The path-following controller of a scenario (its `robot` geometry, `controller` gains and
