@@ -52,14 +52,51 @@ pub fn scenario_from_json<const N: usize, const J: usize, const D: usize>(
     validated(from_json(text)?)
 }
 
-/// Any schema type from TOML, with the failing field's path in the error.
+/// Any schema type from TOML, with the failing field's path in the error and, where the TOML
+/// parser knows it, the line and column in `text`.
 pub fn from_toml<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
-    let deserializer = toml::Deserializer::parse(text)
-        .map_err(|e| parse_error(String::new(), e.message().to_owned()))?;
+    let located = |e: toml::de::Error| match e.span() {
+        Some(span) => {
+            let (line, column) = line_and_column(text, span.start);
+            format!("line {line}, column {column}: {}", e.message())
+        }
+        None => e.message().to_owned(),
+    };
+    let deserializer =
+        toml::Deserializer::parse(text).map_err(|e| parse_error(String::new(), located(e)))?;
     serde_path_to_error::deserialize(deserializer).map_err(|e| {
         let path = e.path().to_string();
-        parse_error(path, e.into_inner().message().to_owned())
+        parse_error(path, located(e.into_inner()))
     })
+}
+
+/// The 1-based line and column (in characters) of byte `offset` of `text`.
+fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
+    let (mut line, mut column) = (1, 1);
+    for (_, c) in text.char_indices().take_while(|&(i, _)| i < offset) {
+        (line, column) = if c == '\n' {
+            (line + 1, 1)
+        } else {
+            (line, column + 1)
+        };
+    }
+    (line, column)
+}
+
+/// Any schema type from a JSON value already in memory (a binding's dict, converted): errors
+/// name the field's path and quote no line or column (the user wrote no JSON text).
+pub fn from_json_value<T: DeserializeOwned>(value: serde_json::Value) -> Result<T, ScenarioError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        parse_error(path, e.into_inner().to_string())
+    })
+}
+
+/// Parses and validates a scenario from a JSON value.
+pub fn scenario_from_json_value<const N: usize, const J: usize, const D: usize>(
+    value: serde_json::Value,
+) -> Result<Scenario<N, J, D>, ScenarioError> {
+    validated(from_json_value(value)?)
 }
 
 /// Any schema type from JSON, with the failing field's path in the error.
@@ -73,6 +110,44 @@ pub fn from_json<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
         .end()
         .map_err(|e| parse_error(String::new(), e.to_string()))?;
     Ok(value)
+}
+
+/// The JSON Schema (draft 2020-12) of a scenario document, generated from the Rust types: every
+/// field with its description (unit, valid range, default), which fields are required (only
+/// `robot` and its fields), and every variant's spelling. Lists whose length depends on the
+/// number of links `N` say so in their description.
+pub fn scenario_schema() -> serde_json::Value {
+    let mut schema = schemars::schema_for!(Scenario<4, 3, 6>).to_value();
+    schema["title"] = "snakepf scenario".into();
+    schema["description"] = "A closed-loop run of a planar snake robot under sliding-mode \
+        path-following control: the robot, the controller, the initial state and the \
+        simulation settings. Only `robot` is required; every other section and field takes \
+        the value of the paper's scenario. Lists of one value per joint have N - 1 entries, \
+        state vectors N + 2; the defaults shown for them are those of N = 4."
+        .into();
+    plain_descriptions(&mut schema);
+    schema
+}
+
+/// Rust doc links (`` [`Name`] ``) read as plain code in a schema.
+fn plain_descriptions(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for (key, child) in map.iter_mut() {
+                match child {
+                    serde_json::Value::String(text) if key == "description" => {
+                        *text = text
+                            .replace("[`", "`")
+                            .replace("`]", "`")
+                            .replace('\n', " ");
+                    }
+                    _ => plain_descriptions(child),
+                }
+            }
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(plain_descriptions),
+        _ => {}
+    }
 }
 
 /// A scenario as TOML.

@@ -318,10 +318,14 @@ fn singular_compensator_is_an_error_not_an_infinity() {
 
 #[test]
 fn adaptive_step_collapse_is_reported() {
-    // The discontinuous sign law with an absurdly tight tolerance: the adaptive solver's step
-    // collapses at the switching surface, and the run says so instead of crawling.
+    // A nearly discontinuous law (tanh with a boundary layer of 1e-12) with an absurdly tight
+    // tolerance: the adaptive solver's step collapses at the switching surface, and the run
+    // says so instead of crawling.
     let mut scenario = Paper::paper();
     scenario.simulation.duration = 10.0;
+    scenario.controller.switching = Switching::Tanh {
+        boundary_layer: 1e-12,
+    };
     scenario.simulation.integrator = Integrator::DormandPrince {
         rtol: 1e-13,
         atol: 1e-15,
@@ -333,6 +337,26 @@ fn adaptive_step_collapse_is_reported() {
         matches!(outcome, Err(SnakeError::Diverged { quantity, .. }) if quantity.contains("step")),
         "{outcome:?}"
     );
+}
+
+#[test]
+fn sign_switching_with_the_adaptive_integrator_is_refused_in_continuous_mode() {
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 1.0;
+    scenario.simulation.integrator = Integrator::dormand_prince();
+    let error = scenario.validate().unwrap_err();
+    assert_eq!(
+        error.field_path().map(|f| f.to_string()).as_deref(),
+        Some("simulation.integrator")
+    );
+    assert!(
+        error.to_string().contains("discontinuous `sign`"),
+        "{error}"
+    );
+    // Sampled control holds the law between instants: the adaptive integrator then works.
+    scenario.simulation.control = ControlMode::Sampled { period: 0.01 };
+    let result = run(&scenario);
+    assert!(result.outcome.is_ok(), "{:?}", result.outcome);
 }
 
 #[test]
@@ -368,15 +392,15 @@ fn invalid_scenarios_name_the_field() {
         ),
         (
             Box::new(|s| s.controller.gait.amplitude = 0.0),
-            "gait.amplitude",
+            "controller.gait.amplitude",
         ),
         (
             Box::new(|s| s.controller.joint_control.k[1] = -2.0),
-            "controller.joint_control.k",
+            "controller.joint_control.k[1]",
         ),
         (
             Box::new(|s| s.controller.joint_control.gamma[0] = f64::INFINITY),
-            "controller.joint_control.gamma",
+            "controller.joint_control.gamma[0]",
         ),
         (
             Box::new(|s| s.controller.joint_control.torque_limit = Some(0.0)),
@@ -396,11 +420,11 @@ fn invalid_scenarios_name_the_field() {
                     boundary_layer: -1.0,
                 }
             }),
-            "switching.boundary_layer",
+            "controller.switching.tanh.boundary_layer",
         ),
         (
             Box::new(|s| s.controller.guidance.look_ahead = f64::NAN),
-            "guidance.look_ahead",
+            "controller.guidance.look_ahead",
         ),
         (
             Box::new(|s| {
@@ -409,9 +433,9 @@ fn invalid_scenarios_name_the_field() {
                     to: [1.0, 1.0],
                 }
             }),
-            "guidance.path.to",
+            "controller.guidance.path.straight.to",
         ),
-        (Box::new(|s| s.initial.q[2] = f64::NAN), "initial.q"),
+        (Box::new(|s| s.initial.q[2] = f64::NAN), "initial.q[2]"),
         (
             Box::new(|s| s.simulation.duration = 0.0),
             "simulation.duration",
@@ -422,7 +446,7 @@ fn invalid_scenarios_name_the_field() {
         ),
         (
             Box::new(|s| s.simulation.integrator = Integrator::Rk4 { step: -1e-3 }),
-            "simulation.integrator.step",
+            "simulation.integrator.rk4.step",
         ),
         (
             Box::new(|s| s.simulation.control = ControlMode::Sampled { period: 0.03 }),
@@ -430,7 +454,7 @@ fn invalid_scenarios_name_the_field() {
         ),
         (
             Box::new(|s| s.simulation.control = ControlMode::Sampled { period: 0.0125 }),
-            "simulation.control.period",
+            "simulation.control.sampled.period",
         ),
         (
             Box::new(|s| s.simulation.limits.max_steps = 10),
@@ -441,7 +465,11 @@ fn invalid_scenarios_name_the_field() {
         let mut scenario = Paper::paper();
         mutate(&mut scenario);
         match scenario.validate() {
-            Err(SnakeError::InvalidParameter { field: got, .. }) => assert_eq!(got, field),
+            Err(error) => assert_eq!(
+                error.field_path().map(|f| f.to_string()).as_deref(),
+                Some(field),
+                "{error}"
+            ),
             other => panic!("expected an error naming {field}, got {other:?}"),
         }
         assert!(run(&scenario).outcome.is_err() && run(&scenario).samples.is_empty());

@@ -5,12 +5,15 @@
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SnakeError {
-    /// A configuration value is out of its valid range. `field` is the path of the value in the
-    /// configuration (e.g. `"robot.link_mass"`), `reason` says what is required.
-    #[error("invalid `{field}` = {value}: {reason}")]
+    /// A configuration value is out of its valid range. `field` is the dotted path of the value
+    /// from the scenario's root (e.g. `"robot.link_mass"`, `"controller.joint_control.gamma"`),
+    /// `index` its position when the field is a list; `reason` says what is required.
+    #[error("invalid `{field}{}` = {value}: {reason}", IndexSuffix(*.index))]
     InvalidParameter {
-        /// Path of the offending field in the configuration.
+        /// Dotted path of the offending field from the scenario's root.
         field: &'static str,
+        /// The offending entry when the field is a list (`gamma[2]` is `Some(2)`).
+        index: Option<usize>,
         /// The rejected value (as `f64`; counts are converted).
         value: f64,
         /// What the field must satisfy.
@@ -47,14 +50,95 @@ pub enum SnakeError {
         /// The configured lower bound on `|Σβ_i|`.
         threshold: f64,
     },
+    /// A computation with finite inputs produced a non-finite result (the inputs are so extreme
+    /// that an intermediate quantity overflowed). `quantity` names what overflowed.
+    #[error("`{quantity}` overflowed: the inputs are finite but too large for the computation")]
+    Overflow {
+        /// The quantity that came out non-finite (e.g. `"joint torques"`).
+        quantity: &'static str,
+    },
+    /// A run was stopped from outside (its observer asked it to stop, e.g. on Ctrl-C).
+    #[error("simulation interrupted at t = {time} s")]
+    Interrupted {
+        /// Simulation time when the run stopped, s.
+        time: f64,
+    },
     /// A simulation left the region where its numbers mean anything.
     #[error("simulation diverged at t = {time} s: {quantity} = {value}")]
     Diverged {
         /// Simulation time of the failed check, s.
         time: f64,
-        /// Which quantity failed (e.g. `"q"`, `"qd"`, `"|p_y|"`, `"step size"`).
+        /// Which quantity failed (e.g. `"q"`, `"distance of the CM from the origin |p|"`).
         quantity: &'static str,
         /// Its value (NaN or infinity, or the bound it crossed).
         value: f64,
     },
+}
+
+/// Where an invalid value sits in a configuration: its dotted path from the scenario's root and,
+/// for a list, the entry (`Display`s as `controller.joint_control.gamma[2]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FieldPath {
+    /// Dotted path from the scenario's root.
+    pub path: &'static str,
+    /// The entry of a list.
+    pub index: Option<usize>,
+}
+
+impl core::fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}{}", self.path, IndexSuffix(self.index))
+    }
+}
+
+impl SnakeError {
+    /// The configuration field an [`SnakeError::InvalidParameter`] or
+    /// [`SnakeError::LinkCountMismatch`] names; `None` for the other errors.
+    pub const fn field_path(&self) -> Option<FieldPath> {
+        match *self {
+            Self::InvalidParameter { field, index, .. } => Some(FieldPath { path: field, index }),
+            Self::LinkCountMismatch { .. } => Some(FieldPath {
+                path: "robot.n_links",
+                index: None,
+            }),
+            _ => None,
+        }
+    }
+
+    /// An out-of-range configuration value at the dotted path `field`.
+    pub const fn invalid(field: &'static str, value: f64, reason: &'static str) -> Self {
+        Self::InvalidParameter {
+            field,
+            index: None,
+            value,
+            reason,
+        }
+    }
+
+    /// An out-of-range entry `index` of the list at the dotted path `field`.
+    pub const fn invalid_entry(
+        field: &'static str,
+        index: usize,
+        value: f64,
+        reason: &'static str,
+    ) -> Self {
+        Self::InvalidParameter {
+            field,
+            index: Some(index),
+            value,
+            reason,
+        }
+    }
+}
+
+/// Formats `Some(i)` as `[i]` and `None` as nothing.
+struct IndexSuffix(Option<usize>);
+
+impl core::fmt::Display for IndexSuffix {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self.0 {
+            Some(i) => write!(f, "[{i}]"),
+            None => Ok(()),
+        }
+    }
 }

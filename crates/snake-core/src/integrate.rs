@@ -156,3 +156,70 @@ pub fn dormand_prince_step<S: OdeState>(
     let count = x.fold(0.0, |n, _| n + 1.0);
     Ok((next, libm::sqrt(ratio.fold(0.0, |acc, r| acc + r) / count)))
 }
+
+/// Dormand–Prince 5(4) with step-size control (safety factor 0.9, growth in `[0.2, 5]`): the
+/// state of the step size between calls, and the rule that changes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveStepper {
+    tolerances: Tolerances,
+    min_step: f64,
+    max_step: f64,
+    step: f64,
+}
+
+impl AdaptiveStepper {
+    /// A stepper that tries `first_step` first and keeps its steps in `[min_step, max_step]`
+    /// (s); all three `> 0` (validated by the caller's configuration).
+    pub const fn new(
+        tolerances: Tolerances,
+        min_step: f64,
+        max_step: f64,
+        first_step: f64,
+    ) -> Self {
+        Self {
+            tolerances,
+            min_step,
+            max_step,
+            step: first_step,
+        }
+    }
+
+    /// One attempted step from `(t, x)` that does not pass `until` (s). Returns the new state
+    /// and time if the step met the tolerances, `None` if it was rejected (the next attempt is
+    /// shorter), and [`SnakeError::Diverged`] when the step size falls below `min_step`.
+    pub fn step<S: OdeState>(
+        &mut self,
+        t: f64,
+        x: &S,
+        until: f64,
+        rhs: impl FnMut(f64, &S) -> Result<S, SnakeError>,
+    ) -> Result<Option<(S, f64)>, SnakeError> {
+        let remaining = until - t;
+        let h = self.step.min(remaining);
+        let (candidate, error) = dormand_prince_step(t, x, h, self.tolerances, rhs)?;
+        let accepted = error <= 1.0 && candidate.is_finite();
+        let factor = if error.is_finite() && error > 0.0 {
+            (0.9 * libm::pow(error, -0.2)).clamp(0.2, 5.0)
+        } else if error == 0.0 {
+            5.0
+        } else {
+            0.2
+        };
+        // A step clipped to reach an event does not shrink the steps that follow it.
+        let base = if accepted && h >= remaining {
+            self.step.max(h)
+        } else {
+            h
+        };
+        self.step = (base * factor).min(self.max_step);
+        let reached = if h >= remaining { until } else { t + h };
+        if self.step < self.min_step {
+            return Err(SnakeError::Diverged {
+                time: if accepted { reached } else { t },
+                quantity: "adaptive step size (below simulation.integrator.dormand_prince.min_step)",
+                value: self.step,
+            });
+        }
+        Ok(accepted.then_some((candidate, reached)))
+    }
+}

@@ -55,21 +55,29 @@ pub mod integrate;
 pub mod model;
 pub mod params;
 pub mod pfl;
+pub mod scenario;
+#[cfg(feature = "schemars")]
+mod schema;
 pub mod simulate;
+#[cfg(feature = "serde")]
+mod spelling;
 pub mod summary;
 
 pub use control::{
     Compensator, ControlOutput, Controller, ControllerConfig, Gait, Guidance, HeadControl,
     JointControl, Path, Switching,
 };
-pub use error::SnakeError;
-pub use integrate::{OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step};
+pub use error::{FieldPath, SnakeError};
+pub use integrate::{
+    AdaptiveStepper, OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step,
+};
 pub use model::Snake;
 pub use params::{Friction, RobotParams};
 pub use pfl::{MetricBlocks, PartialLinearization};
+pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
 pub use simulate::{
-    ControlMode, InitialState, Integrator, Limits, LoopState, RunStats, Sample, Scenario,
-    SimulationConfig, closed_loop_rate, simulate,
+    LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate, rollout, simulate,
+    simulate_observed,
 };
 pub use summary::{Summary, SummaryBuilder};
 

@@ -12,16 +12,29 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default, deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct Friction {
-    /// Tangential coefficient `c_t` (along the link), N s/m, `>= 0`.
+    /// Tangential coefficient `c_t` (along the link), N s/m, `>= 0`. Default 1.
     pub ct: f64,
-    /// Normal coefficient `c_n` (across the link), N s/m, `>= 0`.
+    /// Normal coefficient `c_n` (across the link), N s/m, `>= 0`. Default 10.
     pub cn: f64,
 }
 
+impl Default for Friction {
+    /// The paper controller's nominal friction, [`Friction::paper_nominal`].
+    fn default() -> Self {
+        Self::paper_nominal()
+    }
+}
+
 impl Friction {
+    /// The friction the paper's controller assumes (§VI): `ĉ_t = 1`, `ĉ_n = 10` N s/m.
+    pub const fn paper_nominal() -> Self {
+        Self { ct: 1.0, cn: 10.0 }
+    }
+
     /// Checks that both coefficients are finite and non-negative; `ct_field` and `cn_field` are
     /// the names the error gives them (e.g. `"nominal_friction.ct"`).
     pub fn validate(
@@ -41,18 +54,20 @@ impl Friction {
     derive(Serialize, Deserialize),
     serde(deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct RobotParams {
-    /// Number of links `N >= 2` (link 1 is the tail, link `N` the head).
+    /// Number of links `N >= 2` (link 1 is the tail, link `N` the head; the Python bindings
+    /// support 2 to 20). Required, like every field of `robot`.
     pub n_links: usize,
-    /// Mass `m` of each link, kg, `> 0`.
+    /// Mass `m` of each link, kg, `> 0`. Required.
     pub link_mass: f64,
-    /// Half-length `l` of each link, m, `> 0` (a link is `2l` long).
+    /// Half-length `l` of each link, m, `> 0` (a link is `2l` long). Required.
     pub half_length: f64,
-    /// Moment of inertia `J` of each link about its centre of mass, kg m², `> 0`.
+    /// Moment of inertia `J` of each link about its centre of mass, kg m², `> 0`. Required.
     pub link_inertia: f64,
-    /// Tangential ground friction coefficient `c_t`, N s/m, `>= 0`.
+    /// Tangential ground friction coefficient `c_t` of the true ground, N s/m, `>= 0`. Required.
     pub ct: f64,
-    /// Normal ground friction coefficient `c_n`, N s/m, `>= 0`.
+    /// Normal ground friction coefficient `c_n` of the true ground, N s/m, `>= 0`. Required.
     pub cn: f64,
 }
 
@@ -90,11 +105,11 @@ impl RobotParams {
     /// Checks every field; the error names the first invalid one (`robot.<field>`).
     pub fn validate(&self) -> Result<(), SnakeError> {
         if self.n_links < 2 {
-            return Err(SnakeError::InvalidParameter {
-                field: "robot.n_links",
-                value: self.n_links as f64,
-                reason: "a snake robot needs at least 2 links",
-            });
+            return Err(SnakeError::invalid(
+                "robot.n_links",
+                self.n_links as f64,
+                "a snake robot needs at least 2 links",
+            ));
         }
         check_positive("robot.link_mass", self.link_mass)?;
         check_positive("robot.half_length", self.half_length)?;
@@ -108,11 +123,7 @@ pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<(), Snak
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(SnakeError::InvalidParameter {
-            field,
-            value,
-            reason: "must be finite and > 0",
-        })
+        Err(SnakeError::invalid(field, value, "must be finite and > 0"))
     }
 }
 
@@ -121,10 +132,29 @@ pub(crate) fn check_non_negative(field: &'static str, value: f64) -> Result<(), 
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(SnakeError::InvalidParameter {
-            field,
-            value,
-            reason: "must be finite and >= 0",
-        })
+        Err(SnakeError::invalid(field, value, "must be finite and >= 0"))
     }
+}
+
+/// `Ok` if `value` is finite.
+pub(crate) fn check_finite(field: &'static str, value: f64) -> Result<(), SnakeError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SnakeError::invalid(field, value, "must be finite"))
+    }
+}
+
+/// Applies `check` to every entry of the list `field`; the error names the entry's index.
+pub(crate) fn check_each(
+    field: &'static str,
+    values: &[f64],
+    check: fn(&'static str, f64) -> Result<(), SnakeError>,
+) -> Result<(), SnakeError> {
+    for (i, &value) in values.iter().enumerate() {
+        if let Err(SnakeError::InvalidParameter { reason, .. }) = check(field, value) {
+            return Err(SnakeError::invalid_entry(field, i, value, reason));
+        }
+    }
+    Ok(())
 }

@@ -1,313 +1,20 @@
 //! The closed loop (paper §VI): the true plant, the controller on the nominal model, an
-//! integrator, and samples delivered to an observer, with no allocation.
+//! integrator, and samples delivered to an observer, with no allocation; and the open-loop
+//! rollout of the plant alone.
 
-use crate::control::{Compensator, ControlOutput, Controller, ControllerConfig};
+use crate::control::{Compensator, ControlOutput, Controller};
 use crate::error::SnakeError;
-use crate::integrate::{OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step};
+use crate::integrate::{AdaptiveStepper, OdeState, PlantState, Tolerances, rk4_step};
 use crate::model::Snake;
-use crate::params::{RobotParams, check_positive};
-use core::marker::PhantomData;
+use crate::scenario::{ControlMode, Integrator, Limits, Scenario};
+use core::ops::ControlFlow;
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-/// How the closed loop is integrated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(rename_all = "snake_case", deny_unknown_fields)
-)]
-pub enum Integrator {
-    /// Classical fourth-order Runge–Kutta with a fixed step. The right choice for the `sign`
-    /// switching function, whose discontinuity defeats error control.
-    Rk4 {
-        /// Step, s, `> 0`; the output interval (and the control period) must be multiples of it.
-        step: f64,
-    },
-    /// Adaptive Dormand–Prince 5(4) with error control, for the continuous switching functions.
-    DormandPrince {
-        /// Relative tolerance, `> 0`.
-        rtol: f64,
-        /// Absolute tolerance, `> 0`.
-        atol: f64,
-        /// Largest step, s, `> 0`.
-        max_step: f64,
-        /// Smallest step, s, `> 0`: a step-size collapse below it stops the run with an error
-        /// instead of crawling forever.
-        min_step: f64,
-    },
-}
-
-/// When the controller runs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(rename_all = "snake_case", deny_unknown_fields)
-)]
-pub enum ControlMode {
-    /// The paper's continuous-time controller: the law is evaluated at every integrator stage
-    /// and the compensator `(φ_o, φ̇_o)` is integrated with the plant.
-    Continuous,
-    /// A digital controller: the law runs every `period` seconds and its torques and `φ̈_o` are
-    /// held in between (zero-order hold).
-    Sampled {
-        /// Control period, s, `> 0`; a multiple of the RK4 step, and the output interval a
-        /// multiple of it.
-        period: f64,
-    },
-}
-
-/// Bounds that declare a run diverged. Every run is also bounded in work: `max_steps`
-/// integrator steps at most, whatever the clock says.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
-)]
-pub struct Limits {
-    /// Largest distance of the robot's CM from the origin, m.
-    pub max_distance: f64,
-    /// Largest `|q̇_i|`, rad/s or m/s.
-    pub max_rate: f64,
-    /// Largest `|φ_o|`, rad.
-    pub max_offset: f64,
-    /// Largest number of integrator steps (accepted or rejected).
-    pub max_steps: u64,
-}
-
-impl Limits {
-    /// Generous defaults: 10 km, 1000 rad/s, 100 rad, 10⁹ steps.
-    pub const fn generous() -> Self {
-        Self {
-            max_distance: 1e4,
-            max_rate: 1e3,
-            max_offset: 100.0,
-            max_steps: 1_000_000_000,
-        }
-    }
-}
-
-/// Duration, sampling and integration of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
-)]
-pub struct SimulationConfig {
-    /// Robot time to simulate, s, `> 0`.
-    pub duration: f64,
-    /// Interval between output samples, s, `> 0` (the first sample is at `t = 0`, the last at
-    /// `duration`).
-    pub output_interval: f64,
-    /// The integrator.
-    pub integrator: Integrator,
-    /// Continuous or sampled control.
-    pub control: ControlMode,
-    /// Divergence bounds.
-    pub limits: Limits,
-}
-
-/// The initial closed-loop state `x(0) = [q, q̇, φ_o, φ̇_o]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
-)]
-pub struct InitialState<const D: usize> {
-    /// `q(0)`, length `N + 2`.
-    pub q: SVector<f64, D>,
-    /// `q̇(0)`, length `N + 2`.
-    pub qd: SVector<f64, D>,
-    /// The compensator's `(φ_o, φ̇_o)` at `t = 0`.
-    #[cfg_attr(feature = "serde", serde(default))]
-    pub compensator: Compensator,
-}
-
-/// Everything a closed-loop run needs. Write the type as `Scenario<N, N − 1, N + 2>`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
-)]
-pub struct Scenario<const N: usize, const J: usize, const D: usize> {
-    /// The true robot (the plant's friction is `robot.ct`, `robot.cn`).
-    pub robot: RobotParams,
-    /// The controller (with its nominal friction).
-    pub controller: ControllerConfig<J>,
-    /// The initial state.
-    pub initial: InitialState<D>,
-    /// Duration, output and integration.
-    pub simulation: SimulationConfig,
-    #[cfg_attr(feature = "serde", serde(skip))]
-    links: PhantomData<[(); N]>,
-}
-
-impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
-    /// A scenario from its parts.
-    pub const fn new(
-        robot: RobotParams,
-        controller: ControllerConfig<J>,
-        initial: InitialState<D>,
-        simulation: SimulationConfig,
-    ) -> Self {
-        Self {
-            robot,
-            controller,
-            initial,
-            simulation,
-            links: PhantomData,
-        }
-    }
-
-    /// The paper's scenario (SPEC §5) for `N` links (the paper has `N = 4`): true friction
-    /// `c_t = 2, c_n = 20`, nominal `1, 10`; at rest, straight, 5 m off the x-axis
-    /// (`p_y = −5`). The gait moves the robot at about 2 cm/s, so closing the 5 m error takes
-    /// several hundred seconds (within 5 cm after about 675 s): the run lasts 1000 s, with RK4
-    /// at 1 ms and output every 50 ms.
-    pub fn paper() -> Self {
-        let mut q = SVector::<f64, D>::zeros();
-        q[D - 1] = -5.0;
-        Self::new(
-            RobotParams {
-                n_links: N,
-                ..RobotParams::paper()
-            },
-            ControllerConfig::paper(),
-            InitialState {
-                q,
-                qd: SVector::zeros(),
-                compensator: Compensator::default(),
-            },
-            SimulationConfig {
-                duration: 1000.0,
-                output_interval: 0.05,
-                integrator: Integrator::Rk4 { step: 1e-3 },
-                control: ControlMode::Continuous,
-                limits: Limits::generous(),
-            },
-        )
-    }
-
-    /// Checks every field; the error names the first invalid one.
-    pub fn validate(&self) -> Result<(), SnakeError> {
-        self.robot.validate()?;
-        if self.robot.n_links != N {
-            return Err(SnakeError::LinkCountMismatch {
-                found: self.robot.n_links,
-                expected: N,
-            });
-        }
-        self.controller.validate()?;
-        for (field, values) in [
-            ("initial.q", self.initial.q.as_slice()),
-            ("initial.qd", self.initial.qd.as_slice()),
-            (
-                "initial.compensator",
-                &[
-                    self.initial.compensator.phi_o,
-                    self.initial.compensator.phi_o_dot,
-                ][..],
-            ),
-        ] {
-            if let Some(&value) = values.iter().find(|x| !x.is_finite()) {
-                return Err(SnakeError::InvalidParameter {
-                    field,
-                    value,
-                    reason: "must be finite",
-                });
-            }
-        }
-        self.simulation.validate()
-    }
-}
-
-impl SimulationConfig {
-    /// Checks durations, steps, tolerances and limits (errors name `simulation.<field>`).
-    pub fn validate(&self) -> Result<(), SnakeError> {
-        check_positive("simulation.duration", self.duration)?;
-        check_positive("simulation.output_interval", self.output_interval)?;
-        let limits = &self.limits;
-        check_positive("simulation.limits.max_distance", limits.max_distance)?;
-        check_positive("simulation.limits.max_rate", limits.max_rate)?;
-        check_positive("simulation.limits.max_offset", limits.max_offset)?;
-        if limits.max_steps == 0 {
-            return Err(invalid("simulation.limits.max_steps", 0.0, "must be >= 1"));
-        }
-        let period = match self.control {
-            ControlMode::Continuous => None,
-            ControlMode::Sampled { period } => {
-                check_positive("simulation.control.period", period)?;
-                check_multiple("simulation.output_interval", self.output_interval, period)?;
-                Some(period)
-            }
-        };
-        match self.integrator {
-            Integrator::Rk4 { step } => {
-                check_positive("simulation.integrator.step", step)?;
-                check_multiple("simulation.output_interval", self.output_interval, step)?;
-                if let Some(period) = period {
-                    check_multiple("simulation.control.period", period, step)?;
-                }
-                let steps = self.duration / step;
-                if steps > limits.max_steps as f64 {
-                    return Err(invalid(
-                        "simulation.duration",
-                        self.duration,
-                        "needs more RK4 steps than simulation.limits.max_steps",
-                    ));
-                }
-            }
-            Integrator::DormandPrince {
-                rtol,
-                atol,
-                max_step,
-                min_step,
-            } => {
-                check_positive("simulation.integrator.rtol", rtol)?;
-                check_positive("simulation.integrator.atol", atol)?;
-                check_positive("simulation.integrator.max_step", max_step)?;
-                check_positive("simulation.integrator.min_step", min_step)?;
-                if min_step > max_step {
-                    return Err(invalid(
-                        "simulation.integrator.min_step",
-                        min_step,
-                        "must be <= max_step",
-                    ));
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-fn invalid(field: &'static str, value: f64, reason: &'static str) -> SnakeError {
-    SnakeError::InvalidParameter {
-        field,
-        value,
-        reason,
-    }
-}
-
-/// `Ok` if `value` is (to 1e-9 relative) an integer multiple `>= 1` of `unit`.
-fn check_multiple(field: &'static str, value: f64, unit: f64) -> Result<(), SnakeError> {
-    let ratio = value / unit;
-    let rounded = libm::round(ratio);
-    if rounded >= 1.0 && libm::fabs(ratio - rounded) <= 1e-9 * rounded {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            value,
-            "must be a whole multiple of the integrator step / control period",
-        ))
-    }
-}
+/// Integrator steps between two calls of [`Observer::progress`] (about a millisecond of wall
+/// time for a 4-link robot).
+pub const PROGRESS_STEPS: u64 = 1024;
 
 /// The closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -348,7 +55,7 @@ pub struct Sample<const J: usize, const D: usize> {
 }
 
 /// What a run did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct RunStats {
     /// Integrator steps taken (including rejected adaptive steps).
@@ -357,16 +64,57 @@ pub struct RunStats {
     pub rejected_steps: u64,
     /// Output samples delivered.
     pub samples: u64,
+    /// Evaluations of the control law (every integrator stage in continuous mode, every
+    /// control instant in sampled mode, and the output samples).
+    pub control_evaluations: u64,
+    /// Evaluations whose torques `controller.joint_control.torque_limit` clipped.
+    pub clipped_evaluations: u64,
+    /// Largest `|ψ_i|` over every control evaluation (not only the output samples), N m.
+    pub peak_torque: f64,
+}
+
+/// Where a run delivers its samples, and how it can be stopped.
+///
+/// Any `FnMut(&Sample<J, D>)` closure is an observer that never stops the run.
+/// See [`simulate_observed`].
+pub trait Observer<const J: usize, const D: usize> {
+    /// One output sample; samples arrive in time order.
+    fn sample(&mut self, sample: &Sample<J, D>);
+
+    /// Called every [`PROGRESS_STEPS`] integrator steps with the simulation time, s:
+    /// `ControlFlow::Break(())` stops the run with [`SnakeError::Interrupted`] (a binding
+    /// checks for Ctrl-C here, a GUI reports progress).
+    fn progress(&mut self, time: f64) -> ControlFlow<()> {
+        let _ = time;
+        ControlFlow::Continue(())
+    }
+}
+
+impl<const J: usize, const D: usize, F: FnMut(&Sample<J, D>)> Observer<J, D> for F {
+    fn sample(&mut self, sample: &Sample<J, D>) {
+        self(sample);
+    }
 }
 
 /// Runs `scenario` and hands every output sample to `observer`, in time order.
 ///
 /// On divergence (a non-finite state, a bound of [`Limits`] crossed, a singular compensator,
 /// an adaptive step-size collapse or the step budget exhausted) the run stops with the error,
-/// which carries the time and the quantity; the samples delivered before it stand.
+/// which carries the time and the quantity; the samples delivered before it stand. To report
+/// progress or stop a run early, use [`simulate_observed`].
 pub fn simulate<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
-    mut observer: impl FnMut(&Sample<J, D>),
+    observer: impl FnMut(&Sample<J, D>),
+) -> Result<RunStats, SnakeError> {
+    simulate_observed(scenario, observer)
+}
+
+/// [`simulate`] with an [`Observer`], which is also asked every [`PROGRESS_STEPS`] integrator
+/// steps whether to go on ([`Observer::progress`]; stopping returns
+/// [`SnakeError::Interrupted`]).
+pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    mut observer: impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
     scenario.validate()?;
     let plant = Snake::<N, J, D>::new(scenario.robot)?;
@@ -397,14 +145,28 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
     let mut stats = RunStats::default();
     let (mut outputs_done, mut controls_done) = (0u64, 0u64);
     let mut held: Option<ControlOutput<J>> = None;
-    let mut adaptive_step = match sim.integrator {
-        Integrator::Rk4 { step } => step,
-        Integrator::DormandPrince { max_step, .. } => max_step.min(sim.output_interval),
+    let mut stepping = match sim.integrator {
+        Integrator::Rk4 { step } => Stepping::Fixed { step },
+        Integrator::DormandPrince {
+            rtol,
+            atol,
+            max_step,
+            min_step,
+        } => Stepping::Adaptive(AdaptiveStepper::new(
+            Tolerances { rtol, atol },
+            min_step,
+            max_step,
+            max_step.min(sim.output_interval),
+        )),
     };
-    let evaluate = |t: f64, x: &LoopState<D>| {
-        controller
+    let evaluate = |t: f64, x: &LoopState<D>, stats: &mut RunStats| {
+        let output = controller
             .evaluate(t, &x.plant.q, &x.plant.qd, &x.compensator)
-            .map_err(|e| in_time(e, t))
+            .map_err(|e| in_time(e, t))?;
+        stats.control_evaluations += 1;
+        stats.clipped_evaluations += u64::from(output.torque_limited);
+        stats.peak_torque = stats.peak_torque.max(output.torques.amax());
+        Ok::<_, SnakeError>(output)
     };
 
     loop {
@@ -412,15 +174,15 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
         if let Some(period) = period
             && controls_done as f64 * period <= t + tolerance
         {
-            held = Some(evaluate(t, &x)?);
+            held = Some(evaluate(t, &x, &mut stats)?);
             controls_done += 1;
         }
         if next_output <= t + tolerance || sim.duration <= t + tolerance {
             let output = match held {
                 Some(output) => output,
-                None => evaluate(t, &x)?,
+                None => evaluate(t, &x, &mut stats)?,
             };
-            observer(&Sample {
+            observer.sample(&Sample {
                 t,
                 state: x,
                 output,
@@ -437,75 +199,111 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
         }
 
         // The closed-loop right-hand side: held or live control.
-        let rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
+        let mut evaluations = RunStats::default();
+        let mut rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
             let output = match held {
                 Some(output) => output,
-                None => evaluate(ts, s)?,
+                None => evaluate(ts, s, &mut evaluations)?,
             };
             loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts))
         };
 
-        match sim.integrator {
-            Integrator::Rk4 { step } => {
+        match &mut stepping {
+            Stepping::Fixed { step } => {
                 let span = next_event - t;
-                let substeps = libm::round(span / step).max(1.0) as u64;
+                let substeps = libm::round(span / *step).max(1.0) as u64;
                 let h = span / substeps as f64;
                 for i in 0..substeps {
                     let ts = t + i as f64 * h;
-                    x = rk4_step(ts, &x, h, rhs)?;
+                    x = rk4_step(ts, &x, h, &mut rhs)?;
                     stats.steps += 1;
                     check_state(&x, ts + h, &sim.limits, stats.steps)?;
+                    if stats.steps % PROGRESS_STEPS == 0 {
+                        interrupt_check(&mut observer, ts + h)?;
+                    }
                 }
             }
-            Integrator::DormandPrince {
-                rtol,
-                atol,
-                max_step,
-                min_step,
-            } => {
-                let tol = Tolerances { rtol, atol };
+            Stepping::Adaptive(stepper) => {
                 let mut ts = t;
                 while next_event - ts > tolerance {
-                    let remaining = next_event - ts;
-                    let h = adaptive_step.min(remaining);
-                    let (candidate, error) = dormand_prince_step(ts, &x, h, tol, rhs)?;
+                    let accepted = stepper.step(ts, &x, next_event, &mut rhs)?;
                     stats.steps += 1;
-                    let accepted = error <= 1.0 && candidate.is_finite();
-                    if accepted {
-                        x = candidate;
-                        ts = if h >= remaining { next_event } else { ts + h };
+                    if let Some((next, time)) = accepted {
+                        (x, ts) = (next, time);
                         check_state(&x, ts, &sim.limits, stats.steps)?;
                     } else {
                         stats.rejected_steps += 1;
                         check_budget(ts, &sim.limits, stats.steps)?;
                     }
-                    // Standard controller: safety 0.9, growth in [0.2, 5].
-                    let factor = if error.is_finite() && error > 0.0 {
-                        (0.9 * libm::pow(error, -0.2)).clamp(0.2, 5.0)
-                    } else if error == 0.0 {
-                        5.0
-                    } else {
-                        0.2
-                    };
-                    // Do not let an event clipping shrink the step for what follows.
-                    let base = if accepted && h >= remaining {
-                        adaptive_step.max(h)
-                    } else {
-                        h
-                    };
-                    adaptive_step = (base * factor).min(max_step);
-                    if adaptive_step < min_step {
-                        return Err(SnakeError::Diverged {
-                            time: ts,
-                            quantity: "adaptive step size (below simulation.integrator.min_step)",
-                            value: adaptive_step,
-                        });
+                    if stats.steps % PROGRESS_STEPS == 0 {
+                        interrupt_check(&mut observer, ts)?;
                     }
                 }
             }
         }
+        stats.control_evaluations += evaluations.control_evaluations;
+        stats.clipped_evaluations += evaluations.clipped_evaluations;
+        stats.peak_torque = stats.peak_torque.max(evaluations.peak_torque);
         t = next_event;
     }
+}
+
+/// How the run advances between events.
+enum Stepping {
+    /// RK4 with (about) this step, s, fitted to divide each span between events.
+    Fixed { step: f64 },
+    /// Dormand–Prince 5(4) with step-size control.
+    Adaptive(AdaptiveStepper),
+}
+
+/// Asks the observer whether to go on.
+fn interrupt_check<const J: usize, const D: usize>(
+    observer: &mut impl Observer<J, D>,
+    time: f64,
+) -> Result<(), SnakeError> {
+    match observer.progress(time) {
+        ControlFlow::Continue(()) => Ok(()),
+        ControlFlow::Break(()) => Err(SnakeError::Interrupted { time }),
+    }
+}
+
+/// Integrates the plant alone (no controller) with RK4 steps of `dt` seconds from `initial`,
+/// holding the joint torques `torques[k]` during step `k`. `record(k, x)` receives the state
+/// after `k` steps, from `k = 0` (the initial state) to `torques.len()`, and may stop the
+/// rollout (`ControlFlow::Break`, which returns [`SnakeError::Interrupted`]). A state that
+/// turns non-finite stops it with [`SnakeError::Diverged`] at the time of the step; the states
+/// recorded before it stand.
+pub fn rollout<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    initial: &PlantState<D>,
+    torques: &[SVector<f64, J>],
+    dt: f64,
+    mut record: impl FnMut(usize, &PlantState<D>) -> ControlFlow<()>,
+) -> Result<(), SnakeError> {
+    crate::params::check_positive("dt", dt)?;
+    crate::model::ensure_finite("q", initial.q.as_slice())?;
+    crate::model::ensure_finite("qd", initial.qd.as_slice())?;
+    let mut x = *initial;
+    for k in 0..=torques.len() {
+        let time = k as f64 * dt;
+        if record(k, &x).is_break() {
+            return Err(SnakeError::Interrupted { time });
+        }
+        if let Some(input) = torques.get(k) {
+            crate::model::ensure_finite("torques", input.as_slice())?;
+            x = rk4_step(time, &x, dt, |ts, s| {
+                plant.plant_rate(s, input).map_err(|e| in_time(e, ts))
+            })?;
+            if let Some(&value) = x.q.iter().chain(x.qd.iter()).find(|v| !v.is_finite()) {
+                return Err(SnakeError::Diverged {
+                    time: time + dt,
+                    quantity: "state (q, qd)",
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The closed loop's right-hand side `ẋ` at `(t, x)` with the controller evaluated there: the
@@ -548,6 +346,11 @@ fn in_time(error: SnakeError, time: f64) -> SnakeError {
             time,
             quantity: "inertia matrix (not positive definite)",
             value: f64::NAN,
+        },
+        SnakeError::Overflow { quantity } => SnakeError::Diverged {
+            time,
+            quantity,
+            value: f64::INFINITY,
         },
         other => other,
     }

@@ -7,7 +7,7 @@ use super::guidance::{Guidance, HeadingReference};
 use super::switching::Switching;
 use crate::error::SnakeError;
 use crate::model::{Snake, ensure_finite};
-use crate::params::{Friction, RobotParams, check_non_negative, check_positive};
+use crate::params::{Friction, RobotParams, check_each, check_non_negative, check_positive};
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -17,19 +17,41 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default = "JointControl::<J>::default", deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct JointControl<const J: usize> {
-    /// `K = diag(k_i)`, 1/s, each `> 0`: the slope of the sliding surface; on it the joint
-    /// errors decay like `e^{−k_i t}`. Length `N − 1`.
+    /// `K = diag(k_i)`, 1/s, `N − 1` values each `> 0`: the slope of the sliding surface; on it
+    /// the joint errors decay like `e^{−k_i t}`. Default 2 for every joint.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::joint_values")
+    )]
+    #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
     pub k: SVector<f64, J>,
-    /// `γ = diag(γ_i)`, rad/s², each `>= 0`: the robust gain, which must exceed the bound on the
-    /// model error `‖G_i‖` (eq. (48)). Length `N − 1`.
+    /// `γ = diag(γ_i)`, rad/s², `N − 1` values each `>= 0`: the robust gain, which must exceed
+    /// the bound on the model error `‖G_i‖` (eq. (48)). Default 15 for every joint.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::joint_values")
+    )]
+    #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
     pub gamma: SVector<f64, J>,
-    /// Optional symmetric actuator limit: every torque is clamped to `±torque_limit` (N m, `> 0`).
-    /// With a limit the linearisation is no longer exact while it is active.
-    #[cfg_attr(feature = "serde", serde(default))]
+    /// Optional symmetric actuator limit: every torque is clamped to `±torque_limit`, N m,
+    /// `> 0`. With a limit the linearisation is no longer exact while it is active; runs count
+    /// the clipped evaluations. Default: none.
     pub torque_limit: Option<f64>,
+}
+
+impl<const J: usize> Default for JointControl<J> {
+    /// The paper's gains: `K = 2I`, `γ = 15I`, no torque limit.
+    fn default() -> Self {
+        Self {
+            k: SVector::repeat(2.0),
+            gamma: SVector::repeat(15.0),
+            torque_limit: None,
+        }
+    }
 }
 
 /// Gains of the head-angle law `s_θ = θ̃̇ + Λθ̃` (eq. (52)) and its compensator (eq. (57)).
@@ -37,16 +59,29 @@ pub struct JointControl<const J: usize> {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default, deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct HeadControl {
-    /// `Λ`, 1/s, `> 0`: on `s_θ = 0` the head error decays like `e^{−Λt}`.
+    /// `Λ`, 1/s, `> 0`: on `s_θ = 0` the head error decays like `e^{−Λt}`. Default 4.
     pub lambda: f64,
-    /// `γ_θ`, rad/s², `>= 0`: the robust gain of the head-angle law.
+    /// `γ_θ`, rad/s², `>= 0`: the robust gain of the head-angle law. Default 10.
     pub gamma_theta: f64,
     /// The compensator divides by `Σβ_i`; below this magnitude (`> 0`) the step fails with
     /// [`SnakeError::SingularCompensator`] rather than produce a huge or infinite `φ̈_o`.
+    /// Default 1e-6.
     pub min_beta_sum: f64,
+}
+
+impl Default for HeadControl {
+    /// The paper's gains: `Λ = 4`, `γ_θ = 10`; `|Σβ| >= 1e-6`.
+    fn default() -> Self {
+        Self {
+            lambda: 4.0,
+            gamma_theta: 10.0,
+            min_beta_sum: 1e-6,
+        }
+    }
 }
 
 /// Everything the controller needs besides the robot's geometry and inertia.
@@ -54,21 +89,39 @@ pub struct HeadControl {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default = "ControllerConfig::<J>::default", deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct ControllerConfig<const J: usize> {
-    /// The friction the controller believes in (the identified `ĉ_t, ĉ_n`).
+    /// The friction the controller believes in (the identified `ĉ_t, ĉ_n`). Default: the
+    /// paper's `ĉ_t = 1`, `ĉ_n = 10` (half the true friction of its scenario).
     pub nominal_friction: Friction,
-    /// The gait the joints track.
+    /// The gait the joints track. Default: the paper's.
     pub gait: Gait,
-    /// Joint-tracking gains.
+    /// Joint-tracking gains. Default: the paper's.
     pub joint_control: JointControl<J>,
-    /// Head-angle gains.
+    /// Head-angle gains. Default: the paper's.
     pub head_control: HeadControl,
-    /// The switching function `σ` of both sliding-mode laws.
+    /// The switching function `σ` of both sliding-mode laws: `sign` (default), `saturation`
+    /// or `tanh`.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::bare_or_tagged")
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(schema_with = "crate::schema::bare_or_tagged::<Switching>")
+    )]
     pub switching: Switching,
-    /// Line-of-sight guidance and the path.
+    /// Line-of-sight guidance and the path. Default: `Δ = 3 m` along the x-axis.
     pub guidance: Guidance,
+}
+
+impl<const J: usize> Default for ControllerConfig<J> {
+    /// The paper's controller, [`ControllerConfig::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
 }
 
 impl<const J: usize> ControllerConfig<J> {
@@ -76,18 +129,10 @@ impl<const J: usize> ControllerConfig<J> {
     /// `Λ = 4`, `γ_θ = 10`, `Δ = 3 m`, `sgn`, no torque limit, `|Σβ| >= 1e-6`.
     pub fn paper() -> Self {
         Self {
-            nominal_friction: Friction { ct: 1.0, cn: 10.0 },
+            nominal_friction: Friction::paper_nominal(),
             gait: Gait::paper(),
-            joint_control: JointControl {
-                k: SVector::repeat(2.0),
-                gamma: SVector::repeat(15.0),
-                torque_limit: None,
-            },
-            head_control: HeadControl {
-                lambda: 4.0,
-                gamma_theta: 10.0,
-                min_beta_sum: 1e-6,
-            },
+            joint_control: JointControl::default(),
+            head_control: HeadControl::default(),
             switching: Switching::Sign,
             guidance: Guidance::paper(),
         }
@@ -100,12 +145,16 @@ impl<const J: usize> ControllerConfig<J> {
             "controller.nominal_friction.cn",
         )?;
         self.gait.validate()?;
-        for &k in self.joint_control.k.iter() {
-            check_positive("controller.joint_control.k", k)?;
-        }
-        for &gamma in self.joint_control.gamma.iter() {
-            check_non_negative("controller.joint_control.gamma", gamma)?;
-        }
+        check_each(
+            "controller.joint_control.k",
+            self.joint_control.k.as_slice(),
+            check_positive,
+        )?;
+        check_each(
+            "controller.joint_control.gamma",
+            self.joint_control.gamma.as_slice(),
+            check_non_negative,
+        )?;
         if let Some(limit) = self.joint_control.torque_limit {
             check_positive("controller.joint_control.torque_limit", limit)?;
         }
@@ -128,12 +177,13 @@ impl<const J: usize> ControllerConfig<J> {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default, deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct Compensator {
-    /// `φ_o`, rad.
+    /// `φ_o`, rad, finite. Default 0.
     pub phi_o: f64,
-    /// `φ̇_o`, rad/s.
+    /// `φ̇_o`, rad/s, finite. Default 0.
     pub phi_o_dot: f64,
 }
 
@@ -153,6 +203,8 @@ impl Compensator {
 pub struct ControlOutput<const J: usize> {
     /// Joint torques `ψ` (eq. (26)), after the optional limit, N m.
     pub torques: SVector<f64, J>,
+    /// `true` when `torque_limit` clipped at least one of the torques.
+    pub torque_limited: bool,
     /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s².
     pub vartheta: SVector<f64, J>,
     /// The gait at this time.
@@ -310,11 +362,25 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
 
         let vartheta = vartheta_without_offset.add_scalar(phi_o_ddot);
         let mut torques = pfl.joint_torques(&vartheta);
+        // Finite inputs so extreme that the law overflowed (e.g. ω = 1e308) must not
+        // come out as NaN torques.
+        if !(torques.sum() + phi_o_ddot).is_finite() {
+            return Err(SnakeError::Overflow {
+                quantity: if phi_o_ddot.is_finite() {
+                    "joint torques"
+                } else {
+                    "compensator input phi_o_ddot"
+                },
+            });
+        }
+        let mut torque_limited = false;
         if let Some(limit) = joint_control.torque_limit {
+            torque_limited = torques.amax() > limit;
             torques.apply(|tau| *tau = tau.clamp(-limit, limit));
         }
         Ok(ControlOutput {
             torques,
+            torque_limited,
             vartheta,
             gait: gait_ref,
             joint_reference,

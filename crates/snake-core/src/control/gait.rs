@@ -1,7 +1,7 @@
 //! Lateral undulation (paper eq. (37), (50)).
 
 use crate::error::SnakeError;
-use crate::params::check_positive;
+use crate::params::{check_finite, check_positive};
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -12,15 +12,23 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default, deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct Gait {
-    /// Amplitude `α` of the joint motion, rad, `> 0`.
+    /// Amplitude `α` of the joint motion, rad, `> 0`. Default π/6.
     pub amplitude: f64,
-    /// Angular frequency `ω`, rad/s, `> 0`.
+    /// Angular frequency `ω`, rad/s, `> 0`. Default 80π/180 (0.4π).
     pub frequency: f64,
-    /// Phase shift `δ` between consecutive joints, rad (finite).
+    /// Phase shift `δ` between consecutive joints, rad, finite. Default 2π/3.
     pub phase_shift: f64,
+}
+
+impl Default for Gait {
+    /// The paper's gait, [`Gait::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
 }
 
 /// The sinusoidal part of the joint references and its first two time derivatives, each of
@@ -45,18 +53,11 @@ impl Gait {
         }
     }
 
-    /// Checks the fields; errors name `gait.<field>`.
+    /// Checks the fields; errors name `controller.gait.<field>`.
     pub fn validate(&self) -> Result<(), SnakeError> {
-        check_positive("gait.amplitude", self.amplitude)?;
-        check_positive("gait.frequency", self.frequency)?;
-        if !self.phase_shift.is_finite() {
-            return Err(SnakeError::InvalidParameter {
-                field: "gait.phase_shift",
-                value: self.phase_shift,
-                reason: "must be finite",
-            });
-        }
-        Ok(())
+        check_positive("controller.gait.amplitude", self.amplitude)?;
+        check_positive("controller.gait.frequency", self.frequency)?;
+        check_finite("controller.gait.phase_shift", self.phase_shift)
     }
 
     /// `S`, `Ṡ`, `S̈` at time `t` (s) for `J` joints. Two `sincos` whatever `J`: joint `i + 1`'s

@@ -1,7 +1,7 @@
 //! Paths and line-of-sight guidance (paper §V.B, eq. (59)).
 
 use crate::error::SnakeError;
-use crate::params::check_positive;
+use crate::params::{check_each, check_finite, check_positive};
 use nalgebra::Vector2;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -15,13 +15,15 @@ use serde::{Deserialize, Serialize};
     derive(Serialize, Deserialize),
     serde(rename_all = "snake_case", deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub enum Path {
     /// The straight line through `from` and `to` (m), travelled from `from` towards `to`.
-    /// The paper's path is the x-axis: `from = [0, 0]`, `to = [1, 0]`.
+    /// The paper's path (the default) is the x-axis: `from = [0, 0]`, `to = [1, 0]`.
     Straight {
-        /// A point on the line, m.
+        /// A point on the line, `[x, y]`, m, finite. Required.
         from: [f64; 2],
-        /// A second point, which sets the direction of travel, m.
+        /// A second point, `[x, y]`, m, finite and not `from`; it sets the direction of
+        /// travel. Required.
         to: [f64; 2],
     },
 }
@@ -54,33 +56,25 @@ impl Path {
         }
     }
 
-    /// Checks the geometry; errors name `guidance.path.<field>`.
+    /// Checks the geometry; errors name `controller.guidance.path.<variant>.<field>[i]`.
     pub fn validate(&self) -> Result<(), SnakeError> {
         match *self {
             Self::Straight { from, to } => {
-                for (field, value) in [
-                    ("guidance.path.from", from[0]),
-                    ("guidance.path.from", from[1]),
-                    ("guidance.path.to", to[0]),
-                    ("guidance.path.to", to[1]),
-                ] {
-                    if !value.is_finite() {
-                        return Err(SnakeError::InvalidParameter {
-                            field,
-                            value,
-                            reason: "must be finite",
-                        });
-                    }
-                }
+                check_each(
+                    "controller.guidance.path.straight.from",
+                    &from,
+                    check_finite,
+                )?;
+                check_each("controller.guidance.path.straight.to", &to, check_finite)?;
                 let length = libm::hypot(to[0] - from[0], to[1] - from[1]);
                 if length.is_finite() && length > 0.0 {
                     Ok(())
                 } else {
-                    Err(SnakeError::InvalidParameter {
-                        field: "guidance.path.to",
-                        value: length,
-                        reason: "must differ from `from` (the distance is shown)",
-                    })
+                    Err(SnakeError::invalid(
+                        "controller.guidance.path.straight.to",
+                        length,
+                        "must differ from `from` (the distance between them is shown)",
+                    ))
                 }
             }
         }
@@ -119,13 +113,32 @@ impl Path {
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(default, deny_unknown_fields)
 )]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct Guidance {
-    /// Look-ahead distance `Δ`, m, `> 0`.
+    /// Look-ahead distance `Δ`, m, `> 0`. Default 3.
     pub look_ahead: f64,
-    /// The desired path.
+    /// The desired path. Default: the x-axis, travelled towards +x.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::bare_or_tagged")
+    )]
     pub path: Path,
+}
+
+impl Default for Guidance {
+    /// The paper's guidance, [`Guidance::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Default for Path {
+    /// The paper's path, [`Path::x_axis`].
+    fn default() -> Self {
+        Self::x_axis()
+    }
 }
 
 /// The heading reference and its time derivatives.
@@ -152,7 +165,7 @@ impl Guidance {
 
     /// Checks the look-ahead distance and the path.
     pub fn validate(&self) -> Result<(), SnakeError> {
-        check_positive("guidance.look_ahead", self.look_ahead)?;
+        check_positive("controller.guidance.look_ahead", self.look_ahead)?;
         self.path.validate()
     }
 
