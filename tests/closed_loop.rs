@@ -277,6 +277,103 @@ fn torque_limit_is_respected() {
         .map(|s| s.output.torques.amax())
         .fold(0.0, f64::max);
     assert!(peak <= 0.1 && peak > 0.09, "peak torque {peak}");
+    // The run says how often the limit clipped, per sample and in the summary.
+    let summary = result.summary();
+    let flagged = result
+        .samples
+        .iter()
+        .filter(|s| s.evaluations.clipped > 0)
+        .count();
+    assert!(flagged > 10, "{flagged} samples flagged");
+    assert!(summary.clipped_evaluations >= flagged as u64);
+    assert!(summary.clipped_evaluations < summary.control_evaluations);
+    assert!(summary.to_string().contains("torque limit active in"));
+    assert!(
+        !Paper::paper()
+            .summary_line_for_tests()
+            .contains("torque limit"),
+        "no limit, no line"
+    );
+}
+
+trait SummaryLine {
+    fn summary_line_for_tests(&self) -> String;
+}
+
+impl SummaryLine for Paper {
+    fn summary_line_for_tests(&self) -> String {
+        let mut short = *self;
+        short.simulation.duration = 1.0;
+        run(&short).summary().to_string()
+    }
+}
+
+#[test]
+fn the_peak_torque_is_taken_over_every_control_evaluation() {
+    // In continuous mode the law runs at every RK4 stage: four evaluations per step, one more
+    // at each output sample, and the peak over all of them bounds the peak over the samples.
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 5.0;
+    let result = run(&scenario);
+    let stats = result.outcome.unwrap();
+    let steps = 5000;
+    let samples = result.samples.len() as u64;
+    assert_eq!(stats.evaluations.count, 4 * steps + samples);
+    let summary = result.summary();
+    assert_eq!(summary.control_evaluations, stats.evaluations.count);
+    let sampled_peak = result
+        .samples
+        .iter()
+        .map(|s| s.output.torques.amax())
+        .fold(0.0, f64::max);
+    assert!(summary.peak_torque >= sampled_peak);
+    assert_eq!(summary.peak_torque, stats.evaluations.peak_torque);
+}
+
+#[test]
+fn an_observer_can_stop_a_run() {
+    struct StopAt(f64, usize);
+    impl snakepf::Observer<3, 6> for StopAt {
+        fn sample(&mut self, _: &snakepf::Sample<3, 6>) {
+            self.1 += 1;
+        }
+        fn progress(&mut self, time: f64) -> std::ops::ControlFlow<()> {
+            if time >= self.0 {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        }
+    }
+    let mut observer = StopAt(3.0, 0);
+    let outcome = snakepf::simulate_observed(&Paper::paper(), &mut observer);
+    match outcome {
+        // Asked every PROGRESS_STEPS = 1024 steps of 1 ms: the first time past 3 s is 3.072 s.
+        Err(SnakeError::Interrupted { time }) => assert!((time - 3.072).abs() < 1e-9, "{time}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(observer.1, 62, "samples at 0, 0.05, …, 3.05 s");
+}
+
+#[test]
+fn extreme_finite_gains_overflow_with_an_error_not_nan() {
+    let mut scenario = Paper::paper();
+    scenario.controller.gait.frequency = 1e308;
+    let controller =
+        Controller::<4, 3, 6>::new(scenario.robot, scenario.controller, Compensator::default())
+            .unwrap();
+    let q = SVector::<f64, 6>::zeros();
+    let error = controller
+        .evaluate(1.0, &q, &q, &Compensator::default())
+        .unwrap_err();
+    assert!(matches!(error, SnakeError::Overflow { .. }), "{error}");
+    // In a run the overflow is a divergence at a time.
+    scenario.simulation.duration = 1.0;
+    let outcome = run(&scenario).outcome;
+    assert!(
+        matches!(outcome, Err(SnakeError::Diverged { time, .. }) if time == 0.0),
+        "{outcome:?}"
+    );
 }
 
 #[test]

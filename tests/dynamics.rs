@@ -314,3 +314,73 @@ fn forward_dynamics_is_backward_stable_for_thin_links() {
     backward_stable::<10, 9, 12>(42);
     backward_stable::<20, 19, 22>(43);
 }
+
+#[test]
+fn extreme_velocities_overflow_with_an_error_not_nan() {
+    let robot = <snake!(4)>::new(snakepf::RobotParams::paper()).unwrap();
+    let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 0.0, 0.0]);
+    let qd = SVector::<f64, 6>::repeat(1e200);
+    let error = robot
+        .forward_dynamics(&q, &qd, &SVector::zeros())
+        .unwrap_err();
+    assert!(
+        matches!(error, snakepf::SnakeError::Overflow { quantity } if quantity.contains("forward dynamics")),
+        "{error}"
+    );
+    // Large but representable velocities are fine.
+    let qd = SVector::<f64, 6>::repeat(1e100);
+    let qdd = robot.forward_dynamics(&q, &qd, &SVector::zeros()).unwrap();
+    assert!(qdd.iter().all(|a| a.is_finite()));
+}
+
+#[test]
+fn rollout_records_every_state_and_reports_divergence_with_the_states_so_far() {
+    use snakepf::{PlantState, SnakeError, rollout};
+    use std::ops::ControlFlow;
+    let robot = <snake!(4)>::new(snakepf::RobotParams::paper()).unwrap();
+    let start = PlantState {
+        q: SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 0.0, 0.0]),
+        qd: SVector::zeros(),
+    };
+    let torques = vec![SVector::<f64, 3>::new(0.1, 0.0, -0.1); 100];
+    let mut states = Vec::new();
+    rollout(&robot, &start, &torques, 1e-3, |k, x| {
+        states.push((k, *x));
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert_eq!(states.len(), 101);
+    assert_eq!(states[0].1, start);
+    // The same as stepping by hand.
+    let mut x = start;
+    for input in &torques {
+        x = snakepf::rk4_step(0.0, &x, 1e-3, |_, s| robot.plant_rate(s, input)).unwrap();
+    }
+    assert_eq!(states[100].1, x);
+    // Huge torques blow the state up: the error says when, and the states before it stand.
+    let huge = vec![SVector::<f64, 3>::new(1e150, 0.0, -1e150); 1000];
+    let mut recorded = 0;
+    let error = rollout(&robot, &start, &huge, 1e-3, |_, _| {
+        recorded += 1;
+        ControlFlow::Continue(())
+    })
+    .unwrap_err();
+    match error {
+        SnakeError::Diverged { time, .. } => {
+            assert!(time > 0.0 && time <= 1.0, "{time}");
+            assert_eq!(recorded as f64, (time / 1e-3).round(), "{time}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The recorder may stop it.
+    let stopped = rollout(&robot, &start, &torques, 1e-3, |k, _| {
+        if k == 10 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    assert!(
+        matches!(stopped, Err(SnakeError::Interrupted { time }) if (time - 0.01).abs() < 1e-12)
+    );
+}

@@ -76,8 +76,8 @@ pub use params::{Friction, RobotParams};
 pub use pfl::{MetricBlocks, PartialLinearization};
 pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
 pub use simulate::{
-    LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate, rollout, simulate,
-    simulate_observed,
+    Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate, rollout,
+    simulate, simulate_observed,
 };
 pub use summary::{Summary, SummaryBuilder};
 

@@ -286,8 +286,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     ///
     /// Solved in link space in `O(N)`: the joint torques act on the links as `τ_θ = T⁻ᵀτ` (joint
     /// `i` pushes `+ψ_i` on link `i` and `−ψ_i` on link `i + 1`), `M_θ θ̈ = τ_θ − c_θ − F_θ` by the
-    /// Woodbury/block-tridiagonal solve of `chain` module, then `q̈ = T⁻¹θ̈` (differences). Fails only for non-finite input, which it reports as
-    /// [`SnakeError::NonFiniteInput`] naming the argument.
+    /// Woodbury/block-tridiagonal solve of the `chain` module, then `q̈ = T⁻¹θ̈` (differences).
+    /// Fails with [`SnakeError::NonFiniteInput`] naming the argument for non-finite input, and
+    /// with [`SnakeError::Overflow`] when finite but extreme input overflows (velocities near
+    /// `1e150` and beyond square to infinity in the Coriolis terms).
     pub fn forward_dynamics(
         &self,
         q: &SVector<f64, D>,
@@ -320,6 +322,12 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qdd[J] = theta_ddot[J];
         qdd[N] = -diss_p[0] / self.total_mass();
         qdd[N + 1] = -diss_p[1] / self.total_mass();
+        // Finite but extreme inputs (|q̇| ~ 1e200) overflow in the quadratic velocity terms.
+        if !qdd.sum().is_finite() {
+            return Err(SnakeError::Overflow {
+                quantity: "forward dynamics (accelerations qdd)",
+            });
+        }
         Ok(qdd)
     }
 

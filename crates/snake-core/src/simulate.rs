@@ -52,6 +52,38 @@ pub struct Sample<const J: usize, const D: usize> {
     /// The control output in force at `t` (its `compensator` is the state's, or, in sampled
     /// mode, the one at the last control instant, which coincides with `t`).
     pub output: ControlOutput<J>,
+    /// The control evaluations since the previous sample, this sample's own included.
+    pub evaluations: Evaluations,
+}
+
+/// Counts of control-law evaluations, and the largest torque among them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct Evaluations {
+    /// Evaluations of the control law (every integrator stage in continuous mode, every
+    /// control instant in sampled mode, and the output samples).
+    pub count: u64,
+    /// Evaluations whose torques `controller.joint_control.torque_limit` clipped.
+    pub clipped: u64,
+    /// Largest `|ψ_i|` over the evaluations, N m.
+    pub peak_torque: f64,
+}
+
+impl Evaluations {
+    fn record<const J: usize>(&mut self, output: &ControlOutput<J>) {
+        self.count += 1;
+        self.clipped += u64::from(output.torque_limited);
+        self.peak_torque = self.peak_torque.max(output.torques.amax());
+    }
+
+    /// Both counts added, the larger peak.
+    pub fn merged(&self, other: &Self) -> Self {
+        Self {
+            count: self.count + other.count,
+            clipped: self.clipped + other.clipped,
+            peak_torque: self.peak_torque.max(other.peak_torque),
+        }
+    }
 }
 
 /// What a run did.
@@ -64,13 +96,8 @@ pub struct RunStats {
     pub rejected_steps: u64,
     /// Output samples delivered.
     pub samples: u64,
-    /// Evaluations of the control law (every integrator stage in continuous mode, every
-    /// control instant in sampled mode, and the output samples).
-    pub control_evaluations: u64,
-    /// Evaluations whose torques `controller.joint_control.torque_limit` clipped.
-    pub clipped_evaluations: u64,
-    /// Largest `|ψ_i|` over every control evaluation (not only the output samples), N m.
-    pub peak_torque: f64,
+    /// Every control evaluation of the run (not only those at the output samples).
+    pub evaluations: Evaluations,
 }
 
 /// Where a run delivers its samples, and how it can be stopped.
@@ -104,9 +131,9 @@ impl<const J: usize, const D: usize, F: FnMut(&Sample<J, D>)> Observer<J, D> for
 /// progress or stop a run early, use [`simulate_observed`].
 pub fn simulate<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
-    observer: impl FnMut(&Sample<J, D>),
+    mut observer: impl FnMut(&Sample<J, D>),
 ) -> Result<RunStats, SnakeError> {
-    simulate_observed(scenario, observer)
+    simulate_observed(scenario, &mut observer)
 }
 
 /// [`simulate`] with an [`Observer`], which is also asked every [`PROGRESS_STEPS`] integrator
@@ -114,7 +141,7 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
 /// [`SnakeError::Interrupted`]).
 pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
-    mut observer: impl Observer<J, D>,
+    observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
     scenario.validate()?;
     let plant = Snake::<N, J, D>::new(scenario.robot)?;
@@ -159,13 +186,13 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
             max_step.min(sim.output_interval),
         )),
     };
-    let evaluate = |t: f64, x: &LoopState<D>, stats: &mut RunStats| {
+    // The evaluations since the last output sample.
+    let mut interval = Evaluations::default();
+    let evaluate = |t: f64, x: &LoopState<D>, interval: &mut Evaluations| {
         let output = controller
             .evaluate(t, &x.plant.q, &x.plant.qd, &x.compensator)
             .map_err(|e| in_time(e, t))?;
-        stats.control_evaluations += 1;
-        stats.clipped_evaluations += u64::from(output.torque_limited);
-        stats.peak_torque = stats.peak_torque.max(output.torques.amax());
+        interval.record(&output);
         Ok::<_, SnakeError>(output)
     };
 
@@ -174,19 +201,22 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
         if let Some(period) = period
             && controls_done as f64 * period <= t + tolerance
         {
-            held = Some(evaluate(t, &x, &mut stats)?);
+            held = Some(evaluate(t, &x, &mut interval)?);
             controls_done += 1;
         }
         if next_output <= t + tolerance || sim.duration <= t + tolerance {
             let output = match held {
                 Some(output) => output,
-                None => evaluate(t, &x, &mut stats)?,
+                None => evaluate(t, &x, &mut interval)?,
             };
             observer.sample(&Sample {
                 t,
                 state: x,
                 output,
+                evaluations: interval,
             });
+            stats.evaluations = stats.evaluations.merged(&interval);
+            interval = Evaluations::default();
             stats.samples += 1;
             outputs_done += 1;
         }
@@ -199,11 +229,10 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
         }
 
         // The closed-loop right-hand side: held or live control.
-        let mut evaluations = RunStats::default();
         let mut rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
             let output = match held {
                 Some(output) => output,
-                None => evaluate(ts, s, &mut evaluations)?,
+                None => evaluate(ts, s, &mut interval)?,
             };
             loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts))
         };
@@ -219,7 +248,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                     stats.steps += 1;
                     check_state(&x, ts + h, &sim.limits, stats.steps)?;
                     if stats.steps % PROGRESS_STEPS == 0 {
-                        interrupt_check(&mut observer, ts + h)?;
+                        interrupt_check(observer, ts + h)?;
                     }
                 }
             }
@@ -236,14 +265,11 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                         check_budget(ts, &sim.limits, stats.steps)?;
                     }
                     if stats.steps % PROGRESS_STEPS == 0 {
-                        interrupt_check(&mut observer, ts)?;
+                        interrupt_check(observer, ts)?;
                     }
                 }
             }
         }
-        stats.control_evaluations += evaluations.control_evaluations;
-        stats.clipped_evaluations += evaluations.clipped_evaluations;
-        stats.peak_torque = stats.peak_torque.max(evaluations.peak_torque);
         t = next_event;
     }
 }

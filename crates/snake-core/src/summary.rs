@@ -29,8 +29,13 @@ pub struct Summary {
     pub final_cross_track: f64,
     /// Average speed along the path from `path_settling_time` to the end, m/s.
     pub forward_speed: Option<f64>,
-    /// Largest `|ψ_i|` over the samples, N m.
+    /// Largest `|ψ_i|` over every control evaluation of the run (not only the output
+    /// samples), N m.
     pub peak_torque: f64,
+    /// Control evaluations whose torques the torque limit clipped (0 without a limit).
+    pub clipped_evaluations: u64,
+    /// Every control evaluation of the run.
+    pub control_evaluations: u64,
     /// Smallest and largest `φ_o`, rad.
     pub phi_o_range: (f64, f64),
     /// Time of the last sample, s.
@@ -65,6 +70,8 @@ impl SummaryBuilder {
                 final_cross_track: f64::NAN,
                 forward_speed: None,
                 peak_torque: 0.0,
+                clipped_evaluations: 0,
+                control_evaluations: 0,
                 phi_o_range: (f64::INFINITY, f64::NEG_INFINITY),
                 final_time: 0.0,
             },
@@ -99,7 +106,9 @@ impl SummaryBuilder {
                 *value = Some(frame.cross_track);
             }
         }
-        s.peak_torque = s.peak_torque.max(out.torques.amax());
+        s.peak_torque = s.peak_torque.max(sample.evaluations.peak_torque);
+        s.clipped_evaluations += sample.evaluations.clipped;
+        s.control_evaluations += sample.evaluations.count;
         let phi_o = sample.state.compensator.phi_o;
         s.phi_o_range = (s.phi_o_range.0.min(phi_o), s.phi_o_range.1.max(phi_o));
         s.final_cross_track = frame.cross_track;
@@ -207,6 +216,16 @@ impl core::fmt::Display for Summary {
             "peak joint torque",
             format_args!("{:.4} N m", self.peak_torque),
         )?;
+        if self.clipped_evaluations > 0 {
+            row(
+                f,
+                "torque limit active in",
+                format_args!(
+                    "{} of {} control evaluations",
+                    self.clipped_evaluations, self.control_evaluations
+                ),
+            )?;
+        }
         write!(
             f,
             "{:<36}[{:+.4}, {:+.4}] rad",
