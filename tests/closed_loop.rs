@@ -625,3 +625,60 @@ fn too_large_a_step_and_extreme_friction_are_reported_with_time_and_quantity() {
         }
     }
 }
+
+#[test]
+fn every_non_finite_input_of_the_control_law_is_named() {
+    for switching in [
+        Switching::Sign,
+        Switching::Saturation {
+            boundary_layer: 0.05,
+        },
+    ] {
+        let mut config = Paper::paper().controller;
+        config.switching = switching;
+        let controller =
+            Controller::<4, 3, 6>::new(Paper::paper().robot, config, Compensator::default())
+                .unwrap();
+        let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 1.0, -2.0]);
+        let qd = SVector::<f64, 6>::from_column_slice(&[0.1, 0.2, -0.3, 0.05, 0.01, 0.02]);
+        let c = Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.2,
+        };
+        assert!(controller.evaluate(1.0, &q, &qd, &c).is_ok());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let named = |result: Result<_, SnakeError>| match result {
+                Err(SnakeError::NonFiniteInput { argument }) => argument,
+                other => panic!("{switching:?}, {bad}: {other:?}"),
+            };
+            assert_eq!(named(controller.evaluate(bad, &q, &qd, &c)), "t");
+            for i in 0..6 {
+                let (mut q_bad, mut qd_bad) = (q, qd);
+                q_bad[i] = bad;
+                qd_bad[i] = bad;
+                assert_eq!(
+                    named(controller.evaluate(1.0, &q_bad, &qd, &c)),
+                    "q",
+                    "q[{i}]"
+                );
+                assert_eq!(
+                    named(controller.evaluate(1.0, &q, &qd_bad, &c)),
+                    "qd",
+                    "qd[{i}]"
+                );
+            }
+            for c_bad in [
+                Compensator { phi_o: bad, ..c },
+                Compensator {
+                    phi_o_dot: bad,
+                    ..c
+                },
+            ] {
+                assert_eq!(
+                    named(controller.evaluate(1.0, &q, &qd, &c_bad)),
+                    "compensator"
+                );
+            }
+        }
+    }
+}

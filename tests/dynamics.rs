@@ -384,3 +384,29 @@ fn rollout_records_every_state_and_reports_divergence_with_the_states_so_far() {
         matches!(stopped, Err(SnakeError::Interrupted { time }) if (time - 0.01).abs() < 1e-12)
     );
 }
+
+#[test]
+fn every_non_finite_input_of_forward_dynamics_is_named() {
+    let robot = <snake!(4)>::new(snakepf::RobotParams::paper()).unwrap();
+    let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 1.0, -2.0]);
+    let qd = SVector::<f64, 6>::from_column_slice(&[0.1, 0.2, -0.3, 0.05, 0.01, 0.02]);
+    let torques = SVector::<f64, 3>::new(0.1, -0.1, 0.05);
+    let named = |result: Result<_, snakepf::SnakeError>| match result {
+        Err(snakepf::SnakeError::NonFiniteInput { argument }) => argument,
+        other => panic!("{other:?}"),
+    };
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for i in 0..6 {
+            let (mut q_bad, mut qd_bad) = (q, qd);
+            q_bad[i] = bad;
+            qd_bad[i] = bad;
+            assert_eq!(named(robot.forward_dynamics(&q_bad, &qd, &torques)), "q");
+            assert_eq!(named(robot.forward_dynamics(&q, &qd_bad, &torques)), "qd");
+        }
+        for i in 0..3 {
+            let mut t_bad = torques;
+            t_bad[i] = bad;
+            assert_eq!(named(robot.forward_dynamics(&q, &qd, &t_bad)), "torques");
+        }
+    }
+}

@@ -296,9 +296,6 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qd: &SVector<f64, D>,
         torques: &SVector<f64, J>,
     ) -> Result<SVector<f64, D>, SnakeError> {
-        ensure_finite("q", q.as_slice())?;
-        ensure_finite("qd", qd.as_slice())?;
-        ensure_finite("torques", torques.as_slice())?;
         let ls = self.link_state(q, qd);
         let (diss_theta, diss_p) = self.link_dissipation(&ls, qd);
         let link_torques = SVector::<f64, N>::from_fn(|i, _| {
@@ -322,8 +319,14 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qdd[J] = theta_ddot[J];
         qdd[N] = -diss_p[0] / self.total_mass();
         qdd[N + 1] = -diss_p[1] / self.total_mass();
-        // Finite but extreme inputs (|q̇| ~ 1e200) overflow in the quadratic velocity terms.
-        if !qdd.sum().is_finite() {
+        // Every input but the position `p` reaches q̈, so one check of the result (and of `p`,
+        // `x − x` is NaN exactly for a non-finite x) catches a non-finite input; a finite but
+        // extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
+        let p_finite = (q[N] - q[N]) + (q[N + 1] - q[N + 1]) == 0.0;
+        if !(p_finite && qdd.sum().is_finite()) {
+            ensure_finite("q", q.as_slice())?;
+            ensure_finite("qd", qd.as_slice())?;
+            ensure_finite("torques", torques.as_slice())?;
             return Err(SnakeError::Overflow {
                 quantity: "forward dynamics (accelerations qdd)",
             });

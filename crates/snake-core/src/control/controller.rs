@@ -302,10 +302,6 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         qd: &SVector<f64, D>,
         compensator: &Compensator,
     ) -> Result<ControlOutput<J>, SnakeError> {
-        ensure_finite("t", &[t])?;
-        ensure_finite("q", q.as_slice())?;
-        ensure_finite("qd", qd.as_slice())?;
-        ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])?;
         let ControllerConfig {
             gait,
             joint_control,
@@ -349,6 +345,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             libm::fabs(beta_sum).partial_cmp(&head_control.min_beta_sum),
             None | Some(core::cmp::Ordering::Less)
         ) {
+            check_inputs(t, q, qd, compensator)?;
             return Err(SnakeError::SingularCompensator {
                 time: t,
                 sum: beta_sum,
@@ -362,9 +359,14 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
 
         let vartheta = vartheta_without_offset.add_scalar(phi_o_ddot);
         let mut torques = pfl.joint_torques(&vartheta);
-        // Finite inputs so extreme that the law overflowed (e.g. ω = 1e308) must not
-        // come out as NaN torques.
-        if !(torques.sum() + phi_o_ddot).is_finite() {
+        // One check of the result catches a non-finite input: every input reaches the torques
+        // or φ̈_o, except through `sign`'s σ(NaN) = 0 and the rotation and translation
+        // invariance of the model (φ_o, θ_N, p), which are added in as `0 · x` (NaN for a
+        // non-finite x). Finite inputs so extreme that the law overflowed (ω = 1e308) must not
+        // come out as NaN torques either.
+        let invariant = 0.0 * (compensator.phi_o + q[J] + q[N] + q[N + 1]);
+        if !(torques.sum() + phi_o_ddot + invariant).is_finite() {
+            check_inputs(t, q, qd, compensator)?;
             return Err(SnakeError::Overflow {
                 quantity: if phi_o_ddot.is_finite() {
                     "joint torques"
@@ -396,6 +398,19 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             beta_sum,
         })
     }
+}
+
+/// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law.
+fn check_inputs<const D: usize>(
+    t: f64,
+    q: &SVector<f64, D>,
+    qd: &SVector<f64, D>,
+    compensator: &Compensator,
+) -> Result<(), SnakeError> {
+    ensure_finite("t", &[t])?;
+    ensure_finite("q", q.as_slice())?;
+    ensure_finite("qd", qd.as_slice())?;
+    ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])
 }
 
 /// `x` wrapped to `[−π, π)`, rad.
