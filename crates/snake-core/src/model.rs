@@ -320,10 +320,9 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qdd[N] = -diss_p[0] / self.total_mass();
         qdd[N + 1] = -diss_p[1] / self.total_mass();
         // Every input but the position `p` reaches q̈, so one check of the result (and of `p`,
-        // `x − x` is NaN exactly for a non-finite x) catches a non-finite input; a finite but
-        // extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
-        let p_finite = (q[N] - q[N]) + (q[N + 1] - q[N + 1]) == 0.0;
-        if !(p_finite && qdd.sum().is_finite()) {
+        // added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite input; a
+        // finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
+        if !(qdd.sum() + 0.0 * q[N] + 0.0 * q[N + 1]).is_finite() {
             ensure_finite("q", q.as_slice())?;
             ensure_finite("qd", qd.as_slice())?;
             ensure_finite("torques", torques.as_slice())?;
