@@ -7,7 +7,7 @@
 >>> result = sp.simulate(sp.paper_scenario())     # doctest: +SKIP
 """
 
-from snakepf_rs._errors import ConfigError, SimulationError, SnakeError
+from snakepf_rs._errors import ConfigError, NumericalError, SimulationError, SnakeError
 from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, rollout, step
 from snakepf_rs._api import (
     Scenario,
@@ -15,6 +15,7 @@ from snakepf_rs._api import (
     load_scenario,
     paper_scenario,
     save_scenario,
+    scenario_schema,
     scenario_to_toml,
     simulate,
     simulate_batch,
@@ -25,6 +26,7 @@ __all__ = [
     "MAX_LINKS",
     "MIN_LINKS",
     "ConfigError",
+    "NumericalError",
     "Controller",
     "Robot",
     "Scenario",
@@ -36,6 +38,7 @@ __all__ = [
     "paper_scenario",
     "rollout",
     "save_scenario",
+    "scenario_schema",
     "scenario_to_toml",
     "simulate",
     "simulate_batch",

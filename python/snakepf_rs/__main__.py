@@ -1,7 +1,8 @@
 """``python -m snakepf_rs``: run scenarios and print presets.
 
-    python -m snakepf_rs run [SCENARIO] --out DIR [--no-figures] [--gif]
+    python -m snakepf_rs run [SCENARIO] --out DIR [--no-figures] [--gif] [--no-progress]
     python -m snakepf_rs scenario paper [--n-links N] [--format toml|json]
+    python -m snakepf_rs scenario schema
 """
 
 from __future__ import annotations
@@ -13,8 +14,17 @@ import time
 from pathlib import Path
 from typing import List, Optional
 
-from snakepf_rs import SimulationError, SnakeError, load_scenario, paper_scenario, scenario_to_toml, simulate
-from snakepf_rs._api import SimulationResult
+from snakepf_rs import (
+    SimulationError,
+    SnakeError,
+    load_scenario,
+    paper_scenario,
+    scenario_schema,
+    scenario_to_toml,
+    simulate,
+    validate_scenario,
+)
+from snakepf_rs._api import ProgressBar, SimulationResult
 
 
 def _write_outputs(result: SimulationResult, out: Path, figures: bool, gif: bool) -> List[Path]:
@@ -36,18 +46,27 @@ def _write_outputs(result: SimulationResult, out: Path, figures: bool, gif: bool
     return written
 
 
+#: Runs that take longer than this (wall time, s) show a progress bar.
+PROGRESS_AFTER = 3.0
+
+
 def _run(args: argparse.Namespace) -> int:
     scenario = paper_scenario() if args.scenario is None else load_scenario(args.scenario)
+    scenario = validate_scenario(scenario)
     name = "the paper's scenario" if args.scenario is None else args.scenario
     robot = scenario["robot"]
     print(f"snakepf_rs: {name} (N = {robot['n_links']}, {scenario['simulation']['duration']:g} s)")
     started = time.perf_counter()
     status = 0
+    bar = None if args.no_progress else ProgressBar(scenario["simulation"]["duration"], delay=PROGRESS_AFTER)
     try:
-        result = simulate(scenario)
+        result = simulate(scenario, progress=bar)
     except SimulationError as error:
         print(f"error: {error}", file=sys.stderr)
         result, status = error.result, 1
+    finally:
+        if bar is not None:
+            bar.close()
     elapsed = time.perf_counter() - started
     print(result.summary_table)
     print(f"simulated {result.t[-1] if len(result.t) else 0:.0f} s of robot time in {elapsed:.2f} s")
@@ -57,6 +76,9 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _scenario(args: argparse.Namespace) -> int:
+    if args.name == "schema":
+        print(json.dumps(scenario_schema(), indent=2))
+        return 0
     scenario = paper_scenario(args.n_links)
     print(scenario_to_toml(scenario) if args.format == "toml" else json.dumps(scenario, indent=2))
     return 0
@@ -70,9 +92,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     run.add_argument("--out", default="out", help="output directory (default: out)")
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
     run.add_argument("--gif", action="store_true", help="also write an animation (snake.gif)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar on long runs")
     run.set_defaults(handler=_run)
-    preset = commands.add_parser("scenario", help="print a preset scenario")
-    preset.add_argument("name", choices=["paper"])
+    preset = commands.add_parser("scenario", help="print a preset scenario, or the scenario's JSON Schema")
+    preset.add_argument("name", choices=["paper", "schema"])
     preset.add_argument("--n-links", type=int, default=4)
     preset.add_argument("--format", choices=["toml", "json"], default="toml")
     preset.set_defaults(handler=_scenario)
@@ -82,6 +105,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     except SnakeError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -16,8 +16,10 @@ from snakepf_rs import _snakepf_rs as _rs
 from snakepf_rs._errors import ConfigError, SimulationError
 
 Scenario = Dict[str, Any]
-"""A scenario: a plain, JSON/TOML-compatible dict with the Rust serde schema
-(``robot``, ``controller``, ``initial``, ``simulation``); see :func:`paper_scenario`."""
+"""A scenario: a plain, JSON/TOML-compatible dict (``robot``, ``controller``, ``initial``,
+``simulation``). Only ``robot`` is required; every other section and field takes the paper's
+value. NumPy arrays and scalars may stand anywhere a list or a number does. The format is
+documented field by field in ``docs/scenario.md`` and by :func:`scenario_schema`."""
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -30,9 +32,18 @@ def paper_scenario(n_links: int = 4) -> Scenario:
 
 
 def validate_scenario(scenario: Union[Scenario, str]) -> Scenario:
-    """Checks a scenario (dict or JSON text) and returns it normalised (every field present).
-    Raises :class:`ConfigError` naming the offending field."""
+    """Checks a scenario (dict or JSON text) and returns it complete: every default filled in,
+    every variant in its tagged form. Raises :class:`ConfigError` whose ``field`` is the dotted
+    path of the offending field from the root (``"controller.joint_control.gamma[2]"``)."""
     return json.loads(_rs.validate_scenario_json(scenario))
+
+
+def scenario_schema() -> Dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of a scenario document, generated from the Rust types:
+    every field with its description (unit, valid range, default). Lists of one value per joint
+    have ``N - 1`` entries and state vectors ``N + 2``; their defaults are shown for ``N = 4``.
+    Validation by :func:`validate_scenario` is stricter (ranges, lengths, multiples)."""
+    return json.loads(_rs.scenario_schema_json())
 
 
 def load_scenario(path: Union[str, os.PathLike]) -> Scenario:
@@ -81,6 +92,7 @@ SERIES = (
     "cross_track",
     "along_track",
     "beta_sum",
+    "torque_limited",
     "link_positions",
 )
 
@@ -92,7 +104,8 @@ class SimulationResult:
     Shapes: ``t (T,)``; ``q, qd (T, N+2)``; ``phi_o, phi_o_dot, phi_o_ddot (T,)``;
     ``torques, joint_references, joint_errors, joint_surfaces (T, N-1)``;
     ``head_error, head_surface, theta_ref, cross_track, along_track, beta_sum (T,)``;
-    ``link_positions (T, N, 2)`` (link CMs, tail first).
+    ``torque_limited (T,)`` (1.0 where ``torque_limit`` clipped a control evaluation since the
+    previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first).
     """
 
     t: FloatArray
@@ -111,8 +124,10 @@ class SimulationResult:
     cross_track: FloatArray
     along_track: FloatArray
     beta_sum: FloatArray
+    torque_limited: FloatArray
     link_positions: FloatArray
     scenario: Scenario = field(repr=False)
+    """The scenario of the run, complete with every default."""
     summary_json: str = field(repr=False)
     summary_table: str = field(repr=False)
 
@@ -124,8 +139,9 @@ class SimulationResult:
     def summary(self) -> Dict[str, Any]:
         """The paper summary (the same numbers the Rust example prints): settling times of the
         joint and head errors (0.01 rad) and of the path (0.05 m), cross-track error at
-        10/20/60/120/300 s and at the end, forward speed on the path, peak torque, range of
-        ``phi_o``."""
+        10/20/60/120/300 s and at the end, forward speed on the path, peak torque over every
+        control evaluation, how many evaluations the torque limit clipped
+        (``clipped_evaluations`` of ``control_evaluations``), range of ``phi_o``."""
         return json.loads(self.summary_json)
 
     def series(self) -> Dict[str, FloatArray]:
@@ -133,23 +149,65 @@ class SimulationResult:
         return {name: getattr(self, name) for name in SERIES}
 
     def to_npz(self, path: Union[str, os.PathLike]) -> None:
-        """Writes every array to a compressed ``.npz`` (plus the scenario as JSON text)."""
-        np.savez_compressed(path, scenario=np.array(json.dumps(self.scenario)), **self.series())
+        """Writes every array to a compressed ``.npz``, with the scenario and the summary as
+        JSON text; :meth:`load` reads it back."""
+        np.savez_compressed(
+            path,
+            scenario=np.array(json.dumps(self.scenario)),
+            summary_json=np.array(self.summary_json),
+            summary_table=np.array(self.summary_table),
+            **self.series(),
+        )
 
-    def to_csv(self, path: Union[str, os.PathLike]) -> None:
-        """Writes the time series as CSV, one row per sample (vectors as ``name_i`` columns;
-        link positions are left to the ``.npz``)."""
-        columns: List[str] = []
-        data: List[FloatArray] = []
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "SimulationResult":
+        """Reads a result written by :meth:`to_npz`."""
+        with np.load(path, allow_pickle=False) as data:
+            missing = [name for name in (*SERIES, "scenario") if name not in data]
+            if missing:
+                raise ConfigError(f"{path}: not a snakepf_rs result (missing {', '.join(missing)})", "path")
+            arrays = {name: np.array(data[name]) for name in SERIES}
+            summary_json = str(data["summary_json"]) if "summary_json" in data else "{}"
+            summary_table = str(data["summary_table"]) if "summary_table" in data else ""
+            return cls(
+                **arrays,
+                scenario=json.loads(str(data["scenario"])),
+                summary_json=summary_json,
+                summary_table=summary_table,
+            )
+
+    def columns(self) -> Dict[str, List[str]]:
+        """The CSV column names of each series: vectors get one named column per entry
+        (``q`` → ``phi_1 … phi_{N-1}, theta_N, p_x, p_y``; ``torques`` → ``torque_1 …``)."""
+        n = self.n_links
+        joints = [str(i) for i in range(1, n)]
+        coordinates = [f"phi_{i}" for i in joints] + ["theta_N", "p_x", "p_y"]
+        per_joint = {
+            "torques": "torque",
+            "joint_references": "phi_ref",
+            "joint_errors": "joint_error",
+            "joint_surfaces": "joint_surface",
+        }
+        names: Dict[str, List[str]] = {}
         for name, array in self.series().items():
             if name == "link_positions":
                 continue
             if array.ndim == 1:
-                columns.append(name)
-                data.append(array[:, None])
+                names[name] = [name]
+            elif name == "q":
+                names[name] = coordinates
+            elif name == "qd":
+                names[name] = [f"{c}_dot" for c in coordinates]
             else:
-                columns.extend(f"{name}_{i}" for i in range(array.shape[1]))
-                data.append(array)
+                names[name] = [f"{per_joint[name]}_{i}" for i in joints]
+        return names
+
+    def to_csv(self, path: Union[str, os.PathLike]) -> None:
+        """Writes the time series as CSV, one row per sample, columns named by :meth:`columns`
+        (link positions are left to the ``.npz``)."""
+        names = self.columns()
+        columns = [column for name in names for column in names[name]]
+        data = [getattr(self, name).reshape(len(self.t), -1) for name in names]
         table = np.hstack(data) if data else np.zeros((0, 0))
         with open(path, "w", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
@@ -157,23 +215,67 @@ class SimulationResult:
             writer.writerows(table.tolist())
 
 
-def _result(scenario: Union[Scenario, str], output: Tuple[Any, str, str, Optional[BaseException]]) -> SimulationResult:
-    arrays, summary_json, summary_table, error = output
-    normalised = scenario if isinstance(scenario, dict) else json.loads(scenario)
-    result = SimulationResult(**arrays, scenario=normalised, summary_json=summary_json, summary_table=summary_table)
+def _result(output: Tuple[Any, str, str, str, Optional[BaseException]]) -> SimulationResult:
+    arrays, summary_json, summary_table, scenario_json, error = output
+    complete = json.loads(scenario_json)
+    result = SimulationResult(**arrays, scenario=complete, summary_json=summary_json, summary_table=summary_table)
     if error is not None:
         error.result = result  # type: ignore[attr-defined]
         raise error
     return result
 
 
-def simulate(scenario: Union[Scenario, str]) -> SimulationResult:
-    """Runs a scenario to its end in Rust (the GIL is released meanwhile).
+Progress = Union[None, bool, Callable[[float, float], Any]]
+"""``None``: silent; ``True``: a progress bar on stderr (tqdm); a callable: called as
+``progress(t, duration)`` about every 100 ms of wall time."""
+
+
+class ProgressBar:
+    """A progress bar (tqdm, on stderr) over the robot time of a run: pass it as
+    ``simulate(..., progress=bar)`` and close it afterwards. With ``delay`` (wall time, s) it
+    appears only if the run takes longer than that."""
+
+    def __init__(self, duration: float, delay: float = 0.0) -> None:
+        from tqdm.auto import tqdm
+
+        self._bar = tqdm(
+            total=duration,
+            unit="s",
+            desc="simulating",
+            delay=delay,
+            bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of robot time [{elapsed}<{remaining}]",
+        )
+
+    def __call__(self, t: float, duration: float) -> None:
+        self._bar.n = min(t, duration)
+        self._bar.refresh()
+
+    def close(self) -> None:
+        """Completes and removes the bar."""
+        self._bar.close()
+
+
+def simulate(scenario: Union[Scenario, str], progress: Progress = None) -> SimulationResult:
+    """Runs a scenario to its end in Rust (the GIL is released meanwhile; Ctrl-C stops the run
+    within a fraction of a second and raises ``KeyboardInterrupt``).
+
+    ``progress``: ``True`` shows a progress bar, a callable is called as
+    ``progress(t, duration)`` about every 100 ms of wall time.
 
     Raises :class:`ConfigError` for an invalid scenario, and :class:`SimulationError` if the
     run diverges; its ``result`` attribute then holds the samples recorded before the failure.
     """
-    return _result(scenario, _rs.simulate_raw(scenario))
+    if progress is None or progress is False:
+        return _result(_rs.simulate_raw(scenario, None))
+    if progress is True:
+        bar = ProgressBar(float(validate_scenario(scenario)["simulation"]["duration"]))
+        try:
+            return _result(_rs.simulate_raw(scenario, bar))
+        finally:
+            bar.close()
+    if not callable(progress):
+        raise TypeError(f"`progress` must be None, a bool or a callable, got {type(progress).__name__}")
+    return _result(_rs.simulate_raw(scenario, progress))
 
 
 def simulate_batch(
@@ -184,35 +286,25 @@ def simulate_batch(
     chunk_size: Optional[int] = None,
 ) -> List[Union[SimulationResult, SimulationError]]:
     """Runs many scenarios in parallel in Rust (rayon, ``threads`` threads, default one per
-    core; the GIL is released) and returns their results in order. Robot sizes may differ.
+    core; the GIL is released; Ctrl-C stops every run and raises ``KeyboardInterrupt``) and
+    returns their results in order. Robot sizes may differ.
 
     Every scenario is validated before any runs (a bad one raises :class:`ConfigError` naming
     its index). ``errors="raise"`` raises the first :class:`SimulationError` once all have run;
     ``errors="return"`` puts the error (with its ``.result``) in that scenario's place.
-    ``progress(done, total)`` is called after each chunk of ``chunk_size`` scenarios (default
-    ``4 × threads``) when given.
+    ``progress(done, total)`` is called each time a scenario finishes. ``chunk_size`` is
+    accepted for compatibility and has no effect (progress no longer needs chunks).
     """
+    del chunk_size
     if errors not in ("raise", "return"):
         raise ConfigError(f"errors must be 'raise' or 'return', got {errors!r}", "errors")
     scenarios = list(scenarios)
-    size = len(scenarios) if progress is None else (chunk_size or 4 * (threads or os.cpu_count() or 1))
-    if size < len(scenarios):
-        # Chunked: fail fast, before any chunk runs (one call validates a whole chunk itself).
-        for index, scenario in enumerate(scenarios):
-            try:
-                _rs.validate_scenario_json(scenario)
-            except ConfigError as error:
-                raise ConfigError(f"scenarios[{index}]: {error}", error.field) from None
     results: List[Union[SimulationResult, SimulationError]] = []
-    for start in range(0, len(scenarios), max(size, 1)):
-        chunk = scenarios[start : start + max(size, 1)]
-        for scenario, output in zip(chunk, _rs.simulate_batch_raw(chunk, threads)):
-            try:
-                results.append(_result(scenario, output))
-            except SimulationError as error:
-                results.append(error)
-        if progress is not None:
-            progress(len(results), len(scenarios))
+    for output in _rs.simulate_batch_raw(scenarios, threads, progress):
+        try:
+            results.append(_result(output))
+        except SimulationError as error:
+            results.append(error)
     if errors == "raise":
         for item in results:
             if isinstance(item, SimulationError):

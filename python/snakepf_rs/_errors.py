@@ -12,7 +12,8 @@ class SnakeError(Exception):
 class ConfigError(SnakeError, ValueError):
     """An invalid value: a parameter out of range, an array of the wrong length, a NaN, an
     unknown or missing scenario key. ``field`` names the offending argument or the dotted path
-    of the scenario field (``"controller.joint_control.k"``), when known."""
+    of the scenario field from its root, list entries included
+    (``"controller.joint_control.gamma[2]"``), when known."""
 
     def __init__(self, message: str, field: Optional[str] = None) -> None:
         super().__init__(message)
@@ -22,11 +23,25 @@ class ConfigError(SnakeError, ValueError):
         return (type(self), (str(self), self.field))
 
 
+class NumericalError(SnakeError, ArithmeticError):
+    """A computation whose inputs are finite but so extreme that an intermediate quantity
+    overflowed (for example ``forward_dynamics`` with velocities of ``1e200``): not bad input,
+    but no finite answer either. ``quantity`` names what overflowed."""
+
+    def __init__(self, message: str, quantity: Optional[str] = None) -> None:
+        super().__init__(message)
+        self.quantity = quantity
+
+    def __reduce__(self) -> Any:
+        return (type(self), (str(self), self.quantity))
+
+
 class SimulationError(SnakeError, RuntimeError):
     """A run or a control step failed numerically: the state diverged (non-finite, or beyond
     ``simulation.limits``), the head-angle compensator became singular, or the adaptive
     integrator's step collapsed. ``time`` (s) and ``quantity`` say when and what; for
-    :func:`snakepf_rs.simulate`, ``result`` holds every sample recorded before the failure."""
+    :func:`snakepf_rs.simulate`, ``result`` holds every sample recorded before the failure, and
+    for :func:`snakepf_rs.rollout` the ``(q, qd)`` arrays of the states computed until then."""
 
     def __init__(self, message: str, time: Optional[float] = None, quantity: Optional[str] = None) -> None:
         super().__init__(message)

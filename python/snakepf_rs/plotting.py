@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from snakepf_rs._api import SimulationResult
+from snakepf_rs._snakepf_rs import Robot
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -29,27 +30,40 @@ def _pyplot() -> Any:
     return plt
 
 
+def _robot(result: SimulationResult) -> Robot:
+    return Robot(**result.scenario["robot"])
+
+
 def link_angles(result: SimulationResult) -> npt.NDArray[np.float64]:
-    """Absolute link angles ``θ`` (tail first), shape ``(T, N)``: ``θ_N = q[N-1]``,
-    ``θ_i = θ_{i+1} + φ_i``."""
-    n = result.n_links
-    phi = result.q[:, : n - 1]
-    theta_head = result.q[:, n - 1 : n]
-    tail_sums = np.cumsum(phi[:, ::-1], axis=1)[:, ::-1]
-    return np.hstack([tail_sums + theta_head, theta_head])
+    """Absolute link angles ``θ`` (tail first), shape ``(T, N)``, from the library's
+    kinematics (:meth:`Robot.link_angles`)."""
+    robot = _robot(result)
+    return np.array([robot.link_angles(q) for q in result.q]).reshape(len(result.t), result.n_links)
 
 
 def body_segments(result: SimulationResult, index: int) -> npt.NDArray[np.float64]:
-    """The links at sample ``index`` as segments, shape ``(N, 2, 2)``: ``[link, end, xy]``."""
-    half = float(result.scenario["robot"]["half_length"])
-    theta = link_angles(result)[index]
-    centres = result.link_positions[index]
-    direction = np.stack([np.cos(theta), np.sin(theta)], axis=1) * half
+    """The links at sample ``index`` as segments, shape ``(N, 2, 2)``: ``[link, end, xy]``,
+    tail first (the head is the last link; ``[-1, 1]`` is the head's tip)."""
+    robot = _robot(result)
+    q = result.q[index]
+    theta = robot.link_angles(q)
+    centres = robot.link_positions(q)
+    direction = np.stack([np.cos(theta), np.sin(theta)], axis=1) * robot.half_length
     return np.stack([centres - direction, centres + direction], axis=1)
 
 
-def _window(t: npt.NDArray[np.float64], end: float) -> npt.NDArray[np.bool_]:
+def _window(t: npt.NDArray[np.float64], paper_end: float, settled: Optional[float]) -> npt.NDArray[np.bool_]:
+    """The samples up to the paper's window end, or, when the run settles later than that or
+    is shorter, up to about twice the settling time (and never past the run)."""
+    end = paper_end
+    if settled is not None and settled > 0.5 * paper_end:
+        end = 2.0 * settled
     return t <= min(end, float(t[-1]))
+
+
+def _settling(result: SimulationResult, key: str) -> Optional[float]:
+    value = result.summary().get(key)
+    return None if value is None else float(value)
 
 
 def _save(fig: Any, path: Path) -> Path:
@@ -75,17 +89,19 @@ def compensator_figure(result: SimulationResult, path: PathLike) -> Path:
 
 
 def joints_figure(result: SimulationResult, path: PathLike) -> Path:
-    """Figure 3: joint angles over the first 18 s and joint errors over the first 5 s."""
+    """Figure 3: joint angles over the first 18 s and joint errors over the first 5 s (the
+    paper's windows), longer when the joints settle later."""
     plt = _pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(7, 6))
-    early = _window(result.t, 18.0)
+    settled = _settling(result, "joint_settling_time")
+    early = _window(result.t, 18.0, settled)
     for i in range(result.n_links - 1):
         axes[0].plot(result.t[early], result.q[early, i], lw=1, label=rf"$\phi_{i + 1}$")
     axes[0].set_ylabel(r"$\phi_i$ [rad]")
     axes[0].set_xlabel("Time [s]")
     axes[0].legend(loc="upper right", ncol=min(4, result.n_links - 1))
     axes[0].set_title("Joint angles and joint tracking errors (paper fig. 3)")
-    first = _window(result.t, 5.0)
+    first = _window(result.t, 5.0, settled)
     for i in range(result.n_links - 1):
         axes[1].plot(result.t[first], result.joint_errors[first, i], lw=1, label=rf"$\tilde\phi_{i + 1}$")
     axes[1].set_ylabel(r"$\tilde\phi_i$ [rad]")
@@ -97,10 +113,11 @@ def joints_figure(result: SimulationResult, path: PathLike) -> Path:
 
 
 def head_error_figure(result: SimulationResult, path: PathLike) -> Path:
-    """Figure 4: the head-angle error ``θ̃`` over the first 15 s."""
+    """Figure 4: the head-angle error ``θ̃`` over the first 15 s (the paper's window), longer
+    when the head settles later."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.5))
-    early = _window(result.t, 15.0)
+    early = _window(result.t, 15.0, _settling(result, "head_settling_time"))
     ax.plot(result.t[early], result.head_error[early], lw=1)
     ax.set_xlabel("Time [s]")
     ax.set_ylabel(r"$\tilde\theta$ [rad]")
@@ -129,10 +146,13 @@ def path_figure(result: SimulationResult, path: PathLike, snapshots: int = 0) ->
     if snapshots > 0:
         indices = np.linspace(0, len(result.t) - 1, snapshots).astype(int)
         colours = plt.cm.viridis(np.linspace(0, 1, snapshots))
-        for colour, index in zip(colours, indices):
-            for (a, b) in body_segments(result, int(index)):
+        for number, (colour, index) in enumerate(zip(colours, indices)):
+            segments = body_segments(result, int(index))
+            for (a, b) in segments:
                 ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, lw=2.5, solid_capstyle="round")
-            ax.annotate(f"{result.t[index]:.0f} s", result.link_positions[index, -1], fontsize=7)
+            head = segments[-1, 1]
+            ax.plot(*head, marker="o", color=colour, ms=5, mec="k", mew=0.6, label="head" if number == 0 else None)
+            ax.annotate(f"{result.t[index]:.0f} s", head, fontsize=7)
     ax.set_xlabel(r"$p_x$ [m]")
     ax.set_ylabel(r"$p_y$ [m]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -174,6 +194,7 @@ def animate(
     _desired_path(result, ax)
     ax.plot(result.q[:, -2], result.q[:, -1], lw=0.6, color="0.6")
     (body,) = ax.plot([], [], "o-", color="tab:green", lw=3, ms=3)
+    (head,) = ax.plot([], [], "o", color="tab:red", ms=6, label="head")
     label = ax.text(0.02, 0.92, "", transform=ax.transAxes)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(r"$x$ [m]")
@@ -183,8 +204,9 @@ def animate(
         segments = body_segments(result, int(indices[frame]))
         points = np.vstack([segments[:, 0, :], segments[-1:, 1, :]])
         body.set_data(points[:, 0], points[:, 1])
+        head.set_data([points[-1, 0]], [points[-1, 1]])
         label.set_text(f"t = {result.t[indices[frame]]:.1f} s")
-        return body, label
+        return body, head, label
 
     animation = FuncAnimation(fig, draw, frames=frames, blit=True)
     target = Path(path)

@@ -35,7 +35,8 @@ def test_cli_run_writes_summary_series_and_figures(tmp_path, short_paper) -> Non
     series = np.load(out / "timeseries.npz")
     assert series["q"].shape == (401, 6)
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
-    assert header[:2] == ["t", "q_0"] and "cross_track" in header
+    assert header[:8] == ["t", "phi_1", "phi_2", "phi_3", "theta_N", "p_x", "p_y", "phi_1_dot"] and "cross_track" in header
+    assert "torque_1" in header and "torque_limited" in header
     for name in ("fig2_compensator.png", "fig3_joints.png", "fig4_head_error.png", "fig5_path.png", "snapshots.png", "snake.gif"):
         data = (out / name).read_bytes()
         assert len(data) > 5000, name

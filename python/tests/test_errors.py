@@ -86,7 +86,17 @@ def mutate(path: str, value):
         ("robot.n_links", 30, "robot.n_links"),
         ("robot.link_mas", 1.0, "robot.link_mas"),
         ("controller.joint_control.k", [2.0, 2.0], "controller.joint_control.k"),
-        ("controller.joint_control.k", [2.0, -2.0, 2.0], "controller.joint_control.k"),
+        ("controller.joint_control.k", [2.0, -2.0, 2.0], "controller.joint_control.k[1]"),
+        ("controller.joint_control.gamma", [15.0, 15.0, -1.0], "controller.joint_control.gamma[2]"),
+        ("controller.joint_control.gamma", [15.0, "x", 15.0], "controller.joint_control.gamma[1]"),
+        ("controller.gait.frequency", 0.0, "controller.gait.frequency"),
+        ("controller.switching", {"tanh": {"boundary_layer": -1.0}}, "controller.switching.tanh.boundary_layer"),
+        ("controller.guidance.look_ahead", 0.0, "controller.guidance.look_ahead"),
+        ("controller.guidance.path", {"straight": {"from": [0.0, 0.0], "to": [0.0, 0.0]}}, "controller.guidance.path.straight.to"),
+        ("controller.guidance.path", {"straight": {"from": [0.0, 0.0], "to": [1.0, None]}}, "controller.guidance.path.straight.to[1]"),
+        ("simulation.integrator", {"rk4": {"step": -1.0}}, "simulation.integrator.rk4.step"),
+        ("simulation.control", {"sampled": {"period": 0.0}}, "simulation.control.sampled.period"),
+        ("initial.q", [0.0, 0.0, math.nan, 0.0, 0.0, 0.0], "initial.q[2]"),
         ("controller.gait.amplitude", "big", "controller.gait.amplitude"),
         ("controller.switching", "bang_bang", "controller.switching"),
         ("controller.head_control.lambda", math.inf, "controller.head_control.lambda"),
@@ -102,15 +112,18 @@ def test_bad_scenarios_name_the_field(path: str, value, field: str) -> None:
         assert info.value.field == field, (entry, str(info.value))
 
 
-def test_missing_keys_are_reported() -> None:
+def test_missing_keys_take_defaults_except_in_robot() -> None:
     scenario = sp.paper_scenario()
     del scenario["simulation"]["duration"]
-    with pytest.raises(sp.ConfigError, match="duration"):
+    assert sp.validate_scenario(scenario)["simulation"]["duration"] == 1000.0
+    del scenario["robot"]["link_mass"]
+    with pytest.raises(sp.ConfigError, match="link_mass") as info:
         sp.simulate(scenario)
+    assert info.value.field == "robot"
     del scenario["robot"]
     with pytest.raises(sp.ConfigError) as info:
         sp.simulate(scenario)
-    assert info.value.field == "robot.n_links"
+    assert info.value.field == "robot"
 
 
 def test_divergence_raises_simulation_error_with_the_samples_so_far() -> None:

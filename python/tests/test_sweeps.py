@@ -43,7 +43,7 @@ def test_batch_progress_and_errors() -> None:
     scenarios = [short(duration=2.0) for _ in range(5)]
     calls = []
     sp.simulate_batch(scenarios, threads=2, progress=lambda done, total: calls.append((done, total)), chunk_size=2)
-    assert calls == [(2, 5), (4, 5), (5, 5)]
+    assert calls == [(1, 5), (2, 5), (3, 5), (4, 5), (5, 5)], "one report per finished scenario"
 
     diverging = short(duration=10.0)
     diverging["controller"]["joint_control"]["k"] = [1e6] * 3

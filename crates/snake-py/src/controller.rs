@@ -1,12 +1,12 @@
 //! `snakepf_rs.Controller`: the digital path-following controller, one step per call.
 
 use crate::convert::{finite, to_array1, vector};
-use crate::dispatch::dispatch;
 use crate::errors::{config_err, to_py_err};
-use crate::scenario::{links_of_json, parse, scenario_text};
+use crate::scenario::{parse, with_scenario};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use serde_json::Value;
 use snakepf::{Compensator, ControlMode, ControlOutput, Controller as CoreController, Integrator};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -31,6 +31,7 @@ pub(crate) trait DynController: Send + Sync {
     ) -> PyResult<Bound<'py, PyDict>>;
     fn compensator(&self) -> Compensator;
     fn reset(&mut self, compensator: Compensator) -> PyResult<()>;
+    fn n_links(&self) -> usize;
 }
 
 /// One sampled step of `controller` from Python arguments, validated.
@@ -58,7 +59,7 @@ impl<const N: usize, const J: usize, const D: usize> DynController for CoreContr
         qd: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1(&measured_step(self, t, q, qd, dt)?.torques).into_pyarray(py))
+        Ok(to_array1("torques", &measured_step(self, t, q, qd, dt)?.torques)?.into_pyarray(py))
     }
     fn step_diagnostics<'py>(
         &mut self,
@@ -78,6 +79,9 @@ impl<const N: usize, const J: usize, const D: usize> DynController for CoreContr
             .map_err(to_py_err)?;
         Ok(())
     }
+    fn n_links(&self) -> usize {
+        N
+    }
 }
 
 /// Everything a control step computed, as a dict of floats and `(N-1,)` arrays.
@@ -86,20 +90,29 @@ pub(crate) fn output_dict<'py, const J: usize>(
     out: &ControlOutput<J>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("torques", to_array1(&out.torques).into_pyarray(py))?;
-    d.set_item("vartheta", to_array1(&out.vartheta).into_pyarray(py))?;
+    d.set_item(
+        "torques",
+        to_array1("torques", &out.torques)?.into_pyarray(py),
+    )?;
+    d.set_item(
+        "vartheta",
+        to_array1("vartheta", &out.vartheta)?.into_pyarray(py),
+    )?;
     d.set_item(
         "joint_reference",
-        to_array1(&out.joint_reference).into_pyarray(py),
+        to_array1("joint_reference", &out.joint_reference)?.into_pyarray(py),
     )?;
-    d.set_item("joint_error", to_array1(&out.joint_error).into_pyarray(py))?;
+    d.set_item(
+        "joint_error",
+        to_array1("joint_error", &out.joint_error)?.into_pyarray(py),
+    )?;
     d.set_item(
         "joint_error_rate",
-        to_array1(&out.joint_error_rate).into_pyarray(py),
+        to_array1("joint_error_rate", &out.joint_error_rate)?.into_pyarray(py),
     )?;
     d.set_item(
         "joint_surface",
-        to_array1(&out.joint_surface).into_pyarray(py),
+        to_array1("joint_surface", &out.joint_surface)?.into_pyarray(py),
     )?;
     d.set_item("theta_ref", out.heading.theta)?;
     d.set_item("theta_ref_dot", out.heading.theta_dot)?;
@@ -116,10 +129,11 @@ pub(crate) fn output_dict<'py, const J: usize>(
     Ok(d)
 }
 
-fn build<const N: usize, const J: usize, const D: usize>(
-    text: &str,
-) -> PyResult<(Box<dyn DynController>, f64)> {
-    let scenario = parse::<N, J, D>(text)?;
+/// The controller, its default period, and the complete scenario (JSON text, for pickling).
+type Built = (Box<dyn DynController>, f64, String);
+
+fn build<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Built> {
+    let scenario = parse::<N, J, D>(value)?;
     let controller = CoreController::<N, J, D>::new(
         scenario.robot,
         scenario.controller,
@@ -131,7 +145,8 @@ fn build<const N: usize, const J: usize, const D: usize>(
         (ControlMode::Continuous, Integrator::Rk4 { step }) => step,
         (ControlMode::Continuous, Integrator::DormandPrince { max_step, .. }) => max_step,
     };
-    Ok((Box::new(controller), period))
+    let text = snakepf::io::scenario_to_json(&scenario).map_err(crate::errors::scenario_err)?;
+    Ok((Box::new(controller), period, text))
 }
 
 /// The path-following controller of a scenario (its `robot` geometry, `controller` gains and
@@ -144,20 +159,38 @@ pub(crate) struct Controller {
     inner: Box<dyn DynController>,
     period: f64,
     n_links: usize,
+    scenario: String,
 }
 
 #[pymethods]
 impl Controller {
     #[new]
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = scenario_text(scenario)?;
-        let n_links = links_of_json(&text)?;
-        let (inner, period) = dispatch!(n_links, build(&text))?;
+        let (inner, period, scenario) = with_scenario!(scenario, build())?;
+        let n_links = inner.n_links();
         Ok(Self {
             inner,
             period,
             n_links,
+            scenario,
         })
+    }
+
+    /// Pickling and `copy.deepcopy`: the scenario, then the compensator state.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String,), (f64, f64))> {
+        let this = slf.borrow();
+        Ok((
+            slf.get_type().into_any(),
+            (this.scenario.clone(),),
+            this.compensator(),
+        ))
+    }
+
+    /// Restores the compensator state `(φ_o, φ̇_o)` (pickling).
+    fn __setstate__(&mut self, state: (f64, f64)) -> PyResult<()> {
+        self.reset(state.0, state.1)
     }
 
     /// Number of links `N`.

@@ -61,6 +61,81 @@ fn collect<const D: usize>(
     Ok(SVector::<f64, D>::from_iterator(values))
 }
 
+/// Reads the rows of a 2-D array-like of shape `(rows, C)` (any float or int dtype, nested
+/// lists), each a length-`C` vector; wrong shapes and non-finite values are a `ConfigError`
+/// naming `name`.
+pub(crate) fn rows<const C: usize>(
+    name: &str,
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<Vec<SVector<f64, C>>> {
+    let array = obj
+        .extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>()
+        .map_err(|_| {
+            let found = obj
+                .get_type()
+                .name()
+                .map_or_else(|_| "?".to_owned(), |n| n.to_string());
+            type_err(name, "a 2-D array of floats", &found)
+        })?;
+    let view = array.as_array();
+    let shape = view.shape().to_vec();
+    let matrix = view
+        .into_dimensionality::<numpy::ndarray::Ix2>()
+        .ok()
+        .filter(|m| m.ncols() == C)
+        .ok_or_else(|| {
+            config_err(
+                name,
+                format!("`{name}` must have shape (steps, {C}), got {shape:?}"),
+            )
+        })?;
+    if let Some(bad) = matrix.iter().find(|x| !x.is_finite()) {
+        return Err(config_err(
+            name,
+            format!("`{name}` contains a non-finite value ({bad})"),
+        ));
+    }
+    Ok(matrix
+        .rows()
+        .into_iter()
+        .map(|row| SVector::from_iterator(row.iter().copied()))
+        .collect())
+}
+
+/// A count argument (`n_links`, `threads`): a Python or NumPy integer `>= 0`. A negative or
+/// huge integer is a `ConfigError` naming `name`; `None`, a float or a string a `TypeError`.
+pub(crate) fn count(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if obj.is_instance_of::<pyo3::types::PyBool>()
+        || obj.is_instance_of::<pyo3::types::PyFloat>()
+        || !obj.hasattr("__index__")?
+    {
+        let found = obj
+            .get_type()
+            .name()
+            .map_or_else(|_| "?".to_owned(), |n| n.to_string());
+        return Err(type_err(name, "an integer", &found));
+    }
+    let value: i128 = obj.call_method0("__index__")?.extract().map_err(|_| {
+        config_err(
+            name,
+            format!("`{name}` is an integer too large to represent"),
+        )
+    })?;
+    usize::try_from(value)
+        .map_err(|_| config_err(name, format!("`{name}` must be >= 0, got {value}")))
+}
+
+/// `n_links` as an argument: a Python or NumPy integer; a negative or huge one is a
+/// `ConfigError` naming `robot.n_links` (not an `OverflowError`), `None` or a float a `TypeError`.
+pub(crate) struct LinkCount(pub(crate) usize);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for LinkCount {
+    type Error = PyErr;
+    fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        crate::convert::count("robot.n_links", &obj).map(Self)
+    }
+}
+
 /// A finite scalar argument.
 pub(crate) fn finite(name: &str, value: f64) -> PyResult<f64> {
     if value.is_finite() {
@@ -73,10 +148,31 @@ pub(crate) fn finite(name: &str, value: f64) -> PyResult<f64> {
     }
 }
 
-pub(crate) fn to_array1<const D: usize>(v: &SVector<f64, D>) -> Array1<f64> {
-    Array1::from_iter(v.iter().copied())
+/// A result of the model that must be finite (every public function returns finite numbers or
+/// raises): a `NumericalError` naming `quantity` otherwise (finite but extreme input overflowed).
+pub(crate) fn finite_result<'a>(quantity: &str, values: &'a [f64]) -> PyResult<&'a [f64]> {
+    if values.iter().all(|x| x.is_finite()) {
+        Ok(values)
+    } else {
+        Err(crate::errors::numerical_err(quantity))
+    }
 }
 
-pub(crate) fn to_array2<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Array2<f64> {
-    Array2::from_shape_fn((R, C), |(i, j)| m[(i, j)])
+/// A vector result as a NumPy array, checked finite.
+pub(crate) fn to_array1<const D: usize>(
+    quantity: &str,
+    v: &SVector<f64, D>,
+) -> PyResult<Array1<f64>> {
+    Ok(Array1::from_iter(
+        finite_result(quantity, v.as_slice())?.iter().copied(),
+    ))
+}
+
+/// A matrix result as a NumPy array, checked finite.
+pub(crate) fn to_array2<const R: usize, const C: usize>(
+    quantity: &str,
+    m: &SMatrix<f64, R, C>,
+) -> PyResult<Array2<f64>> {
+    finite_result(quantity, m.as_slice())?;
+    Ok(Array2::from_shape_fn((R, C), |(i, j)| m[(i, j)]))
 }

@@ -5,17 +5,22 @@
 //! `SimulationError(SnakeError, RuntimeError)`.
 
 use pyo3::PyErr;
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyTypeError};
 use snakepf::SnakeError;
 use snakepf::io::ScenarioError;
 
 pyo3::import_exception!(snakepf_rs._errors, ConfigError);
 pyo3::import_exception!(snakepf_rs._errors, SimulationError);
+pyo3::import_exception!(snakepf_rs._errors, NumericalError);
 
 /// `ConfigError(message, field)` for bad input, `SimulationError(message, time, quantity)` for
-/// a run or control step that failed numerically.
+/// a run or control step that failed numerically, `NumericalError(message, quantity)` for a
+/// computation whose finite input overflowed, `KeyboardInterrupt` for a stopped run.
 pub(crate) fn to_py_err(error: SnakeError) -> PyErr {
     let message = error.to_string();
+    if let Some(field) = error.field_path() {
+        return ConfigError::new_err((message, field.to_string()));
+    }
     match error {
         SnakeError::Diverged { time, quantity, .. } => {
             SimulationError::new_err((message, time, quantity))
@@ -23,11 +28,22 @@ pub(crate) fn to_py_err(error: SnakeError) -> PyErr {
         SnakeError::SingularCompensator { time, .. } => {
             SimulationError::new_err((message, time, "sum of beta"))
         }
-        SnakeError::InvalidParameter { field, .. } => ConfigError::new_err((message, field)),
-        SnakeError::LinkCountMismatch { .. } => ConfigError::new_err((message, "robot.n_links")),
         SnakeError::NonFiniteInput { argument } => ConfigError::new_err((message, argument)),
-        _ => ConfigError::new_err((message, None::<String>)),
+        SnakeError::Overflow { quantity } => NumericalError::new_err((message, quantity)),
+        SnakeError::NotPositiveDefinite => {
+            NumericalError::new_err((message, "inertia matrix (not positive definite)"))
+        }
+        SnakeError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
+        _ => NumericalError::new_err((message, None::<String>)),
     }
+}
+
+/// A `NumericalError` for a result that came out non-finite.
+pub(crate) fn numerical_err(quantity: &str) -> PyErr {
+    NumericalError::new_err((
+        format!("`{quantity}` overflowed: the inputs are finite but too large for the computation"),
+        quantity.to_owned(),
+    ))
 }
 
 /// A scenario document that did not parse or validate.

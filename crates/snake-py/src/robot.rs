@@ -1,14 +1,16 @@
 //! `snakepf_rs.Robot`: the model's terms at a state, as NumPy arrays.
 
-use crate::convert::{finite, to_array1, to_array2, vector};
+use crate::convert::{LinkCount, finite, finite_result, rows, to_array1, to_array2, vector};
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, to_py_err};
+use crate::interrupt::Watch;
+use core::ops::ControlFlow;
 use nalgebra::SVector;
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use snakepf::{PlantState, RobotParams, Snake, rk4_step};
+use snakepf::{PlantState, RobotParams, Snake};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
@@ -74,6 +76,13 @@ pub(crate) trait DynRobot: Send + Sync {
         qd: Arg<'_, 'py>,
         qdd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>>;
+    fn joint_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        qdd: Arg<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>>;
     fn link_angles<'py>(
         &self,
         py: Python<'py>,
@@ -122,7 +131,7 @@ pub(crate) trait DynRobot: Send + Sync {
         py: Python<'py>,
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
-        torques: PyReadonlyArray2<'py, f64>,
+        torques: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<Trajectory<'py>>;
 }
@@ -136,7 +145,7 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(to_array2(&self.metric(&vector::<D>("q", q)?)).into_pyarray(py))
+        Ok(to_array2("mass_matrix", &self.metric(&vector::<D>("q", q)?))?.into_pyarray(py))
     }
     fn christoffel<'py>(
         &self,
@@ -155,6 +164,9 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
                 ));
             }
         };
+        for g in &gamma {
+            finite_result("christoffel", g.as_slice())?;
+        }
         Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| gamma[k][(i, j)]).into_pyarray(py))
     }
     fn metric_derivatives<'py>(
@@ -163,6 +175,9 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let dg = Snake::metric_derivatives(self, &vector::<D>("q", q)?);
+        for g in &dg {
+            finite_result("metric_derivatives", g.as_slice())?;
+        }
         Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| dg[k][(i, j)]).into_pyarray(py))
     }
     fn coriolis<'py>(
@@ -172,7 +187,7 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let c = Snake::coriolis(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-        Ok(to_array1(&c).into_pyarray(py))
+        Ok(to_array1("coriolis", &c)?.into_pyarray(py))
     }
     fn friction<'py>(
         &self,
@@ -181,7 +196,7 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let f = self.dissipative_force(&vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-        Ok(to_array1(&f).into_pyarray(py))
+        Ok(to_array1("friction", &f)?.into_pyarray(py))
     }
     fn link_friction_forces<'py>(
         &self,
@@ -190,14 +205,18 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let f = Snake::link_friction_forces(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-        Ok(to_array2(&f).into_pyarray(py))
+        Ok(to_array2("link_friction_forces", &f)?.into_pyarray(py))
     }
     fn damping_matrix<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(to_array2(&Snake::damping_matrix(self, &vector::<D>("q", q)?)).into_pyarray(py))
+        Ok(to_array2(
+            "damping_matrix",
+            &Snake::damping_matrix(self, &vector::<D>("q", q)?),
+        )?
+        .into_pyarray(py))
     }
     fn forward_dynamics<'py>(
         &self,
@@ -212,7 +231,7 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
             vector::<J>("torques", torques)?,
         );
         let qdd = Snake::forward_dynamics(self, &q, &qd, &torques).map_err(to_py_err)?;
-        Ok(to_array1(&qdd).into_pyarray(py))
+        Ok(to_array1("forward_dynamics", &qdd)?.into_pyarray(py))
     }
     fn inverse_dynamics<'py>(
         &self,
@@ -226,21 +245,48 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
             vector::<D>("qd", qd)?,
             vector::<D>("qdd", qdd)?,
         );
-        Ok(to_array1(&Snake::inverse_dynamics(self, &q, &qd, &qdd)).into_pyarray(py))
+        Ok(to_array1(
+            "inverse_dynamics",
+            &Snake::inverse_dynamics(self, &q, &qd, &qdd),
+        )?
+        .into_pyarray(py))
+    }
+    fn joint_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        qdd: Arg<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd, qdd) = (
+            vector::<D>("q", q)?,
+            vector::<D>("qd", qd)?,
+            vector::<D>("qdd", qdd)?,
+        );
+        let tau = Snake::inverse_dynamics(self, &q, &qd, &qdd);
+        Ok(to_array1("joint_torques", &tau.fixed_rows::<J>(0).into_owned())?.into_pyarray(py))
     }
     fn link_angles<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1(&Snake::link_angles(self, &vector::<D>("q", q)?)).into_pyarray(py))
+        Ok(to_array1(
+            "link_angles",
+            &Snake::link_angles(self, &vector::<D>("q", q)?),
+        )?
+        .into_pyarray(py))
     }
     fn link_positions<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(to_array2(&Snake::link_positions(self, &vector::<D>("q", q)?)).into_pyarray(py))
+        Ok(to_array2(
+            "link_positions",
+            &Snake::link_positions(self, &vector::<D>("q", q)?),
+        )?
+        .into_pyarray(py))
     }
     fn link_velocities<'py>(
         &self,
@@ -249,38 +295,41 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let v = Snake::link_velocities(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-        Ok(to_array2(&v).into_pyarray(py))
+        Ok(to_array2("link_velocities", &v)?.into_pyarray(py))
     }
     fn head_position<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1(&Snake::head_position(self, &vector::<D>("q", q)?)).into_pyarray(py))
+        Ok(to_array1(
+            "head_position",
+            &Snake::head_position(self, &vector::<D>("q", q)?),
+        )?
+        .into_pyarray(py))
     }
     fn kinetic_energy(&self, q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<f64> {
-        Ok(Snake::kinetic_energy(
-            self,
-            &vector::<D>("q", q)?,
-            &vector::<D>("qd", qd)?,
-        ))
+        let energy = Snake::kinetic_energy(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
+        Ok(finite_result("kinetic_energy", &[energy])?[0])
     }
     fn linear_momentum<'py>(
         &self,
         py: Python<'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1(&Snake::linear_momentum(self, &vector::<D>("qd", qd)?)).into_pyarray(py))
+        Ok(to_array1(
+            "linear_momentum",
+            &Snake::linear_momentum(self, &vector::<D>("qd", qd)?),
+        )?
+        .into_pyarray(py))
     }
     fn angular_momentum(&self, q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<f64> {
-        Ok(Snake::angular_momentum(
-            self,
-            &vector::<D>("q", q)?,
-            &vector::<D>("qd", qd)?,
-        ))
+        let momentum =
+            Snake::angular_momentum(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
+        Ok(finite_result("angular_momentum", &[momentum])?[0])
     }
     fn beta<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1(&Snake::beta(self, &vector::<D>("q", q)?)).into_pyarray(py))
+        Ok(to_array1("beta", &Snake::beta(self, &vector::<D>("q", q)?))?.into_pyarray(py))
     }
     fn partial_linearization<'py>(
         &self,
@@ -291,12 +340,12 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         let pfl =
             Snake::partial_linearization(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
         let out = PyDict::new(py);
-        out.set_item("m_bar", to_array2(&pfl.m_bar()).into_pyarray(py))?;
-        out.set_item("f", to_array1(&pfl.f).into_pyarray(py))?;
-        out.set_item("beta", to_array1(&pfl.beta).into_pyarray(py))?;
+        out.set_item("m_bar", to_array2("m_bar", &pfl.m_bar())?.into_pyarray(py))?;
+        out.set_item("f", to_array1("f", &pfl.f)?.into_pyarray(py))?;
+        out.set_item("beta", to_array1("beta", &pfl.beta)?.into_pyarray(py))?;
         out.set_item(
             "torque_offset",
-            to_array1(&pfl.torque_offset()).into_pyarray(py),
+            to_array1("torque_offset", &pfl.torque_offset())?.into_pyarray(py),
         )?;
         Ok(out)
     }
@@ -316,10 +365,15 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         if finite("dt", dt)? <= 0.0 {
             return Err(config_err("dt", format!("`dt` must be > 0, got {dt}")));
         }
-        let next = rk4_step(0.0, &x, dt, |_, s| self.plant_rate(s, &torques)).map_err(to_py_err)?;
+        let mut next = x;
+        snakepf::rollout(self, &x, &[torques], dt, |_, state| {
+            next = *state;
+            ControlFlow::Continue(())
+        })
+        .map_err(to_py_err)?;
         Ok((
-            to_array1(&next.q).into_pyarray(py),
-            to_array1(&next.qd).into_pyarray(py),
+            to_array1("q", &next.q)?.into_pyarray(py),
+            to_array1("qd", &next.qd)?.into_pyarray(py),
         ))
     }
     fn rollout<'py>(
@@ -327,53 +381,42 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         py: Python<'py>,
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
-        torques: PyReadonlyArray2<'py, f64>,
+        torques: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<Trajectory<'py>> {
-        let mut x = PlantState {
+        let x = PlantState {
             q: vector::<D>("q", q)?,
             qd: vector::<D>("qd", qd)?,
         };
         if finite("dt", dt)? <= 0.0 {
             return Err(config_err("dt", format!("`dt` must be > 0, got {dt}")));
         }
-        let torques = torques.as_array();
-        if torques.ncols() != J {
-            return Err(config_err(
-                "torques",
-                format!(
-                    "`torques` must have shape (steps, {J}), got {:?}",
-                    torques.shape()
-                ),
-            ));
-        }
-        if torques.iter().any(|t| !t.is_finite()) {
-            return Err(config_err(
-                "torques",
-                "`torques` contains a non-finite value".to_owned(),
-            ));
-        }
-        let inputs: Vec<SVector<f64, J>> = torques
-            .rows()
-            .into_iter()
-            .map(|row| SVector::from_iterator(row.iter().copied()))
-            .collect();
+        let inputs = rows::<J>("torques", torques)?;
         let mut qs = Array2::<f64>::zeros((inputs.len() + 1, D));
         let mut qds = Array2::<f64>::zeros((inputs.len() + 1, D));
+        let mut recorded = 0;
+        let mut watch = Watch::new();
         let outcome = py.detach(|| {
-            for k in 0..=inputs.len() {
+            snakepf::rollout(self, &x, &inputs, dt, |k, state| {
                 for i in 0..D {
-                    qs[(k, i)] = x.q[i];
-                    qds[(k, i)] = x.qd[i];
+                    qs[(k, i)] = state.q[i];
+                    qds[(k, i)] = state.qd[i];
                 }
-                if let Some(input) = inputs.get(k) {
-                    x = rk4_step(k as f64 * dt, &x, dt, |_, s| self.plant_rate(s, input))?;
-                }
-            }
-            Ok(())
+                recorded = k + 1;
+                watch.poll()
+            })
         });
-        outcome.map_err(to_py_err)?;
-        Ok((qs.into_pyarray(py), qds.into_pyarray(py)))
+        match outcome {
+            Ok(()) => Ok((qs.into_pyarray(py), qds.into_pyarray(py))),
+            Err(error) => {
+                let error = watch.take_interrupt().unwrap_or_else(|| to_py_err(error));
+                let kept = |a: Array2<f64>| {
+                    Array2::from_shape_fn((recorded, D), |(k, i)| a[(k, i)]).into_pyarray(py)
+                };
+                error.value(py).setattr("result", (kept(qs), kept(qds)))?;
+                Err(error)
+            }
+        }
     }
 }
 
@@ -398,9 +441,12 @@ pub(crate) struct Robot {
 #[pymethods]
 impl Robot {
     #[new]
-    #[pyo3(signature = (n_links = 4, link_mass = 0.5, half_length = 0.1, link_inertia = 0.0016, ct = 2.0, cn = 20.0))]
+    #[pyo3(signature = (n_links = LinkCount(4), link_mass = 0.5, half_length = 0.1, link_inertia = 0.0016, ct = 2.0, cn = 20.0))]
+    #[pyo3(
+        text_signature = "(n_links=4, link_mass=0.5, half_length=0.1, link_inertia=0.0016, ct=2.0, cn=20.0)"
+    )]
     fn new(
-        n_links: usize,
+        n_links: LinkCount,
         link_mass: f64,
         half_length: f64,
         link_inertia: f64,
@@ -408,7 +454,7 @@ impl Robot {
         cn: f64,
     ) -> PyResult<Self> {
         let params = RobotParams {
-            n_links,
+            n_links: n_links.0,
             link_mass,
             half_length,
             link_inertia,
@@ -466,6 +512,23 @@ impl Robot {
         out.set_item("ct", p.ct)?;
         out.set_item("cn", p.cn)?;
         Ok(out)
+    }
+    /// Pickling and `copy.deepcopy`: the constructor's arguments.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (usize, f64, f64, f64, f64, f64))> {
+        let p = slf.get().model.params();
+        Ok((
+            slf.get_type().into_any(),
+            (
+                p.n_links,
+                p.link_mass,
+                p.half_length,
+                p.link_inertia,
+                p.ct,
+                p.cn,
+            ),
+        ))
     }
     fn __repr__(&self) -> String {
         let p = self.model.params();
@@ -547,7 +610,11 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.model.forward_dynamics(py, q, qd, torques)
     }
-    /// Generalised forces `G q̈ + c + F_diss`, shape `(N+2,)`.
+    /// Inverse dynamics: the generalised forces `τ = G q̈ + c + F_diss`, shape `(N+2,)`, laid
+    /// out like `q`. With joint torques `ψ` alone `τ = [ψ; 0, 0, 0]`: the first `N-1` entries are
+    /// the joint torques (`joint_torques`), and the last three (head angle, position) are zero
+    /// exactly when `q̈` is reachable by joint torques; otherwise they are the force the
+    /// unactuated coordinates would need.
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -556,6 +623,18 @@ impl Robot {
         qdd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.model.inverse_dynamics(py, q, qd, qdd)
+    }
+    /// The joint torques `ψ` of `inverse_dynamics`, shape `(N-1,)`: the first `N-1` entries of
+    /// `τ = G q̈ + c + F_diss`. They produce `q̈` when `q̈` is reachable (the last three entries
+    /// of `inverse_dynamics` are zero); see `inverse_dynamics`.
+    fn joint_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        qdd: Arg<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.model.joint_torques(py, q, qd, qdd)
     }
     /// Absolute link angles `θ`, tail first, shape `(N,)`.
     fn link_angles<'py>(
@@ -623,22 +702,24 @@ impl Robot {
 }
 
 /// An open-loop trajectory: RK4 steps of `dt` seconds from `(q, q̇)`, the joint torques of row
-/// `k` of `torques` (shape `(steps, N-1)`) held during step `k`; the GIL is released. Returns
-/// `(q, q̇)`, each of shape `(steps + 1, N+2)` (the initial state first).
+/// `k` of `torques` (any array-like of shape `(steps, N-1)`) held during step `k`; the GIL is
+/// released and Ctrl-C stops it. Returns `(q, q̇)`, each of shape `(steps + 1, N+2)` (the
+/// initial state first). A state that blows up raises `SimulationError` with the time of the
+/// step; its `.result` is the `(q, q̇)` computed until then.
 #[pyfunction]
 pub(crate) fn rollout<'py>(
     py: Python<'py>,
     robot: &Robot,
     q: Arg<'_, 'py>,
     qd: Arg<'_, 'py>,
-    torques: PyReadonlyArray2<'py, f64>,
+    torques: Arg<'_, 'py>,
     dt: f64,
 ) -> PyResult<Trajectory<'py>> {
     robot.model.rollout(py, q, qd, torques, dt)
 }
 
 /// One RK4 step of the robot (no controller) under joint torques held for `dt` seconds:
-/// returns `(q, q̇)` at `t + dt`.
+/// returns `(q, q̇)` at `t + dt`. A state that blows up raises `SimulationError`.
 #[pyfunction]
 pub(crate) fn step<'py>(
     py: Python<'py>,

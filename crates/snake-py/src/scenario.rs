@@ -1,17 +1,24 @@
-//! Scenario documents: Python dicts cross the boundary as JSON text and are parsed by the
-//! `snakepf` schema (so errors carry the dotted path of the offending field).
+//! Scenario documents: a Python dict (or JSON text) becomes the typed scenario in one
+//! conversion, dict → JSON value → `Scenario<N>`, with errors that carry the dotted path of the
+//! offending field from the document's root.
 
+use crate::convert::LinkCount;
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, scenario_err, type_err};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PySequence, PyString};
+use serde_json::Value;
 use snakepf::Scenario;
-use snakepf::io::{scenario_from_json, scenario_from_toml, scenario_to_json, scenario_to_toml};
+use snakepf::io::{
+    scenario_from_json_value, scenario_from_toml, scenario_to_json, scenario_to_toml,
+};
 
-/// The JSON text of a scenario given as a dict (or as JSON text).
-pub(crate) fn scenario_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+/// A scenario argument (a dict, or JSON text the user wrote) as a JSON value.
+pub(crate) fn scenario_value(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     if obj.is_instance_of::<PyString>() {
-        return obj.extract();
+        let text: String = obj.extract()?;
+        return serde_json::from_str(&text)
+            .map_err(|e| config_err(".", format!("the scenario text is not valid JSON: {e}")));
     }
     if !obj.is_instance_of::<PyDict>() {
         return Err(type_err(
@@ -20,7 +27,7 @@ pub(crate) fn scenario_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
             &type_name(obj),
         ));
     }
-    Ok(to_json(obj, "")?.to_string())
+    to_json(obj, "")
 }
 
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
@@ -31,9 +38,9 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 
 /// A Python value as JSON, rejecting what JSON cannot hold with the dotted path of the value:
 /// NaN and infinities (`ConfigError`), and objects that are not dicts, sequences, strings,
-/// numbers, booleans or `None` (`TypeError`). NumPy arrays and scalars are accepted.
-fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
-    use serde_json::Value;
+/// numbers, booleans or `None` (`TypeError`). NumPy arrays and scalars of any dtype are taken
+/// like lists and Python numbers.
+fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     let here = if path.is_empty() { "scenario" } else { path };
     if obj.is_none() {
         return Ok(Value::Null);
@@ -59,9 +66,7 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
         }
         return Ok(Value::Object(map));
     }
-    if obj.is_instance_of::<PyInt>()
-        || (!obj.is_instance_of::<PyFloat>() && obj.hasattr("__index__")?)
-    {
+    if obj.is_instance_of::<PyInt>() {
         if let Ok(n) = obj.extract::<i64>() {
             return Ok(Value::from(n));
         }
@@ -73,12 +78,11 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
             format!("`{here}` is an integer too large to represent"),
         ));
     }
-    if let Ok(x) = obj.extract::<f64>() {
-        return serde_json::Number::from_f64(x)
-            .map(Value::Number)
-            .ok_or_else(|| config_err(here, format!("`{here}` must be finite, got {x}")));
+    if obj.is_instance_of::<PyFloat>() {
+        return finite_number(obj.extract::<f64>()?, here);
     }
-    if obj.hasattr("tolist")? {
+    // NumPy arrays and scalars (any dtype) become Python lists and numbers.
+    if obj.hasattr("tolist")? && obj.hasattr("dtype")? {
         return to_json(&obj.call_method0("tolist")?, path);
     }
     if let Ok(sequence) = obj.cast::<PySequence>() {
@@ -88,40 +92,62 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
         }
         return Ok(Value::Array(items));
     }
+    // Other numbers (`fractions.Fraction`, `decimal.Decimal`, …).
+    if let Ok(x) = obj.extract::<f64>() {
+        return finite_number(x, here);
+    }
     Err(type_err(here, "a JSON-compatible value", &type_name(obj)))
 }
 
-/// `robot.n_links` of a JSON scenario, to pick the model size.
-pub(crate) fn links_of_json(text: &str) -> PyResult<usize> {
-    let value: serde_json::Value = serde_json::from_str(text)
-        .map_err(|e| config_err(".", format!("scenario is not valid JSON: {e}")))?;
-    links_of(
-        value
-            .get("robot")
-            .and_then(|r| r.get("n_links"))
-            .and_then(serde_json::Value::as_u64),
-    )
+fn finite_number(x: f64, here: &str) -> PyResult<Value> {
+    serde_json::Number::from_f64(x)
+        .map(Value::Number)
+        .ok_or_else(|| config_err(here, format!("`{here}` must be finite, got {x}")))
 }
 
-fn links_of(n: Option<u64>) -> PyResult<usize> {
-    n.map(|n| usize::try_from(n).unwrap_or(usize::MAX))
+/// `robot.n_links` of a scenario value, to pick the model size.
+pub(crate) fn links_of(value: &Value) -> PyResult<usize> {
+    let robot = value
+        .get("robot")
+        .ok_or_else(|| config_err("robot", "the scenario needs a `robot` section".to_owned()))?;
+    let n = robot.get("n_links").ok_or_else(|| {
+        config_err(
+            "robot.n_links",
+            "the scenario needs `robot.n_links`, the number of links".to_owned(),
+        )
+    })?;
+    n.as_u64()
+        .map(|n| usize::try_from(n).unwrap_or(usize::MAX))
         .ok_or_else(|| {
             config_err(
                 "robot.n_links",
-                "scenario needs `robot.n_links`, a positive integer".to_owned(),
+                format!("`robot.n_links` must be a whole number of links >= 2, got {n}"),
             )
         })
 }
 
-/// Parses and validates a JSON scenario for `N` links.
+/// Parses and validates a scenario value for `N` links.
 pub(crate) fn parse<const N: usize, const J: usize, const D: usize>(
-    text: &str,
+    value: Value,
 ) -> PyResult<Scenario<N, J, D>> {
-    scenario_from_json(text).map_err(scenario_err)
+    scenario_from_json_value(value).map_err(scenario_err)
 }
 
-fn normalized_json<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<String> {
-    scenario_to_json(&parse::<N, J, D>(text)?).map_err(scenario_err)
+/// A scenario argument parsed and validated, for whatever `N` its `robot.n_links` says:
+/// `with_scenario!(obj, f(extra…))` calls `f::<N, J, D>(scenario, extra…)`.
+macro_rules! with_scenario {
+    ($obj:expr, $func:ident($($arg:expr),* $(,)?)) => {{
+        let value = $crate::scenario::scenario_value($obj)?;
+        let n_links = $crate::scenario::links_of(&value)?;
+        $crate::dispatch::dispatch!(n_links, $func(value $(, $arg)*))
+    }};
+}
+pub(crate) use with_scenario;
+
+fn normalized_json<const N: usize, const J: usize, const D: usize>(
+    value: Value,
+) -> PyResult<String> {
+    scenario_to_json(&parse::<N, J, D>(value)?).map_err(scenario_err)
 }
 
 fn toml_to_json<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<String> {
@@ -129,44 +155,43 @@ fn toml_to_json<const N: usize, const J: usize, const D: usize>(text: &str) -> P
     scenario_to_json(&scenario).map_err(scenario_err)
 }
 
-fn json_to_toml<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<String> {
-    scenario_to_toml(&parse::<N, J, D>(text)?).map_err(scenario_err)
+fn json_to_toml<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<String> {
+    scenario_to_toml(&parse::<N, J, D>(value)?).map_err(scenario_err)
 }
 
 fn paper<const N: usize, const J: usize, const D: usize>() -> PyResult<String> {
     scenario_to_json(&Scenario::<N, J, D>::paper()).map_err(scenario_err)
 }
 
-/// The paper's scenario (SPEC §5) for `n_links` links, as JSON text.
+/// The paper's scenario for `n_links` links, as JSON text.
 #[pyfunction]
-#[pyo3(signature = (n_links = 4))]
-pub(crate) fn paper_scenario_json(n_links: usize) -> PyResult<String> {
-    dispatch!(n_links, paper())
+#[pyo3(signature = (n_links = LinkCount(4)), text_signature = "(n_links=4)")]
+pub(crate) fn paper_scenario_json(n_links: LinkCount) -> PyResult<String> {
+    dispatch!(n_links.0, paper())
 }
 
-/// Validates a scenario (dict or JSON text); returns it as normalised JSON text.
+/// Validates a scenario (dict or JSON text); returns it complete (every default filled in) as
+/// JSON text.
 #[pyfunction]
 pub(crate) fn validate_scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
-    let text = scenario_text(scenario)?;
-    dispatch!(links_of_json(&text)?, normalized_json(&text))
+    with_scenario!(scenario, normalized_json())
 }
 
-/// Parses and validates a TOML scenario; returns it as JSON text.
+/// Parses and validates a TOML scenario; returns it complete as JSON text.
 #[pyfunction]
 pub(crate) fn scenario_toml_to_json(text: &str) -> PyResult<String> {
-    let value: serde_json::Value = snakepf::io::from_toml(text).map_err(scenario_err)?;
-    let n = links_of(
-        value
-            .get("robot")
-            .and_then(|r| r.get("n_links"))
-            .and_then(serde_json::Value::as_u64),
-    )?;
-    dispatch!(n, toml_to_json(text))
+    let value: Value = snakepf::io::from_toml(text).map_err(scenario_err)?;
+    dispatch!(links_of(&value)?, toml_to_json(text))
 }
 
 /// A scenario (dict or JSON text) as TOML.
 #[pyfunction]
 pub(crate) fn scenario_to_toml_text(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
-    let text = scenario_text(scenario)?;
-    dispatch!(links_of_json(&text)?, json_to_toml(&text))
+    with_scenario!(scenario, json_to_toml())
+}
+
+/// The JSON Schema of a scenario document, as JSON text.
+#[pyfunction]
+pub(crate) fn scenario_schema_json() -> String {
+    snakepf::io::scenario_schema().to_string()
 }

@@ -1,9 +1,10 @@
 //! Whole closed-loop runs: the GIL is released while Rust integrates; the samples come back as
 //! NumPy arrays with time along axis 0.
 
-use crate::dispatch::dispatch;
 use crate::errors::{ConfigError, config_err, to_py_err};
-use crate::scenario::{links_of_json, parse, scenario_text};
+use crate::interrupt::{POLL_INTERVAL, Watch};
+use crate::scenario::{parse, with_scenario};
+use core::ops::ControlFlow;
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2, Array3, ArrayD};
 use pyo3::exceptions::PyRuntimeError;
@@ -11,11 +12,15 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::ThreadPoolBuilder;
 use rayon::prelude::*;
-use snakepf::{Run, Sample, Scenario, Snake, SnakeError, run};
+use serde_json::Value;
+use snakepf::{Observer, Run, Sample, Scenario, Snake, SnakeError, simulate_observed};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 
-/// `(arrays, summary_json, summary_text, error)`: `error` is `None` or the exception the
-/// Python layer raises with the partial result attached.
-type RunOutput<'py> = (Bound<'py, PyDict>, String, String, Option<PyErr>);
+/// `(arrays, summary_json, summary_text, scenario_json, error)`: the scenario complete with
+/// every default; `error` is `None` or the exception the Python layer raises with the partial
+/// result attached.
+type RunOutput<'py> = (Bound<'py, PyDict>, String, String, String, Option<PyErr>);
 
 /// Builds a `(T, C)` array from one row per sample.
 fn rows<const J: usize, const D: usize, const C: usize>(
@@ -44,10 +49,12 @@ struct Series {
     arrays: Vec<(&'static str, ArrayD<f64>)>,
     summary_json: String,
     summary_text: String,
+    scenario_json: String,
     error: Option<SnakeError>,
 }
 
 fn series<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
     plant: &Snake<N, J, D>,
     result: &Run<J, D>,
 ) -> Series {
@@ -103,6 +110,10 @@ fn series<const N: usize, const J: usize, const D: usize>(
             column(s, |x| x.output.heading.frame.along_track).into_dyn(),
         ),
         ("beta_sum", column(s, |x| x.output.beta_sum).into_dyn()),
+        (
+            "torque_limited",
+            column(s, |x| f64::from(u8::from(x.evaluations.clipped > 0))).into_dyn(),
+        ),
         ("link_positions", links.into_dyn()),
     ];
     let summary = result.summary();
@@ -111,6 +122,8 @@ fn series<const N: usize, const J: usize, const D: usize>(
         // A summary of finite floats and options always serialises.
         summary_json: serde_json::to_string(&summary).unwrap_or_default(),
         summary_text: summary.to_string(),
+        // A validated scenario of finite floats always serialises.
+        scenario_json: snakepf::io::scenario_to_json(scenario).unwrap_or_default(),
         error: result.outcome.err(),
     }
 }
@@ -119,8 +132,10 @@ fn series<const N: usize, const J: usize, const D: usize>(
 /// may mix robot sizes.
 trait Job: Send + Sync {
     /// Runs the scenario and collects its series (pure Rust: called with the GIL released,
-    /// possibly on a rayon thread).
-    fn run(&self) -> Series;
+    /// possibly on a rayon thread); `watch` may stop it (Ctrl-C).
+    fn run(&self, watch: Watch<'_>) -> (Series, Option<PyErr>);
+    /// `simulation.duration`, s.
+    fn duration(&self) -> f64;
 }
 
 struct TypedJob<const N: usize, const J: usize, const D: usize> {
@@ -128,9 +143,39 @@ struct TypedJob<const N: usize, const J: usize, const D: usize> {
     plant: Snake<N, J, D>,
 }
 
+/// The observer of a run from Python: keeps every sample, polls the watch.
+struct Collector<'a, const J: usize, const D: usize> {
+    samples: Vec<Sample<J, D>>,
+    watch: Watch<'a>,
+}
+
+impl<const J: usize, const D: usize> Observer<J, D> for Collector<'_, J, D> {
+    fn sample(&mut self, sample: &Sample<J, D>) {
+        self.samples.push(*sample);
+    }
+    fn progress(&mut self, time: f64) -> ControlFlow<()> {
+        self.watch.poll_at(time)
+    }
+}
+
 impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
-    fn run(&self) -> Series {
-        series(&self.plant, &run(&self.scenario))
+    fn run(&self, watch: Watch<'_>) -> (Series, Option<PyErr>) {
+        let sim = &self.scenario.simulation;
+        let capacity = (sim.duration / sim.output_interval).clamp(0.0, 1e7) as usize + 2;
+        let mut collector = Collector {
+            samples: Vec::with_capacity(capacity),
+            watch,
+        };
+        let outcome = simulate_observed(&self.scenario, &mut collector);
+        let interrupt = collector.watch.take_interrupt();
+        let run = Run {
+            samples: collector.samples,
+            outcome,
+        };
+        (series(&self.scenario, &self.plant, &run), interrupt)
+    }
+    fn duration(&self) -> f64 {
+        self.scenario.simulation.duration
     }
 }
 
@@ -144,61 +189,131 @@ fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
         arrays,
         series.summary_json,
         series.summary_text,
+        series.scenario_json,
         series.error.map(to_py_err),
     ))
 }
 
-fn job<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<Box<dyn Job>> {
-    let scenario = parse::<N, J, D>(text)?;
+fn job<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Box<dyn Job>> {
+    let scenario = parse::<N, J, D>(value)?;
     let plant = Snake::<N, J, D>::new(scenario.robot).map_err(to_py_err)?;
     Ok(Box::new(TypedJob { scenario, plant }))
 }
 
 /// Parses and validates a scenario (dict or JSON text) into a job.
 fn make_job(scenario: &Bound<'_, PyAny>) -> PyResult<Box<dyn Job>> {
-    let text = scenario_text(scenario)?;
-    dispatch!(links_of_json(&text)?, job(&text))
+    with_scenario!(scenario, job())
 }
 
-/// Runs a scenario (dict or JSON text) to its end or to its failure, with the GIL released.
-/// Returns `(arrays, summary_json, summary_text, error)`; `snakepf_rs.simulate` wraps it.
+/// Runs a scenario (dict or JSON text) to its end or to its failure, with the GIL released;
+/// `progress(t, duration)` is called about every 100 ms of wall time, and Ctrl-C stops the run
+/// (`KeyboardInterrupt`). Returns `(arrays, summary_json, summary_text, error)`;
+/// `snakepf_rs.simulate` wraps it.
 #[pyfunction]
+#[pyo3(signature = (scenario, progress = None))]
 pub(crate) fn simulate_raw<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<RunOutput<'py>> {
     let job = make_job(scenario)?;
-    let series = py.detach(|| job.run());
+    let (series, interrupt) =
+        py.detach(|| job.run(Watch::with_progress(progress.as_ref(), job.duration())));
+    if let Some(error) = interrupt {
+        return Err(error);
+    }
     output(py, series)
 }
 
 /// Runs many scenarios in parallel on `threads` rayon threads (default: one per core), with
 /// the GIL released; returns their outputs in order. Every scenario is validated before any
-/// runs: a bad one raises `ConfigError` naming its index.
+/// runs: a bad one raises `ConfigError` naming its index. `progress(done, total)` is called as
+/// each scenario finishes; Ctrl-C stops every run (`KeyboardInterrupt`).
 #[pyfunction]
-#[pyo3(signature = (scenarios, threads = None))]
+#[pyo3(signature = (scenarios, threads = None, progress = None))]
 pub(crate) fn simulate_batch_raw<'py>(
     py: Python<'py>,
     scenarios: Vec<Bound<'py, PyAny>>,
-    threads: Option<usize>,
+    threads: Option<&Bound<'py, PyAny>>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Vec<RunOutput<'py>>> {
-    if threads == Some(0) {
-        return Err(config_err("threads", "`threads` must be >= 1".to_owned()));
-    }
+    let threads = match threads {
+        Some(t) if !t.is_none() => match crate::convert::count("threads", t)? {
+            0 => return Err(config_err("threads", "`threads` must be >= 1".to_owned())),
+            n => n,
+        },
+        _ => 0,
+    };
     let jobs = scenarios
         .iter()
         .enumerate()
         .map(|(i, scenario)| make_job(scenario).map_err(|e| with_index(py, e, i)))
         .collect::<PyResult<Vec<_>>>()?;
     let pool = ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
+        .num_threads(threads)
         .build()
         .map_err(|e| PyRuntimeError::new_err(format!("could not start the thread pool: {e}")))?;
-    let all: Vec<Series> =
-        py.detach(|| pool.install(|| jobs.par_iter().map(|job| job.run()).collect()));
+    let stop = AtomicBool::new(false);
+    let (finished, done) = mpsc::channel::<()>();
+    let (all, stopped_by) = py.detach(move || {
+        let stop = &stop;
+        std::thread::scope(|scope| {
+            let workers = scope.spawn(|| {
+                pool.install(|| {
+                    jobs.par_iter()
+                        .map(|job| {
+                            let (series, _) = job.run(Watch::on_worker(stop));
+                            // The waiting thread may have returned on an error of its own.
+                            let _ = finished.send(());
+                            series
+                        })
+                        .collect::<Vec<Series>>()
+                })
+            });
+            let stopped_by = watch_batch(&done, jobs.len(), progress.as_ref(), stop);
+            (workers.join(), stopped_by)
+        })
+    });
+    if let Some(error) = stopped_by {
+        return Err(error);
+    }
+    let all = all.map_err(|_| PyRuntimeError::new_err("a simulation thread panicked"))?;
     all.into_iter().map(|series| output(py, series)).collect()
 }
 
+/// On the calling (main) thread while the workers run: reports each finished scenario and
+/// watches for Ctrl-C; an exception from either sets `stop` and is returned.
+fn watch_batch(
+    done: &mpsc::Receiver<()>,
+    total: usize,
+    progress: Option<&Py<PyAny>>,
+    stop: &AtomicBool,
+) -> Option<PyErr> {
+    let mut finished = 0;
+    let mut error = None;
+    while finished < total {
+        let event = done.recv_timeout(POLL_INTERVAL);
+        if matches!(event, Err(mpsc::RecvTimeoutError::Disconnected)) {
+            break;
+        }
+        finished += usize::from(event.is_ok());
+        if error.is_some() {
+            continue;
+        }
+        let checked = Python::attach(|py| {
+            py.check_signals()?;
+            match progress {
+                Some(callback) if event.is_ok() => callback.call1(py, (finished, total)).map(drop),
+                _ => Ok(()),
+            }
+        });
+        if let Err(e) = checked {
+            stop.store(true, Ordering::Relaxed);
+            error = Some(e);
+        }
+    }
+    error
+}
 /// The same error, its message prefixed with the index of the scenario it came from.
 fn with_index(py: Python<'_>, error: PyErr, index: usize) -> PyErr {
     if !error.is_instance_of::<ConfigError>(py) {
