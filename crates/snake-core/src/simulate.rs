@@ -247,7 +247,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                     x = rk4_step(ts, &x, h, &mut rhs)?;
                     stats.steps += 1;
                     check_state(&x, ts + h, &sim.limits, stats.steps)?;
-                    if stats.steps % PROGRESS_STEPS == 0 {
+                    if stats.steps.is_multiple_of(PROGRESS_STEPS) {
                         interrupt_check(observer, ts + h)?;
                     }
                 }
@@ -264,7 +264,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                         stats.rejected_steps += 1;
                         check_budget(ts, &sim.limits, stats.steps)?;
                     }
-                    if stats.steps % PROGRESS_STEPS == 0 {
+                    if stats.steps.is_multiple_of(PROGRESS_STEPS) {
                         interrupt_check(observer, ts)?;
                     }
                 }

@@ -129,6 +129,9 @@ pub(crate) fn output_dict<'py, const J: usize>(
     Ok(d)
 }
 
+/// What `__reduce__` returns: the class, its constructor's arguments, and the state.
+pub(crate) type Reduced<'py, A, S> = (Bound<'py, PyAny>, A, S);
+
 /// The controller, its default period, and the complete scenario (JSON text, for pickling).
 type Built = (Box<dyn DynController>, f64, String);
 
@@ -177,9 +180,7 @@ impl Controller {
     }
 
     /// Pickling and `copy.deepcopy`: the scenario, then the compensator state.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String,), (f64, f64))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, (String,), (f64, f64)>> {
         let this = slf.borrow();
         Ok((
             slf.get_type().into_any(),

@@ -70,7 +70,7 @@ impl<'a> Watch<'a> {
             };
         }
         self.calls = self.calls.wrapping_add(1);
-        if self.calls % CALLS_PER_CLOCK != 0 || self.last.elapsed() < POLL_INTERVAL {
+        if !self.calls.is_multiple_of(CALLS_PER_CLOCK) || self.last.elapsed() < POLL_INTERVAL {
             return ControlFlow::Continue(());
         }
         self.last = Instant::now();

@@ -1,5 +1,6 @@
 //! `snakepf_rs.Robot`: the model's terms at a state, as NumPy arrays.
 
+use crate::controller::Reduced;
 use crate::convert::{LinkCount, finite, finite_result, rows, to_array1, to_array2, vector};
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, to_py_err};
@@ -13,6 +14,9 @@ use pyo3::types::PyDict;
 use snakepf::{PlantState, RobotParams, Snake};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
+
+/// `Robot(...)`'s arguments: `(n_links, link_mass, half_length, link_inertia, ct, cn)`.
+type RobotArguments = (usize, f64, f64, f64, f64, f64);
 
 /// `(q, q̇)` as two `(N+2,)` arrays.
 type StatePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -514,21 +518,17 @@ impl Robot {
         Ok(out)
     }
     /// Pickling and `copy.deepcopy`: the constructor's arguments.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (usize, f64, f64, f64, f64, f64))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, RobotArguments, ()>> {
         let p = slf.get().model.params();
-        Ok((
-            slf.get_type().into_any(),
-            (
-                p.n_links,
-                p.link_mass,
-                p.half_length,
-                p.link_inertia,
-                p.ct,
-                p.cn,
-            ),
-        ))
+        let arguments = (
+            p.n_links,
+            p.link_mass,
+            p.half_length,
+            p.link_inertia,
+            p.ct,
+            p.cn,
+        );
+        Ok((slf.get_type().into_any(), arguments, ()))
     }
     fn __repr__(&self) -> String {
         let p = self.model.params();
