@@ -1,6 +1,5 @@
 //! `snakepf_rs.Robot`: the model's terms at a state, as NumPy arrays.
 
-use crate::controller::Reduced;
 use crate::convert::{LinkCount, finite, finite_result, rows, to_array1, to_array2, vector};
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, to_py_err};
@@ -518,7 +517,7 @@ impl Robot {
         Ok(out)
     }
     /// Pickling and `copy.deepcopy`: the constructor's arguments.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, RobotArguments, ()>> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, RobotArguments)> {
         let p = slf.get().model.params();
         let arguments = (
             p.n_links,
@@ -528,7 +527,7 @@ impl Robot {
             p.ct,
             p.cn,
         );
-        Ok((slf.get_type().into_any(), arguments, ()))
+        Ok((slf.get_type().into_any(), arguments))
     }
     fn __repr__(&self) -> String {
         let p = self.model.params();
