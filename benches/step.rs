@@ -35,7 +35,7 @@ fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion
     let torques = SVector::<f64, J>::repeat(0.1);
     let mut group = c.benchmark_group("model");
     group.bench_with_input(BenchmarkId::new("metric", N), &N, |b, _| {
-        b.iter(|| robot.metric(black_box(&q)))
+        b.iter(|| robot.mass_matrix(black_box(&q)))
     });
     group.bench_with_input(BenchmarkId::new("coriolis", N), &N, |b, _| {
         b.iter(|| robot.coriolis(black_box(&q), black_box(&qd)))
@@ -46,7 +46,7 @@ fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion
     group.bench_with_input(BenchmarkId::new("metric_and_bias", N), &N, |b, _| {
         b.iter(|| {
             (
-                robot.metric(black_box(&q)),
+                robot.mass_matrix(black_box(&q)),
                 robot.bias_force(black_box(&q), black_box(&qd)),
             )
         })

@@ -1,4 +1,4 @@
-//! The paper's scenario (§VI, SPEC §5): a 4-link robot starting 5 m off the x-axis, controlled
+//! The paper's scenario (§VI, docs/model.md §5): a 4-link robot starting 5 m off the x-axis, controlled
 //! on a nominal model with half the true friction. Prints the summary.
 //!
 //! Run: `cargo run --release --example paper`

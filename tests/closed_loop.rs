@@ -63,9 +63,9 @@ fn with_the_exact_model_the_joints_follow_the_commanded_acceleration() {
         let qdd = plant
             .forward_dynamics(&q, &qd, &sample.output.torques)
             .unwrap();
-        let err = (qdd.fixed_rows::<3>(0) - sample.output.vartheta).amax();
+        let err = (qdd.fixed_rows::<3>(0) - sample.output.joint_acceleration_command).amax();
         assert!(
-            err < 1e-9 * sample.output.vartheta.amax().max(1.0),
+            err < 1e-9 * sample.output.joint_acceleration_command.amax().max(1.0),
             "t={}: q̈_a − ϑ = {err:e}",
             sample.t
         );
@@ -376,6 +376,15 @@ fn extreme_finite_gains_overflow_with_an_error_not_nan() {
     );
 }
 
+/// Whether a divergence report is consistent: a non-finite value, or a bound of `limits` crossed
+/// by the quantity it names.
+fn crossed_its_bound(quantity: &str, value: f64, limits: &snakepf::Limits) -> bool {
+    !value.is_finite()
+        || (quantity.contains("velocity") && value > limits.max_rate)
+        || (quantity.contains("distance") && value > limits.max_distance)
+        || (quantity.contains("phi_o") && value.abs() > limits.max_offset)
+}
+
 #[test]
 fn divergence_stops_the_run_with_time_and_quantity_and_keeps_the_samples() {
     // Absurd gains with a coarse step blow up.
@@ -387,9 +396,16 @@ fn divergence_stops_the_run_with_time_and_quantity_and_keeps_the_samples() {
     scenario.simulation.output_interval = 0.05;
     let result = run(&scenario);
     match result.outcome {
-        Err(SnakeError::Diverged { time, quantity, .. }) => {
+        Err(SnakeError::Diverged {
+            time,
+            quantity,
+            value,
+        }) => {
             assert!(time > 0.0 && time < 10.0);
-            assert!(!quantity.is_empty());
+            assert!(
+                crossed_its_bound(quantity, value, &scenario.simulation.limits),
+                "{quantity} = {value}"
+            );
             assert!(
                 !result.samples.is_empty(),
                 "samples before the divergence are kept"
@@ -610,12 +626,19 @@ fn too_large_a_step_and_extreme_friction_are_reported_with_time_and_quantity() {
     for (name, scenario) in [("step 0.25 s", coarse), ("c_n = 1e7", sticky)] {
         let result = run(&scenario);
         match result.outcome {
-            Err(SnakeError::Diverged { time, quantity, .. }) => {
+            Err(SnakeError::Diverged {
+                time,
+                quantity,
+                value,
+            }) => {
                 assert!(
                     time > 0.0 && time <= scenario.simulation.duration,
                     "{name}: t = {time}"
                 );
-                assert!(!quantity.is_empty());
+                assert!(
+                    crossed_its_bound(quantity, value, &scenario.simulation.limits),
+                    "{name}: {quantity} = {value}"
+                );
                 assert!(
                     !result.samples.is_empty() && result.samples.last().unwrap().t <= time,
                     "{name}"

@@ -38,8 +38,8 @@ fn agrees_with_geometric_model<const N: usize, const J: usize, const D: usize>(s
         let torques = rng.vector::<J>(-1.0, 1.0);
         let (qx, qdx) = (to_dyn(&q), to_dyn(&qd));
 
-        let g = robot.metric(&q);
-        let g_ref = reference.metric(&qx);
+        let g = robot.mass_matrix(&q);
+        let g_ref = reference.mass_matrix(&qx);
         assert!(
             rel_err(g.iter(), g_ref.iter()) < 1e-10,
             "N={N}: metric {g} vs {g_ref}"
@@ -105,13 +105,13 @@ fn derivatives_match_finite_differences<const N: usize, const J: usize, const D:
     for _ in 0..STATES_PER_SIZE {
         let robot = Snake::<N, J, D>::new(random_params(&mut rng, N)).unwrap();
         let (q, qd) = random_state::<D>(&mut rng);
-        let dg = robot.metric_derivatives(&q);
+        let dg = robot.mass_matrix_derivatives(&q);
         let mut dg_fd = [SMatrix::<f64, D, D>::zeros(); D];
         for (k, fd) in dg_fd.iter_mut().enumerate() {
             let mut e = SVector::<f64, D>::zeros();
             e[k] = h;
-            *fd = (robot.metric(&(q + e)) - robot.metric(&(q - e))) / (2.0 * h);
-            let scale = robot.metric(&q).amax();
+            *fd = (robot.mass_matrix(&(q + e)) - robot.mass_matrix(&(q - e))) / (2.0 * h);
+            let scale = robot.mass_matrix(&q).amax();
             assert!(
                 (dg[k] - *fd).amax() < 1e-7 * scale,
                 "N={N}: ∂G/∂q^{k}: {} vs {}",
@@ -159,7 +159,7 @@ fn derivatives_match_finite_differences<const N: usize, const J: usize, const D:
 
         // Second kind: G Γ^·_ij = Γ_ij,·.
         let second = robot.christoffel_second_kind(&q).unwrap();
-        let g = robot.metric(&q);
+        let g = robot.mass_matrix(&q);
         for i in 0..D {
             for j in 0..D {
                 let raised = SVector::<f64, D>::from_fn(|k, _| second[k][(i, j)]);
@@ -189,7 +189,7 @@ fn derivatives_match_finite_differences<const N: usize, const J: usize, const D:
 }
 
 #[test]
-fn metric_derivatives_and_christoffel_symbols_match_finite_differences() {
+fn mass_matrix_derivatives_and_christoffel_symbols_match_finite_differences() {
     derivatives_match_finite_differences::<2, 1, 4>(20);
     derivatives_match_finite_differences::<3, 2, 5>(30);
     derivatives_match_finite_differences::<4, 3, 6>(40);
@@ -202,7 +202,7 @@ fn metric_is_spd_and_invariant<const N: usize, const J: usize, const D: usize>(s
     for _ in 0..STATES_PER_SIZE {
         let robot = Snake::<N, J, D>::new(random_params(&mut rng, N)).unwrap();
         let (q, _) = random_state::<D>(&mut rng);
-        let g = robot.metric(&q);
+        let g = robot.mass_matrix(&q);
         assert_eq!(g, g.transpose(), "N={N}: G symmetric");
         assert!(g.cholesky().is_some(), "N={N}: G positive definite");
         assert!(min_eigenvalue(&g) > 0.0);
@@ -214,7 +214,7 @@ fn metric_is_spd_and_invariant<const N: usize, const J: usize, const D: usize>(s
         moved[N] += rng.uniform(-5.0, 5.0);
         moved[N + 1] += rng.uniform(-5.0, 5.0);
         assert!(
-            rel_err(robot.metric(&moved).iter(), g.iter()) < 1e-13,
+            rel_err(robot.mass_matrix(&moved).iter(), g.iter()) < 1e-13,
             "N={N}: G not invariant"
         );
     }

@@ -51,7 +51,7 @@ proptest! {
     #[test]
     fn invariants_hold_for_random_robots(params in valid_params(7), q in vector::<9>(3.0), qd in vector::<9>(2.0), torques in vector::<6>(1.0)) {
         let robot = Snake::<7, 6, 9>::new(params).unwrap();
-        let g = robot.metric(&q);
+        let g = robot.mass_matrix(&q);
         prop_assert_eq!(g, g.transpose());
         prop_assert!(g.cholesky().is_some());
         prop_assert!(robot.dissipative_force(&q, &qd).dot(&qd) >= 0.0);

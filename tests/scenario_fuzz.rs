@@ -31,7 +31,10 @@ fn check(result: Result<Paper, ScenarioError>, document: &str) -> bool {
             false
         }
         Err(ScenarioError::Invalid(error)) => {
-            assert!(!error.to_string().is_empty());
+            assert!(
+                error.field_path().is_some(),
+                "a validation error that names no field: {error}\n{document}"
+            );
             false
         }
         Err(other) => panic!("unexpected error {other:?}"),

@@ -19,7 +19,7 @@ def short_paper() -> Dict[str, Any]:
 
 
 def numpy_model(params: Dict[str, Any], q: np.ndarray, qd: np.ndarray, torques: np.ndarray) -> Dict[str, np.ndarray]:
-    """The absolute-angle model of Liljebäck et al. (SPEC §2), written from scratch in NumPy:
+    """The absolute-angle model of Liljebäck et al. (docs/model.md §2), written from scratch in NumPy:
     metric, Coriolis force, friction and accelerations in the coordinates q = [φ, θ_N, p]."""
     n, m, l, inertia = params["n_links"], params["link_mass"], params["half_length"], params["link_inertia"]
     ct, cn = params["ct"], params["cn"]

@@ -136,7 +136,7 @@ def test_divergence_raises_simulation_error_with_the_samples_so_far() -> None:
         sp.simulate(scenario)
     error = info.value
     assert 0.0 < error.time < 10.0
-    assert error.quantity
+    assert error.quantity and error.quantity in str(error) and f"t = {error.time}" in str(error)
     assert error.result is not None and len(error.result.t) >= 1
     assert error.result.t[-1] <= error.time
 

@@ -107,7 +107,7 @@ impl Reference {
         DMatrix::from_fn(self.n, self.dim(), |k, j| self.t(k, j))
     }
 
-    pub fn metric(&self, q: &DVector<f64>) -> DMatrix<f64> {
+    pub fn mass_matrix(&self, q: &DVector<f64>) -> DMatrix<f64> {
         let (jx, jy) = self.jacobians(q);
         let jt = self.angle_jacobian();
         (jx.transpose() * &jx + jy.transpose() * &jy) * self.p.link_mass
@@ -115,7 +115,7 @@ impl Reference {
     }
 
     /// `out[r] = ∂G/∂q^r`.
-    pub fn metric_derivatives(&self, q: &DVector<f64>) -> Vec<DMatrix<f64>> {
+    pub fn mass_matrix_derivatives(&self, q: &DVector<f64>) -> Vec<DMatrix<f64>> {
         let (jx, jy) = self.jacobians(q);
         let d = self.dim();
         let mut out = vec![DMatrix::zeros(d, d); d];
@@ -138,7 +138,7 @@ impl Reference {
 
     /// `out[k][(i, j)] = Γ_{ij,k}`.
     pub fn christoffel_first_kind(&self, q: &DVector<f64>) -> Vec<DMatrix<f64>> {
-        let dg = self.metric_derivatives(q);
+        let dg = self.mass_matrix_derivatives(q);
         let d = self.dim();
         (0..d)
             .map(|k| {
@@ -179,7 +179,7 @@ impl Reference {
         let mut tau = DVector::zeros(self.dim());
         tau.rows_mut(0, self.n - 1).copy_from(torques);
         let rhs = tau - self.coriolis(q, qd) - self.dissipative_force(q, qd);
-        self.metric(q)
+        self.mass_matrix(q)
             .lu()
             .solve(&rhs)
             .expect("reference metric is invertible")

@@ -1,4 +1,4 @@
-//! `O(N)` operators of the chain's closed form (SPEC §2), so that no hot-path term needs an
+//! `O(N)` operators of the chain's closed form (docs/model.md §2), so that no hot-path term needs an
 //! `N × N` matrix.
 //!
 //! With `A` (`1, 1` on each row's diagonal pair) and `D` (`1, −1`), the `(N−1) × N` matrices of
@@ -29,6 +29,33 @@ impl<const J: usize> LaplacianPivots<J> {
         }
         table
     };
+}
+
+/// `Aᵀ L⁻¹`, `N × (N − 1)`, with `L⁻¹` in closed form: entry `(i, j)` (1-based) of the inverse of
+/// `tridiag(−1, 2, −1)` is `min(i, j) (N − max(i, j)) / N`.
+fn at_laplacian_inverse<const N: usize, const J: usize>() -> SMatrix<f64, N, J> {
+    let laplacian_inverse = SMatrix::<f64, J, J>::from_fn(|i, j| {
+        let (lo, hi) = (i.min(j) + 1, i.max(j) + 1);
+        (lo * (N - hi)) as f64 / N as f64
+    });
+    let a = SMatrix::<f64, J, N>::from_fn(|i, j| if j == i || j == i + 1 { 1.0 } else { 0.0 });
+    a.transpose() * laplacian_inverse
+}
+
+/// The dense `V = AᵀL⁻¹A`, `N × N` (`O(N³)` to build): for the analysis terms only.
+pub(crate) fn v_matrix<const N: usize, const J: usize>() -> SMatrix<f64, N, N> {
+    let a = SMatrix::<f64, J, N>::from_fn(|i, j| if j == i || j == i + 1 { 1.0 } else { 0.0 });
+    at_laplacian_inverse::<N, J>() * a
+}
+
+/// The dense `K = AᵀL⁻¹D`, `N × N` (`O(N³)` to build): for the analysis terms only.
+pub(crate) fn k_matrix<const N: usize, const J: usize>() -> SMatrix<f64, N, N> {
+    let d = SMatrix::<f64, J, N>::from_fn(|i, j| match j {
+        _ if j == i => 1.0,
+        _ if j == i + 1 => -1.0,
+        _ => 0.0,
+    });
+    at_laplacian_inverse::<N, J>() * d
 }
 
 /// `A x` (`N − 1` rows): `(A x)_k = x_k + x_{k+1}`.

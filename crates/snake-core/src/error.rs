@@ -34,7 +34,7 @@ pub enum SnakeError {
         argument: &'static str,
     },
     /// The inertia matrix failed its Cholesky factorisation. With valid parameters and finite
-    /// states this cannot happen (the metric is positive definite); it signals corrupted input.
+    /// states this cannot happen (the mass matrix is positive definite); it signals corrupted input.
     #[error("the inertia matrix is not positive definite")]
     NotPositiveDefinite,
     /// `Σβ_i` (the head's response to the joint accelerations, eq. (57)) is too close to zero for

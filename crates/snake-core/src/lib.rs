@@ -1,8 +1,9 @@
 //! # snake-core
 //!
 //! The dynamics and the sliding-mode path-following controllers of a wheel-less planar snake
-//! robot, after *"Sliding mode path following control of snake robots"* (the paper; see
-//! `SPEC.md`). `no_std`, no heap allocation, fixed-size [`nalgebra`] types throughout.
+//! robot, after *"Sliding mode path following control of snake robots"* (the paper; the
+//! repository's `docs/model.md` states every equation). `no_std`, no heap allocation,
+//! fixed-size [`nalgebra`] types throughout.
 //!
 //! ## Coordinates
 //! `N` links (link 1 the tail, link `N` the head), `J = N − 1` joints, and `D = N + 2`
@@ -21,7 +22,7 @@
 //!
 //! ## Fast formulation
 //! All model terms use the absolute-angle closed form (Liljebäck et al. 2013) and the block
-//! structure of the metric; see [`model`]. The full Christoffel tensors are available
+//! structure of the mass matrix; see [`model`]. The full Christoffel tensors are available
 //! ([`Snake::christoffel_first_kind`]) but never needed by the dynamics.
 //!
 //! ## Assumption A.II (`β_i < 0`)
@@ -73,7 +74,7 @@ pub use integrate::{
 };
 pub use model::Snake;
 pub use params::{Friction, RobotParams};
-pub use pfl::{MetricBlocks, PartialLinearization};
+pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate, rollout,

@@ -1,4 +1,4 @@
-//! Physical parameters of the robot (SPEC §1, paper §II.A and §II.C).
+//! Physical parameters of the robot (docs/model.md §1, paper §II.A and §II.C).
 
 use crate::error::SnakeError;
 #[cfg(feature = "serde")]
@@ -47,7 +47,7 @@ impl Friction {
     }
 }
 
-/// The robot: `n_links` identical rigid links (SPEC §1).
+/// The robot: `n_links` identical rigid links (docs/model.md §1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
     feature = "serde",

@@ -1,4 +1,4 @@
-//! Partial feedback linearisation (SPEC §3, paper §II.D, eq. (19)–(31)).
+//! Partial feedback linearisation (docs/model.md §3, paper §II.D, eq. (19)–(31)).
 //!
 //! With `q = [q_a; q_u]`, `q_a = φ` (actuated, `N − 1`) and `q_u = [θ_N, p_x, p_y]`, the torque
 //! `ψ = M̄ ϑ − G_au G_uu⁻¹ ĥ_u + ĥ_a` (eq. (26)) makes `q̈_a = ϑ` and `q̈_u = f + g ϑ` on the model
@@ -16,9 +16,9 @@ use crate::chain::apply_link_inertia;
 use crate::model::{LinkState, Snake};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
-/// The blocks of the metric in the actuated/unactuated split (eq. (22)).
+/// The blocks of the mass matrix in the actuated/unactuated split (eq. (22)).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MetricBlocks<const J: usize> {
+pub struct MassMatrixBlocks<const J: usize> {
     /// `G_aa`, `(N − 1) × (N − 1)`.
     pub g_aa: SMatrix<f64, J, J>,
     /// `G_au`, `(N − 1) × 3`.
@@ -50,12 +50,12 @@ pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usi
 impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N, J, D> {
     /// Joint torques `ψ = M̄ ϑ + ĥ_a − G_au G_uu⁻¹ ĥ_u` (eq. (26)), N m, for the commanded joint
     /// accelerations `ϑ` (rad/s², length `N − 1`); `O(N)`.
-    pub fn joint_torques(&self, vartheta: &SVector<f64, J>) -> SVector<f64, J> {
-        let theta_ddot_head = self.f[0] + self.beta.dot(vartheta);
+    pub fn joint_torques(&self, joint_acceleration_command: &SVector<f64, J>) -> SVector<f64, J> {
+        let theta_ddot_head = self.f[0] + self.beta.dot(joint_acceleration_command);
         // θ̈ = θ̈_N 1 + σ with σ_i = Σ_{k>=i} ϑ_k.
         let mut sigma = SVector::<f64, N>::zeros();
         for i in (0..J).rev() {
-            sigma[i] = sigma[i + 1] + vartheta[i];
+            sigma[i] = sigma[i + 1] + joint_acceleration_command[i];
         }
         let p = self.model.params();
         let link_torques = self.rotation_inertia * theta_ddot_head
@@ -78,8 +78,11 @@ impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N,
 
     /// The unactuated accelerations `q̈_u = f + g ϑ` (eq. (27)) that these torques produce on the
     /// model, `[θ̈_N, p̈_x, p̈_y]`.
-    pub fn unactuated_acceleration(&self, vartheta: &SVector<f64, J>) -> Vector3<f64> {
-        self.f + Vector3::new(self.beta.dot(vartheta), 0.0, 0.0)
+    pub fn unactuated_acceleration(
+        &self,
+        joint_acceleration_command: &SVector<f64, J>,
+    ) -> Vector3<f64> {
+        self.f + Vector3::new(self.beta.dot(joint_acceleration_command), 0.0, 0.0)
     }
 
     /// `ĥ_a − G_au G_uu⁻¹ ĥ_u`, N m: the torques at `ϑ = 0`.
@@ -88,19 +91,19 @@ impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N,
     }
 
     /// `M̄ = G_aa − G_au G_uu⁻¹ G_ua` (Schur complement, positive definite), `(N − 1) × (N − 1)`.
-    /// Built from the metric, `O(N²)`: for analysis; the torque law does not need it.
+    /// Built from the mass matrix, `O(N²)`: for analysis; the torque law does not need it.
     pub fn m_bar(&self) -> SMatrix<f64, J, J> {
-        let g = self.model.metric(&self.q);
+        let g = self.model.mass_matrix(&self.q);
         let coupling = g.fixed_view::<J, 1>(0, J).into_owned();
         g.fixed_view::<J, J>(0, 0) - coupling * coupling.transpose() / g[(J, J)]
     }
 }
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
-    /// The metric split into the blocks of eq. (22).
-    pub fn metric_blocks(&self, q: &SVector<f64, D>) -> MetricBlocks<J> {
-        let g = self.metric(q);
-        MetricBlocks {
+    /// The mass matrix split into the blocks of eq. (22).
+    pub fn mass_matrix_blocks(&self, q: &SVector<f64, D>) -> MassMatrixBlocks<J> {
+        let g = self.mass_matrix(q);
+        MassMatrixBlocks {
             g_aa: g.fixed_view::<J, J>(0, 0).into_owned(),
             g_au: g.fixed_view::<J, 3>(0, J).into_owned(),
             g_ua: g.fixed_view::<3, J>(J, 0).into_owned(),

@@ -297,7 +297,7 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         }
     }
 
-    /// The paper's scenario (SPEC §5) for `N` links (the paper has `N = 4`): true friction
+    /// The paper's scenario (docs/model.md §5) for `N` links (the paper has `N = 4`): true friction
     /// `c_t = 2, c_n = 20`, nominal `1, 10`; at rest, straight, 5 m off the x-axis
     /// (`p_y = −5`). The gait moves the robot at about 2 cm/s, so closing the 5 m error takes
     /// several hundred seconds (within 5 cm after about 675 s): the run lasts 1000 s, with RK4

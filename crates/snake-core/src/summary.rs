@@ -40,6 +40,8 @@ pub struct Summary {
     pub phi_o_range: (f64, f64),
     /// Time of the last sample, s.
     pub final_time: f64,
+    /// Samples the summary was built from; with none, the times are `None` and the values NaN.
+    pub samples: u64,
 }
 
 /// Accumulates a [`Summary`] from the samples of a run.
@@ -72,8 +74,9 @@ impl SummaryBuilder {
                 peak_torque: 0.0,
                 clipped_evaluations: 0,
                 control_evaluations: 0,
-                phi_o_range: (f64::INFINITY, f64::NEG_INFINITY),
+                phi_o_range: (f64::NAN, f64::NAN),
                 final_time: 0.0,
+                samples: 0,
             },
             last_joint_violation: None,
             last_head_violation: None,
@@ -110,7 +113,9 @@ impl SummaryBuilder {
         s.clipped_evaluations += sample.evaluations.clipped;
         s.control_evaluations += sample.evaluations.count;
         let phi_o = sample.state.compensator.phi_o;
+        // `f64::min` and `max` ignore the NaN of the empty range.
         s.phi_o_range = (s.phi_o_range.0.min(phi_o), s.phi_o_range.1.max(phi_o));
+        s.samples += 1;
         s.final_cross_track = frame.cross_track;
         s.final_time = t;
         self.final_along_track = frame.along_track;
@@ -133,6 +138,9 @@ impl SummaryBuilder {
 impl core::fmt::Display for Summary {
     /// The summary as an aligned two-column table (the paper example and the CLI print it).
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.samples == 0 {
+            return write!(f, "no samples recorded");
+        }
         fn row(
             f: &mut core::fmt::Formatter<'_>,
             label: &str,

@@ -94,10 +94,14 @@ pub(crate) fn output_dict<'py, const J: usize>(
         "torques",
         to_array1("torques", &out.torques)?.into_pyarray(py),
     )?;
-    d.set_item(
-        "vartheta",
-        to_array1("vartheta", &out.vartheta)?.into_pyarray(py),
+    let command = to_array1(
+        "joint_acceleration_command",
+        &out.joint_acceleration_command,
     )?;
+    // `vartheta` is the former name (the paper's ϑ), kept for compatibility.
+    d.set_item("vartheta", command.clone().into_pyarray(py))?;
+    d.set_item("joint_acceleration_command", command.into_pyarray(py))?;
+    d.set_item("torque_limited", out.torque_limited)?;
     d.set_item(
         "joint_reference",
         to_array1("joint_reference", &out.joint_reference)?.into_pyarray(py),

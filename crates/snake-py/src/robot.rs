@@ -37,7 +37,7 @@ pub(crate) trait DynRobot: Send + Sync {
         q: Arg<'_, 'py>,
         kind: u8,
     ) -> PyResult<Bound<'py, PyArray3<f64>>>;
-    fn metric_derivatives<'py>(
+    fn mass_matrix_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
@@ -48,7 +48,7 @@ pub(crate) trait DynRobot: Send + Sync {
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>>;
-    fn friction<'py>(
+    fn dissipative_force<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
@@ -148,7 +148,7 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(to_array2("mass_matrix", &self.metric(&vector::<D>("q", q)?))?.into_pyarray(py))
+        Ok(to_array2("mass_matrix", &self.mass_matrix(&vector::<D>("q", q)?))?.into_pyarray(py))
     }
     fn christoffel<'py>(
         &self,
@@ -172,14 +172,14 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         }
         Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| gamma[k][(i, j)]).into_pyarray(py))
     }
-    fn metric_derivatives<'py>(
+    fn mass_matrix_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let dg = Snake::metric_derivatives(self, &vector::<D>("q", q)?);
+        let dg = Snake::mass_matrix_derivatives(self, &vector::<D>("q", q)?);
         for g in &dg {
-            finite_result("metric_derivatives", g.as_slice())?;
+            finite_result("mass_matrix_derivatives", g.as_slice())?;
         }
         Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| dg[k][(i, j)]).into_pyarray(py))
     }
@@ -192,14 +192,14 @@ impl<const N: usize, const J: usize, const D: usize> DynRobot for Snake<N, J, D>
         let c = Snake::coriolis(self, &vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
         Ok(to_array1("coriolis", &c)?.into_pyarray(py))
     }
-    fn friction<'py>(
+    fn dissipative_force<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let f = self.dissipative_force(&vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-        Ok(to_array1("friction", &f)?.into_pyarray(py))
+        Ok(to_array1("dissipative_force", &f)?.into_pyarray(py))
     }
     fn link_friction_forces<'py>(
         &self,
@@ -434,7 +434,7 @@ pub(crate) fn make_robot(params: RobotParams) -> PyResult<Box<dyn DynRobot>> {
     dispatch!(params.n_links, build(params))
 }
 
-/// A planar snake robot of `n_links` identical links (SPEC §1). Coordinates
+/// A planar snake robot of `n_links` identical links (docs/model.md §1). Coordinates
 /// `q = [φ_1 … φ_{N−1}, θ_N, p_x, p_y]`, SI units.
 #[pyclass(module = "snakepf_rs", frozen)]
 pub(crate) struct Robot {
@@ -537,7 +537,7 @@ impl Robot {
         )
     }
 
-    /// The metric `G(q)` (eq. (6)), shape `(N+2, N+2)`.
+    /// The mass matrix `G(q)` (the paper's metric, eq. (6)), shape `(N+2, N+2)`.
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
@@ -557,12 +557,20 @@ impl Robot {
         self.model.christoffel(py, q, kind)
     }
     /// `out[k] = ∂G/∂q^k`, shape `(N+2, N+2, N+2)`.
+    fn mass_matrix_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        self.model.mass_matrix_derivatives(py, q)
+    }
+    /// The former name of `mass_matrix_derivatives` (kept for compatibility).
     fn metric_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        self.model.metric_derivatives(py, q)
+        self.model.mass_matrix_derivatives(py, q)
     }
     /// Coriolis/centrifugal force `c_k = Σ Γ_{ij,k} q̇^i q̇^j`, shape `(N+2,)`.
     fn coriolis<'py>(
@@ -574,13 +582,22 @@ impl Robot {
         self.model.coriolis(py, q, qd)
     }
     /// Generalised dissipative force `F_diss` (eq. (15)), `F_diss·q̇ >= 0`, shape `(N+2,)`.
+    fn dissipative_force<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.model.dissipative_force(py, q, qd)
+    }
+    /// The former name of `dissipative_force` (kept for compatibility).
     fn friction<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.model.friction(py, q, qd)
+        self.model.dissipative_force(py, q, qd)
     }
     /// Ground friction force on each link CM, global frame, N, shape `(N, 2)`.
     fn link_friction_forces<'py>(

@@ -206,7 +206,7 @@ pub struct ControlOutput<const J: usize> {
     /// `true` when `torque_limit` clipped at least one of the torques.
     pub torque_limited: bool,
     /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s².
-    pub vartheta: SVector<f64, J>,
+    pub joint_acceleration_command: SVector<f64, J>,
     /// The gait at this time.
     pub gait: GaitReference<J>,
     /// Joint references `φ_ref = S + φ_o` (eq. (50)), rad.
@@ -335,7 +335,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             .component_mul(&joint_surface.map(|s| switching.apply(s)));
 
         // The commanded joint acceleration without φ̈_o: S̈ + KΦ̇ + γσ(s).
-        let vartheta_without_offset =
+        let acceleration_without_offset =
             gait_ref.s_ddot + joint_control.k.component_mul(&joint_error_rate) + robust;
 
         // The dynamic compensator (eq. (57)).
@@ -352,13 +352,14 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
                 threshold: head_control.min_beta_sum,
             });
         }
-        let phi_o_ddot = (heading.theta_ddot - pfl.f[0] - pfl.beta.dot(&vartheta_without_offset)
-            + head_control.lambda * head_error_rate
-            + head_control.gamma_theta * switching.apply(head_surface))
-            / beta_sum;
+        let phi_o_ddot =
+            (heading.theta_ddot - pfl.f[0] - pfl.beta.dot(&acceleration_without_offset)
+                + head_control.lambda * head_error_rate
+                + head_control.gamma_theta * switching.apply(head_surface))
+                / beta_sum;
 
-        let vartheta = vartheta_without_offset.add_scalar(phi_o_ddot);
-        let mut torques = pfl.joint_torques(&vartheta);
+        let joint_acceleration_command = acceleration_without_offset.add_scalar(phi_o_ddot);
+        let mut torques = pfl.joint_torques(&joint_acceleration_command);
         // One check of the result catches a non-finite input: every input reaches the torques
         // or φ̈_o, except through `sign`'s σ(NaN) = 0 and the rotation and translation
         // invariance of the model (φ_o, θ_N, p), which are added in as `0 · x` (NaN for a
@@ -383,7 +384,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         Ok(ControlOutput {
             torques,
             torque_limited,
-            vartheta,
+            joint_acceleration_command,
             gait: gait_ref,
             joint_reference,
             joint_error,

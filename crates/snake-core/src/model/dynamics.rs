@@ -1,0 +1,181 @@
+//! Dynamics (paper §II.B–C, eq. (10)–(18)): the `O(N)` hot path. Bias forces, ground friction,
+//! forward and inverse dynamics, and the invariants (energy, momenta).
+
+use super::{LinkState, Snake, cumsum, ensure_finite, generalized};
+use crate::chain::{Pair, apply_k, apply_v, solve_link_inertia};
+use crate::error::SnakeError;
+use nalgebra::{SMatrix, SVector, Vector2};
+
+impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
+    /// Coriolis and centrifugal generalised force `c_k = Σ_ij Γ_{ij,k} q̇^i q̇^j` (paper eq. (18)),
+    /// length `N + 2`, computed in `O(N²)` without the tensor: `[Tᵀ m l² (V ∘ sin(θ_i − θ_j)) θ̇²; 0, 0]`.
+    pub fn coriolis(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> SVector<f64, D> {
+        let ls = self.link_state(q, qd);
+        generalized(&cumsum(&self.link_coriolis(&ls)), &Vector2::zeros())
+    }
+
+    /// Ground friction force on every link centre of mass in the global frame, N: row `i` is
+    /// `(f_x, f_y)` of link `i + 1`, `f = −R(θ_i) diag(c_t, c_n) R(θ_i)ᵀ (ẋ_i, ẏ_i)` (eq. (13)–(14)).
+    pub fn link_friction_forces(
+        &self,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+    ) -> SMatrix<f64, N, 2> {
+        let ls = self.link_state(q, qd);
+        let (fx, fy) = self.link_friction(&ls, qd);
+        SMatrix::<f64, N, 2>::from_columns(&[fx, fy])
+    }
+
+    /// The generalised dissipative force `F_diss = −Σ_i J_iᵀ f_i` (eq. (15)), length `N + 2`.
+    /// Linear in `q̇`, with `F_dissᵀ q̇ >= 0`; it enters as `G q̈ + c + F_diss = τ`.
+    pub fn dissipative_force(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> SVector<f64, D> {
+        let ls = self.link_state(q, qd);
+        let (theta_part, p_part) = self.link_dissipation(&ls, qd);
+        generalized(&cumsum(&theta_part), &p_part)
+    }
+
+    /// The bias force `h = c + F_diss` (length `N + 2`): everything in the equations of motion
+    /// besides the inertia and the input, `G q̈ + h = τ`.
+    pub fn bias_force(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> SVector<f64, D> {
+        let ls = self.link_state(q, qd);
+        let (diss_theta, diss_p) = self.link_dissipation(&ls, qd);
+        generalized(&cumsum(&(self.link_coriolis(&ls) + diss_theta)), &diss_p)
+    }
+
+    /// Forward dynamics: `q̈ = G⁻¹(τ − c − F_diss)` with `τ = [ψ; 0, 0, 0]` (length `N + 2`) for
+    /// joint torques `ψ` (N m, length `N − 1`).
+    ///
+    /// Solved in link space in `O(N)`: the joint torques act on the links as `τ_θ = T⁻ᵀτ` (joint
+    /// `i` pushes `+ψ_i` on link `i` and `−ψ_i` on link `i + 1`), `M_θ θ̈ = τ_θ − c_θ − F_θ` by the
+    /// Woodbury/block-tridiagonal solve of the `chain` module, then `q̈ = T⁻¹θ̈` (differences).
+    /// Fails with [`SnakeError::NonFiniteInput`] naming the argument for non-finite input, and
+    /// with [`SnakeError::Overflow`] when finite but extreme input overflows (velocities near
+    /// `1e150` and beyond square to infinity in the Coriolis terms).
+    pub fn forward_dynamics(
+        &self,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        torques: &SVector<f64, J>,
+    ) -> Result<SVector<f64, D>, SnakeError> {
+        let ls = self.link_state(q, qd);
+        let (diss_theta, diss_p) = self.link_dissipation(&ls, qd);
+        let link_torques = SVector::<f64, N>::from_fn(|i, _| {
+            let ahead = if i < J { torques[i] } else { 0.0 };
+            let behind = if i > 0 { torques[i - 1] } else { 0.0 };
+            ahead - behind
+        });
+        let rhs = link_torques - self.link_coriolis(&ls) - diss_theta;
+        let theta_ddot = solve_link_inertia::<N, J>(
+            self.params.link_inertia,
+            self.ml2(),
+            &ls.sin,
+            &ls.cos,
+            &rhs,
+        )
+        .ok_or(SnakeError::NotPositiveDefinite)?;
+        let mut qdd = SVector::<f64, D>::zeros();
+        for i in 0..J {
+            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+        }
+        qdd[J] = theta_ddot[J];
+        qdd[N] = -diss_p[0] / self.total_mass();
+        qdd[N + 1] = -diss_p[1] / self.total_mass();
+        // Every input but the position `p` reaches q̈, so one check of the result (and of `p`,
+        // added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite input; a
+        // finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
+        if !(qdd.sum() + 0.0 * q[N] + 0.0 * q[N + 1]).is_finite() {
+            ensure_finite("q", q.as_slice())?;
+            ensure_finite("qd", qd.as_slice())?;
+            ensure_finite("torques", torques.as_slice())?;
+            return Err(SnakeError::Overflow {
+                quantity: "forward dynamics (accelerations qdd)",
+            });
+        }
+        Ok(qdd)
+    }
+
+    /// Inverse dynamics: the generalised force `τ = G q̈ + c + F_diss` (length `N + 2`) that
+    /// produces acceleration `q̈`. Its last three entries are zero exactly when `q̈` is reachable
+    /// with joint torques alone.
+    pub fn inverse_dynamics(
+        &self,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        qdd: &SVector<f64, D>,
+    ) -> SVector<f64, D> {
+        self.mass_matrix(q) * qdd + self.bias_force(q, qd)
+    }
+
+    /// Kinetic energy `K = Σ_i ½ m (ẋ_i² + ẏ_i²) + ½ J θ̇_i²` (eq. (4)–(5)), J.
+    pub fn kinetic_energy(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> f64 {
+        let ls = self.link_state(q, qd);
+        let (vx, vy) = self.link_velocity_components(&ls, qd);
+        0.5 * self.params.link_mass * (vx.norm_squared() + vy.norm_squared())
+            + 0.5 * self.params.link_inertia * ls.theta_dot.norm_squared()
+    }
+
+    /// Linear momentum `Σ_i m (ẋ_i, ẏ_i) = N m ṗ`, kg m/s.
+    pub fn linear_momentum(&self, qd: &SVector<f64, D>) -> Vector2<f64> {
+        Vector2::new(qd[N], qd[N + 1]) * self.total_mass()
+    }
+
+    /// Angular momentum about the robot's centre of mass `p`,
+    /// `Σ_i m (r_i − p) × v_i + J θ̇_i`, kg m²/s.
+    pub fn angular_momentum(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> f64 {
+        let positions = self.link_positions(q);
+        let velocities = self.link_velocities(q, qd);
+        let theta_dot = self.link_angles(qd);
+        (0..N)
+            .map(|i| {
+                let (rx, ry) = (positions[(i, 0)] - q[N], positions[(i, 1)] - q[N + 1]);
+                self.params.link_mass * (rx * velocities[(i, 1)] - ry * velocities[(i, 0)])
+                    + self.params.link_inertia * theta_dot[i]
+            })
+            .sum()
+    }
+
+    /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
+    pub(crate) fn link_coriolis(&self, ls: &LinkState<N>) -> SVector<f64, N> {
+        let w2 = ls.theta_dot.component_mul(&ls.theta_dot);
+        let v = apply_v::<N, J>(&Pair::<N>::from_columns(&[
+            ls.cos.component_mul(&w2),
+            ls.sin.component_mul(&w2),
+        ]));
+        (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
+    }
+
+    /// Global friction forces on the links, `(f_x, f_y)`.
+    fn link_friction(
+        &self,
+        ls: &LinkState<N>,
+        qd: &SVector<f64, D>,
+    ) -> (SVector<f64, N>, SVector<f64, N>) {
+        let (vx, vy) = self.link_velocity_components(ls, qd);
+        let (ct, cn) = (self.params.ct, self.params.cn);
+        let mut fx = SVector::<f64, N>::zeros();
+        let mut fy = SVector::<f64, N>::zeros();
+        for i in 0..N {
+            let (s, c) = (ls.sin[i], ls.cos[i]);
+            let v_t = c * vx[i] + s * vy[i];
+            let v_n = -s * vx[i] + c * vy[i];
+            fx[i] = -(ct * v_t * c - cn * v_n * s);
+            fy[i] = -(ct * v_t * s + cn * v_n * c);
+        }
+        (fx, fy)
+    }
+
+    /// `F_diss` split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its
+    /// position part `−(Σ f_x, Σ f_y)`.
+    pub(crate) fn link_dissipation(
+        &self,
+        ls: &LinkState<N>,
+        qd: &SVector<f64, D>,
+    ) -> (SVector<f64, N>, Vector2<f64>) {
+        let (fx, fy) = self.link_friction(ls, qd);
+        let l = self.params.half_length;
+        let kf = apply_k::<N, J>(&Pair::<N>::from_columns(&[fx, fy]));
+        let theta_part =
+            (ls.cos.component_mul(&kf.column(1)) - ls.sin.component_mul(&kf.column(0))) * l;
+        (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
+    }
+}

@@ -1,0 +1,93 @@
+//! Line-of-sight guidance along any straight line (eq. (59)): the sign of the cross-track
+//! error, the course, and the analytic derivatives of `θ_ref` against finite differences.
+
+use nalgebra::Vector2;
+use snakepf::{Guidance, Path};
+
+fn line(from: [f64; 2], to: [f64; 2]) -> Guidance {
+    Guidance {
+        look_ahead: 2.0,
+        path: Path::Straight { from, to },
+    }
+}
+
+#[test]
+fn cross_track_error_is_positive_to_the_left_of_travel() {
+    let zero = Vector2::zeros();
+    for (from, to, left, course) in [
+        ([0.0, 0.0], [1.0, 0.0], [0.5, 1.0], 0.0),
+        ([0.0, 0.0], [-1.0, 0.0], [0.5, -1.0], core::f64::consts::PI),
+        (
+            [1.0, 1.0],
+            [2.0, 2.0],
+            [0.0, 1.0],
+            core::f64::consts::FRAC_PI_4,
+        ),
+        (
+            [0.0, 0.0],
+            [0.0, -3.0],
+            [1.0, 0.0],
+            -core::f64::consts::FRAC_PI_2,
+        ),
+    ] {
+        let guidance = line(from, to);
+        let p = Vector2::new(left[0], left[1]);
+        let heading = guidance.heading(&p, &zero, &zero);
+        assert!(
+            heading.frame.cross_track > 0.0,
+            "{from:?}→{to:?}: {heading:?}"
+        );
+        assert!((heading.frame.course - course).abs() < 1e-12);
+        // Left of the path, LOS steers right of the course (towards the path).
+        assert!(heading.theta < course);
+        // The mirror point is to the right, with the opposite error and correction.
+        let mirror = line(from, to).heading(&(2.0 * project(&guidance, &p) - p), &zero, &zero);
+        assert!((mirror.frame.cross_track + heading.frame.cross_track).abs() < 1e-12);
+        assert!((mirror.theta - course + (heading.theta - course)).abs() < 1e-12);
+    }
+}
+
+/// The foot of the perpendicular from `p` to the guidance line.
+fn project(guidance: &Guidance, p: &Vector2<f64>) -> Vector2<f64> {
+    let Path::Straight { from, to } = guidance.path;
+    let (a, b) = (Vector2::new(from[0], from[1]), Vector2::new(to[0], to[1]));
+    let t = (b - a).normalize();
+    a + t * t.dot(&(p - a))
+}
+
+#[test]
+fn the_paper_law_on_the_x_axis() {
+    let guidance = Guidance::paper();
+    let zero = Vector2::zeros();
+    for y in [-5.0, -1.0, 0.0, 0.3, 4.0] {
+        let heading = guidance.heading(&Vector2::new(7.0, y), &zero, &zero);
+        assert!((heading.theta - (-(y / 3.0_f64).atan())).abs() < 1e-15);
+        assert_eq!(heading.frame.along_track, 7.0);
+    }
+}
+
+#[test]
+fn heading_rates_match_finite_differences() {
+    // p(t) = p0 + v t + a t²/2 along a line at an arbitrary angle.
+    let guidance = line([0.5, -1.0], [2.0, 0.3]);
+    let (p0, v, a) = (
+        Vector2::new(-1.0, 2.0),
+        Vector2::new(0.3, -0.4),
+        Vector2::new(-0.05, 0.02),
+    );
+    let at = |t: f64| guidance.heading(&(p0 + v * t + a * (0.5 * t * t)), &(v + a * t), &a);
+    let h = 1e-4;
+    for t in [0.0, 1.0, 5.0] {
+        let now = at(t);
+        let theta_dot = (at(t + h).theta - at(t - h).theta) / (2.0 * h);
+        let theta_ddot = (at(t + h).theta_dot - at(t - h).theta_dot) / (2.0 * h);
+        assert!(
+            (now.theta_dot - theta_dot).abs() < 1e-8,
+            "{t}: {}",
+            now.theta_dot - theta_dot
+        );
+        assert!((now.theta_ddot - theta_ddot).abs() < 1e-8, "{t}");
+        let e_dot = (at(t + h).frame.cross_track - at(t - h).frame.cross_track) / (2.0 * h);
+        assert!((now.frame.cross_track_rate - e_dot).abs() < 1e-9);
+    }
+}
