@@ -122,8 +122,8 @@ fn paper_scenario_reproduces_the_reported_behaviour() {
 }
 
 /// The head angle converges for true friction from 0.5× to 4× the nominal. The joints settle
-/// to 0.01 rad up to 2×; beyond, `γ = 15` no longer dominates the model error and joint tracking
-/// degrades (at 4× the joint errors reach about 0.9 rad) while the head still converges.
+/// to 0.01 rad within 10 s up to 2×, by about 27 s at 3× (`γ = 15` barely dominates the model
+/// error there), and not at all at 4×, while the head still converges.
 #[test]
 fn head_angle_converges_for_true_friction_from_half_to_four_times_nominal() {
     for factor in [0.5, 1.0, 2.0, 3.0, 4.0] {
@@ -131,7 +131,7 @@ fn head_angle_converges_for_true_friction_from_half_to_four_times_nominal() {
         let nominal = scenario.controller.nominal_friction;
         scenario.robot.ct = factor * nominal.ct;
         scenario.robot.cn = factor * nominal.cn;
-        scenario.simulation.duration = 40.0;
+        scenario.simulation.duration = 60.0;
         let result = run(&scenario);
         result.outcome.unwrap();
         let summary = result.summary();
@@ -139,11 +139,14 @@ fn head_angle_converges_for_true_friction_from_half_to_four_times_nominal() {
             summary.head_settling_time.is_some_and(|t| t < 10.0),
             "friction ×{factor}: {summary}"
         );
-        if factor <= 2.0 {
-            assert!(
-                summary.joint_settling_time.is_some_and(|t| t < 10.0),
-                "friction ×{factor}: {summary}"
-            );
+        let joints = summary.joint_settling_time;
+        match factor {
+            f if f <= 2.0 => assert!(joints.is_some_and(|t| t < 10.0), "×{factor}: {summary}"),
+            3.0 => assert!(
+                joints.is_some_and(|t| (20.0..35.0).contains(&t)),
+                "{summary}"
+            ),
+            _ => assert!(joints.is_none(), "×{factor}: {summary}"),
         }
     }
 }

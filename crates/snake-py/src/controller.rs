@@ -1,8 +1,9 @@
 //! `snakepf_rs.Controller`: the digital path-following controller, one step per call.
 
 use crate::convert::{finite, to_array1, vector};
+use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, to_py_err};
-use crate::scenario::{parse, with_scenario};
+use crate::scenario::{links_of, parse, scenario_value};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -11,27 +12,9 @@ use snakepf::{Compensator, ControlMode, ControlOutput, Controller as CoreControl
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
-/// The controller for one `N`, behind a vtable.
-pub(crate) trait DynController: Send + Sync {
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        q: Arg<'_, 'py>,
-        qd: Arg<'_, 'py>,
-        dt: f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>>;
-    fn step_diagnostics<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        q: Arg<'_, 'py>,
-        qd: Arg<'_, 'py>,
-        dt: f64,
-    ) -> PyResult<Bound<'py, PyDict>>;
-    fn compensator(&self) -> Compensator;
-    fn reset(&mut self, compensator: Compensator) -> PyResult<()>;
-    fn n_links(&self) -> usize;
+sized_enum! {
+    /// The controller of a robot of any supported size.
+    pub(crate) enum AnyController of CoreController
 }
 
 /// One sampled step of `controller` from Python arguments, validated.
@@ -48,40 +31,6 @@ fn measured_step<const N: usize, const J: usize, const D: usize>(
         return Err(config_err("dt", format!("`dt` must be >= 0, got {dt}")));
     }
     controller.step(t, &q, &qd, dt).map_err(to_py_err)
-}
-
-impl<const N: usize, const J: usize, const D: usize> DynController for CoreController<N, J, D> {
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        q: Arg<'_, 'py>,
-        qd: Arg<'_, 'py>,
-        dt: f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(to_array1("torques", &measured_step(self, t, q, qd, dt)?.torques)?.into_pyarray(py))
-    }
-    fn step_diagnostics<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        q: Arg<'_, 'py>,
-        qd: Arg<'_, 'py>,
-        dt: f64,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        output_dict(py, &measured_step(self, t, q, qd, dt)?)
-    }
-    fn compensator(&self) -> Compensator {
-        CoreController::compensator(self)
-    }
-    fn reset(&mut self, compensator: Compensator) -> PyResult<()> {
-        *self = CoreController::new(*self.nominal_model().params(), *self.config(), compensator)
-            .map_err(to_py_err)?;
-        Ok(())
-    }
-    fn n_links(&self) -> usize {
-        N
-    }
 }
 
 /// Everything a control step computed, as a dict of floats and `(N-1,)` arrays.
@@ -137,9 +86,11 @@ pub(crate) fn output_dict<'py, const J: usize>(
 pub(crate) type Reduced<'py, A, S> = (Bound<'py, PyAny>, A, S);
 
 /// The controller, its default period, and the complete scenario (JSON text, for pickling).
-type Built = (Box<dyn DynController>, f64, String);
+type Built<C> = (C, f64, String);
 
-fn build<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Built> {
+fn build<const N: usize, const J: usize, const D: usize>(
+    value: Value,
+) -> PyResult<Built<CoreController<N, J, D>>> {
     let scenario = parse::<N, J, D>(value)?;
     let controller = CoreController::<N, J, D>::new(
         scenario.robot,
@@ -153,7 +104,7 @@ fn build<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResu
         (ControlMode::Continuous, Integrator::DormandPrince { max_step, .. }) => max_step,
     };
     let text = snakepf::io::scenario_to_json(&scenario).map_err(crate::errors::scenario_err)?;
-    Ok((Box::new(controller), period, text))
+    Ok((controller, period, text))
 }
 
 /// The path-following controller of a scenario (its `robot` geometry, `controller` gains and
@@ -163,7 +114,7 @@ fn build<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResu
 /// integrator step.
 #[pyclass(module = "snakepf_rs")]
 pub(crate) struct Controller {
-    inner: Box<dyn DynController>,
+    inner: AnyController,
     period: f64,
     n_links: usize,
     scenario: String,
@@ -173,8 +124,19 @@ pub(crate) struct Controller {
 impl Controller {
     #[new]
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (inner, period, scenario) = with_scenario!(scenario, build())?;
-        let n_links = inner.n_links();
+        let value = scenario_value(scenario)?;
+        let n_links = links_of(&value)?;
+        let (inner, period, scenario) =
+            build_sized!(n_links, AnyController, build(value), |wrap,
+                                                                (
+                controller,
+                period,
+                text,
+            )| (
+                wrap(controller),
+                period,
+                text
+            ))?;
         Ok(Self {
             inner,
             period,
@@ -211,14 +173,23 @@ impl Controller {
     /// The compensator state `(φ_o, φ̇_o)`.
     #[getter]
     fn compensator(&self) -> (f64, f64) {
-        let c = self.inner.compensator();
+        let c = with_sized!(&self.inner, AnyController, controller => controller.compensator());
         (c.phi_o, c.phi_o_dot)
     }
 
     /// Sets the compensator state `(φ_o, φ̇_o)` (default zero).
     #[pyo3(signature = (phi_o = 0.0, phi_o_dot = 0.0))]
     fn reset(&mut self, phi_o: f64, phi_o_dot: f64) -> PyResult<()> {
-        self.inner.reset(Compensator { phi_o, phi_o_dot })
+        let compensator = Compensator { phi_o, phi_o_dot };
+        with_sized!(&mut self.inner, AnyController, controller => {
+            *controller = CoreController::new(
+                *controller.nominal_model().params(),
+                *controller.config(),
+                compensator,
+            )
+            .map_err(to_py_err)?;
+            Ok(())
+        })
     }
 
     /// One control step at time `t` from the measured `q`, `qd` (each `(N+2,)`): the joint
@@ -232,7 +203,11 @@ impl Controller {
         qd: Arg<'_, 'py>,
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.inner.step(py, t, q, qd, dt.unwrap_or(self.period))
+        let dt = dt.unwrap_or(self.period);
+        with_sized!(&mut self.inner, AnyController, controller => {
+            let torques = measured_step(controller, t, q, qd, dt)?.torques;
+            Ok(to_array1("torques", &torques)?.into_pyarray(py))
+        })
     }
 
     /// Like `step`, but returns everything the step computed as a dict (torques, references,
@@ -246,8 +221,10 @@ impl Controller {
         qd: Arg<'_, 'py>,
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        self.inner
-            .step_diagnostics(py, t, q, qd, dt.unwrap_or(self.period))
+        let dt = dt.unwrap_or(self.period);
+        with_sized!(&mut self.inner, AnyController, controller => {
+            output_dict(py, &measured_step(controller, t, q, qd, dt)?)
+        })
     }
 
     fn __repr__(&self) -> String {
