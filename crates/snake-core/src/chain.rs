@@ -31,31 +31,39 @@ impl<const J: usize> LaplacianPivots<J> {
     };
 }
 
-/// `Aᵀ L⁻¹`, `N × (N − 1)`, with `L⁻¹` in closed form: entry `(i, j)` (1-based) of the inverse of
-/// `tridiag(−1, 2, −1)` is `min(i, j) (N − max(i, j)) / N`.
-fn at_laplacian_inverse<const N: usize, const J: usize>() -> SMatrix<f64, N, J> {
-    let laplacian_inverse = SMatrix::<f64, J, J>::from_fn(|i, j| {
-        let (lo, hi) = (i.min(j) + 1, i.max(j) + 1);
-        (lo * (N - hi)) as f64 / N as f64
-    });
-    let a = SMatrix::<f64, J, N>::from_fn(|i, j| if j == i || j == i + 1 { 1.0 } else { 0.0 });
-    a.transpose() * laplacian_inverse
+/// Entry `(k, l)` (0-based) of `L⁻¹`, the inverse of `tridiag(−1, 2, −1)` of size `N − 1`, in
+/// closed form: `min(k, l) + 1` times `N − max(k, l) − 1`, over `N`; zero outside the matrix
+/// (`k` or `l` of `−1` or `N − 1`), which lets the sums below run over every neighbour.
+fn laplacian_inverse<const N: usize>(k: isize, l: isize) -> f64 {
+    let last = N as isize - 2;
+    if k < 0 || l < 0 || k > last || l > last {
+        return 0.0;
+    }
+    ((k.min(l) + 1) * (N as isize - k.max(l) - 1)) as f64 / N as f64
 }
 
-/// The dense `V = AᵀL⁻¹A`, `N × N` (`O(N³)` to build): for the analysis terms only.
-pub(crate) fn v_matrix<const N: usize, const J: usize>() -> SMatrix<f64, N, N> {
-    let a = SMatrix::<f64, J, N>::from_fn(|i, j| if j == i || j == i + 1 { 1.0 } else { 0.0 });
-    at_laplacian_inverse::<N, J>() * a
+/// The dense `V = AᵀL⁻¹A`, `N × N`, for the analysis terms only: `V_ij` sums `L⁻¹` over the
+/// joints next to links `i` and `j` (`A` has ones at `(i − 1, i)` and `(i, i)`), `O(N²)`.
+pub(crate) fn v_matrix<const N: usize>() -> SMatrix<f64, N, N> {
+    SMatrix::<f64, N, N>::from_fn(|i, j| {
+        let (i, j) = (i as isize, j as isize);
+        [i - 1, i]
+            .iter()
+            .flat_map(|&k| [j - 1, j].map(|l| laplacian_inverse::<N>(k, l)))
+            .sum()
+    })
 }
 
-/// The dense `K = AᵀL⁻¹D`, `N × N` (`O(N³)` to build): for the analysis terms only.
-pub(crate) fn k_matrix<const N: usize, const J: usize>() -> SMatrix<f64, N, N> {
-    let d = SMatrix::<f64, J, N>::from_fn(|i, j| match j {
-        _ if j == i => 1.0,
-        _ if j == i + 1 => -1.0,
-        _ => 0.0,
-    });
-    at_laplacian_inverse::<N, J>() * d
+/// The dense `K = AᵀL⁻¹D`, `N × N`, for the analysis terms only (`D` has `1` at `(j, j)` and
+/// `−1` at `(j − 1, j)`), `O(N²)`.
+pub(crate) fn k_matrix<const N: usize>() -> SMatrix<f64, N, N> {
+    SMatrix::<f64, N, N>::from_fn(|i, j| {
+        let (i, j) = (i as isize, j as isize);
+        [i - 1, i]
+            .iter()
+            .map(|&k| laplacian_inverse::<N>(k, j) - laplacian_inverse::<N>(k, j - 1))
+            .sum()
+    })
 }
 
 /// `A x` (`N − 1` rows): `(A x)_k = x_k + x_{k+1}`.
@@ -218,4 +226,38 @@ pub(crate) fn solve_link_inertia<const N: usize, const J: usize>(
     }
     let residual = r - apply_link_inertia::<N, J>(inertia, ml2, sin, cos, &x);
     Some(x + solve_link_inertia_once::<N, J>(inertia, ml2, sin, cos, &residual)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed forms against the definitions `V = AᵀL⁻¹A`, `K = AᵀL⁻¹D` with `L⁻¹` from a
+    /// general inverse.
+    fn dense_agrees<const N: usize, const J: usize>() {
+        let a = SMatrix::<f64, J, N>::from_fn(|i, j| f64::from(u8::from(j == i || j == i + 1)));
+        let d = SMatrix::<f64, J, N>::from_fn(|i, j| match j {
+            _ if j == i => 1.0,
+            _ if j == i + 1 => -1.0,
+            _ => 0.0,
+        });
+        let laplacian_inverse = (d * d.transpose()).try_inverse().unwrap();
+        let v = a.transpose() * laplacian_inverse * a;
+        let k = a.transpose() * laplacian_inverse * d;
+        assert!((v_matrix::<N>() - v).amax() < 1e-12);
+        assert!((k_matrix::<N>() - k).amax() < 1e-12);
+        // And the O(N) operators apply the same matrices.
+        let x = Pair::<N>::from_fn(|i, c| (1.0 + i as f64 * 0.7 + c as f64).sin());
+        assert!((apply_v::<N, J>(&x) - v * x).amax() < 1e-12);
+        assert!((apply_k::<N, J>(&x) - k * x).amax() < 1e-12);
+        assert!((apply_kt::<N, J>(&x) - k.transpose() * x).amax() < 1e-12);
+    }
+
+    #[test]
+    fn closed_forms_match_the_definitions() {
+        dense_agrees::<2, 1>();
+        dense_agrees::<4, 3>();
+        dense_agrees::<9, 8>();
+        dense_agrees::<20, 19>();
+    }
 }

@@ -8,7 +8,7 @@ use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, to_py_err};
 use crate::interrupt::Watch;
 use core::ops::ControlFlow;
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -52,6 +52,21 @@ fn tensor<'py, const D: usize>(
         finite_result(quantity, slice.as_slice())?;
     }
     Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| m[k][(i, j)]).into_pyarray(py))
+}
+
+/// `τ = G q̈ + c + F_diss` from Python arguments.
+fn inverse_dynamics<const N: usize, const J: usize, const D: usize>(
+    model: &Snake<N, J, D>,
+    q: Arg<'_, '_>,
+    qd: Arg<'_, '_>,
+    qdd: Arg<'_, '_>,
+) -> PyResult<SVector<f64, D>> {
+    let (q, qd, qdd) = (
+        vector::<D>("q", q)?,
+        vector::<D>("qd", qd)?,
+        vector::<D>("qdd", qdd)?,
+    );
+    Ok(model.inverse_dynamics(&q, &qd, &qdd))
 }
 
 /// A planar snake robot of `n_links` identical links (docs/model.md §1). Coordinates
@@ -276,12 +291,7 @@ impl Robot {
         qdd: Arg<'_, 'py>,
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
-            let (q, qd, qdd) = (
-                vector::<D>("q", q)?,
-                vector::<D>("qd", qd)?,
-                vector::<D>("qdd", qdd)?,
-            );
-            let tau = model.inverse_dynamics(&q, &qd, &qdd);
+            let tau = inverse_dynamics(model, q, qd, qdd)?;
             Ok(to_array1("inverse_dynamics", &tau)?.into_pyarray(py))
         })
     }
@@ -296,13 +306,8 @@ impl Robot {
         qdd: Arg<'_, 'py>,
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
-            let (q, qd, qdd) = (
-                vector::<D>("q", q)?,
-                vector::<D>("qd", qd)?,
-                vector::<D>("qdd", qdd)?,
-            );
-            let tau = model.inverse_dynamics(&q, &qd, &qdd).fixed_rows::<J>(0).into_owned();
-            Ok(to_array1("joint_torques", &tau)?.into_pyarray(py))
+            let tau = inverse_dynamics(model, q, qd, qdd)?;
+            Ok(to_array1("joint_torques", &tau.fixed_rows::<J>(0).into_owned())?.into_pyarray(py))
         })
     }
     /// Absolute link angles `θ`, tail first, shape `(N,)`.

@@ -13,7 +13,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// Symmetric positive definite; depends on the joint angles `φ` only.
     pub fn mass_matrix(&self, q: &SVector<f64, D>) -> SMatrix<f64, D, D> {
         let ls = self.link_state(q, &SVector::zeros());
-        let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v_matrix::<N, J>()));
+        let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v_matrix::<N>()));
         let mut g = SMatrix::<f64, D, D>::zeros();
         g.fixed_view_mut::<N, N>(0, 0).copy_from(&g_theta);
         g[(N, N)] = self.total_mass();
@@ -29,7 +29,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// Cost `O(N³)`: for the Christoffel symbols, not for the control loop.
     pub fn mass_matrix_derivatives(&self, q: &SVector<f64, D>) -> [SMatrix<f64, D, D>; D] {
         let ls = self.link_state(q, &SVector::zeros());
-        let w = self.sine_coupling(&ls, &v_matrix::<N, J>());
+        let w = self.sine_coupling(&ls, &v_matrix::<N>());
         let mut out = [SMatrix::<f64, D, D>::zeros(); D];
         for (k, dg) in out.iter_mut().enumerate().take(J) {
             // T_ik = 1 when link i lies at or behind joint k (i <= k, 0-based).

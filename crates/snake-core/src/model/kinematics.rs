@@ -46,7 +46,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     pub fn link_jacobians(&self, q: &SVector<f64, D>) -> (SMatrix<f64, N, D>, SMatrix<f64, N, D>) {
         let ls = self.link_state(q, &SVector::zeros());
         let l = self.params.half_length;
-        let kt = k_matrix::<N, J>().transpose();
+        let kt = k_matrix::<N>().transpose();
         // In link space ∂X/∂θ = l Kᵀ diag(sin θ), ∂Y/∂θ = −l Kᵀ diag(cos θ); then ·T.
         let jx_theta = cumsum_columns(&SMatrix::<f64, N, N>::from_fn(|i, k| {
             l * kt[(i, k)] * ls.sin[k]
