@@ -34,16 +34,16 @@ fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion
     let (q, qd) = state::<D>(N as u64);
     let torques = SVector::<f64, J>::repeat(0.1);
     let mut group = c.benchmark_group("model");
-    group.bench_with_input(BenchmarkId::new("metric", N), &N, |b, _| {
+    group.bench_with_input(BenchmarkId::new("mass_matrix", N), &N, |b, _| {
         b.iter(|| robot.mass_matrix(black_box(&q)))
     });
     group.bench_with_input(BenchmarkId::new("coriolis", N), &N, |b, _| {
         b.iter(|| robot.coriolis(black_box(&q), black_box(&qd)))
     });
-    group.bench_with_input(BenchmarkId::new("friction", N), &N, |b, _| {
+    group.bench_with_input(BenchmarkId::new("dissipative_force", N), &N, |b, _| {
         b.iter(|| robot.dissipative_force(black_box(&q), black_box(&qd)))
     });
-    group.bench_with_input(BenchmarkId::new("metric_and_bias", N), &N, |b, _| {
+    group.bench_with_input(BenchmarkId::new("mass_matrix_and_bias", N), &N, |b, _| {
         b.iter(|| {
             (
                 robot.mass_matrix(black_box(&q)),

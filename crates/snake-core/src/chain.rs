@@ -31,38 +31,41 @@ impl<const J: usize> LaplacianPivots<J> {
     };
 }
 
-/// Entry `(k, l)` (0-based) of `L⁻¹`, the inverse of `tridiag(−1, 2, −1)` of size `N − 1`, in
-/// closed form: `min(k, l) + 1` times `N − max(k, l) − 1`, over `N`; zero outside the matrix
-/// (`k` or `l` of `−1` or `N − 1`), which lets the sums below run over every neighbour.
-fn laplacian_inverse<const N: usize>(k: isize, l: isize) -> f64 {
+/// Entry `(k, l)` (0-based) of `N L⁻¹`, `N` times the inverse of `tridiag(−1, 2, −1)` of size
+/// `N − 1`: the integer `(min(k, l) + 1) (N − max(k, l) − 1)`; zero outside the matrix (`k` or
+/// `l` of `−1` or `N − 1`), which lets the sums below run over every neighbour.
+fn scaled_laplacian_inverse<const N: usize>(k: isize, l: isize) -> isize {
     let last = N as isize - 2;
     if k < 0 || l < 0 || k > last || l > last {
-        return 0.0;
+        return 0;
     }
-    ((k.min(l) + 1) * (N as isize - k.max(l) - 1)) as f64 / N as f64
+    (k.min(l) + 1) * (N as isize - k.max(l) - 1)
 }
 
 /// The dense `V = AᵀL⁻¹A`, `N × N`, for the analysis terms only: `V_ij` sums `L⁻¹` over the
-/// joints next to links `i` and `j` (`A` has ones at `(i − 1, i)` and `(i, i)`), `O(N²)`.
+/// joints next to links `i` and `j` (`A` has ones at `(i − 1, i)` and `(i, i)`), exactly in
+/// integers before the one division by `N`; `O(N²)`.
 pub(crate) fn v_matrix<const N: usize>() -> SMatrix<f64, N, N> {
     SMatrix::<f64, N, N>::from_fn(|i, j| {
         let (i, j) = (i as isize, j as isize);
-        [i - 1, i]
+        let sum: isize = [i - 1, i]
             .iter()
-            .flat_map(|&k| [j - 1, j].map(|l| laplacian_inverse::<N>(k, l)))
-            .sum()
+            .map(|&k| scaled_laplacian_inverse::<N>(k, j - 1) + scaled_laplacian_inverse::<N>(k, j))
+            .sum();
+        sum as f64 / N as f64
     })
 }
 
 /// The dense `K = AᵀL⁻¹D`, `N × N`, for the analysis terms only (`D` has `1` at `(j, j)` and
-/// `−1` at `(j − 1, j)`), `O(N²)`.
+/// `−1` at `(j − 1, j)`); `O(N²)`.
 pub(crate) fn k_matrix<const N: usize>() -> SMatrix<f64, N, N> {
     SMatrix::<f64, N, N>::from_fn(|i, j| {
         let (i, j) = (i as isize, j as isize);
-        [i - 1, i]
+        let sum: isize = [i - 1, i]
             .iter()
-            .map(|&k| laplacian_inverse::<N>(k, j) - laplacian_inverse::<N>(k, j - 1))
-            .sum()
+            .map(|&k| scaled_laplacian_inverse::<N>(k, j) - scaled_laplacian_inverse::<N>(k, j - 1))
+            .sum();
+        sum as f64 / N as f64
     })
 }
 
