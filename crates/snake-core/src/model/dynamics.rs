@@ -8,7 +8,8 @@ use nalgebra::{SMatrix, SVector, Vector2};
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// Coriolis and centrifugal generalised force `c_k = Σ_ij Γ_{ij,k} q̇^i q̇^j` (paper eq. (18)),
-    /// length `N + 2`, computed in `O(N²)` without the tensor: `[Tᵀ m l² (V ∘ sin(θ_i − θ_j)) θ̇²; 0, 0]`.
+    /// length `N + 2`, computed in `O(N)` without the tensor or any `N × N` matrix:
+    /// `[Tᵀ m l² (V ∘ sin(θ_i − θ_j)) θ̇²; 0, 0]` with `V` applied by the chain sweeps.
     pub fn coriolis(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> SVector<f64, D> {
         let ls = self.link_state(q, qd);
         generalized(&cumsum(&self.link_coriolis(&ls)), &Vector2::zeros())
