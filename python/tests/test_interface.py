@@ -384,3 +384,14 @@ def test_snapshots_use_the_librarys_kinematics(short_paper) -> None:
     tip = segments[-1, 1]
     head = robot.head_position(result.q[100])
     assert np.allclose(tip, head), "the last segment ends at the head"
+
+
+def test_one_vocabulary_with_the_former_names_kept() -> None:
+    controller = sp.Controller(sp.paper_scenario())
+    diagnostics = controller.step_diagnostics(0.5, np.array([0.1, -0.1, 0.2, 0.3, 0.0, -5.0]), np.zeros(6))
+    assert np.array_equal(diagnostics["joint_acceleration_command"], diagnostics["vartheta"])
+    assert diagnostics["torque_limited"] is False
+    robot = sp.Robot()
+    q, qd = np.array([0.3, -0.2, 0.1, 0.5, 1.0, 2.0]), np.array([0.1, 0.2, -0.3, 0.05, 0.01, 0.02])
+    assert np.array_equal(robot.friction(q, qd), robot.dissipative_force(q, qd))
+    assert np.array_equal(robot.metric_derivatives(q), robot.mass_matrix_derivatives(q))

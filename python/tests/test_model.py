@@ -36,7 +36,7 @@ def test_robot_matches_numpy_model_for_every_supported_size(n: int) -> None:
         ref = numpy_model(params, q, qd, torques)
         assert relative(robot.mass_matrix(q), ref["metric"]) < 1e-10
         assert relative(robot.coriolis(q, qd), ref["coriolis"]) < 1e-10
-        assert relative(robot.friction(q, qd), ref["friction"]) < 1e-10
+        assert relative(robot.dissipative_force(q, qd), ref["friction"]) < 1e-10
         assert relative(robot.forward_dynamics(q, qd, torques), ref["qdd"]) < 1e-9
         assert relative(robot.link_positions(q), ref["positions"]) < 1e-10
         qdd = ref["qdd"]
@@ -52,9 +52,12 @@ def test_shapes_and_properties() -> None:
     assert robot.mass_matrix(q).shape == (6, 6)
     assert robot.christoffel(q).shape == (6, 6, 6)
     assert robot.christoffel(q, kind=2).shape == (6, 6, 6)
-    assert robot.metric_derivatives(q).shape == (6, 6, 6)
+    assert robot.mass_matrix_derivatives(q).shape == (6, 6, 6)
+    # The former names stay as aliases.
+    assert np.array_equal(robot.metric_derivatives(q), robot.mass_matrix_derivatives(q))
+    assert np.array_equal(robot.friction(q, qd), robot.dissipative_force(q, qd))
     assert robot.coriolis(q, qd).shape == (6,)
-    assert robot.friction(q, qd).shape == (6,)
+    assert robot.dissipative_force(q, qd).shape == (6,)
     assert robot.link_friction_forces(q, qd).shape == (4, 2)
     assert robot.damping_matrix(q).shape == (6, 6)
     assert robot.forward_dynamics(q, qd, np.zeros(3)).shape == (6,)
