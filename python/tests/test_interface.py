@@ -251,7 +251,9 @@ def test_inverse_dynamics_and_joint_torques() -> None:
 
 LONG_RUN = textwrap.dedent(
     """
-    import sys, time, numpy as np, snakepf_rs as sp
+    import signal, sys, time, numpy as np, snakepf_rs as sp
+    # A process started in the background may inherit SIGINT ignored: restore Python's handler.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     what = sys.argv[1]
     scenario = sp.paper_scenario()
     scenario["simulation"]["duration"] = 1e6
