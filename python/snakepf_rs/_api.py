@@ -233,9 +233,10 @@ Progress = Union[None, bool, Callable[[float, float], Any]]
 class ProgressBar:
     """A progress bar (tqdm, on stderr) over the robot time of a run: pass it as
     ``simulate(..., progress=bar)`` and close it afterwards. With ``delay`` (wall time, s) it
-    appears only if the run takes longer than that."""
+    appears only if the run takes longer than that; ``terminal_only`` hides it when stderr is
+    not a terminal (logs, CI)."""
 
-    def __init__(self, duration: float, delay: float = 0.0) -> None:
+    def __init__(self, duration: float, delay: float = 0.0, terminal_only: bool = False) -> None:
         from tqdm.auto import tqdm
 
         self._bar = tqdm(
@@ -243,12 +244,13 @@ class ProgressBar:
             unit="s",
             desc="simulating",
             delay=delay,
+            disable=None if terminal_only else False,
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of robot time [{elapsed}<{remaining}]",
         )
 
     def __call__(self, t: float, duration: float) -> None:
-        self._bar.n = min(t, duration)
-        self._bar.refresh()
+        # `update` (not setting `n`) honours the delay.
+        self._bar.update(max(0.0, min(t, duration) - self._bar.n))
 
     def close(self) -> None:
         """Completes and removes the bar."""

@@ -397,3 +397,12 @@ def test_one_vocabulary_with_the_former_names_kept() -> None:
     q, qd = np.array([0.3, -0.2, 0.1, 0.5, 1.0, 2.0]), np.array([0.1, 0.2, -0.3, 0.05, 0.01, 0.02])
     assert np.array_equal(robot.friction(q, qd), robot.dissipative_force(q, qd))
     assert np.array_equal(robot.metric_derivatives(q), robot.mass_matrix_derivatives(q))
+
+
+def test_a_delayed_progress_bar_stays_hidden_on_short_runs(capsys) -> None:
+    from snakepf_rs._api import ProgressBar
+
+    bar = ProgressBar(10.0, delay=3.0)
+    sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 5.0}}, progress=bar)
+    bar.close()
+    assert "simulating" not in capsys.readouterr().err
