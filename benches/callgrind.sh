@@ -1,18 +1,36 @@
 #!/usr/bin/env bash
 # Instructions per call of forward dynamics, one control step and one closed-loop RK4 step
-# (N = 4, 10, 20), counted by callgrind: stable where wall-clock times are not.
+# (N = 4, 10, 20), counted by callgrind: stable where wall-clock times are not. When the
+# hand-written C reference of the project's shared folder is beside the repository
+# (../shared/perf-reference/count.sh), its counts follow in the same format, with the ratio of
+# our forward dynamics to its articulated-body algorithm.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo bench -p snake-benches --bench instructions --no-run --quiet 2>/dev/null
 binary=$(ls -t target/release/deps/instructions-* | grep -v '\.d$' | head -n 1)
 out=$(mktemp)
 valgrind --tool=callgrind --callgrind-out-file="$out" "$binary" --count >/dev/null 2>&1
-printf '%-28s %6s %14s\n' operation N instructions
-callgrind_annotate --inclusive=yes "$out" 2>/dev/null \
-  | grep -E 'instructions::count_[a-z_0-9]+_n[0-9]+ ' \
-  | sed -E 's/^ *([0-9,]+) .*count_([a-z_0-9]+)_n([0-9]+) .*/\2 \3 \1/' \
-  | sort -k1,1 -k2,2n \
-  | while read -r name n total; do
-      printf '%-28s %6s %14.0f\n' "$name" "$n" "$(( ${total//,/} / 1000 ))"
-    done
+ours=$(
+  callgrind_annotate --inclusive=yes "$out" 2>/dev/null \
+    | grep -E 'instructions::count_[a-z_0-9]+_n[0-9]+ ' \
+    | sed -E 's/^ *([0-9,]+) .*count_([a-z_0-9]+)_n([0-9]+) .*/\2 \3 \1/' \
+    | sort -k1,1 -k2,2n \
+    | while read -r name n total; do
+        printf '%-28s %6s %14.0f\n' "$name" "$n" "$(( ${total//,/} / 1000 ))"
+      done
+)
 rm -f "$out"
+printf '%-28s %6s %14s\n' operation N instructions
+printf '%s\n' "$ours"
+reference=../shared/perf-reference/count.sh
+if [ -x "$reference" ] || [ -f "$reference" ]; then
+  theirs=$(bash "$reference" 2>/dev/null | tail -n +2) || theirs=""
+  printf '%s\n' "$theirs"
+  printf '\n%-28s %6s %14s\n' "forward_dynamics / hand_c_aba_fd" N ratio
+  for n in 4 10 20; do
+    a=$(printf '%s\n' "$ours" | awk -v n="$n" '$1 == "forward_dynamics" && $2 == n { print $3 }')
+    b=$(printf '%s\n' "$theirs" | awk -v n="$n" '$1 == "hand_c_aba_fd" && $2 == n { print $3 }')
+    [ -n "$a" ] && [ -n "$b" ] && awk -v n="$n" -v a="$a" -v b="$b" \
+      'BEGIN { printf "%-28s %6s %14.3f\n", "", n, a / b }'
+  done
+fi
