@@ -58,7 +58,7 @@ def _run(args: argparse.Namespace) -> int:
     print(f"snakepf_rs: {name} (N = {robot['n_links']}, {scenario['simulation']['duration']:g} s)")
     started = time.perf_counter()
     status = 0
-    bar = None if args.no_progress else ProgressBar(scenario["simulation"]["duration"], delay=PROGRESS_AFTER, terminal_only=True)
+    bar = None if args.no_progress else ProgressBar(delay=PROGRESS_AFTER, terminal_only=True)
     try:
         result = simulate(scenario, progress=bar)
     except SimulationError as error:

@@ -232,29 +232,35 @@ Progress = Union[None, bool, Callable[[float, float], Any]]
 
 class ProgressBar:
     """A progress bar (tqdm, on stderr) over the robot time of a run: pass it as
-    ``simulate(..., progress=bar)`` and close it afterwards. With ``delay`` (wall time, s) it
-    appears only if the run takes longer than that; ``terminal_only`` hides it when stderr is
+    ``simulate(..., progress=bar)`` and close it afterwards. The run tells it its duration (the
+    bar appears with the first report, about 100 ms into the run). With ``delay`` (wall time, s)
+    it appears only if the run takes longer than that; ``terminal_only`` hides it when stderr is
     not a terminal (logs, CI)."""
 
-    def __init__(self, duration: float, delay: float = 0.0, terminal_only: bool = False) -> None:
-        from tqdm.auto import tqdm
-
-        self._bar = tqdm(
-            total=duration,
-            unit="s",
-            desc="simulating",
-            delay=delay,
-            disable=None if terminal_only else False,
-            bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of robot time [{elapsed}<{remaining}]",
-        )
+    def __init__(self, delay: float = 0.0, terminal_only: bool = False) -> None:
+        self._delay = delay
+        self._terminal_only = terminal_only
+        self._bar: Any = None
 
     def __call__(self, t: float, duration: float) -> None:
+        if self._bar is None:
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(
+                total=duration,
+                unit="s",
+                desc="simulating",
+                delay=self._delay,
+                disable=None if self._terminal_only else False,
+                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of robot time [{elapsed}<{remaining}]",
+            )
         # `update` (not setting `n`) honours the delay.
         self._bar.update(max(0.0, min(t, duration) - self._bar.n))
 
     def close(self) -> None:
-        """Completes and removes the bar."""
-        self._bar.close()
+        """Removes the bar."""
+        if self._bar is not None:
+            self._bar.close()
 
 
 def simulate(scenario: Union[Scenario, str], progress: Progress = None) -> SimulationResult:
@@ -270,7 +276,7 @@ def simulate(scenario: Union[Scenario, str], progress: Progress = None) -> Simul
     if progress is None or progress is False:
         return _result(_rs.simulate_raw(scenario, None))
     if progress is True:
-        bar = ProgressBar(float(validate_scenario(scenario)["simulation"]["duration"]))
+        bar = ProgressBar()
         try:
             return _result(_rs.simulate_raw(scenario, bar))
         finally:

@@ -314,7 +314,7 @@ def test_an_exception_in_the_progress_callback_stops_the_run() -> None:
 
 
 def test_simulate_progress_bar(capsys) -> None:
-    sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 5.0}}, progress=True)
+    sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 300.0}}, progress=True)  # ~0.4 s
     assert "simulating" in capsys.readouterr().err
 
 
@@ -402,7 +402,7 @@ def test_one_vocabulary_with_the_former_names_kept() -> None:
 def test_a_delayed_progress_bar_stays_hidden_on_short_runs(capsys) -> None:
     from snakepf_rs._api import ProgressBar
 
-    bar = ProgressBar(10.0, delay=3.0)
+    bar = ProgressBar(delay=3.0)
     sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 5.0}}, progress=bar)
     bar.close()
     assert "simulating" not in capsys.readouterr().err
