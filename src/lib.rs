@@ -8,6 +8,8 @@ pub use snake_core::*;
 
 pub mod io;
 
+use core::ops::ControlFlow;
+
 /// A finished (or stopped) closed-loop run: every sample recorded, and how the run ended.
 #[derive(Debug, Clone)]
 pub struct Run<const J: usize, const D: usize> {
@@ -31,10 +33,43 @@ impl<const J: usize, const D: usize> Run<J, D> {
 pub fn run<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
 ) -> Run<J, D> {
+    run_observed(scenario, |_| ControlFlow::Continue(()))
+}
+
+/// [`run`], asking `progress(time)` every [`PROGRESS_STEPS`] integrator steps whether to go on
+/// (`ControlFlow::Break` stops the run with [`SnakeError::Interrupted`]; the samples so far are
+/// kept).
+pub fn run_observed<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    progress: impl FnMut(f64) -> ControlFlow<()>,
+) -> Run<J, D> {
     let capacity = (scenario.simulation.duration / scenario.simulation.output_interval)
         .clamp(0.0, 1e7) as usize
         + 2;
-    let mut samples = Vec::with_capacity(capacity);
-    let outcome = simulate(scenario, |sample| samples.push(*sample));
-    Run { samples, outcome }
+    let mut collector = Collector {
+        samples: Vec::with_capacity(capacity),
+        progress,
+    };
+    let outcome = simulate_observed(scenario, &mut collector);
+    Run {
+        samples: collector.samples,
+        outcome,
+    }
+}
+
+/// The observer of [`run_observed`]: keeps every sample, asks `progress`.
+struct Collector<const J: usize, const D: usize, P> {
+    samples: Vec<Sample<J, D>>,
+    progress: P,
+}
+
+impl<const J: usize, const D: usize, P: FnMut(f64) -> ControlFlow<()>> Observer<J, D>
+    for Collector<J, D, P>
+{
+    fn sample(&mut self, sample: &Sample<J, D>) {
+        self.samples.push(*sample);
+    }
+    fn progress(&mut self, time: f64) -> ControlFlow<()> {
+        (self.progress)(time)
+    }
 }

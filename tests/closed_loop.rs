@@ -291,24 +291,15 @@ fn torque_limit_is_respected() {
     assert!(summary.clipped_evaluations >= flagged as u64);
     assert!(summary.clipped_evaluations < summary.control_evaluations);
     assert!(summary.to_string().contains("torque limit active in"));
+    let mut unlimited = Paper::paper();
+    unlimited.simulation.duration = 1.0;
     assert!(
-        !Paper::paper()
-            .summary_line_for_tests()
+        !run(&unlimited)
+            .summary()
+            .to_string()
             .contains("torque limit"),
         "no limit, no line"
     );
-}
-
-trait SummaryLine {
-    fn summary_line_for_tests(&self) -> String;
-}
-
-impl SummaryLine for Paper {
-    fn summary_line_for_tests(&self) -> String {
-        let mut short = *self;
-        short.simulation.duration = 1.0;
-        run(&short).summary().to_string()
-    }
 }
 
 #[test]

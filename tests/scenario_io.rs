@@ -5,6 +5,8 @@ use snakepf::io::{
 };
 use snakepf::{Scenario, SnakeError};
 
+mod common;
+
 type Paper = Scenario<4, 3, 6>;
 
 #[test]
@@ -146,15 +148,7 @@ fn wrong_lengths_are_explained_in_the_users_terms() {
     );
 }
 
-const ROBOT_ONLY: &str = r#"
-[robot]
-n_links = 4
-link_mass = 0.5
-half_length = 0.1
-link_inertia = 0.0016
-ct = 2.0
-cn = 20.0
-"#;
+use common::PAPER_ROBOT_TOML as ROBOT_ONLY;
 
 #[test]
 fn a_robot_alone_is_the_papers_scenario_on_that_robot() {

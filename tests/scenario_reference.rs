@@ -3,19 +3,17 @@
 //! when the file differs (`SNAKEPF_BLESS=1 cargo test --test scenario_reference` rewrites it).
 //! Every example in it is parsed and validated.
 
+mod common;
+
 use serde_json::Value;
 use snakepf::Scenario;
 use snakepf::io::{scenario_from_toml, scenario_schema};
 use std::fmt::Write;
 
-const ROBOT: &str = "[robot]
-n_links = 4
-link_mass = 0.5
-half_length = 0.1
-link_inertia = 0.0016
-ct = 2.0
-cn = 20.0
-";
+/// The robot section the examples follow.
+fn robot() -> &'static str {
+    common::PAPER_ROBOT_TOML.trim_start()
+}
 
 /// `(title, TOML after the robot section)`: one example of every variant.
 const EXAMPLES: [(&str, &str); 10] = [
@@ -229,7 +227,7 @@ fn reference() -> String {
     out.push_str(
         "\n## Examples\n\nEach example is a complete document: the `robot` section\n\n```toml\n",
     );
-    out.push_str(ROBOT);
+    out.push_str(robot());
     out.push_str("```\n\nfollowed by what is shown.\n");
     for (title, body) in EXAMPLES {
         write!(out, "\n### {title}\n\n").unwrap();
@@ -245,7 +243,7 @@ fn reference() -> String {
 #[test]
 fn every_example_is_a_valid_scenario() {
     for (title, body) in EXAMPLES {
-        let document = format!("{ROBOT}\n{body}");
+        let document = format!("{}\n{body}", robot());
         let scenario: Result<Scenario<4, 3, 6>, _> = scenario_from_toml(&document);
         assert!(scenario.is_ok(), "{title}: {scenario:?}");
     }

@@ -45,9 +45,8 @@ def body_segments(result: SimulationResult, index: int) -> npt.NDArray[np.float6
     """The links at sample ``index`` as segments, shape ``(N, 2, 2)``: ``[link, end, xy]``,
     tail first (the head is the last link; ``[-1, 1]`` is the head's tip)."""
     robot = _robot(result)
-    q = result.q[index]
-    theta = robot.link_angles(q)
-    centres = robot.link_positions(q)
+    theta = robot.link_angles(result.q[index])
+    centres = result.link_positions[index]  # from the library's kinematics, with the run
     direction = np.stack([np.cos(theta), np.sin(theta)], axis=1) * robot.half_length
     return np.stack([centres - direction, centres + direction], axis=1)
 

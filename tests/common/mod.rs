@@ -7,6 +7,18 @@ pub mod reference;
 use nalgebra::SVector;
 use snakepf::RobotParams;
 
+/// The `robot` section of the paper's scenario as TOML (after a blank first line): with it
+/// alone, a document is the paper's scenario.
+pub const PAPER_ROBOT_TOML: &str = r#"
+[robot]
+n_links = 4
+link_mass = 0.5
+half_length = 0.1
+link_inertia = 0.0016
+ct = 2.0
+cn = 20.0
+"#;
+
 /// SplitMix64: tiny, seeded, reproducible.
 #[derive(Debug, Clone)]
 pub struct Rng(u64);

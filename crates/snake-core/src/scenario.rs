@@ -8,7 +8,7 @@
 
 use crate::control::{Compensator, ControllerConfig, Switching};
 use crate::error::SnakeError;
-use crate::params::{RobotParams, check_finite, check_positive};
+use crate::params::{RobotParams, check_each, check_finite, check_positive};
 use core::marker::PhantomData;
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
@@ -329,16 +329,8 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
             });
         }
         self.controller.validate()?;
-        for (field, values) in [
-            ("initial.q", self.initial.q.as_slice()),
-            ("initial.qd", self.initial.qd.as_slice()),
-        ] {
-            for (i, &value) in values.iter().enumerate() {
-                if !value.is_finite() {
-                    return Err(SnakeError::invalid_entry(field, i, value, "must be finite"));
-                }
-            }
-        }
+        check_each("initial.q", self.initial.q.as_slice(), check_finite)?;
+        check_each("initial.qd", self.initial.qd.as_slice(), check_finite)?;
         check_finite("initial.compensator.phi_o", self.initial.compensator.phi_o)?;
         check_finite(
             "initial.compensator.phi_o_dot",

@@ -296,7 +296,8 @@ fn interrupt_check<const J: usize, const D: usize>(
 /// Integrates the plant alone (no controller) with RK4 steps of `dt` seconds from `initial`,
 /// holding the joint torques `torques[k]` during step `k`. `record(k, x)` receives the state
 /// after `k` steps, from `k = 0` (the initial state) to `torques.len()`, and may stop the
-/// rollout (`ControlFlow::Break`, which returns [`SnakeError::Interrupted`]). A state that
+/// rollout (`ControlFlow::Break`, which returns [`SnakeError::Interrupted`]). Non-finite
+/// inputs are rejected before the first step ([`SnakeError::NonFiniteInput`]). A state that
 /// turns non-finite stops it with [`SnakeError::Diverged`] at the time of the step; the states
 /// recorded before it stand.
 pub fn rollout<const N: usize, const J: usize, const D: usize>(
@@ -309,6 +310,9 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
     crate::params::check_positive("dt", dt)?;
     crate::model::ensure_finite("q", initial.q.as_slice())?;
     crate::model::ensure_finite("qd", initial.qd.as_slice())?;
+    for input in torques {
+        crate::model::ensure_finite("torques", input.as_slice())?;
+    }
     let mut x = *initial;
     for k in 0..=torques.len() {
         let time = k as f64 * dt;
@@ -316,7 +320,6 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
             return Err(SnakeError::Interrupted { time });
         }
         if let Some(input) = torques.get(k) {
-            crate::model::ensure_finite("torques", input.as_slice())?;
             x = rk4_step(time, &x, dt, |ts, s| {
                 plant.plant_rate(s, input).map_err(|e| in_time(e, ts))
             })?;

@@ -32,11 +32,7 @@ pub(crate) fn vector<const D: usize>(
             ),
         ));
     } else {
-        let found = obj
-            .get_type()
-            .name()
-            .map_or_else(|_| "?".to_owned(), |n| n.to_string());
-        return Err(type_err(name, "a 1-D array of floats", &found));
+        return Err(type_err(name, "a 1-D array of floats", obj));
     };
     if let Some(bad) = out.iter().find(|x| !x.is_finite()) {
         return Err(config_err(
@@ -62,21 +58,14 @@ fn collect<const D: usize>(
 }
 
 /// Reads the rows of a 2-D array-like of shape `(rows, C)` (any float or int dtype, nested
-/// lists), each a length-`C` vector; wrong shapes and non-finite values are a `ConfigError`
-/// naming `name`.
+/// lists), each a length-`C` vector; a wrong shape is a `ConfigError` naming `name`.
 pub(crate) fn rows<const C: usize>(
     name: &str,
     obj: &Bound<'_, PyAny>,
 ) -> PyResult<Vec<SVector<f64, C>>> {
     let array = obj
         .extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>()
-        .map_err(|_| {
-            let found = obj
-                .get_type()
-                .name()
-                .map_or_else(|_| "?".to_owned(), |n| n.to_string());
-            type_err(name, "a 2-D array of floats", &found)
-        })?;
+        .map_err(|_| type_err(name, "a 2-D array of floats", obj))?;
     let view = array.as_array();
     let shape = view.shape().to_vec();
     let matrix = view
@@ -89,12 +78,7 @@ pub(crate) fn rows<const C: usize>(
                 format!("`{name}` must have shape (steps, {C}), got {shape:?}"),
             )
         })?;
-    if let Some(bad) = matrix.iter().find(|x| !x.is_finite()) {
-        return Err(config_err(
-            name,
-            format!("`{name}` contains a non-finite value ({bad})"),
-        ));
-    }
+    // Finiteness is the core's to check (`snakepf::rollout`, before the first step).
     Ok(matrix
         .rows()
         .into_iter()
@@ -109,11 +93,7 @@ pub(crate) fn count(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<usize> {
         || obj.is_instance_of::<pyo3::types::PyFloat>()
         || !obj.hasattr("__index__")?
     {
-        let found = obj
-            .get_type()
-            .name()
-            .map_or_else(|_| "?".to_owned(), |n| n.to_string());
-        return Err(type_err(name, "an integer", &found));
+        return Err(type_err(name, "an integer", obj));
     }
     let value: i128 = obj.call_method0("__index__")?.extract().map_err(|_| {
         config_err(
@@ -132,7 +112,7 @@ pub(crate) struct LinkCount(pub(crate) usize);
 impl<'a, 'py> FromPyObject<'a, 'py> for LinkCount {
     type Error = PyErr;
     fn extract(obj: pyo3::Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        crate::convert::count("robot.n_links", &obj).map(Self)
+        count("robot.n_links", &obj).map(Self)
     }
 }
 

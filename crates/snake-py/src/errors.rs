@@ -6,6 +6,7 @@
 
 use pyo3::PyErr;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyTypeError};
+use pyo3::prelude::*;
 use snakepf::SnakeError;
 use snakepf::io::ScenarioError;
 
@@ -63,6 +64,10 @@ pub(crate) fn config_err(field: &str, message: String) -> PyErr {
 }
 
 /// A `TypeError` for an argument of the wrong kind.
-pub(crate) fn type_err(argument: &str, expected: &str, found: &str) -> PyErr {
+pub(crate) fn type_err(argument: &str, expected: &str, found: &Bound<'_, PyAny>) -> PyErr {
+    let found = found
+        .get_type()
+        .name()
+        .map_or_else(|_| "?".to_owned(), |n| n.to_string());
     PyTypeError::new_err(format!("`{argument}` must be {expected}, got {found}"))
 }

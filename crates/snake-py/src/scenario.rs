@@ -21,19 +21,9 @@ pub(crate) fn scenario_value(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
             .map_err(|e| config_err(".", format!("the scenario text is not valid JSON: {e}")));
     }
     if !obj.is_instance_of::<PyDict>() {
-        return Err(type_err(
-            "scenario",
-            "a dict (see paper_scenario())",
-            &type_name(obj),
-        ));
+        return Err(type_err("scenario", "a dict (see paper_scenario())", obj));
     }
     to_json(obj, "")
-}
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map_or_else(|_| "?".to_owned(), |n| n.to_string())
 }
 
 /// A Python value as JSON, rejecting what JSON cannot hold with the dotted path of the value:
@@ -56,7 +46,7 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         for (key, value) in dict.iter() {
             let key: String = key
                 .extract()
-                .map_err(|_| type_err(here, "a dict with string keys", &type_name(&key)))?;
+                .map_err(|_| type_err(here, "a dict with string keys", &key))?;
             let child = if path.is_empty() {
                 key.clone()
             } else {
@@ -96,7 +86,7 @@ fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if let Ok(x) = obj.extract::<f64>() {
         return finite_number(x, here);
     }
-    Err(type_err(here, "a JSON-compatible value", &type_name(obj)))
+    Err(type_err(here, "a JSON-compatible value", obj))
 }
 
 fn finite_number(x: f64, here: &str) -> PyResult<Value> {
@@ -133,8 +123,9 @@ pub(crate) fn parse<const N: usize, const J: usize, const D: usize>(
     scenario_from_json_value(value).map_err(scenario_err)
 }
 
-/// A scenario argument parsed and validated, for whatever `N` its `robot.n_links` says:
-/// `with_scenario!(obj, f(extra…))` calls `f::<N, J, D>(scenario, extra…)`.
+/// A scenario argument converted once, for whatever `N` its `robot.n_links` says:
+/// `with_scenario!(obj, f(extra…))` calls `f::<N, J, D>(value, extra…)` with the JSON value,
+/// which `f` parses and validates with [`parse`].
 macro_rules! with_scenario {
     ($obj:expr, $func:ident($($arg:expr),* $(,)?)) => {{
         let value = $crate::scenario::scenario_value($obj)?;

@@ -4,7 +4,6 @@
 use crate::errors::{ConfigError, config_err, to_py_err};
 use crate::interrupt::{POLL_INTERVAL, Watch};
 use crate::scenario::{parse, with_scenario};
-use core::ops::ControlFlow;
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2, Array3, ArrayD};
 use pyo3::exceptions::PyRuntimeError;
@@ -13,7 +12,7 @@ use pyo3::types::PyDict;
 use rayon::ThreadPoolBuilder;
 use rayon::prelude::*;
 use serde_json::Value;
-use snakepf::{Observer, Run, Sample, Scenario, Snake, SnakeError, simulate_observed};
+use snakepf::{Run, Sample, Scenario, Snake, SnakeError, run_observed};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
@@ -143,43 +142,20 @@ struct TypedJob<const N: usize, const J: usize, const D: usize> {
     plant: Snake<N, J, D>,
 }
 
-/// The observer of a run from Python: keeps every sample, polls the watch.
-struct Collector<'a, const J: usize, const D: usize> {
-    samples: Vec<Sample<J, D>>,
-    watch: Watch<'a>,
-}
-
-impl<const J: usize, const D: usize> Observer<J, D> for Collector<'_, J, D> {
-    fn sample(&mut self, sample: &Sample<J, D>) {
-        self.samples.push(*sample);
-    }
-    fn progress(&mut self, time: f64) -> ControlFlow<()> {
-        self.watch.poll_at(time)
-    }
-}
-
 impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
-    fn run(&self, watch: Watch<'_>) -> (Series, Option<PyErr>) {
-        let sim = &self.scenario.simulation;
-        let capacity = (sim.duration / sim.output_interval).clamp(0.0, 1e7) as usize + 2;
-        let mut collector = Collector {
-            samples: Vec::with_capacity(capacity),
-            watch,
-        };
-        let outcome = simulate_observed(&self.scenario, &mut collector);
-        let interrupt = collector.watch.take_interrupt();
-        let run = Run {
-            samples: collector.samples,
-            outcome,
-        };
-        (series(&self.scenario, &self.plant, &run), interrupt)
+    fn run(&self, mut watch: Watch<'_>) -> (Series, Option<PyErr>) {
+        let run = run_observed(&self.scenario, |time| watch.poll_at(time));
+        (
+            series(&self.scenario, &self.plant, &run),
+            watch.take_interrupt(),
+        )
     }
     fn duration(&self) -> f64 {
         self.scenario.simulation.duration
     }
 }
 
-/// The hand-over to Python: `(arrays, summary_json, summary_text, error)`.
+/// The hand-over to Python: `(arrays, summary_json, summary_text, scenario_json, error)`.
 fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
     let arrays = PyDict::new(py);
     for (name, array) in series.arrays {
@@ -207,7 +183,7 @@ fn make_job(scenario: &Bound<'_, PyAny>) -> PyResult<Box<dyn Job>> {
 
 /// Runs a scenario (dict or JSON text) to its end or to its failure, with the GIL released;
 /// `progress(t, duration)` is called about every 100 ms of wall time, and Ctrl-C stops the run
-/// (`KeyboardInterrupt`). Returns `(arrays, summary_json, summary_text, error)`;
+/// (`KeyboardInterrupt`). Returns `(arrays, summary_json, summary_text, scenario_json, error)`;
 /// `snakepf_rs.simulate` wraps it.
 #[pyfunction]
 #[pyo3(signature = (scenario, progress = None))]
