@@ -4,14 +4,16 @@
 
 use nalgebra::SVector;
 use snakepf::{
-    Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Snake,
-    closed_loop_rate, rk4_step,
+    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
+    RobotParams, Snake, Waypoints, closed_loop_rate, rk4_step,
 };
 use std::hint::black_box;
 
 const REPEATS: usize = 1000;
 
-fn setup<const N: usize, const J: usize, const D: usize>() -> (
+fn setup<const N: usize, const J: usize, const D: usize>(
+    path: Path,
+) -> (
     Snake<N, J, D>,
     Controller<N, J, D>,
     SVector<f64, D>,
@@ -22,15 +24,34 @@ fn setup<const N: usize, const J: usize, const D: usize>() -> (
         ..RobotParams::paper()
     };
     let plant = Snake::new(params).unwrap();
-    let controller =
-        Controller::new(params, ControllerConfig::paper(), Compensator::default()).unwrap();
+    let mut config = ControllerConfig::paper();
+    config.guidance.path = path;
+    let controller = Controller::new(params, config, Compensator::default()).unwrap();
     let q = SVector::<f64, D>::from_fn(|i, _| 0.3 * ((i as f64) * 1.7).sin());
     let qd = SVector::<f64, D>::from_fn(|i, _| 0.5 * ((i as f64) * 0.9).cos());
     (plant, controller, q, qd)
 }
 
+/// The circle of the `circle` preset: radius 3 m about (0, 5).
+fn circle() -> Path {
+    Path::Circle {
+        center: [0.0, 5.0],
+        radius: 3.0,
+        clockwise: false,
+    }
+}
+
+/// The route of the `circuit` preset: a 6 m × 4 m rectangle, corners rounded to 1 m.
+fn circuit() -> Path {
+    Path::Waypoints {
+        points: Waypoints::new(&[[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]).unwrap(),
+        corner_radius: 1.0,
+        closed: true,
+    }
+}
+
 fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
-    let (plant, _, q, qd) = setup::<N, J, D>();
+    let (plant, _, q, qd) = setup::<N, J, D>(Path::x_axis());
     let torques = SVector::<f64, J>::repeat(0.1);
     for _ in 0..REPEATS {
         black_box(
@@ -41,30 +62,49 @@ fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
     }
 }
 
-fn control_step<const N: usize, const J: usize, const D: usize>() {
-    let (_, controller, q, qd) = setup::<N, J, D>();
-    let compensator = Compensator {
-        phi_o: 0.1,
-        phi_o_dot: -0.05,
+/// One evaluation of the control law on `path`, the projection tracked from the last one.
+fn control_step_on<const N: usize, const J: usize, const D: usize>(path: Path) {
+    let (_, controller, q, qd) = setup::<N, J, D>(path);
+    let state = ControllerState {
+        compensator: Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.05,
+        },
+        los_integral: 0.0,
+        progress: Some(path.locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
     };
     for _ in 0..REPEATS {
         black_box(
             controller
-                .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &compensator)
+                .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state)
                 .unwrap(),
         );
     }
 }
 
+fn control_step<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<N, J, D>(Path::x_axis());
+}
+
+fn control_step_circle<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<N, J, D>(circle());
+}
+
+fn control_step_circuit<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<N, J, D>(circuit());
+}
+
 fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>() {
-    let (plant, controller, q, qd) = setup::<N, J, D>();
+    let (plant, controller, q, qd) = setup::<N, J, D>(Path::x_axis());
     let x = LoopState {
         plant: PlantState { q, qd },
         compensator: Compensator::default(),
+        los_integral: None,
     };
+    let progress = Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]));
     for _ in 0..REPEATS {
         let next = rk4_step(1.5, black_box(&x), 1e-3, |t, s| {
-            closed_loop_rate(&plant, &controller, t, s)
+            closed_loop_rate(&plant, &controller, t, s, progress)
         });
         black_box(next.unwrap());
     }
@@ -93,6 +133,8 @@ entry_points! {
     count_control_step_n4 => control_step::<4, 3, 6>,
     count_control_step_n10 => control_step::<10, 9, 12>,
     count_control_step_n20 => control_step::<20, 19, 22>,
+    count_control_step_circle_n4 => control_step_circle::<4, 3, 6>,
+    count_control_step_circuit_n4 => control_step_circuit::<4, 3, 6>,
     count_closed_loop_rk4_step_n4 => closed_loop_rk4_step::<4, 3, 6>,
     count_closed_loop_rk4_step_n10 => closed_loop_rk4_step::<10, 9, 12>,
     count_closed_loop_rk4_step_n20 => closed_loop_rk4_step::<20, 19, 22>,

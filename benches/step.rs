@@ -6,8 +6,8 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use snakepf::{
-    Compensator, Controller, ControllerConfig, LoopState, PlantState, RobotParams, Scenario, Snake,
-    closed_loop_rate, rk4_step, simulate,
+    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
+    RobotParams, Scenario, Snake, Waypoints, closed_loop_rate, rk4_step, simulate,
 };
 use std::hint::black_box;
 
@@ -71,6 +71,13 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
         phi_o: 0.1,
         phi_o_dot: -0.05,
     };
+    let position = nalgebra::Vector2::new(q[N], q[N + 1]);
+    let progress = Path::x_axis().locate(&position);
+    let state = ControllerState {
+        compensator,
+        los_integral: 0.0,
+        progress: Some(progress),
+    };
     let mut group = c.benchmark_group("control");
     group.bench_with_input(BenchmarkId::new("control_step", N), &N, |b, _| {
         b.iter(|| {
@@ -78,22 +85,65 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
                 black_box(1.5),
                 black_box(&q),
                 black_box(&qd),
-                black_box(&compensator),
+                black_box(&state),
             )
         })
     });
     let x = LoopState {
         plant: PlantState { q, qd },
         compensator,
+        los_integral: None,
     };
     let h = 1e-3;
     group.bench_with_input(BenchmarkId::new("closed_loop_rk4_step", N), &N, |b, _| {
         b.iter(|| {
             rk4_step(1.5, black_box(&x), h, |t, s| {
-                closed_loop_rate(&plant, &controller, t, s)
+                closed_loop_rate(&plant, &controller, t, s, progress)
             })
         })
     });
+    group.finish();
+}
+
+/// One control step on each kind of path (N = 4): the paper's line, the `circle` preset's
+/// circle, the `circuit` preset's rounded rectangle.
+fn control_by_path(c: &mut Criterion) {
+    let params = RobotParams::paper();
+    let (q, qd) = state::<6>(28);
+    let position = nalgebra::Vector2::new(q[4], q[5]);
+    let paths = [
+        ("straight", Path::x_axis()),
+        (
+            "circle",
+            Path::Circle {
+                center: [0.0, 5.0],
+                radius: 3.0,
+                clockwise: false,
+            },
+        ),
+        (
+            "circuit",
+            Path::Waypoints {
+                points: Waypoints::new(&[[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]).unwrap(),
+                corner_radius: 1.0,
+                closed: true,
+            },
+        ),
+    ];
+    let mut group = c.benchmark_group("control_by_path");
+    for (name, path) in paths {
+        let mut config = ControllerConfig::paper();
+        config.guidance.path = path;
+        let controller =
+            Controller::<4, 3, 6>::new(params, config, Compensator::default()).unwrap();
+        let state = ControllerState {
+            progress: Some(path.locate(&position)),
+            ..ControllerState::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| controller.evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state))
+        });
+    }
     group.finish();
 }
 
@@ -123,6 +173,7 @@ fn all(c: &mut Criterion) {
     control::<4, 3, 6>(c);
     control::<10, 9, 12>(c);
     control::<20, 19, 22>(c);
+    control_by_path(c);
     paper_run(c);
 }
 

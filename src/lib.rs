@@ -18,12 +18,14 @@ pub struct Run<const J: usize, const D: usize> {
     /// `Ok` with the run's statistics, or the error that stopped it. The samples recorded
     /// before a failure are kept.
     pub outcome: Result<RunStats, SnakeError>,
+    /// The path the robot followed (for the summary's laps and route end).
+    pub path: Path,
 }
 
 impl<const J: usize, const D: usize> Run<J, D> {
     /// The paper-style summary of the recorded samples (0.01 rad for the angles, 5 cm for the path).
     pub fn summary(&self) -> Summary {
-        let mut builder = SummaryBuilder::new(0.01, 0.05);
+        let mut builder = SummaryBuilder::new(0.01, 0.05).for_path(&self.path);
         self.samples.iter().for_each(|s| builder.observe(s));
         builder.finish()
     }
@@ -54,6 +56,7 @@ pub fn run_observed<const N: usize, const J: usize, const D: usize>(
     Run {
         samples: collector.samples,
         outcome,
+        path: scenario.controller.guidance.path,
     }
 }
 

@@ -358,7 +358,7 @@ fn extreme_finite_gains_overflow_with_an_error_not_nan() {
             .unwrap();
     let q = SVector::<f64, 6>::zeros();
     let error = controller
-        .evaluate(1.0, &q, &q, &Compensator::default())
+        .evaluate(1.0, &q, &q, &Compensator::default().into())
         .unwrap_err();
     assert!(matches!(error, SnakeError::Overflow { .. }), "{error}");
     // In a run the overflow is a divergence at a time.
@@ -662,24 +662,24 @@ fn every_non_finite_input_of_the_control_law_is_named() {
             phi_o: 0.1,
             phi_o_dot: -0.2,
         };
-        assert!(controller.evaluate(1.0, &q, &qd, &c).is_ok());
+        assert!(controller.evaluate(1.0, &q, &qd, &c.into()).is_ok());
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let named = |result: Result<_, SnakeError>| match result {
                 Err(SnakeError::NonFiniteInput { argument }) => argument,
                 other => panic!("{switching:?}, {bad}: {other:?}"),
             };
-            assert_eq!(named(controller.evaluate(bad, &q, &qd, &c)), "t");
+            assert_eq!(named(controller.evaluate(bad, &q, &qd, &c.into())), "t");
             for i in 0..6 {
                 let (mut q_bad, mut qd_bad) = (q, qd);
                 q_bad[i] = bad;
                 qd_bad[i] = bad;
                 assert_eq!(
-                    named(controller.evaluate(1.0, &q_bad, &qd, &c)),
+                    named(controller.evaluate(1.0, &q_bad, &qd, &c.into())),
                     "q",
                     "q[{i}]"
                 );
                 assert_eq!(
-                    named(controller.evaluate(1.0, &q, &qd_bad, &c)),
+                    named(controller.evaluate(1.0, &q, &qd_bad, &c.into())),
                     "qd",
                     "qd[{i}]"
                 );
@@ -692,7 +692,7 @@ fn every_non_finite_input_of_the_control_law_is_named() {
                 },
             ] {
                 assert_eq!(
-                    named(controller.evaluate(1.0, &q, &qd, &c_bad)),
+                    named(controller.evaluate(1.0, &q, &qd, &c_bad.into())),
                     "compensator"
                 );
             }

@@ -2,13 +2,25 @@
 //! error, the course, and the analytic derivatives of `θ_ref` against finite differences.
 
 use nalgebra::Vector2;
-use snakepf::{Guidance, Path};
+use snakepf::{Guidance, HeadingReference, Path};
 
 fn line(from: [f64; 2], to: [f64; 2]) -> Guidance {
     Guidance {
         look_ahead: 2.0,
         path: Path::Straight { from, to },
+        ..Guidance::paper()
     }
+}
+
+/// The plain LOS heading at `p` moving with `ṗ`, `p̈`.
+fn heading(
+    guidance: &Guidance,
+    p: &Vector2<f64>,
+    p_dot: &Vector2<f64>,
+    p_ddot: &Vector2<f64>,
+) -> HeadingReference {
+    let path = &guidance.path;
+    guidance.heading(path.frame(&path.locate(p), p, p_dot, p_ddot), 0.0)
 }
 
 #[test]
@@ -32,24 +44,23 @@ fn cross_track_error_is_positive_to_the_left_of_travel() {
     ] {
         let guidance = line(from, to);
         let p = Vector2::new(left[0], left[1]);
-        let heading = guidance.heading(&p, &zero, &zero);
-        assert!(
-            heading.frame.cross_track > 0.0,
-            "{from:?}→{to:?}: {heading:?}"
-        );
-        assert!((heading.frame.course - course).abs() < 1e-12);
+        let here = heading(&guidance, &p, &zero, &zero);
+        assert!(here.frame.cross_track > 0.0, "{from:?}→{to:?}: {here:?}");
+        assert!((here.frame.course - course).abs() < 1e-12);
         // Left of the path, LOS steers right of the course (towards the path).
-        assert!(heading.theta < course);
+        assert!(here.theta < course);
         // The mirror point is to the right, with the opposite error and correction.
-        let mirror = line(from, to).heading(&(2.0 * project(&guidance, &p) - p), &zero, &zero);
-        assert!((mirror.frame.cross_track + heading.frame.cross_track).abs() < 1e-12);
-        assert!((mirror.theta - course + (heading.theta - course)).abs() < 1e-12);
+        let mirror = heading(&guidance, &(2.0 * project(&guidance, &p) - p), &zero, &zero);
+        assert!((mirror.frame.cross_track + here.frame.cross_track).abs() < 1e-12);
+        assert!((mirror.theta - course + (here.theta - course)).abs() < 1e-12);
     }
 }
 
 /// The foot of the perpendicular from `p` to the guidance line.
 fn project(guidance: &Guidance, p: &Vector2<f64>) -> Vector2<f64> {
-    let Path::Straight { from, to } = guidance.path;
+    let Path::Straight { from, to } = guidance.path else {
+        unreachable!("a straight line")
+    };
     let (a, b) = (Vector2::new(from[0], from[1]), Vector2::new(to[0], to[1]));
     let t = (b - a).normalize();
     a + t * t.dot(&(p - a))
@@ -60,9 +71,9 @@ fn the_paper_law_on_the_x_axis() {
     let guidance = Guidance::paper();
     let zero = Vector2::zeros();
     for y in [-5.0, -1.0, 0.0, 0.3, 4.0] {
-        let heading = guidance.heading(&Vector2::new(7.0, y), &zero, &zero);
-        assert!((heading.theta - (-(y / 3.0_f64).atan())).abs() < 1e-15);
-        assert_eq!(heading.frame.along_track, 7.0);
+        let here = heading(&guidance, &Vector2::new(7.0, y), &zero, &zero);
+        assert!((here.theta - (-(y / 3.0_f64).atan())).abs() < 1e-15);
+        assert_eq!(here.frame.along_track, 7.0);
     }
 }
 
@@ -75,7 +86,14 @@ fn heading_rates_match_finite_differences() {
         Vector2::new(0.3, -0.4),
         Vector2::new(-0.05, 0.02),
     );
-    let at = |t: f64| guidance.heading(&(p0 + v * t + a * (0.5 * t * t)), &(v + a * t), &a);
+    let at = |t: f64| {
+        heading(
+            &guidance,
+            &(p0 + v * t + a * (0.5 * t * t)),
+            &(v + a * t),
+            &a,
+        )
+    };
     let h = 1e-4;
     for t in [0.0, 1.0, 5.0] {
         let now = at(t);

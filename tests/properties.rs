@@ -92,7 +92,7 @@ proptest! {
     #[test]
     fn control_step_is_finite_or_a_typed_error(q in vector::<6>(3.0), qd in vector::<6>(5.0), t in 0.0f64..1e4, phi_o in -3.0f64..3.0) {
         let controller = Controller::<4, 3, 6>::new(RobotParams::paper(), ControllerConfig::paper(), Compensator { phi_o, phi_o_dot: 0.0 }).unwrap();
-        match controller.evaluate(t, &q, &qd, &Compensator { phi_o, phi_o_dot: 0.0 }) {
+        match controller.evaluate(t, &q, &qd, &Compensator { phi_o, phi_o_dot: 0.0 }.into()) {
             Ok(out) => prop_assert!(out.torques.iter().all(|x| x.is_finite()) && out.phi_o_ddot.is_finite()),
             Err(SnakeError::SingularCompensator { .. }) => {}
             Err(other) => prop_assert!(false, "unexpected {:?}", other),

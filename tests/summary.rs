@@ -74,7 +74,7 @@ fn the_head_error_is_wrapped_to_minus_pi_pi() {
         let mut q = SVector::<f64, 6>::zeros();
         q[3] = theta_n;
         let out = controller
-            .evaluate(0.0, &q, &SVector::zeros(), &Compensator::default())
+            .evaluate(0.0, &q, &SVector::zeros(), &Compensator::default().into())
             .unwrap();
         assert!(
             (out.head_error - expected).abs() < 1e-9,

@@ -19,6 +19,19 @@ pub enum SnakeError {
         /// What the field must satisfy.
         reason: &'static str,
     },
+    /// The corners of a waypoint route cannot be rounded with this radius: the arcs at both
+    /// ends of leg `leg` (from `points[leg]` to the next point) would overlap.
+    #[error(
+        "invalid `controller.guidance.path.waypoints.corner_radius` = {radius}: the arcs at both ends of the leg from points[{leg}] to the next point overlap; the largest corner radius that fits every leg is {largest}"
+    )]
+    CornerRadiusTooLarge {
+        /// The configured corner radius, m.
+        radius: f64,
+        /// The largest radius that fits every leg, m.
+        largest: f64,
+        /// The leg that limits it.
+        leg: usize,
+    },
     /// The configuration asks for `found` links but the model type was built for `expected`.
     #[error("`n_links` = {found} does not match this model, which has {expected} links")]
     LinkCountMismatch {
@@ -92,13 +105,18 @@ impl core::fmt::Display for FieldPath {
 }
 
 impl SnakeError {
-    /// The configuration field an [`SnakeError::InvalidParameter`] or
-    /// [`SnakeError::LinkCountMismatch`] names; `None` for the other errors.
+    /// The configuration field an [`SnakeError::InvalidParameter`],
+    /// [`SnakeError::CornerRadiusTooLarge`] or [`SnakeError::LinkCountMismatch`] names; `None`
+    /// for the other errors.
     pub const fn field_path(&self) -> Option<FieldPath> {
         match *self {
             Self::InvalidParameter { field, index, .. } => Some(FieldPath { path: field, index }),
             Self::LinkCountMismatch { .. } => Some(FieldPath {
                 path: "robot.n_links",
+                index: None,
+            }),
+            Self::CornerRadiusTooLarge { .. } => Some(FieldPath {
+                path: "controller.guidance.path.waypoints.corner_radius",
                 index: None,
             }),
             _ => None,

@@ -65,8 +65,9 @@ mod spelling;
 pub mod summary;
 
 pub use control::{
-    Compensator, ControlOutput, Controller, ControllerConfig, Gait, Guidance, HeadControl,
-    JointControl, Path, Switching,
+    Compensator, ControlOutput, Controller, ControllerConfig, ControllerState, Gait, Guidance,
+    HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame, PathProgress,
+    Switching, Waypoints,
 };
 pub use error::{FieldPath, SnakeError};
 pub use integrate::{

@@ -41,3 +41,6 @@ pub(crate) fn bare_or_tagged<T: JsonSchema + BareNames>(generator: &mut SchemaGe
         ]
     })
 }
+
+/// A list of waypoints `[x, y]` (the description says how many).
+pub(crate) type Points = Vec<[f64; 2]>;

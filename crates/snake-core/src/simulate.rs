@@ -2,11 +2,12 @@
 //! integrator, and samples delivered to an observer, with no allocation; and the open-loop
 //! rollout of the plant alone.
 
-use crate::control::{Compensator, ControlOutput, Controller};
+use crate::control::{Compensator, ControlOutput, Controller, ControllerState, PathProgress};
 use crate::error::SnakeError;
 use crate::integrate::{AdaptiveStepper, OdeState, PlantState, Tolerances, rk4_step};
 use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Limits, Scenario};
+use core::cell::Cell;
 use core::ops::ControlFlow;
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
@@ -16,13 +17,17 @@ use serde::{Deserialize, Serialize};
 /// time for a 4-link robot).
 pub const PROGRESS_STEPS: u64 = 1024;
 
-/// The closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers).
+/// The integrated closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers), and `e_int`
+/// when the guidance has integral action (`2N + 7`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopState<const D: usize> {
     /// The robot's `(q, q̇)`.
     pub plant: PlantState<D>,
     /// The compensator's `(φ_o, φ̇_o)`.
     pub compensator: Compensator,
+    /// The integral LOS state `e_int`, s; `None` without `controller.guidance.integral_gain`
+    /// (the paper's loop has no such state).
+    pub los_integral: Option<f64>,
 }
 
 impl<const D: usize> OdeState for LoopState<D> {
@@ -33,12 +38,28 @@ impl<const D: usize> OdeState for LoopState<D> {
                 phi_o: f(self.compensator.phi_o, other.compensator.phi_o),
                 phi_o_dot: f(self.compensator.phi_o_dot, other.compensator.phi_o_dot),
             },
+            los_integral: self
+                .los_integral
+                .zip(other.los_integral)
+                .map(|(a, b)| f(a, b)),
         }
     }
     fn fold(&self, init: f64, mut f: impl FnMut(f64, f64) -> f64) -> f64 {
         let acc = self.plant.fold(init, &mut f);
         let acc = f(acc, self.compensator.phi_o);
-        f(acc, self.compensator.phi_o_dot)
+        let acc = f(acc, self.compensator.phi_o_dot);
+        self.los_integral.into_iter().fold(acc, f)
+    }
+}
+
+impl<const D: usize> LoopState<D> {
+    /// The controller state at `x` with the projection `progress`.
+    pub fn controller_state(&self, progress: PathProgress) -> ControllerState {
+        ControllerState {
+            compensator: self.compensator,
+            los_integral: self.los_integral.unwrap_or(0.0),
+            progress: Some(progress),
+        }
     }
 }
 
@@ -161,13 +182,18 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
             .unwrap_or(sim.output_interval)
             .min(sim.output_interval);
 
+    let guidance = &scenario.controller.guidance;
     let mut x = LoopState {
         plant: PlantState {
             q: scenario.initial.q,
             qd: scenario.initial.qd,
         },
         compensator: scenario.initial.compensator,
+        los_integral: guidance.has_integral().then_some(0.0),
     };
+    // The tracked projection on the path, moved on after every step.
+    let position = |x: &LoopState<D>| nalgebra::Vector2::new(x.plant.q[N], x.plant.q[N + 1]);
+    let progress = Cell::new(guidance.path.locate(&position(&x)));
     let mut t = 0.0;
     let mut stats = RunStats::default();
     let (mut outputs_done, mut controls_done) = (0u64, 0u64);
@@ -190,7 +216,12 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     let mut interval = Evaluations::default();
     let evaluate = |t: f64, x: &LoopState<D>, interval: &mut Evaluations| {
         let output = controller
-            .evaluate(t, &x.plant.q, &x.plant.qd, &x.compensator)
+            .evaluate(
+                t,
+                &x.plant.q,
+                &x.plant.qd,
+                &x.controller_state(progress.get()),
+            )
             .map_err(|e| in_time(e, t))?;
         interval.record(&output);
         Ok::<_, SnakeError>(output)
@@ -247,6 +278,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                     x = rk4_step(ts, &x, h, &mut rhs)?;
                     stats.steps += 1;
                     check_state(&x, ts + h, &sim.limits, stats.steps)?;
+                    progress.set(guidance.path.track(&progress.get(), &position(&x)));
                     if stats.steps.is_multiple_of(PROGRESS_STEPS) {
                         interrupt_check(observer, ts + h)?;
                     }
@@ -260,6 +292,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                     if let Some((next, time)) = accepted {
                         (x, ts) = (next, time);
                         check_state(&x, ts, &sim.limits, stats.steps)?;
+                        progress.set(guidance.path.track(&progress.get(), &position(&x)));
                     } else {
                         stats.rejected_steps += 1;
                         check_budget(ts, &sim.limits, stats.steps)?;
@@ -335,16 +368,18 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
     Ok(())
 }
 
-/// The closed loop's right-hand side `ẋ` at `(t, x)` with the controller evaluated there: the
-/// plant under the controller's torques, and the compensator driven by its `φ̈_o`
+/// The closed loop's right-hand side `ẋ` at `(t, x)` with the controller evaluated there (its
+/// projection on the path tracked from `progress`): the plant under the controller's torques,
+/// the compensator driven by its `φ̈_o` and the integral LOS state by its `ė_int`
 /// (continuous-time control, as in the paper).
 pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     controller: &Controller<N, J, D>,
     t: f64,
     x: &LoopState<D>,
+    progress: PathProgress,
 ) -> Result<LoopState<D>, SnakeError> {
-    let output = controller.evaluate(t, &x.plant.q, &x.plant.qd, &x.compensator)?;
+    let output = controller.evaluate(t, &x.plant.q, &x.plant.qd, &x.controller_state(progress))?;
     loop_rate(plant, x, &output)
 }
 
@@ -360,6 +395,7 @@ fn loop_rate<const N: usize, const J: usize, const D: usize>(
             phi_o: x.compensator.phi_o_dot,
             phi_o_dot: output.phi_o_ddot,
         },
+        los_integral: x.los_integral.map(|_| output.heading.integral_rate),
     })
 }
 
@@ -428,6 +464,9 @@ fn check_state<const D: usize>(
     let rate = x.plant.qd.amax();
     if rate > limits.max_rate {
         return diverged("largest velocity |qd_i|", rate);
+    }
+    if let Some(value) = x.los_integral.filter(|v| !v.is_finite()) {
+        return diverged("integral LOS state e_int", value);
     }
     if libm::fabs(phi_o) > limits.max_offset {
         return diverged("compensator offset |phi_o|", phi_o);

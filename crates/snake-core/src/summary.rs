@@ -1,6 +1,7 @@
 //! The summary of a run that the paper's figures show (§VI), accumulated sample by sample
 //! without allocation.
 
+use crate::control::Path;
 use crate::simulate::Sample;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -23,6 +24,18 @@ pub struct Summary {
     pub head_settling_time: Option<f64>,
     /// Time after which the cross-track error stays within `path_band`, s.
     pub path_settling_time: Option<f64>,
+    /// First time the cross-track error was within `path_band`, s.
+    pub path_entry_time: Option<f64>,
+    /// RMS cross-track error over the samples from `path_entry_time` on, m.
+    pub rms_cross_track_after_entry: Option<f64>,
+    /// Mean speed along the path over the whole run, `(s*(end) − s*(0)) / duration`, m/s.
+    pub mean_along_track_speed: f64,
+    /// Open waypoint route: the along-track position of its last waypoint, m.
+    pub route_length: Option<f64>,
+    /// Open waypoint route: the time the projection passed the last waypoint, s.
+    pub last_waypoint_time: Option<f64>,
+    /// Closed path (circle, closed route): whole laps completed from the start projection.
+    pub laps: Option<u64>,
     /// `(t, e(t))` at [`CROSS_TRACK_CHECKPOINTS`]; `e` is `None` past the end of the run.
     pub cross_track_at: [(f64, Option<f64>); 5],
     /// Cross-track error at the end, m.
@@ -53,7 +66,13 @@ pub struct SummaryBuilder {
     last_head_violation: Option<f64>,
     last_path_violation: Option<f64>,
     along_track_at_path_entry: f64,
+    initial_along_track: f64,
+    initial_time: f64,
     final_along_track: f64,
+    squared_cross_track: f64,
+    samples_after_entry: u64,
+    lap_length: Option<f64>,
+    route_end: Option<f64>,
     started: bool,
 }
 
@@ -68,6 +87,12 @@ impl SummaryBuilder {
                 joint_settling_time: None,
                 head_settling_time: None,
                 path_settling_time: None,
+                path_entry_time: None,
+                rms_cross_track_after_entry: None,
+                mean_along_track_speed: f64::NAN,
+                route_length: None,
+                last_waypoint_time: None,
+                laps: None,
                 cross_track_at: CROSS_TRACK_CHECKPOINTS.map(|t| (t, None)),
                 final_cross_track: f64::NAN,
                 forward_speed: None,
@@ -82,9 +107,27 @@ impl SummaryBuilder {
             last_head_violation: None,
             last_path_violation: None,
             along_track_at_path_entry: 0.0,
+            initial_along_track: 0.0,
+            initial_time: 0.0,
             final_along_track: 0.0,
+            squared_cross_track: 0.0,
+            samples_after_entry: 0,
+            lap_length: None,
+            route_end: None,
             started: false,
         }
+    }
+
+    /// Also reports the laps of a closed `path` and the time the last waypoint of an open
+    /// route was passed.
+    pub fn for_path(mut self, path: &Path) -> Self {
+        self.lap_length = path.lap_length();
+        self.route_end = path.route_end();
+        self.summary.route_length = self.route_end;
+        if self.route_end.is_none() && self.lap_length.is_some() {
+            self.summary.laps = Some(0);
+        }
+        self
     }
 
     /// Takes one sample (samples must arrive in time order).
@@ -99,9 +142,27 @@ impl SummaryBuilder {
         if !self.started || libm::fabs(out.head_error) > s.angle_threshold {
             self.last_head_violation = Some(t);
         }
-        if !self.started || libm::fabs(frame.cross_track) > s.path_band {
+        let outside = libm::fabs(frame.cross_track) > s.path_band;
+        if !self.started || outside {
             self.last_path_violation = Some(t);
             self.along_track_at_path_entry = frame.along_track;
+        }
+        if !self.started {
+            self.initial_along_track = frame.along_track;
+            self.initial_time = t;
+        }
+        if s.path_entry_time.is_none() && !outside {
+            s.path_entry_time = Some(t);
+        }
+        if s.path_entry_time.is_some() {
+            self.squared_cross_track += frame.cross_track * frame.cross_track;
+            self.samples_after_entry += 1;
+        }
+        if let Some(end) = self.route_end
+            && s.last_waypoint_time.is_none()
+            && frame.along_track >= end
+        {
+            s.last_waypoint_time = Some(t);
         }
         self.started = true;
         for (checkpoint, value) in s.cross_track_at.iter_mut() {
@@ -131,6 +192,16 @@ impl SummaryBuilder {
         s.forward_speed = s.path_settling_time.map(|entry| {
             (self.final_along_track - self.along_track_at_path_entry) / (s.final_time - entry)
         });
+        let travelled = self.final_along_track - self.initial_along_track;
+        s.mean_along_track_speed = travelled / (s.final_time - self.initial_time);
+        if self.samples_after_entry > 0 {
+            s.rms_cross_track_after_entry = Some(libm::sqrt(
+                self.squared_cross_track / self.samples_after_entry as f64,
+            ));
+        }
+        if let (Some(lap), Some(_)) = (self.lap_length, s.laps) {
+            s.laps = Some(libm::floor(travelled.max(0.0) / lap) as u64);
+        }
         s
     }
 }
@@ -185,6 +256,14 @@ impl core::fmt::Display for Summary {
             self.path_band,
             "m",
         )?;
+        match (self.path_entry_time, self.rms_cross_track_after_entry) {
+            (Some(t), Some(rms)) => row(
+                f,
+                "first within the band at",
+                format_args!("{t:.2} s, RMS cross-track error after: {rms:.4} m"),
+            )?,
+            _ => row(f, "first within the band at", format_args!("never"))?,
+        }
         for (t, e) in self.cross_track_at {
             match e {
                 Some(e) => row(
@@ -218,6 +297,23 @@ impl core::fmt::Display for Summary {
                 "average forward speed on the path",
                 format_args!("(path not reached)"),
             )?,
+        }
+        row(
+            f,
+            "mean speed along the path",
+            format_args!("{:.2} cm/s", 100.0 * self.mean_along_track_speed),
+        )?;
+        match (self.route_length, self.last_waypoint_time) {
+            (Some(_), Some(t)) => row(f, "last waypoint passed at", format_args!("{t:.2} s"))?,
+            (Some(length), None) => row(
+                f,
+                "last waypoint passed at",
+                format_args!("not reached ({length:.2} m along the route)"),
+            )?,
+            _ => {}
+        }
+        if let Some(laps) = self.laps {
+            row(f, "laps completed", format_args!("{laps}"))?;
         }
         row(
             f,

@@ -4,6 +4,7 @@
 
 use super::gait::{Gait, GaitReference};
 use super::guidance::{Guidance, HeadingReference};
+use super::path::{PathProgress, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
 use crate::model::{Snake, ensure_finite};
@@ -197,6 +198,48 @@ impl Compensator {
     }
 }
 
+/// Everything the controller remembers between evaluations: the compensator, the integral LOS
+/// state and the tracked projection on the path.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerState {
+    /// The compensator `(φ_o, φ̇_o)`.
+    pub compensator: Compensator,
+    /// The integral LOS state `e_int`, s (stays 0 without `controller.guidance.integral_gain`).
+    pub los_integral: f64,
+    /// Where the projection on the path was; `None` (a new or reset controller): the next
+    /// evaluation searches the whole path for the nearest point, and tracks from there on.
+    pub progress: Option<PathProgress>,
+}
+
+impl From<Compensator> for ControllerState {
+    /// A new controller's state with this compensator: no integral, no projection yet.
+    fn from(compensator: Compensator) -> Self {
+        Self {
+            compensator,
+            ..Self::default()
+        }
+    }
+}
+
+impl ControllerState {
+    /// `Ok` if every number is finite (the error names `field`).
+    pub fn check_finite(&self, field: &'static str) -> Result<(), SnakeError> {
+        let c = &self.compensator;
+        let p = self.progress.unwrap_or_default();
+        ensure_finite(
+            field,
+            &[
+                c.phi_o,
+                c.phi_o_dot,
+                self.los_integral,
+                p.piece_start,
+                p.piece_course,
+                p.along_track,
+            ],
+        )
+    }
+}
+
 /// One evaluation of the control law: the torques and everything a user plots.
 /// Vectors have length `N − 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -227,6 +270,8 @@ pub struct ControlOutput<const J: usize> {
     pub head_surface: f64,
     /// The compensator state this output was computed with.
     pub compensator: Compensator,
+    /// The integral LOS state `e_int` this output was computed with, s.
+    pub los_integral: f64,
     /// The compensator input `φ̈_o` (eq. (57)), rad/s².
     pub phi_o_ddot: f64,
     /// `Σβ_i` of the nominal model, the divisor of eq. (57).
@@ -235,15 +280,15 @@ pub struct ControlOutput<const J: usize> {
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
-/// [`Controller::evaluate`] is the pure law (continuous-time use: the compensator is part of the
-/// integrated state). [`Controller::step`] is the digital controller: it evaluates the law with
-/// its own compensator state, and advances that state over the sampling interval with the
-/// output held (zero-order hold), as firmware would.
+/// [`Controller::evaluate`] is the pure law (continuous-time use: the compensator and the
+/// integral LOS state are part of the integrated state). [`Controller::step`] is the digital
+/// controller: it evaluates the law with its own [`ControllerState`], and advances that state
+/// over the sampling interval with the output held (zero-order hold), as firmware would.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Controller<const N: usize, const J: usize, const D: usize> {
     nominal: Snake<N, J, D>,
     config: ControllerConfig<J>,
-    compensator: Compensator,
+    state: ControllerState,
 }
 
 impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
@@ -259,8 +304,20 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         Ok(Self {
             nominal: Snake::new(robot.with_friction(config.nominal_friction))?,
             config,
-            compensator,
+            state: compensator.into(),
         })
+    }
+
+    /// Replaces the controller's state (restoring a saved controller, or a reset).
+    pub fn set_state(&mut self, state: ControllerState) -> Result<(), SnakeError> {
+        state.check_finite("state")?;
+        self.state = state;
+        Ok(())
+    }
+
+    /// The whole state [`Controller::step`] carries.
+    pub const fn state(&self) -> &ControllerState {
+        &self.state
     }
 
     /// The configuration.
@@ -275,12 +332,13 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
 
     /// The current compensator state (used by [`Controller::step`]).
     pub const fn compensator(&self) -> Compensator {
-        self.compensator
+        self.state.compensator
     }
 
     /// One sampled control step at time `t` (s) from the measured state `(q, q̇)`: evaluates the
-    /// law with the controller's compensator state, then advances that state over the coming
-    /// `dt` seconds with `φ̈_o` held. Returns the torques to hold for `dt` and the diagnostics.
+    /// law with the controller's state, then advances that state over the coming `dt` seconds
+    /// with `φ̈_o` and `ė_int` held, and keeps the projection on the path for the next step.
+    /// Returns the torques to hold for `dt` and the diagnostics.
     pub fn step(
         &mut self,
         t: f64,
@@ -289,19 +347,26 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         dt: f64,
     ) -> Result<ControlOutput<J>, SnakeError> {
         check_non_negative("dt", dt)?;
-        let output = self.evaluate(t, q, qd, &self.compensator)?;
-        self.compensator = self.compensator.advanced(output.phi_o_ddot, dt);
+        let output = self.evaluate(t, q, qd, &self.state)?;
+        self.state = ControllerState {
+            compensator: self.state.compensator.advanced(output.phi_o_ddot, dt),
+            los_integral: self.state.los_integral + dt * output.heading.integral_rate,
+            progress: Some(output.heading.frame.progress),
+        };
         Ok(output)
     }
 
-    /// The control law at time `t` (s), state `(q, q̇)` (length `N + 2`) and compensator state.
+    /// The control law at time `t` (s), robot state `(q, q̇)` (length `N + 2`) and controller
+    /// state (the projection on the path is tracked from `state.progress`; the output's
+    /// `heading.frame.progress` is the new one).
     pub fn evaluate(
         &self,
         t: f64,
         q: &SVector<f64, D>,
         qd: &SVector<f64, D>,
-        compensator: &Compensator,
+        state: &ControllerState,
     ) -> Result<ControlOutput<J>, SnakeError> {
+        let compensator = &state.compensator;
         let ControllerConfig {
             gait,
             joint_control,
@@ -313,11 +378,15 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         let pfl = self.nominal.partial_linearization(q, qd);
 
         // Guidance (eq. (59)); p̈ = (f_x, f_y) does not depend on the input (eq. (30)–(31)).
-        let heading = guidance.heading(
-            &Vector2::new(q[N], q[N + 1]),
+        let p = Vector2::new(q[N], q[N + 1]);
+        let progress = state.progress.unwrap_or_else(|| guidance.path.locate(&p));
+        let frame = guidance.path.frame(
+            &progress,
+            &p,
             &Vector2::new(qd[N], qd[N + 1]),
             &Vector2::new(pfl.f[1], pfl.f[2]),
         );
+        let heading = guidance.heading(frame, state.los_integral);
         let head_error = wrap_angle(heading.theta - q[J]);
         let head_error_rate = heading.theta_dot - qd[J];
         let head_surface = head_error_rate + head_control.lambda * head_error;
@@ -345,7 +414,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             libm::fabs(beta_sum).partial_cmp(&head_control.min_beta_sum),
             None | Some(core::cmp::Ordering::Less)
         ) {
-            check_inputs(t, q, qd, compensator)?;
+            check_inputs(t, q, qd, state)?;
             return Err(SnakeError::SingularCompensator {
                 time: t,
                 sum: beta_sum,
@@ -361,13 +430,13 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         let joint_acceleration_command = acceleration_without_offset.add_scalar(phi_o_ddot);
         let mut torques = pfl.joint_torques(&joint_acceleration_command);
         // One check of the result catches a non-finite input: every input reaches the torques
-        // or φ̈_o, except through `sign`'s σ(NaN) = 0 and the rotation and translation
-        // invariance of the model (φ_o, θ_N, p), which are added in as `0 · x` (NaN for a
-        // non-finite x). Finite inputs so extreme that the law overflowed (ω = 1e308) must not
-        // come out as NaN torques either.
-        let invariant = 0.0 * (compensator.phi_o + q[J] + q[N] + q[N + 1]);
+        // or φ̈_o, except through `sign`'s σ(NaN) = 0, the rotation and translation
+        // invariance of the model (φ_o, θ_N, p) and an unused integral state, which are added
+        // in as `0 · x` (NaN for a non-finite x). Finite inputs so extreme that the law
+        // overflowed (ω = 1e308) must not come out as NaN torques either.
+        let invariant = 0.0 * (compensator.phi_o + q[J] + q[N] + q[N + 1] + state.los_integral);
         if !(torques.sum() + phi_o_ddot + invariant).is_finite() {
-            check_inputs(t, q, qd, compensator)?;
+            check_inputs(t, q, qd, state)?;
             return Err(SnakeError::Overflow {
                 quantity: if phi_o_ddot.is_finite() {
                     "joint torques"
@@ -395,6 +464,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             head_error_rate,
             head_surface,
             compensator: *compensator,
+            los_integral: state.los_integral,
             phi_o_ddot,
             beta_sum,
         })
@@ -406,16 +476,12 @@ fn check_inputs<const D: usize>(
     t: f64,
     q: &SVector<f64, D>,
     qd: &SVector<f64, D>,
-    compensator: &Compensator,
+    state: &ControllerState,
 ) -> Result<(), SnakeError> {
     ensure_finite("t", &[t])?;
     ensure_finite("q", q.as_slice())?;
     ensure_finite("qd", qd.as_slice())?;
-    ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])
-}
-
-/// `x` wrapped to `[−π, π)`, rad.
-fn wrap_angle(x: f64) -> f64 {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    x - two_pi * libm::floor((x + core::f64::consts::PI) / two_pi)
+    let c = &state.compensator;
+    ensure_finite("compensator", &[c.phi_o, c.phi_o_dot])?;
+    state.check_finite("controller state")
 }

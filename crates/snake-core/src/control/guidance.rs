@@ -1,114 +1,14 @@
-//! Paths and line-of-sight guidance (paper §V.B, eq. (59)).
+//! Line-of-sight guidance (paper §V.B, eq. (59)), on any [`Path`], with optional integral
+//! action (integral LOS) against the steady offset the plain law leaves on curves.
 
+use super::path::{Path, PathFrame};
 use crate::error::SnakeError;
-use crate::params::{check_each, check_finite, check_positive};
-use nalgebra::Vector2;
+use crate::params::{check_non_negative, check_positive};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-/// A desired path in the plane. The guidance law only asks a path for the robot's
-/// [`PathFrame`]; a new kind of path is a new variant with its own frame, and the controllers do
-/// not change.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(rename_all = "snake_case", deny_unknown_fields)
-)]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub enum Path {
-    /// The straight line through `from` and `to` (m), travelled from `from` towards `to`.
-    /// The paper's path (the default) is the x-axis: `from = [0, 0]`, `to = [1, 0]`.
-    Straight {
-        /// A point on the line, `[x, y]`, m, finite. Required.
-        from: [f64; 2],
-        /// A second point, `[x, y]`, m, finite and not `from`; it sets the direction of
-        /// travel. Required.
-        to: [f64; 2],
-    },
-}
-
-/// Where the robot is relative to the path, with time derivatives.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PathFrame {
-    /// Signed cross-track error `e`, m: positive to the left of the direction of travel.
-    pub cross_track: f64,
-    /// `ė`, m/s.
-    pub cross_track_rate: f64,
-    /// `ë`, m/s².
-    pub cross_track_accel: f64,
-    /// Along-track coordinate of the robot's projection on the path, m.
-    pub along_track: f64,
-    /// The path's course angle `χ` at the projection, rad.
-    pub course: f64,
-    /// `χ̇`, rad/s (zero for a straight line).
-    pub course_rate: f64,
-    /// `χ̈`, rad/s² (zero for a straight line).
-    pub course_accel: f64,
-}
-
-impl Path {
-    /// The paper's path: the global x-axis, travelled towards `+x`.
-    pub const fn x_axis() -> Self {
-        Self::Straight {
-            from: [0.0, 0.0],
-            to: [1.0, 0.0],
-        }
-    }
-
-    /// Checks the geometry; errors name `controller.guidance.path.<variant>.<field>[i]`.
-    pub fn validate(&self) -> Result<(), SnakeError> {
-        match *self {
-            Self::Straight { from, to } => {
-                check_each(
-                    "controller.guidance.path.straight.from",
-                    &from,
-                    check_finite,
-                )?;
-                check_each("controller.guidance.path.straight.to", &to, check_finite)?;
-                let length = libm::hypot(to[0] - from[0], to[1] - from[1]);
-                if length.is_finite() && length > 0.0 {
-                    Ok(())
-                } else {
-                    Err(SnakeError::invalid(
-                        "controller.guidance.path.straight.to",
-                        length,
-                        "must differ from `from` (the distance between them is shown)",
-                    ))
-                }
-            }
-        }
-    }
-
-    /// The frame of a point `p` moving with velocity `ṗ` and acceleration `p̈`.
-    pub fn frame(
-        &self,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> PathFrame {
-        match *self {
-            Self::Straight { from, to } => {
-                let direction = Vector2::new(to[0] - from[0], to[1] - from[1]);
-                let tangent = direction / direction.norm();
-                let normal = Vector2::new(-tangent.y, tangent.x);
-                let course = libm::atan2(direction.y, direction.x);
-                let offset = p - Vector2::new(from[0], from[1]);
-                PathFrame {
-                    cross_track: normal.dot(&offset),
-                    cross_track_rate: normal.dot(p_dot),
-                    cross_track_accel: normal.dot(p_ddot),
-                    along_track: tangent.dot(&offset),
-                    course,
-                    course_rate: 0.0,
-                    course_accel: 0.0,
-                }
-            }
-        }
-    }
-}
-
-/// Line-of-sight guidance: steer towards the point a look-ahead distance `Δ` down the path.
+/// Line-of-sight guidance: steer towards the point a look-ahead distance `Δ` down the path,
+/// `θ_ref = χ(s*) − arctan((e + σ e_int)/Δ)` (`σ = 0`: the paper's law, eq. (59)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -119,12 +19,19 @@ impl Path {
 pub struct Guidance {
     /// Look-ahead distance `Δ`, m, `> 0`. Default 3.
     pub look_ahead: f64,
-    /// The desired path. Default: the x-axis, travelled towards +x.
+    /// The desired path: `straight`, `circle` or `waypoints`. Default: the x-axis, travelled
+    /// towards +x.
     #[cfg_attr(
         feature = "serde",
         serde(deserialize_with = "crate::spelling::bare_or_tagged")
     )]
     pub path: Path,
+    /// Integral LOS gain `σ`, m/s, `>= 0` (Børhaug and Pettersen's ILOS): the controller
+    /// integrates `ė_int = Δe / ((e + σe_int)² + Δ²)` (`e_int` in s, starting at 0) and steers
+    /// by `θ_ref = χ − arctan((e + σe_int)/Δ)`, which removes the steady cross-track offset
+    /// the plain law leaves on a curve, slowly at this robot's speed. Default 0: the paper's
+    /// law, no integral state.
+    pub integral_gain: f64,
 }
 
 impl Default for Guidance {
@@ -144,49 +51,72 @@ impl Default for Path {
 /// The heading reference and its time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeadingReference {
-    /// `θ_ref = χ − arctan(e/Δ)`, rad (eq. (59) for the x-axis: `−arctan(p_y/Δ)`).
+    /// `θ_ref = χ − arctan((e + σe_int)/Δ)`, rad (eq. (59) for the x-axis: `−arctan(p_y/Δ)`).
     pub theta: f64,
     /// `θ̇_ref`, rad/s.
     pub theta_dot: f64,
     /// `θ̈_ref`, rad/s².
     pub theta_ddot: f64,
+    /// `ė_int`, the rate of the integral LOS state (0 without integral action).
+    pub integral_rate: f64,
     /// The robot's frame on the path.
     pub frame: PathFrame,
 }
 
 impl Guidance {
-    /// The paper's guidance: `Δ = 3 m` along the x-axis.
+    /// The paper's guidance: `Δ = 3 m` along the x-axis, no integral action.
     pub const fn paper() -> Self {
         Self {
             look_ahead: 3.0,
             path: Path::x_axis(),
+            integral_gain: 0.0,
         }
     }
 
-    /// Checks the look-ahead distance and the path.
+    /// Checks the look-ahead distance, the integral gain and the path.
     pub fn validate(&self) -> Result<(), SnakeError> {
         check_positive("controller.guidance.look_ahead", self.look_ahead)?;
+        check_non_negative("controller.guidance.integral_gain", self.integral_gain)?;
         self.path.validate()
     }
 
-    /// The LOS heading for a robot at `p` with velocity `ṗ` and acceleration `p̈` (all m-based).
-    /// With `u = e/Δ`: `d/dt arctan(u) = u̇/(1 + u²)` and
-    /// `d²/dt² arctan(u) = ü/(1 + u²) − 2u u̇²/(1 + u²)²`.
-    pub fn heading(
-        &self,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> HeadingReference {
-        let frame = self.path.frame(p, p_dot, p_ddot);
-        let u = frame.cross_track / self.look_ahead;
-        let u_dot = frame.cross_track_rate / self.look_ahead;
-        let u_ddot = frame.cross_track_accel / self.look_ahead;
-        let w = 1.0 / (1.0 + u * u);
+    /// `true` when the law has an integral state.
+    pub fn has_integral(&self) -> bool {
+        self.integral_gain > 0.0
+    }
+
+    /// The LOS heading for the robot's `frame` on the path and the integral state `e_int`.
+    /// With `u = (e + σe_int)/Δ` and `w = 1/(1 + u²)`: `θ̇_ref = χ̇ − u̇w`,
+    /// `θ̈_ref = χ̈ − (üw − 2uu̇²w²)`; `ė_int = ew/Δ`, `ë_int = (ėw + eẇ)/Δ`, `ẇ = −2uu̇w²`.
+    pub fn heading(&self, frame: PathFrame, integral: f64) -> HeadingReference {
+        let delta = self.look_ahead;
+        let sigma = self.integral_gain;
+        let (e, e_dot, e_ddot) = (
+            frame.cross_track,
+            frame.cross_track_rate,
+            frame.cross_track_accel,
+        );
+        let (u, u_dot, u_ddot, w, integral_rate);
+        if sigma > 0.0 {
+            u = (e + sigma * integral) / delta;
+            w = 1.0 / (1.0 + u * u);
+            integral_rate = e * w / delta;
+            u_dot = (e_dot + sigma * integral_rate) / delta;
+            let w_dot = -2.0 * u * u_dot * w * w;
+            let integral_accel = (e_dot * w + e * w_dot) / delta;
+            u_ddot = (e_ddot + sigma * integral_accel) / delta;
+        } else {
+            u = e / delta;
+            u_dot = e_dot / delta;
+            u_ddot = e_ddot / delta;
+            w = 1.0 / (1.0 + u * u);
+            integral_rate = 0.0;
+        }
         HeadingReference {
             theta: frame.course - libm::atan(u),
             theta_dot: frame.course_rate - u_dot * w,
             theta_ddot: frame.course_accel - (u_ddot * w - 2.0 * u * u_dot * u_dot * w * w),
+            integral_rate,
             frame,
         }
     }

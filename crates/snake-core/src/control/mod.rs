@@ -1,14 +1,18 @@
 //! The path-following controllers (paper §IV–§V): gait, sliding-mode joint tracking,
-//! sliding-mode head-angle compensator and line-of-sight guidance, composed in [`Controller`].
+//! sliding-mode head-angle compensator and line-of-sight guidance on a path, composed in
+//! [`Controller`].
 
 pub mod controller;
 pub mod gait;
 pub mod guidance;
+pub mod path;
 pub mod switching;
 
 pub use controller::{
-    Compensator, ControlOutput, Controller, ControllerConfig, HeadControl, JointControl,
+    Compensator, ControlOutput, Controller, ControllerConfig, ControllerState, HeadControl,
+    JointControl,
 };
 pub use gait::{Gait, GaitReference};
-pub use guidance::{Guidance, HeadingReference, Path, PathFrame};
+pub use guidance::{Guidance, HeadingReference};
+pub use path::{MAX_WAYPOINTS, Path, PathFrame, PathProgress, Waypoints};
 pub use switching::Switching;

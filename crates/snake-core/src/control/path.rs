@@ -1,0 +1,882 @@
+//! Desired paths — straight lines, circles, waypoint routes with rounded corners — and the
+//! robot's frame on them (cross-track error, course, along-track position, with time
+//! derivatives), the projection tracked along the path.
+//!
+//! A route is a sequence of *pieces*: piece `2j` is leg `j` (the straight part of the segment
+//! from `points[j]` to `points[j + 1]`), piece `2j + 1` the corner at the end of leg `j` (a
+//! circular arc tangent to both legs, or, with `corner_radius = 0`, a sharp corner of zero
+//! length). The projection is *tracked*: [`PathProgress`] remembers the piece the robot was on
+//! and each new projection starts there and moves to a neighbouring piece only when it runs off
+//! the end of its piece, so a route that comes back near itself never makes the projection jump
+//! to a far leg. Only [`Path::locate`] (the start of a run, a controller after `reset`)
+//! searches every piece for the nearest.
+
+use crate::error::SnakeError;
+use crate::params::{check_each, check_finite, check_non_negative, check_positive};
+use core::f64::consts::{FRAC_PI_2, PI};
+use nalgebra::Vector2;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// Most points a waypoint route may have (the route is stored inline, without allocation).
+pub const MAX_WAYPOINTS: usize = 64;
+
+/// Within this fraction of its radius from an arc's centre (where the projection on the arc is
+/// not defined and the course rates grow like `1/ρ`) the frame is that of the tangent line at
+/// the last tracked projection: the controller never divides by zero.
+pub const CENTRE_FRACTION: f64 = 1e-6;
+
+/// A desired path in the plane. The guidance law only asks a path for the robot's
+/// [`PathFrame`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
+// The route's points are stored inline (no allocation in the core): a `Path` is ~1 KiB.
+#[allow(clippy::large_enum_variant)]
+pub enum Path {
+    /// The straight line through `from` and `to` (m), travelled from `from` towards `to`.
+    /// The paper's path (the default) is the x-axis: `from = [0, 0]`, `to = [1, 0]`.
+    /// The along-track position is measured from `from`.
+    Straight {
+        /// A point on the line, `[x, y]`, m, finite. Required.
+        from: [f64; 2],
+        /// A second point, `[x, y]`, m, finite and not `from`; it sets the direction of
+        /// travel. Required.
+        to: [f64; 2],
+    },
+    /// A circle, travelled counter-clockwise unless `clockwise`, for ever (the course and the
+    /// along-track position keep growing over the laps). The along-track position is measured
+    /// from the circle's point east of the centre, `center + [radius, 0]`.
+    Circle {
+        /// The centre, `[x, y]`, m, finite. Required.
+        center: [f64; 2],
+        /// The radius, m, finite and `> 0`. Required.
+        radius: f64,
+        /// Travel clockwise. Default false (counter-clockwise).
+        #[cfg_attr(feature = "serde", serde(default))]
+        clockwise: bool,
+    },
+    /// Straight legs through `points`, each corner replaced by the circular arc of radius
+    /// `corner_radius` tangent to both legs. An open route continues along its first leg's
+    /// extension before the first point and its last leg's extension after the last point; a
+    /// closed one joins the last point back to the first and goes round for ever. The
+    /// along-track position is measured from the first point (open) or from the end of the
+    /// arc at the first point (closed).
+    Waypoints {
+        /// The waypoints `[[x, y], …]`, m, finite: at least 2 (3 for a closed route), at most
+        /// 64, no point equal to the one before it, no leg that turns straight back along the
+        /// previous one. Required.
+        #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Points"))]
+        points: Waypoints,
+        /// Radius of the arcs that round the corners, m, `>= 0`; `0` keeps the corners sharp
+        /// (the projection switches legs where it passes the corner, and the course jumps
+        /// there). It must fit: on every leg the two arcs' tangent lengths
+        /// `r tan(|α|/2)` (`α` the turn at the corner) may not exceed the leg. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
+        corner_radius: f64,
+        /// Join the last point back to the first and go round for ever. Default false.
+        #[cfg_attr(feature = "serde", serde(default))]
+        closed: bool,
+    },
+}
+
+/// The points of a waypoint route, stored inline (at most [`MAX_WAYPOINTS`]).
+#[derive(Clone, Copy, PartialEq)]
+pub struct Waypoints {
+    xy: [[f64; 2]; MAX_WAYPOINTS],
+    len: usize,
+}
+
+impl Waypoints {
+    /// The route through `points`, or `None` if there are more than [`MAX_WAYPOINTS`].
+    pub fn new(points: &[[f64; 2]]) -> Option<Self> {
+        let mut xy = [[0.0; 2]; MAX_WAYPOINTS];
+        xy.get_mut(..points.len())?.copy_from_slice(points);
+        Some(Self {
+            xy,
+            len: points.len(),
+        })
+    }
+
+    /// The points, m.
+    pub fn as_slice(&self) -> &[[f64; 2]] {
+        &self.xy[..self.len]
+    }
+}
+
+impl core::fmt::Debug for Waypoints {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_list().entries(self.as_slice()).finish()
+    }
+}
+
+#[cfg(feature = "serde")]
+impl Serialize for Waypoints {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.as_slice())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> Deserialize<'de> for Waypoints {
+    fn deserialize<De: serde::Deserializer<'de>>(deserializer: De) -> Result<Self, De::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = Waypoints;
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                write!(f, "a list of at most {MAX_WAYPOINTS} points [x, y]")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Waypoints, A::Error> {
+                let mut out = Waypoints {
+                    xy: [[0.0; 2]; MAX_WAYPOINTS],
+                    len: 0,
+                };
+                while let Some(point) = seq.next_element::<[f64; 2]>()? {
+                    if out.len == MAX_WAYPOINTS {
+                        return Err(serde::de::Error::invalid_length(MAX_WAYPOINTS + 1, &self));
+                    }
+                    out.xy[out.len] = point;
+                    out.len += 1;
+                }
+                Ok(out)
+            }
+        }
+        deserializer.deserialize_seq(Visitor)
+    }
+}
+
+/// Where the tracked projection is: the piece and the unwrapped along-track position and
+/// course at the piece's start. Part of the controller's state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct PathProgress {
+    /// The piece: 0 for a line or a circle; on a route `2j` for leg `j`, `2j + 1` for the
+    /// corner at its end.
+    pub piece: usize,
+    /// Along-track position of the piece's start, m (grows by the lap length every lap).
+    pub piece_start: f64,
+    /// Course at the piece's start, rad, unwrapped (grows by the route's total turn every
+    /// lap).
+    pub piece_course: f64,
+    /// Along-track position of the projection, m.
+    pub along_track: f64,
+}
+
+impl PathProgress {
+    /// The route leg the projection is on (a corner counts with the leg it ends); 0 for a line
+    /// or a circle.
+    pub const fn leg(&self) -> usize {
+        self.piece / 2
+    }
+}
+
+/// Where the robot is relative to the path, with time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathFrame {
+    /// Signed cross-track error `e`, m: positive to the left of the direction of travel.
+    pub cross_track: f64,
+    /// `ė`, m/s.
+    pub cross_track_rate: f64,
+    /// `ë`, m/s².
+    pub cross_track_accel: f64,
+    /// Along-track position `s*` of the robot's projection on the path, m (unwrapped).
+    pub along_track: f64,
+    /// `ṡ* = t·ṗ / (1 − κe)`, m/s.
+    pub along_track_rate: f64,
+    /// The path's course angle `χ` at the projection, rad, unwrapped: continuous over laps.
+    pub course: f64,
+    /// `χ̇ = κ ṡ*`, rad/s (zero on a straight piece).
+    pub course_rate: f64,
+    /// `χ̈`, rad/s² (zero on a straight piece).
+    pub course_accel: f64,
+    /// Signed curvature `κ` at the projection, 1/m (positive turning left).
+    pub curvature: f64,
+    /// The tracked projection, to start the next one from.
+    pub progress: PathProgress,
+}
+
+impl Path {
+    /// The paper's path: the global x-axis, travelled towards `+x`.
+    pub const fn x_axis() -> Self {
+        Self::Straight {
+            from: [0.0, 0.0],
+            to: [1.0, 0.0],
+        }
+    }
+
+    /// Checks the geometry; errors name `controller.guidance.path.<kind>.<field>[i]`.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        match *self {
+            Self::Straight { from, to } => {
+                check_each(
+                    "controller.guidance.path.straight.from",
+                    &from,
+                    check_finite,
+                )?;
+                check_each("controller.guidance.path.straight.to", &to, check_finite)?;
+                let length = libm::hypot(to[0] - from[0], to[1] - from[1]);
+                if length.is_finite() && length > 0.0 {
+                    Ok(())
+                } else {
+                    Err(SnakeError::invalid(
+                        "controller.guidance.path.straight.to",
+                        length,
+                        "must differ from `from` (the distance between them is shown)",
+                    ))
+                }
+            }
+            Self::Circle { center, radius, .. } => {
+                check_each(
+                    "controller.guidance.path.circle.center",
+                    &center,
+                    check_finite,
+                )?;
+                check_positive("controller.guidance.path.circle.radius", radius)
+            }
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).validate(),
+        }
+    }
+
+    /// The projection of `p` (m) found by searching the whole path for the nearest point: the
+    /// start of tracking.
+    pub fn locate(&self, p: &Vector2<f64>) -> PathProgress {
+        match *self {
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).locate(p),
+            _ => self.track(&PathProgress::default(), p),
+        }
+    }
+
+    /// The projection of `p` (m) tracked from `progress`: [`Path::frame`]'s `progress`.
+    pub fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
+        match *self {
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).track(progress, p),
+            _ => {
+                let zero = Vector2::zeros();
+                self.frame(progress, p, &zero, &zero).progress
+            }
+        }
+    }
+
+    /// The frame of a point `p` moving with velocity `ṗ` and acceleration `p̈`, its projection
+    /// tracked from `progress` (the previous one, or [`Path::locate`]'s).
+    pub fn frame(
+        &self,
+        progress: &PathProgress,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> PathFrame {
+        match *self {
+            Self::Straight { from, to } => {
+                let direction = Vector2::new(to[0] - from[0], to[1] - from[1]);
+                let tangent = direction / direction.norm();
+                let normal = Vector2::new(-tangent.y, tangent.x);
+                let course = libm::atan2(direction.y, direction.x);
+                let offset = p - Vector2::new(from[0], from[1]);
+                let along_track = tangent.dot(&offset);
+                PathFrame {
+                    cross_track: normal.dot(&offset),
+                    cross_track_rate: normal.dot(p_dot),
+                    cross_track_accel: normal.dot(p_ddot),
+                    along_track,
+                    along_track_rate: tangent.dot(p_dot),
+                    course,
+                    course_rate: 0.0,
+                    course_accel: 0.0,
+                    curvature: 0.0,
+                    progress: PathProgress {
+                        piece: 0,
+                        piece_start: 0.0,
+                        piece_course: course,
+                        along_track,
+                    },
+                }
+            }
+            Self::Circle {
+                center,
+                radius,
+                clockwise,
+            } => {
+                let turn = if clockwise { -1.0 } else { 1.0 };
+                let arc = Arc {
+                    centre: Vector2::new(center[0], center[1]),
+                    radius,
+                    turn,
+                };
+                // β: the angle travelled from the east point, unwrapped from the last one.
+                let held = progress.along_track / radius;
+                let r = p - arc.centre;
+                let beta = held + wrap_angle(turn * libm::atan2(r.y, r.x) - held);
+                let start = PathProgress {
+                    piece: 0,
+                    piece_start: 0.0,
+                    piece_course: turn * FRAC_PI_2,
+                    along_track: progress.along_track,
+                };
+                arc.frame(&start, beta, held, p, p_dot, p_ddot)
+            }
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).frame(progress, p, p_dot, p_ddot),
+        }
+    }
+
+    /// The along-track length of one lap of a closed path (circle, closed route), m.
+    pub fn lap_length(&self) -> Option<f64> {
+        match *self {
+            Self::Straight { .. } => None,
+            Self::Circle { radius, .. } => Some(2.0 * PI * radius),
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => {
+                let route = Route::new(&points, corner_radius, closed);
+                closed.then(|| route.length_to(route.pieces()))
+            }
+        }
+    }
+
+    /// The along-track position of the last waypoint of an open route, m.
+    pub fn route_end(&self) -> Option<f64> {
+        match *self {
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed: false,
+            } => {
+                let route = Route::new(&points, corner_radius, false);
+                Some(route.length_to(route.pieces()))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// `x` wrapped to `[−π, π)`, rad.
+pub(crate) fn wrap_angle(x: f64) -> f64 {
+    let two_pi = 2.0 * PI;
+    x - two_pi * libm::floor((x + PI) / two_pi)
+}
+
+/// `(−u_y, u_x)`: `u` turned a quarter left.
+fn left_normal(u: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-u.y, u.x)
+}
+
+fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// A circular arc (or a whole circle) travelled in the direction `turn` (`+1` left,
+/// counter-clockwise; `−1` right).
+struct Arc {
+    centre: Vector2<f64>,
+    radius: f64,
+    turn: f64,
+}
+
+impl Arc {
+    /// The frame at angle `beta` travelled along the arc from the start of the piece
+    /// (`start.piece_start`, `start.piece_course`). `held` is the angle of the last tracked
+    /// projection, used where the projection is not defined (near the centre).
+    fn frame(
+        &self,
+        start: &PathProgress,
+        beta: f64,
+        held: f64,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> PathFrame {
+        let r = p - self.centre;
+        let rho = r.norm();
+        let d = self.turn;
+        if rho.is_nan() || rho < CENTRE_FRACTION * self.radius {
+            // The tangent line at the held projection.
+            let course = start.piece_course + d * held;
+            let normal = Vector2::new(-libm::sin(course), libm::cos(course));
+            let along_track = start.piece_start + self.radius * held;
+            return PathFrame {
+                cross_track: d * self.radius + normal.dot(&r),
+                cross_track_rate: normal.dot(p_dot),
+                cross_track_accel: normal.dot(p_ddot),
+                along_track,
+                along_track_rate: 0.0,
+                course,
+                course_rate: 0.0,
+                course_accel: 0.0,
+                curvature: 0.0,
+                progress: PathProgress {
+                    along_track,
+                    ..*start
+                },
+            };
+        }
+        // With ρ = |r|: e = d (R − ρ), ρ̇ = r·ṗ/ρ, ρ̈ = (ṗ·ṗ + r·p̈ − ρ̇²)/ρ;
+        // χ = χ_0 + dβ with β̇ = d φ̇, φ̇ = (r × ṗ)/ρ², φ̈ = (r × p̈)/ρ² − 2 φ̇ ρ̇/ρ.
+        let rho_dot = r.dot(p_dot) / rho;
+        let rho_ddot = (p_dot.dot(p_dot) + r.dot(p_ddot) - rho_dot * rho_dot) / rho;
+        let phi_dot = cross(&r, p_dot) / (rho * rho);
+        let phi_ddot = cross(&r, p_ddot) / (rho * rho) - 2.0 * phi_dot * rho_dot / rho;
+        let along_track = start.piece_start + self.radius * beta;
+        PathFrame {
+            cross_track: d * (self.radius - rho),
+            cross_track_rate: -d * rho_dot,
+            cross_track_accel: -d * rho_ddot,
+            along_track,
+            along_track_rate: d * self.radius * phi_dot,
+            course: start.piece_course + d * beta,
+            course_rate: phi_dot,
+            course_accel: phi_ddot,
+            curvature: d / self.radius,
+            progress: PathProgress {
+                along_track,
+                ..*start
+            },
+        }
+    }
+}
+
+/// A waypoint route's geometry, computed on demand from its points (nothing is stored but the
+/// points).
+struct Route<'a> {
+    points: &'a [[f64; 2]],
+    radius: f64,
+    closed: bool,
+}
+
+/// One piece of a route.
+enum Piece {
+    /// A leg from `start` along the unit `direction` for `length` m.
+    Line {
+        start: Vector2<f64>,
+        direction: Vector2<f64>,
+        length: f64,
+    },
+    /// A corner: the arc (radius 0 for a sharp corner, of zero length) from `start`, turning
+    /// by `angle` (rad, signed, left positive).
+    Corner {
+        arc: Arc,
+        start: Vector2<f64>,
+        angle: f64,
+    },
+}
+
+impl Piece {
+    /// Length along the path, m.
+    fn length(&self) -> f64 {
+        match self {
+            Self::Line { length, .. } => *length,
+            Self::Corner { arc, angle, .. } => arc.radius * libm::fabs(*angle),
+        }
+    }
+
+    /// The course change along the piece, rad.
+    fn turn(&self) -> f64 {
+        match self {
+            Self::Line { .. } => 0.0,
+            Self::Corner { angle, .. } => *angle,
+        }
+    }
+
+    /// The signed angle (rad) travelled along a corner's arc from its start to the radius
+    /// through `p`, in `(−π, π]`.
+    fn arc_angle(arc: &Arc, start: &Vector2<f64>, p: &Vector2<f64>) -> f64 {
+        let a = start - arc.centre;
+        let r = p - arc.centre;
+        arc.turn * libm::atan2(cross(&a, &r), a.dot(&r))
+    }
+
+    /// The local along-track coordinate of `p`'s projection, from the piece's start, m.
+    fn local(&self, p: &Vector2<f64>) -> f64 {
+        match self {
+            Self::Line {
+                start, direction, ..
+            } => direction.dot(&(p - start)),
+            Self::Corner { arc, start, .. } => arc.radius * Self::arc_angle(arc, start, p),
+        }
+    }
+}
+
+impl<'a> Route<'a> {
+    fn new(points: &'a Waypoints, radius: f64, closed: bool) -> Self {
+        Self {
+            points: points.as_slice(),
+            radius,
+            closed,
+        }
+    }
+
+    fn point(&self, i: usize) -> Vector2<f64> {
+        let [x, y] = self.points[i % self.points.len()];
+        Vector2::new(x, y)
+    }
+
+    fn legs(&self) -> usize {
+        if self.closed {
+            self.points.len()
+        } else {
+            self.points.len() - 1
+        }
+    }
+
+    /// Pieces per lap: legs and the corners between them (and, closed, the last corner).
+    fn pieces(&self) -> usize {
+        if self.closed {
+            2 * self.legs()
+        } else {
+            2 * self.legs() - 1
+        }
+    }
+
+    fn has_corner(&self, i: usize) -> bool {
+        self.closed || (i > 0 && i + 1 < self.points.len())
+    }
+
+    /// Unit direction of leg `j` and its full length (point to point).
+    fn segment(&self, j: usize) -> (Vector2<f64>, f64) {
+        let delta = self.point(j + 1) - self.point(j);
+        let length = delta.norm();
+        (delta / length, length)
+    }
+
+    /// The turn `α` at point `i` (rad, left positive) and `tan(|α|/2)`.
+    fn corner_turn(&self, i: usize) -> (f64, f64) {
+        let j_in = (i + self.legs() - 1) % self.legs();
+        let (u_in, _) = self.segment(j_in);
+        let (u_out, _) = self.segment(i % self.legs());
+        let (sin, cos) = (cross(&u_in, &u_out), u_in.dot(&u_out));
+        (libm::atan2(sin, cos), libm::fabs(sin) / (1.0 + cos))
+    }
+
+    /// How far the arc at point `i` reaches along each leg from the point, m.
+    fn tangent_length(&self, i: usize) -> f64 {
+        if self.has_corner(i) && self.radius > 0.0 {
+            self.radius * self.corner_turn(i).1
+        } else {
+            0.0
+        }
+    }
+
+    fn piece(&self, k: usize) -> Piece {
+        let j = (k % self.pieces()) / 2;
+        if k.is_multiple_of(2) {
+            let (direction, length) = self.segment(j);
+            let (before, after) = (self.tangent_length(j), self.tangent_length(j + 1));
+            Piece::Line {
+                start: self.point(j) + direction * before,
+                direction,
+                length: length - before - after,
+            }
+        } else {
+            let i = j + 1;
+            let (angle, half_tan) = self.corner_turn(i);
+            let (u_in, _) = self.segment(j);
+            let radius = self.radius;
+            let start = self.point(i) - u_in * (radius * half_tan);
+            let turn = if angle < 0.0 { -1.0 } else { 1.0 };
+            Piece::Corner {
+                arc: Arc {
+                    centre: start + left_normal(&u_in) * (turn * radius),
+                    radius,
+                    turn,
+                },
+                start,
+                angle,
+            }
+        }
+    }
+
+    /// May the projection stop on piece `k` (all of them but the empty ones; an open route's
+    /// end legs always, since they extend)?
+    fn resting(&self, k: usize) -> bool {
+        self.piece(k).length() > 0.0 || self.extends_back(k) || self.extends_forward(k)
+    }
+
+    fn extends_back(&self, k: usize) -> bool {
+        !self.closed && k == 0
+    }
+
+    fn extends_forward(&self, k: usize) -> bool {
+        !self.closed && k + 1 == self.pieces()
+    }
+
+    /// Along-track length of the first `k` pieces, m.
+    fn length_to(&self, k: usize) -> f64 {
+        (0..k).map(|m| self.piece(m).length()).sum()
+    }
+
+    /// Moves `progress` to the next resting piece (crossing empty ones), if there is one.
+    fn forward(&self, progress: &mut PathProgress) -> bool {
+        if self.extends_forward(progress.piece) {
+            return false;
+        }
+        loop {
+            let piece = self.piece(progress.piece);
+            progress.piece_start += piece.length();
+            progress.piece_course += piece.turn();
+            progress.piece = (progress.piece + 1) % self.pieces();
+            if self.resting(progress.piece) {
+                return true;
+            }
+        }
+    }
+
+    /// Moves `progress` to the previous resting piece, if there is one.
+    fn backward(&self, progress: &mut PathProgress) -> bool {
+        if self.extends_back(progress.piece) {
+            return false;
+        }
+        loop {
+            progress.piece = (progress.piece + self.pieces() - 1) % self.pieces();
+            let piece = self.piece(progress.piece);
+            progress.piece_start -= piece.length();
+            progress.piece_course -= piece.turn();
+            if self.resting(progress.piece) {
+                return true;
+            }
+        }
+    }
+
+    /// The tracked projection: from `progress`'s piece, on to the next piece while the
+    /// projection runs past the end, back to the previous one while it falls before the
+    /// start and the previous piece still holds it (so a sharp corner's outside, beyond both
+    /// legs, belongs to the leg after it: no chattering). At most one lap of moves.
+    fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
+        let mut at = *progress;
+        if !self.resting(at.piece) {
+            self.forward(&mut at);
+        }
+        for _ in 0..=self.pieces() {
+            let piece = self.piece(at.piece);
+            let local = piece.local(p);
+            if local > piece.length() {
+                if self.forward(&mut at) {
+                    continue;
+                }
+            } else if local < 0.0 {
+                let mut previous = at;
+                if self.backward(&mut previous) {
+                    let before = self.piece(previous.piece);
+                    if before.local(p) < before.length() {
+                        at = previous;
+                        continue;
+                    }
+                }
+            }
+            break;
+        }
+        at.along_track = at.piece_start + self.piece(at.piece).local(p);
+        at
+    }
+
+    fn frame(
+        &self,
+        progress: &PathProgress,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> PathFrame {
+        let at = self.track(progress, p);
+        match self.piece(at.piece) {
+            Piece::Line { direction, .. } => {
+                let normal = left_normal(&direction);
+                let offset = p - self.piece_point(&at);
+                PathFrame {
+                    cross_track: normal.dot(&offset),
+                    cross_track_rate: normal.dot(p_dot),
+                    cross_track_accel: normal.dot(p_ddot),
+                    along_track: at.along_track,
+                    along_track_rate: direction.dot(p_dot),
+                    course: at.piece_course,
+                    course_rate: 0.0,
+                    course_accel: 0.0,
+                    curvature: 0.0,
+                    progress: at,
+                }
+            }
+            Piece::Corner { arc, start, .. } => {
+                let beta = Piece::arc_angle(&arc, &start, p);
+                let held = if progress.piece == at.piece {
+                    (progress.along_track - at.piece_start) / arc.radius
+                } else {
+                    0.0
+                };
+                arc.frame(&at, beta, held, p, p_dot, p_ddot)
+            }
+        }
+    }
+
+    /// The start point of the tracked piece.
+    fn piece_point(&self, at: &PathProgress) -> Vector2<f64> {
+        match self.piece(at.piece) {
+            Piece::Line { start, .. } | Piece::Corner { start, .. } => start,
+        }
+    }
+
+    /// The nearest point over every piece (the first of equals).
+    fn locate(&self, p: &Vector2<f64>) -> PathProgress {
+        let mut best = (f64::INFINITY, 0usize);
+        for k in (0..self.pieces()).filter(|&k| self.resting(k)) {
+            let distance = self.distance(k, p);
+            if distance < best.0 {
+                best = (distance, k);
+            }
+        }
+        let (first_direction, _) = self.segment(0);
+        let mut at = PathProgress {
+            piece: 0,
+            piece_start: 0.0,
+            piece_course: libm::atan2(first_direction.y, first_direction.x),
+            along_track: 0.0,
+        };
+        while at.piece < best.1 {
+            let piece = self.piece(at.piece);
+            at.piece_start += piece.length();
+            at.piece_course += piece.turn();
+            at.piece += 1;
+        }
+        at.along_track = at.piece_start + self.piece(at.piece).local(p);
+        at
+    }
+
+    /// Distance from `p` to piece `k` (an open route's end legs extended), m.
+    fn distance(&self, k: usize, p: &Vector2<f64>) -> f64 {
+        let piece = self.piece(k);
+        let local = piece.local(p);
+        let length = piece.length();
+        match piece {
+            Piece::Line {
+                start, direction, ..
+            } => {
+                let low = if self.extends_back(k) { local } else { 0.0 };
+                let high = if self.extends_forward(k) {
+                    local
+                } else {
+                    length
+                };
+                (p - (start + direction * local.clamp(low.min(high), high))).norm()
+            }
+            Piece::Corner { arc, start, angle } => {
+                if (0.0..=length).contains(&local) {
+                    libm::fabs((p - arc.centre).norm() - arc.radius)
+                } else {
+                    let end = self.piece_end(&arc, &start, angle);
+                    (p - start).norm().min((p - end).norm())
+                }
+            }
+        }
+    }
+
+    /// The end point of a corner's arc.
+    fn piece_end(&self, arc: &Arc, start: &Vector2<f64>, angle: f64) -> Vector2<f64> {
+        let a = start - arc.centre;
+        let (s, c) = (libm::sin(angle), libm::cos(angle));
+        arc.centre + Vector2::new(c * a.x - s * a.y, s * a.x + c * a.y)
+    }
+
+    fn validate(&self) -> Result<(), SnakeError> {
+        const POINTS: &str = "controller.guidance.path.waypoints.points";
+        const RADIUS: &str = "controller.guidance.path.waypoints.corner_radius";
+        let minimum = if self.closed { 3 } else { 2 };
+        if self.points.len() < minimum {
+            return Err(SnakeError::invalid(
+                POINTS,
+                self.points.len() as f64,
+                if self.closed {
+                    "a closed route needs at least 3 points (the count is shown)"
+                } else {
+                    "a route needs at least 2 points (the count is shown)"
+                },
+            ));
+        }
+        for (i, point) in self.points.iter().enumerate() {
+            for &value in point {
+                if !value.is_finite() {
+                    return Err(SnakeError::invalid_entry(
+                        POINTS,
+                        i,
+                        value,
+                        "must be finite",
+                    ));
+                }
+            }
+        }
+        check_non_negative(RADIUS, self.radius)?;
+        for j in 0..self.legs() {
+            let length = (self.point(j + 1) - self.point(j)).norm();
+            if !(length > 0.0 && length.is_finite()) {
+                return Err(SnakeError::invalid_entry(
+                    POINTS,
+                    (j + 1) % self.points.len(),
+                    length,
+                    "repeats the point before it (the distance between them is shown); a \
+                     closed route joins its last point to the first by itself",
+                ));
+            }
+        }
+        for i in (0..self.points.len()).filter(|&i| self.has_corner(i)) {
+            let (angle, _) = self.corner_turn(i);
+            if angle.is_nan() || libm::fabs(angle) >= PI * (1.0 - 1e-9) {
+                return Err(SnakeError::invalid_entry(
+                    POINTS,
+                    i,
+                    angle,
+                    "the route turns straight back on itself here (the turn in rad is shown)",
+                ));
+            }
+        }
+        // Largest radius that fits: on each leg, r (t_before + t_after) <= length.
+        let mut largest = f64::INFINITY;
+        let mut tightest = 0;
+        for j in 0..self.legs() {
+            let per_radius = |i| {
+                if self.has_corner(i) {
+                    self.corner_turn(i).1
+                } else {
+                    0.0
+                }
+            };
+            let demand = per_radius(j) + per_radius(j + 1);
+            let (_, length) = self.segment(j);
+            if demand > 0.0 && length / demand < largest {
+                largest = length / demand;
+                tightest = j;
+            }
+        }
+        if self.radius > largest {
+            return Err(SnakeError::CornerRadiusTooLarge {
+                radius: self.radius,
+                largest,
+                leg: tightest,
+            });
+        }
+        Ok(())
+    }
+}
