@@ -16,7 +16,7 @@ fn robot() -> &'static str {
 }
 
 /// `(title, TOML after the robot section)`: one example of every variant.
-const EXAMPLES: [(&str, &str); 10] = [
+const EXAMPLES: [(&str, &str); 13] = [
     (
         "The paper's scenario on this robot: nothing but the robot",
         "",
@@ -75,6 +75,39 @@ look_ahead = 2.0
 [controller.guidance.path.straight]
 from = [0.0, 0.0]
 to = [1.0, 1.0]
+",
+    ),
+    (
+        "Path: a circle of radius 3 m (the `circle` preset), the course previewed 0.3 m ahead",
+        "[initial]
+q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+[controller.guidance]
+course_preview = 0.3
+
+[controller.guidance.path.circle]
+center = [0.0, 5.0]
+radius = 3.0
+",
+    ),
+    (
+        "Path: a closed route with rounded corners (the `circuit` preset's rectangle)",
+        "[controller.guidance]
+course_preview = 0.3
+
+[controller.guidance.path.waypoints]
+points = [[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]
+corner_radius = 1.0
+closed = true
+",
+    ),
+    (
+        "Path: an open route with sharp corners, and integral LOS",
+        "[controller.guidance]
+integral_gain = 0.05
+
+[controller.guidance.path.waypoints]
+points = [[0.0, -5.0], [10.0, -5.0], [10.0, 5.0], [20.0, 5.0]]
 ",
     ),
     (

@@ -10,10 +10,13 @@
 from snakepf_rs._errors import ConfigError, NumericalError, SimulationError, SnakeError
 from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, rollout, step
 from snakepf_rs._api import (
+    PRESETS,
     Scenario,
     SimulationResult,
     load_scenario,
     paper_scenario,
+    path_points,
+    preset_scenario,
     save_scenario,
     scenario_schema,
     scenario_to_toml,
@@ -25,6 +28,7 @@ from snakepf_rs._api import (
 __all__ = [
     "MAX_LINKS",
     "MIN_LINKS",
+    "PRESETS",
     "ConfigError",
     "NumericalError",
     "Controller",
@@ -36,6 +40,8 @@ __all__ = [
     "__version__",
     "load_scenario",
     "paper_scenario",
+    "path_points",
+    "preset_scenario",
     "rollout",
     "save_scenario",
     "scenario_schema",

@@ -1,8 +1,10 @@
 """``python -m snakepf_rs``: run scenarios and print presets.
 
-    python -m snakepf_rs run [SCENARIO] --out DIR [--no-figures] [--gif] [--no-progress]
-    python -m snakepf_rs scenario paper [--n-links N] [--format toml|json]
+    python -m snakepf_rs run [SCENARIO|PRESET] --out DIR [--no-figures] [--gif] [--no-progress]
+    python -m snakepf_rs scenario paper|circle|circuit [--n-links N] [--format toml|json]
     python -m snakepf_rs scenario schema
+
+PRESET is one of paper (the default), circle, circuit; SCENARIO a .toml or .json file.
 """
 
 from __future__ import annotations
@@ -17,12 +19,12 @@ from typing import List, Optional
 from snakepf_rs import (
     SimulationError,
     SnakeError,
+    PRESETS,
     load_scenario,
-    paper_scenario,
+    preset_scenario,
     scenario_schema,
     scenario_to_toml,
     simulate,
-    validate_scenario,
 )
 from snakepf_rs._api import ProgressBar, SimulationResult
 
@@ -51,9 +53,13 @@ PROGRESS_AFTER = 3.0
 
 
 def _run(args: argparse.Namespace) -> int:
-    scenario = paper_scenario() if args.scenario is None else load_scenario(args.scenario)
-    scenario = validate_scenario(scenario)
-    name = "the paper's scenario" if args.scenario is None else args.scenario
+    given = "paper" if args.scenario is None else args.scenario
+    if given in PRESETS and not Path(given).exists():
+        scenario = preset_scenario(given)
+        name = "the paper's scenario" if given == "paper" else f"the {given} preset"
+    else:
+        scenario = load_scenario(given)
+        name = given
     robot = scenario["robot"]
     print(f"snakepf_rs: {name} (N = {robot['n_links']}, {scenario['simulation']['duration']:g} s)")
     started = time.perf_counter()
@@ -79,7 +85,7 @@ def _scenario(args: argparse.Namespace) -> int:
     if args.name == "schema":
         print(json.dumps(scenario_schema(), indent=2))
         return 0
-    scenario = paper_scenario(args.n_links)
+    scenario = preset_scenario(args.name, args.n_links)
     print(scenario_to_toml(scenario) if args.format == "toml" else json.dumps(scenario, indent=2))
     return 0
 
@@ -88,14 +94,18 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m snakepf_rs", description=__doc__.split("\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="run a scenario: summary, time series and figures")
-    run.add_argument("scenario", nargs="?", help="a .toml or .json scenario (default: the paper's)")
+    run.add_argument(
+        "scenario",
+        nargs="?",
+        help=f"a .toml or .json scenario, or a preset: {', '.join(PRESETS)} (default: paper)",
+    )
     run.add_argument("--out", default="out", help="output directory (default: out)")
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
     run.add_argument("--gif", action="store_true", help="also write an animation (snake.gif)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar on long runs")
     run.set_defaults(handler=_run)
     preset = commands.add_parser("scenario", help="print a preset scenario, or the scenario's JSON Schema")
-    preset.add_argument("name", choices=["paper", "schema"])
+    preset.add_argument("name", choices=[*PRESETS, "schema"])
     preset.add_argument("--n-links", type=int, default=4)
     preset.add_argument("--format", choices=["toml", "json"], default="toml")
     preset.set_defaults(handler=_scenario)

@@ -31,6 +31,31 @@ def paper_scenario(n_links: int = 4) -> Scenario:
     return json.loads(_rs.paper_scenario_json(n_links))
 
 
+#: The names :func:`preset_scenario` knows.
+PRESETS = ("paper", "circle", "circuit")
+
+
+def preset_scenario(name: str, n_links: int = 4) -> Scenario:
+    """A preset scenario, complete with every default:
+
+    - ``"paper"``: :func:`paper_scenario`;
+    - ``"circle"``: the paper's robot at rest at the origin heading +x, 2 m outside the
+      counter-clockwise circle of radius 3 m about (0, 5); the guidance previews the course
+      ``(N - 1) l`` ahead (0.3 m: centre of mass to head), which removes the 0.28 m steady
+      offset the paper's law leaves outside this circle; 1200 s;
+    - ``"circuit"``: the same robot and controller round a closed 6 m × 4 m rectangle (corners
+      at (0, 0), (6, 0), (6, 4), (0, 4), rounded to 1 m), starting at rest at (1, -1); 2000 s.
+    """
+    return json.loads(_rs.preset_scenario_json(name, n_links))
+
+
+def path_points(scenario: Union[Scenario, str], along_track: npt.ArrayLike) -> FloatArray:
+    """The points ``(M, 2)`` of the scenario's path at the along-track positions
+    ``along_track`` (m), arcs included: for drawing the path. Closed paths repeat every lap;
+    lines and open routes extend beyond their ends."""
+    return _rs.path_points(scenario, np.asarray(along_track, dtype=float).ravel().tolist())
+
+
 def validate_scenario(scenario: Union[Scenario, str]) -> Scenario:
     """Checks a scenario (dict or JSON text) and returns it complete: every default filled in,
     every variant in its tagged form. Raises :class:`ConfigError` whose ``field`` is the dotted
@@ -91,10 +116,17 @@ SERIES = (
     "theta_ref",
     "cross_track",
     "along_track",
+    "leg",
+    "los_integral",
     "beta_sum",
     "torque_limited",
     "link_positions",
 )
+
+
+#: Series added after the first release: older ``.npz`` files load with them as zeros (their
+#: value then: a line has one leg, the paper's law no integral state).
+_ADDED_SERIES = ("leg", "los_integral")
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,6 +136,9 @@ class SimulationResult:
     Shapes: ``t (T,)``; ``q, qd (T, N+2)``; ``phi_o, phi_o_dot, phi_o_ddot (T,)``;
     ``torques, joint_references, joint_errors, joint_surfaces (T, N-1)``;
     ``head_error, head_surface, theta_ref, cross_track, along_track, beta_sum (T,)``;
+    ``leg (T,)`` (the route leg the projection is on, a corner counting with the leg it ends;
+    0 for a line or a circle); ``los_integral (T,)`` (the integral LOS state ``e_int``, s; 0
+    without ``integral_gain``);
     ``torque_limited (T,)`` (1.0 where ``torque_limit`` clipped a control evaluation since the
     previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first).
     """
@@ -123,6 +158,8 @@ class SimulationResult:
     theta_ref: FloatArray
     cross_track: FloatArray
     along_track: FloatArray
+    leg: FloatArray
+    los_integral: FloatArray
     beta_sum: FloatArray
     torque_limited: FloatArray
     link_positions: FloatArray
@@ -141,7 +178,11 @@ class SimulationResult:
         joint and head errors (0.01 rad) and of the path (0.05 m), cross-track error at
         10/20/60/120/300 s and at the end, forward speed on the path, peak torque over every
         control evaluation, how many evaluations the torque limit clipped
-        (``clipped_evaluations`` of ``control_evaluations``), range of ``phi_o``."""
+        (``clipped_evaluations`` of ``control_evaluations``), range of ``phi_o``; for any path,
+        the first time within the band (``path_entry_time``) and the RMS cross-track error
+        from then on, the mean speed along the path over the run; the time the last waypoint
+        of an open route was passed (``last_waypoint_time``, with ``route_length``), and the
+        laps completed on a closed path (``laps``, with ``lap_length``)."""
         return json.loads(self.summary_json)
 
     def series(self) -> Dict[str, FloatArray]:
@@ -163,10 +204,13 @@ class SimulationResult:
     def load(cls, path: Union[str, os.PathLike]) -> "SimulationResult":
         """Reads a result written by :meth:`to_npz`."""
         with np.load(path, allow_pickle=False) as data:
-            missing = [name for name in (*SERIES, "scenario") if name not in data]
+            missing = [name for name in (*SERIES, "scenario") if name not in data and name not in _ADDED_SERIES]
             if missing:
                 raise ConfigError(f"{path}: not a snakepf_rs result (missing {', '.join(missing)})", "path")
-            arrays = {name: np.array(data[name]) for name in SERIES}
+            arrays = {name: np.array(data[name]) for name in SERIES if name in data}
+            # Results saved before a series existed: its value then (zeros).
+            for name in _ADDED_SERIES:
+                arrays.setdefault(name, np.zeros_like(arrays["t"]))
             summary_json = str(data["summary_json"]) if "summary_json" in data else "{}"
             summary_table = str(data["summary_table"]) if "summary_table" in data else ""
             return cls(

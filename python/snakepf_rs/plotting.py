@@ -13,7 +13,7 @@ from typing import Any, List, Optional, Sequence, Union
 import numpy as np
 import numpy.typing as npt
 
-from snakepf_rs._api import SimulationResult
+from snakepf_rs._api import SimulationResult, path_points
 from snakepf_rs._snakepf_rs import Robot
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -126,13 +126,23 @@ def head_error_figure(result: SimulationResult, path: PathLike) -> Path:
 
 
 def _desired_path(result: SimulationResult, ax: Any) -> None:
-    straight = result.scenario["controller"]["guidance"]["path"]["straight"]
-    (x0, y0), (x1, y1) = straight["from"], straight["to"]
-    direction = np.array([x1 - x0, y1 - y0]) / np.hypot(x1 - x0, y1 - y0)
+    """The path the robot was to follow, drawn from the library's geometry (arcs included):
+    a closed path once round, a line or an open route over the stretch the robot covered (and
+    the whole route), with the waypoints marked."""
+    path = result.scenario["controller"]["guidance"]["path"]
+    summary = result.summary()
     along = result.along_track
-    start, end = min(0.0, float(along.min())) - 0.5, float(along.max()) + 0.5
-    ends = np.array([x0, y0]) + np.outer([start, end], direction)
-    ax.plot(ends[:, 0], ends[:, 1], "k--", lw=1, label="desired path")
+    lap = summary.get("lap_length")
+    if lap is not None:
+        start, end = 0.0, float(lap)
+    else:
+        start = min(0.0, float(along.min())) - 0.5
+        end = max(float(summary.get("route_length") or 0.0), float(along.max())) + 0.5
+    points = path_points(result.scenario, np.linspace(start, end, 2000))
+    ax.plot(points[:, 0], points[:, 1], "k--", lw=1, label="desired path")
+    if "waypoints" in path:
+        waypoints = np.asarray(path["waypoints"]["points"], dtype=float)
+        ax.plot(waypoints[:, 0], waypoints[:, 1], "s", color="0.4", ms=4, label="waypoints")
 
 
 def path_figure(result: SimulationResult, path: PathLike, snapshots: int = 0) -> Path:
@@ -143,7 +153,13 @@ def path_figure(result: SimulationResult, path: PathLike, snapshots: int = 0) ->
     _desired_path(result, ax)
     ax.plot(result.q[:, -2], result.q[:, -1], lw=1, label="centre of mass")
     if snapshots > 0:
-        indices = np.linspace(0, len(result.t) - 1, snapshots).astype(int)
+        # On a closed path, the first lap (later laps would draw over it).
+        lap = result.summary().get("lap_length")
+        last = len(result.t) - 1
+        if lap is not None:
+            last = int(np.searchsorted(result.along_track - result.along_track[0], float(lap)))
+            last = min(last, len(result.t) - 1)
+        indices = np.linspace(0, last, snapshots).astype(int)
         colours = plt.cm.viridis(np.linspace(0, 1, snapshots))
         for number, (colour, index) in enumerate(zip(colours, indices)):
             segments = body_segments(result, int(index))

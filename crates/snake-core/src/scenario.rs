@@ -6,7 +6,7 @@
 //! (`switching = "saturation"`). Validation runs here, once, and names every field by its
 //! dotted path from the document's root.
 
-use crate::control::{Compensator, ControllerConfig, Switching};
+use crate::control::{Compensator, ControllerConfig, Path, Switching, Waypoints};
 use crate::error::SnakeError;
 use crate::params::{RobotParams, check_each, check_finite, check_positive};
 use core::marker::PhantomData;
@@ -307,6 +307,42 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
             n_links: N,
             ..RobotParams::paper()
         })
+    }
+
+    /// The `circle` preset: the paper's robot and controller, starting at rest at the origin
+    /// heading +x, 2 m outside the counter-clockwise circle of radius 3 m about `(0, 5)`; the
+    /// course preview is the distance from the centre of mass to the head, `(N − 1) l`, which
+    /// removes the steady offset the paper's law leaves on a curve (0.28 m outside here).
+    /// 1200 s: one lap and a quarter.
+    pub fn circle() -> Self {
+        let mut scenario = Self::paper();
+        scenario.initial.q[D - 1] = 0.0;
+        let guidance = &mut scenario.controller.guidance;
+        guidance.path = Path::Circle {
+            center: [0.0, 5.0],
+            radius: 3.0,
+            clockwise: false,
+        };
+        guidance.course_preview = (N - 1) as f64 * scenario.robot.half_length;
+        scenario.simulation.duration = 1200.0;
+        scenario
+    }
+
+    /// The `circuit` preset: the paper's robot round a closed 6 m × 4 m rectangle from `(0, 0)`
+    /// counter-clockwise, corners rounded to 1 m, starting at rest at `(1, −1)` heading +x
+    /// (1 m outside the first leg), with the course preview of [`Scenario::circle`]; 2000 s,
+    /// about two laps.
+    pub fn circuit() -> Self {
+        let mut scenario = Self::circle();
+        scenario.initial.q[D - 2] = 1.0;
+        scenario.initial.q[D - 1] = -1.0;
+        scenario.controller.guidance.path = Path::Waypoints {
+            points: Waypoints::from_array([[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]),
+            corner_radius: 1.0,
+            closed: true,
+        };
+        scenario.simulation.duration = 2000.0;
+        scenario
     }
 
     /// The paper's scenario on another robot: every section but `robot` at its default.

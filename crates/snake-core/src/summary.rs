@@ -32,6 +32,8 @@ pub struct Summary {
     pub mean_along_track_speed: f64,
     /// Open waypoint route: the along-track position of its last waypoint, m.
     pub route_length: Option<f64>,
+    /// Closed path: the along-track length of one lap, m.
+    pub lap_length: Option<f64>,
     /// Open waypoint route: the time the projection passed the last waypoint, s.
     pub last_waypoint_time: Option<f64>,
     /// Closed path (circle, closed route): whole laps completed from the start projection.
@@ -71,8 +73,6 @@ pub struct SummaryBuilder {
     final_along_track: f64,
     squared_cross_track: f64,
     samples_after_entry: u64,
-    lap_length: Option<f64>,
-    route_end: Option<f64>,
     started: bool,
 }
 
@@ -91,6 +91,7 @@ impl SummaryBuilder {
                 rms_cross_track_after_entry: None,
                 mean_along_track_speed: f64::NAN,
                 route_length: None,
+                lap_length: None,
                 last_waypoint_time: None,
                 laps: None,
                 cross_track_at: CROSS_TRACK_CHECKPOINTS.map(|t| (t, None)),
@@ -112,8 +113,6 @@ impl SummaryBuilder {
             final_along_track: 0.0,
             squared_cross_track: 0.0,
             samples_after_entry: 0,
-            lap_length: None,
-            route_end: None,
             started: false,
         }
     }
@@ -121,12 +120,8 @@ impl SummaryBuilder {
     /// Also reports the laps of a closed `path` and the time the last waypoint of an open
     /// route was passed.
     pub fn for_path(mut self, path: &Path) -> Self {
-        self.lap_length = path.lap_length();
-        self.route_end = path.route_end();
-        self.summary.route_length = self.route_end;
-        if self.route_end.is_none() && self.lap_length.is_some() {
-            self.summary.laps = Some(0);
-        }
+        self.summary.route_length = path.route_end();
+        self.summary.lap_length = path.lap_length();
         self
     }
 
@@ -158,7 +153,7 @@ impl SummaryBuilder {
             self.squared_cross_track += frame.cross_track * frame.cross_track;
             self.samples_after_entry += 1;
         }
-        if let Some(end) = self.route_end
+        if let Some(end) = s.route_length
             && s.last_waypoint_time.is_none()
             && frame.along_track >= end
         {
@@ -199,9 +194,9 @@ impl SummaryBuilder {
                 self.squared_cross_track / self.samples_after_entry as f64,
             ));
         }
-        if let (Some(lap), Some(_)) = (self.lap_length, s.laps) {
-            s.laps = Some(libm::floor(travelled.max(0.0) / lap) as u64);
-        }
+        s.laps = s
+            .lap_length
+            .map(|lap| libm::floor(travelled.max(0.0) / lap) as u64);
         s
     }
 }

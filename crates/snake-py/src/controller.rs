@@ -8,7 +8,10 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
-use snakepf::{Compensator, ControlMode, ControlOutput, Controller as CoreController, Integrator};
+use snakepf::{
+    Compensator, ControlMode, ControlOutput, Controller as CoreController, ControllerState,
+    Integrator, PathProgress,
+};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
@@ -71,7 +74,14 @@ pub(crate) fn output_dict<'py, const J: usize>(
     d.set_item("theta_ref_dot", out.heading.theta_dot)?;
     d.set_item("theta_ref_ddot", out.heading.theta_ddot)?;
     d.set_item("cross_track", out.heading.frame.cross_track)?;
-    d.set_item("along_track", out.heading.frame.along_track)?;
+    let frame = &out.heading.frame;
+    d.set_item("along_track", frame.along_track)?;
+    d.set_item("along_track_rate", frame.along_track_rate)?;
+    d.set_item("course", frame.course)?;
+    d.set_item("curvature", frame.curvature)?;
+    d.set_item("leg", frame.progress.leg())?;
+    d.set_item("los_integral", out.los_integral)?;
+    d.set_item("los_integral_rate", out.heading.integral_rate)?;
     d.set_item("head_error", out.head_error)?;
     d.set_item("head_error_rate", out.head_error_rate)?;
     d.set_item("head_surface", out.head_surface)?;
@@ -84,6 +94,16 @@ pub(crate) fn output_dict<'py, const J: usize>(
 
 /// What `__reduce__` returns: the class, its constructor's arguments, and the state.
 pub(crate) type Reduced<'py, A, S> = (Bound<'py, PyAny>, A, S);
+
+/// The tracked projection as plain numbers: `(piece, piece_start, piece_course, along_track)`.
+type Progress = (usize, f64, f64, f64);
+
+/// The pickled state: `(φ_o, φ̇_o, e_int, progress or None)`.
+type PickledState = (f64, f64, f64, Option<Progress>);
+
+fn progress_tuple(p: &PathProgress) -> Progress {
+    (p.piece, p.piece_start, p.piece_course, p.along_track)
+}
 
 /// The controller, its default period, and the complete scenario (JSON text, for pickling).
 type Built<C> = (C, f64, String);
@@ -120,6 +140,12 @@ pub(crate) struct Controller {
     scenario: String,
 }
 
+impl Controller {
+    fn state(&self) -> ControllerState {
+        with_sized!(&self.inner, AnyController, controller => *controller.state())
+    }
+}
+
 #[pymethods]
 impl Controller {
     #[new]
@@ -145,19 +171,46 @@ impl Controller {
         })
     }
 
-    /// Pickling and `copy.deepcopy`: the scenario, then the compensator state.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, (String,), (f64, f64)>> {
+    /// Pickling and `copy.deepcopy`: the scenario, then the state (compensator, integral LOS
+    /// state, tracked projection on the path).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, (String,), PickledState>> {
         let this = slf.borrow();
+        let state = this.state();
+        let c = state.compensator;
         Ok((
             slf.get_type().into_any(),
             (this.scenario.clone(),),
-            this.compensator(),
+            (
+                c.phi_o,
+                c.phi_o_dot,
+                state.los_integral,
+                state.progress.as_ref().map(progress_tuple),
+            ),
         ))
     }
 
-    /// Restores the compensator state `(φ_o, φ̇_o)` (pickling).
-    fn __setstate__(&mut self, state: (f64, f64)) -> PyResult<()> {
-        self.reset(state.0, state.1)
+    /// Restores the state (pickling): `(φ_o, φ̇_o, e_int, progress)`, or `(φ_o, φ̇_o)` from a
+    /// pickle of an earlier version.
+    fn __setstate__(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (phi_o, phi_o_dot, los_integral, progress) = match state.extract::<(f64, f64)>() {
+            Ok((phi_o, phi_o_dot)) => (phi_o, phi_o_dot, 0.0, None),
+            Err(_) => state.extract::<PickledState>()?,
+        };
+        let state = ControllerState {
+            compensator: Compensator { phi_o, phi_o_dot },
+            los_integral,
+            progress: progress.map(|(piece, piece_start, piece_course, along_track)| {
+                PathProgress {
+                    piece,
+                    piece_start,
+                    piece_course,
+                    along_track,
+                }
+            }),
+        };
+        with_sized!(&mut self.inner, AnyController, controller => {
+            controller.set_state(state).map_err(to_py_err)
+        })
     }
 
     /// Number of links `N`.
@@ -173,22 +226,46 @@ impl Controller {
     /// The compensator state `(φ_o, φ̇_o)`.
     #[getter]
     fn compensator(&self) -> (f64, f64) {
-        let c = with_sized!(&self.inner, AnyController, controller => controller.compensator());
+        let c = self.state().compensator;
         (c.phi_o, c.phi_o_dot)
     }
 
-    /// Sets the compensator state `(φ_o, φ̇_o)` (default zero).
-    #[pyo3(signature = (phi_o = 0.0, phi_o_dot = 0.0))]
-    fn reset(&mut self, phi_o: f64, phi_o_dot: f64) -> PyResult<()> {
-        let compensator = Compensator { phi_o, phi_o_dot };
+    /// The integral LOS state `e_int`, s (0 without `controller.guidance.integral_gain`).
+    #[getter]
+    fn los_integral(&self) -> f64 {
+        self.state().los_integral
+    }
+
+    /// The tracked projection on the path, as a dict (`piece`, `leg`, `along_track`,
+    /// `piece_start`, `piece_course`), or `None` before the first step after a reset (the next
+    /// step searches the whole path for the nearest point).
+    #[getter]
+    fn progress<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.state()
+            .progress
+            .map(|p| {
+                let d = PyDict::new(py);
+                d.set_item("piece", p.piece)?;
+                d.set_item("leg", p.leg())?;
+                d.set_item("along_track", p.along_track)?;
+                d.set_item("piece_start", p.piece_start)?;
+                d.set_item("piece_course", p.piece_course)?;
+                Ok(d)
+            })
+            .transpose()
+    }
+
+    /// Starts the controller afresh: the compensator state `(φ_o, φ̇_o)` (default zero), the
+    /// integral LOS state `e_int` (default zero), and no projection on the path yet.
+    #[pyo3(signature = (phi_o = 0.0, phi_o_dot = 0.0, los_integral = 0.0))]
+    fn reset(&mut self, phi_o: f64, phi_o_dot: f64, los_integral: f64) -> PyResult<()> {
+        let state = ControllerState {
+            compensator: Compensator { phi_o, phi_o_dot },
+            los_integral,
+            progress: None,
+        };
         with_sized!(&mut self.inner, AnyController, controller => {
-            *controller = CoreController::new(
-                *controller.nominal_model().params(),
-                *controller.config(),
-                compensator,
-            )
-            .map_err(to_py_err)?;
-            Ok(())
+            controller.set_state(state).map_err(to_py_err)
         })
     }
 

@@ -24,8 +24,8 @@ mod _snakepf_rs {
     use super::robot::{Robot, rollout, step};
     #[pymodule_export]
     use super::scenario::{
-        paper_scenario_json, scenario_schema_json, scenario_to_toml_text, scenario_toml_to_json,
-        validate_scenario_json,
+        paper_scenario_json, path_points, preset_scenario_json, scenario_schema_json,
+        scenario_to_toml_text, scenario_toml_to_json, validate_scenario_json,
     };
     #[pymodule_export]
     use super::simulation::{simulate_batch_raw, simulate_raw};

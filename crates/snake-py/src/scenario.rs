@@ -150,15 +150,69 @@ fn json_to_toml<const N: usize, const J: usize, const D: usize>(value: Value) ->
     scenario_to_toml(&parse::<N, J, D>(value)?).map_err(scenario_err)
 }
 
-fn paper<const N: usize, const J: usize, const D: usize>() -> PyResult<String> {
-    scenario_to_json(&Scenario::<N, J, D>::paper()).map_err(scenario_err)
+/// The names of the preset scenarios.
+const PRESETS: [&str; 3] = ["paper", "circle", "circuit"];
+
+fn preset<const N: usize, const J: usize, const D: usize>(name: &str) -> PyResult<String> {
+    let scenario = match name {
+        "paper" => Scenario::<N, J, D>::paper(),
+        "circle" => Scenario::circle(),
+        "circuit" => Scenario::circuit(),
+        _ => {
+            return Err(config_err(
+                "name",
+                format!("unknown preset {name:?}: the presets are {PRESETS:?}"),
+            ));
+        }
+    };
+    scenario_to_json(&scenario).map_err(scenario_err)
 }
 
 /// The paper's scenario for `n_links` links, as JSON text.
 #[pyfunction]
 #[pyo3(signature = (n_links = LinkCount(4)), text_signature = "(n_links=4)")]
 pub(crate) fn paper_scenario_json(n_links: LinkCount) -> PyResult<String> {
-    dispatch!(n_links.0, paper())
+    dispatch!(n_links.0, preset("paper"))
+}
+
+/// A preset scenario (`"paper"`, `"circle"`, `"circuit"`) for `n_links` links, as JSON text.
+#[pyfunction]
+#[pyo3(signature = (name, n_links = LinkCount(4)), text_signature = "(name, n_links=4)")]
+pub(crate) fn preset_scenario_json(name: &str, n_links: LinkCount) -> PyResult<String> {
+    dispatch!(n_links.0, preset(name))
+}
+
+fn sample_path<const N: usize, const J: usize, const D: usize>(
+    value: Value,
+    along_track: &[f64],
+) -> PyResult<Vec<[f64; 2]>> {
+    let path = parse::<N, J, D>(value)?.controller.guidance.path;
+    Ok(along_track
+        .iter()
+        .map(|&s| {
+            let p = path.point_at(s);
+            [p.x, p.y]
+        })
+        .collect())
+}
+
+/// The points of a scenario's path at the along-track positions `along_track` (m), shape
+/// `(M, 2)`: for drawing the path, its arcs included.
+#[pyfunction]
+pub(crate) fn path_points<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    along_track: Vec<f64>,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    if let Some(bad) = along_track.iter().find(|s| !s.is_finite()) {
+        return Err(config_err(
+            "along_track",
+            format!("`along_track` contains a non-finite value ({bad})"),
+        ));
+    }
+    let points = with_scenario!(scenario, sample_path(&along_track))?;
+    let array = numpy::ndarray::Array2::from_shape_fn((points.len(), 2), |(i, j)| points[i][j]);
+    Ok(numpy::IntoPyArray::into_pyarray(array, py))
 }
 
 /// Validates a scenario (dict or JSON text); returns it complete (every default filled in) as

@@ -108,6 +108,14 @@ fn series<const N: usize, const J: usize, const D: usize>(
             "along_track",
             column(s, |x| x.output.heading.frame.along_track).into_dyn(),
         ),
+        (
+            "leg",
+            column(s, |x| x.output.heading.frame.progress.leg() as f64).into_dyn(),
+        ),
+        (
+            "los_integral",
+            column(s, |x| x.state.los_integral.unwrap_or(0.0)).into_dyn(),
+        ),
         ("beta_sum", column(s, |x| x.output.beta_sum).into_dyn()),
         (
             "torque_limited",

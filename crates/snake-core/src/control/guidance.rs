@@ -32,6 +32,14 @@ pub struct Guidance {
     /// the plain law leaves on a curve, slowly at this robot's speed. Default 0: the paper's
     /// law, no integral state.
     pub integral_gain: f64,
+    /// Course preview `L`, m, `>= 0`: steer by the path's course `L` m ahead of the
+    /// projection, `θ_ref = χ(s* + L) − arctan(…)`, with `χ̇ = κ(s* + L) ṡ*`. On a curve the
+    /// plain law (`L = 0`) leaves the centre of mass outside the path, by about
+    /// `Δ · tan(L_head/R)` with `L_head` the distance from the centre of mass to the head: the
+    /// head, which the compensator steers, is that far ahead on the curve. `L = L_head`
+    /// (`(N − 1) l`, 0.3 m for the paper's robot) removes most of the offset at once.
+    /// Default 0: the paper's law.
+    pub course_preview: f64,
 }
 
 impl Default for Guidance {
@@ -70,6 +78,7 @@ impl Guidance {
             look_ahead: 3.0,
             path: Path::x_axis(),
             integral_gain: 0.0,
+            course_preview: 0.0,
         }
     }
 
@@ -77,6 +86,7 @@ impl Guidance {
     pub fn validate(&self) -> Result<(), SnakeError> {
         check_positive("controller.guidance.look_ahead", self.look_ahead)?;
         check_non_negative("controller.guidance.integral_gain", self.integral_gain)?;
+        check_non_negative("controller.guidance.course_preview", self.course_preview)?;
         self.path.validate()
     }
 
@@ -89,6 +99,16 @@ impl Guidance {
     /// With `u = (e + σe_int)/Δ` and `w = 1/(1 + u²)`: `θ̇_ref = χ̇ − u̇w`,
     /// `θ̈_ref = χ̈ − (üw − 2uu̇²w²)`; `ė_int = ew/Δ`, `ë_int = (ėw + eẇ)/Δ`, `ẇ = −2uu̇w²`.
     pub fn heading(&self, frame: PathFrame, integral: f64) -> HeadingReference {
+        let (course, course_rate, course_accel) = if self.course_preview > 0.0 {
+            let (course, curvature) = self.path.course_ahead(&frame.progress, self.course_preview);
+            (
+                course,
+                curvature * frame.along_track_rate,
+                curvature * frame.along_track_accel,
+            )
+        } else {
+            (frame.course, frame.course_rate, frame.course_accel)
+        };
         let delta = self.look_ahead;
         let sigma = self.integral_gain;
         let (e, e_dot, e_ddot) = (
@@ -113,9 +133,9 @@ impl Guidance {
             integral_rate = 0.0;
         }
         HeadingReference {
-            theta: frame.course - libm::atan(u),
-            theta_dot: frame.course_rate - u_dot * w,
-            theta_ddot: frame.course_accel - (u_ddot * w - 2.0 * u * u_dot * u_dot * w * w),
+            theta: course - libm::atan(u),
+            theta_dot: course_rate - u_dot * w,
+            theta_ddot: course_accel - (u_ddot * w - 2.0 * u * u_dot * u_dot * w * w),
             integral_rate,
             frame,
         }

@@ -21,10 +21,12 @@ use serde::{Deserialize, Serialize};
 /// Most points a waypoint route may have (the route is stored inline, without allocation).
 pub const MAX_WAYPOINTS: usize = 64;
 
-/// Within this fraction of its radius from an arc's centre (where the projection on the arc is
-/// not defined and the course rates grow like `1/ρ`) the frame is that of the tangent line at
-/// the last tracked projection: the controller never divides by zero.
-pub const CENTRE_FRACTION: f64 = 1e-6;
+/// Within this fraction of its radius from an arc's centre the frame is that of the tangent
+/// line at the last tracked projection (course held, no course rates): there the projection is
+/// ill-defined (at the centre) or spins fast (its rates grow like `1/ρ`, `1 − κe = ρ/R`), and
+/// a robot would be asked to turn faster than it can. The controller never divides by zero,
+/// and the reference stays bounded; leaving the disc, the course switches to the arc's.
+pub const CENTRE_FRACTION: f64 = 0.1;
 
 /// A desired path in the plane. The guidance law only asks a path for the robot's
 /// [`PathFrame`].
@@ -100,6 +102,18 @@ impl Waypoints {
             xy,
             len: points.len(),
         })
+    }
+
+    /// The route through the `M` points (checked at compile time: `M <= MAX_WAYPOINTS`).
+    pub const fn from_array<const M: usize>(points: [[f64; 2]; M]) -> Self {
+        const { assert!(M <= MAX_WAYPOINTS, "too many waypoints") };
+        let mut xy = [[0.0; 2]; MAX_WAYPOINTS];
+        let mut i = 0;
+        while i < M {
+            xy[i] = points[i];
+            i += 1;
+        }
+        Self { xy, len: M }
     }
 
     /// The points, m.
@@ -194,6 +208,8 @@ pub struct PathFrame {
     pub along_track: f64,
     /// `ṡ* = t·ṗ / (1 − κe)`, m/s.
     pub along_track_rate: f64,
+    /// `s̈*`, m/s².
+    pub along_track_accel: f64,
     /// The path's course angle `χ` at the projection, rad, unwrapped: continuous over laps.
     pub course: f64,
     /// `χ̇ = κ ṡ*`, rad/s (zero on a straight piece).
@@ -303,6 +319,7 @@ impl Path {
                     cross_track_accel: normal.dot(p_ddot),
                     along_track,
                     along_track_rate: tangent.dot(p_dot),
+                    along_track_accel: tangent.dot(p_ddot),
                     course,
                     course_rate: 0.0,
                     course_accel: 0.0,
@@ -343,6 +360,53 @@ impl Path {
                 corner_radius,
                 closed,
             } => Route::new(&points, corner_radius, closed).frame(progress, p, p_dot, p_ddot),
+        }
+    }
+
+    /// The course `χ(s* + distance)` (rad, unwrapped) and the curvature there (1/m):
+    /// `distance >= 0` m further along the path than the projection `progress`.
+    pub fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
+        match *self {
+            Self::Straight { .. } => (progress.piece_course, 0.0),
+            Self::Circle {
+                radius, clockwise, ..
+            } => {
+                let turn = if clockwise { -1.0 } else { 1.0 };
+                let beta = (progress.along_track + distance) / radius;
+                (turn * (FRAC_PI_2 + beta), turn / radius)
+            }
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).course_ahead(progress, distance),
+        }
+    }
+
+    /// The point of the path at along-track position `along` (m; closed paths repeat every
+    /// lap, open routes and lines extend beyond their ends): for drawing the path.
+    pub fn point_at(&self, along: f64) -> Vector2<f64> {
+        match *self {
+            Self::Straight { from, to } => {
+                let direction = Vector2::new(to[0] - from[0], to[1] - from[1]);
+                Vector2::new(from[0], from[1]) + direction * (along / direction.norm())
+            }
+            Self::Circle {
+                center,
+                radius,
+                clockwise,
+            } => {
+                let angle = if clockwise { -along } else { along } / radius;
+                Vector2::new(
+                    center[0] + radius * libm::cos(angle),
+                    center[1] + radius * libm::sin(angle),
+                )
+            }
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).point_at(along),
         }
     }
 
@@ -402,6 +466,14 @@ struct Arc {
 }
 
 impl Arc {
+    /// The point `point` of the arc's circle turned by `angle` (rad, counter-clockwise) about
+    /// the centre.
+    fn rotated(&self, point: &Vector2<f64>, angle: f64) -> Vector2<f64> {
+        let a = point - self.centre;
+        let (s, c) = (libm::sin(angle), libm::cos(angle));
+        self.centre + Vector2::new(c * a.x - s * a.y, s * a.x + c * a.y)
+    }
+
     /// The frame at angle `beta` travelled along the arc from the start of the piece
     /// (`start.piece_start`, `start.piece_course`). `held` is the angle of the last tracked
     /// projection, used where the projection is not defined (near the centre).
@@ -428,6 +500,7 @@ impl Arc {
                 cross_track_accel: normal.dot(p_ddot),
                 along_track,
                 along_track_rate: 0.0,
+                along_track_accel: 0.0,
                 course,
                 course_rate: 0.0,
                 course_accel: 0.0,
@@ -451,6 +524,7 @@ impl Arc {
             cross_track_accel: -d * rho_ddot,
             along_track,
             along_track_rate: d * self.radius * phi_dot,
+            along_track_accel: d * self.radius * phi_ddot,
             course: start.piece_course + d * beta,
             course_rate: phi_dot,
             course_accel: phi_ddot,
@@ -714,6 +788,7 @@ impl<'a> Route<'a> {
                     cross_track_accel: normal.dot(p_ddot),
                     along_track: at.along_track,
                     along_track_rate: direction.dot(p_dot),
+                    along_track_accel: direction.dot(p_ddot),
                     course: at.piece_course,
                     course_rate: 0.0,
                     course_accel: 0.0,
@@ -737,6 +812,52 @@ impl<'a> Route<'a> {
     fn piece_point(&self, at: &PathProgress) -> Vector2<f64> {
         match self.piece(at.piece) {
             Piece::Line { start, .. } | Piece::Corner { start, .. } => start,
+        }
+    }
+
+    fn point_at(&self, along: f64) -> Vector2<f64> {
+        let mut local = if self.closed {
+            let lap = self.length_to(self.pieces());
+            along - lap * libm::floor(along / lap)
+        } else {
+            along
+        };
+        let mut k = 0;
+        while local > self.piece(k).length() && !self.extends_forward(k) {
+            local -= self.piece(k).length();
+            k += 1;
+        }
+        match self.piece(k) {
+            Piece::Line {
+                start, direction, ..
+            } => start + direction * local,
+            Piece::Corner { arc, start, .. } => {
+                arc.rotated(&start, arc.turn * local / arc.radius.max(f64::MIN_POSITIVE))
+            }
+        }
+    }
+
+    fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
+        let mut at = *progress;
+        let mut local = progress.along_track - progress.piece_start + distance;
+        // At most one lap ahead, however far `distance` reaches.
+        for _ in 0..=self.pieces() {
+            let length = self.piece(at.piece).length();
+            if local <= length {
+                break;
+            }
+            let before = at.piece_start;
+            if !self.forward(&mut at) {
+                break;
+            }
+            local -= at.piece_start - before;
+        }
+        match self.piece(at.piece) {
+            Piece::Corner { arc, .. } if arc.radius > 0.0 => (
+                at.piece_course + arc.turn * local / arc.radius,
+                arc.turn / arc.radius,
+            ),
+            _ => (at.piece_course, 0.0),
         }
     }
 
@@ -787,18 +908,11 @@ impl<'a> Route<'a> {
                 if (0.0..=length).contains(&local) {
                     libm::fabs((p - arc.centre).norm() - arc.radius)
                 } else {
-                    let end = self.piece_end(&arc, &start, angle);
+                    let end = arc.rotated(&start, angle);
                     (p - start).norm().min((p - end).norm())
                 }
             }
         }
-    }
-
-    /// The end point of a corner's arc.
-    fn piece_end(&self, arc: &Arc, start: &Vector2<f64>, angle: f64) -> Vector2<f64> {
-        let a = start - arc.centre;
-        let (s, c) = (libm::sin(angle), libm::cos(angle));
-        arc.centre + Vector2::new(c * a.x - s * a.y, s * a.x + c * a.y)
     }
 
     fn validate(&self) -> Result<(), SnakeError> {
