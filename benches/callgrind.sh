@@ -11,7 +11,7 @@ binary=$(ls -t target/release/deps/instructions-* | grep -v '\.d$' | head -n 1)
 out=$(mktemp)
 valgrind --tool=callgrind --callgrind-out-file="$out" "$binary" --count >/dev/null 2>&1
 ours=$(
-  callgrind_annotate --inclusive=yes "$out" 2>/dev/null \
+  callgrind_annotate --inclusive=yes --threshold=100 "$out" 2>/dev/null \
     | grep -E 'instructions::count_[a-z_0-9]+_n[0-9]+ ' \
     | sed -E 's/^ *([0-9,]+) .*count_([a-z_0-9]+)_n([0-9]+) .*/\2 \3 \1/' \
     | sort -k1,1 -k2,2n \

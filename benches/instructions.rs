@@ -117,7 +117,11 @@ macro_rules! entry_points {
         $(
             #[inline(never)]
             fn $name() {
+                // Work after the call keeps it a call (a tail jump would hide this entry
+                // point from the profile).
+                let marker = black_box(0u8);
                 $operation::<$n, $j, $d>();
+                black_box(marker);
             }
         )*
         fn run_all() {

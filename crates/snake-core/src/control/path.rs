@@ -288,7 +288,11 @@ impl Path {
                 points,
                 corner_radius,
                 closed,
-            } => Route::new(&points, corner_radius, closed).track(progress, p),
+            } => {
+                Route::new(&points, corner_radius, closed)
+                    .track(progress, p)
+                    .0
+            }
             _ => {
                 let zero = Vector2::zeros();
                 self.frame(progress, p, &zero, &zero).progress
@@ -640,19 +644,28 @@ impl<'a> Route<'a> {
         (delta / length, length)
     }
 
-    /// The turn `α` at point `i` (rad, left positive) and `tan(|α|/2)`.
+    /// `(sin α, cos α)` of the turn `α` at point `i` (left positive).
     fn corner_turn(&self, i: usize) -> (f64, f64) {
         let j_in = (i + self.legs() - 1) % self.legs();
         let (u_in, _) = self.segment(j_in);
         let (u_out, _) = self.segment(i % self.legs());
-        let (sin, cos) = (cross(&u_in, &u_out), u_in.dot(&u_out));
-        (libm::atan2(sin, cos), libm::fabs(sin) / (1.0 + cos))
+        (cross(&u_in, &u_out), u_in.dot(&u_out))
+    }
+
+    /// `tan(|α|/2)` of the turn at point `i` (0 where the route has no corner).
+    fn half_turn_tangent(&self, i: usize) -> f64 {
+        if self.has_corner(i) {
+            let (sin, cos) = self.corner_turn(i);
+            libm::fabs(sin) / (1.0 + cos)
+        } else {
+            0.0
+        }
     }
 
     /// How far the arc at point `i` reaches along each leg from the point, m.
     fn tangent_length(&self, i: usize) -> f64 {
-        if self.has_corner(i) && self.radius > 0.0 {
-            self.radius * self.corner_turn(i).1
+        if self.radius > 0.0 {
+            self.radius * self.half_turn_tangent(i)
         } else {
             0.0
         }
@@ -670,7 +683,8 @@ impl<'a> Route<'a> {
             }
         } else {
             let i = j + 1;
-            let (angle, half_tan) = self.corner_turn(i);
+            let (sin, cos) = self.corner_turn(i);
+            let (angle, half_tan) = (libm::atan2(sin, cos), libm::fabs(sin) / (1.0 + cos));
             let (u_in, _) = self.segment(j);
             let radius = self.radius;
             let start = self.point(i) - u_in * (radius * half_tan);
@@ -742,32 +756,36 @@ impl<'a> Route<'a> {
     /// projection runs past the end, back to the previous one while it falls before the
     /// start and the previous piece still holds it (so a sharp corner's outside, beyond both
     /// legs, belongs to the leg after it: no chattering). At most one lap of moves.
-    fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
+    /// Returns the projection and its piece.
+    fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> (PathProgress, Piece) {
         let mut at = *progress;
         if !self.resting(at.piece) {
             self.forward(&mut at);
         }
+        let mut piece = self.piece(at.piece);
+        let mut local = piece.local(p);
         for _ in 0..=self.pieces() {
-            let piece = self.piece(at.piece);
-            let local = piece.local(p);
             if local > piece.length() {
                 if self.forward(&mut at) {
+                    piece = self.piece(at.piece);
+                    local = piece.local(p);
                     continue;
                 }
             } else if local < 0.0 {
                 let mut previous = at;
                 if self.backward(&mut previous) {
                     let before = self.piece(previous.piece);
-                    if before.local(p) < before.length() {
-                        at = previous;
+                    let before_local = before.local(p);
+                    if before_local < before.length() {
+                        (at, piece, local) = (previous, before, before_local);
                         continue;
                     }
                 }
             }
             break;
         }
-        at.along_track = at.piece_start + self.piece(at.piece).local(p);
-        at
+        at.along_track = at.piece_start + local;
+        (at, piece)
     }
 
     fn frame(
@@ -777,11 +795,13 @@ impl<'a> Route<'a> {
         p_dot: &Vector2<f64>,
         p_ddot: &Vector2<f64>,
     ) -> PathFrame {
-        let at = self.track(progress, p);
-        match self.piece(at.piece) {
-            Piece::Line { direction, .. } => {
+        let (at, piece) = self.track(progress, p);
+        match piece {
+            Piece::Line {
+                start, direction, ..
+            } => {
                 let normal = left_normal(&direction);
-                let offset = p - self.piece_point(&at);
+                let offset = p - start;
                 PathFrame {
                     cross_track: normal.dot(&offset),
                     cross_track_rate: normal.dot(p_dot),
@@ -805,13 +825,6 @@ impl<'a> Route<'a> {
                 };
                 arc.frame(&at, beta, held, p, p_dot, p_ddot)
             }
-        }
-    }
-
-    /// The start point of the tracked piece.
-    fn piece_point(&self, at: &PathProgress) -> Vector2<f64> {
-        match self.piece(at.piece) {
-            Piece::Line { start, .. } | Piece::Corner { start, .. } => start,
         }
     }
 
@@ -956,7 +969,8 @@ impl<'a> Route<'a> {
             }
         }
         for i in (0..self.points.len()).filter(|&i| self.has_corner(i)) {
-            let (angle, _) = self.corner_turn(i);
+            let (sin, cos) = self.corner_turn(i);
+            let angle = libm::atan2(sin, cos);
             if angle.is_nan() || libm::fabs(angle) >= PI * (1.0 - 1e-9) {
                 return Err(SnakeError::invalid_entry(
                     POINTS,
@@ -970,14 +984,7 @@ impl<'a> Route<'a> {
         let mut largest = f64::INFINITY;
         let mut tightest = 0;
         for j in 0..self.legs() {
-            let per_radius = |i| {
-                if self.has_corner(i) {
-                    self.corner_turn(i).1
-                } else {
-                    0.0
-                }
-            };
-            let demand = per_radius(j) + per_radius(j + 1);
+            let demand = self.half_turn_tangent(j) + self.half_turn_tangent(j + 1);
             let (_, length) = self.segment(j);
             if demand > 0.0 && length / demand < largest {
                 largest = length / demand;
