@@ -13,14 +13,14 @@ use std::thread;
 fn steady_offset(
     radius: f64,
     look_ahead: f64,
-    integral_gain: f64,
-    course_preview: f64,
+    (integral_gain, integral_limit, course_preview): (f64, Option<f64>, f64),
     duration: f64,
 ) -> (f64, f64) {
     let mut scenario = Scenario::<4, 3, 6>::paper();
     scenario.initial.q[5] = 0.0;
     scenario.controller.guidance.look_ahead = look_ahead;
     scenario.controller.guidance.integral_gain = integral_gain;
+    scenario.controller.guidance.integral_limit = integral_limit;
     scenario.controller.guidance.course_preview = course_preview;
     scenario.controller.guidance.path = Path::Circle {
         center: [0.0, radius + 2.0],
@@ -55,7 +55,7 @@ fn parallel<T: Send + 'static>(jobs: Vec<Box<dyn FnOnce() -> T + Send>>) -> Vec<
 }
 
 /// Prints the offset over radius × look-ahead for one guidance setting.
-fn offset_table(title: &str, integral_gain: f64, course_preview: f64) {
+fn offset_table(title: &str, course_preview: f64) {
     let radii = [2.0, 3.0, 5.0, 10.0];
     let look_aheads = [1.5, 3.0, 6.0];
     println!("{title}: steady offset, m (mean e over 800-1000 s ± largest deviation; - = outside)");
@@ -63,7 +63,7 @@ fn offset_table(title: &str, integral_gain: f64, course_preview: f64) {
         .iter()
         .flat_map(|&r| {
             look_aheads.iter().map(move |&d| {
-                Box::new(move || steady_offset(r, d, integral_gain, course_preview, 1000.0))
+                Box::new(move || steady_offset(r, d, (0.0, None, course_preview), 1000.0))
                     as Box<dyn FnOnce() -> _ + Send>
             })
         })
@@ -86,27 +86,31 @@ fn offset_table(title: &str, integral_gain: f64, course_preview: f64) {
 }
 
 fn main() {
-    offset_table("plain LOS (the paper's law)", 0.0, 0.0);
-    offset_table("course preview L = 0.3 m (CM to head)", 0.0, 0.3);
+    offset_table("plain LOS (the paper's law)", 0.0);
+    offset_table("course preview L = 0.3 m (CM to head)", 0.3);
     println!(
         "integral LOS on R = 3 m, Delta = 3 m: offset (mean e over the last 200 s) by duration"
     );
+    // (name, (integral gain, integral limit, course preview)).
     let settings = [
-        ("plain", 0.0, 0.0),
-        ("ILOS 0.05", 0.05, 0.0),
-        ("ILOS 0.1", 0.1, 0.0),
-        ("ILOS 0.3", 0.3, 0.0),
-        ("ILOS 1", 1.0, 0.0),
-        ("preview 0.3", 0.0, 0.3),
-        ("preview+ILOS 0.02", 0.02, 0.3),
-        ("preview+ILOS 0.05", 0.05, 0.3),
+        ("plain", (0.0, None, 0.0)),
+        ("ILOS 0.05", (0.05, None, 0.0)),
+        ("ILOS 0.1", (0.1, None, 0.0)),
+        ("ILOS 0.3", (0.3, None, 0.0)),
+        ("ILOS 1", (1.0, None, 0.0)),
+        ("ILOS 0.05 limit 0.4", (0.05, Some(0.4), 0.0)),
+        ("ILOS 0.1 limit 0.4", (0.1, Some(0.4), 0.0)),
+        ("ILOS 0.3 limit 0.4", (0.3, Some(0.4), 0.0)),
+        ("preview 0.3", (0.0, None, 0.3)),
+        ("preview+ILOS 0.05", (0.05, None, 0.3)),
     ];
     let durations = [600.0, 1200.0, 2400.0];
     let jobs = settings
         .iter()
-        .flat_map(|&(_, g, l)| {
+        .flat_map(|&(_, guidance)| {
             durations.iter().map(move |&t| {
-                Box::new(move || steady_offset(3.0, 3.0, g, l, t)) as Box<dyn FnOnce() -> _ + Send>
+                Box::new(move || steady_offset(3.0, 3.0, guidance, t))
+                    as Box<dyn FnOnce() -> _ + Send>
             })
         })
         .collect();
@@ -116,7 +120,7 @@ fn main() {
         print!("{:>18}", format!("{t} s"));
     }
     println!();
-    for (i, (name, _, _)) in settings.iter().enumerate() {
+    for (i, (name, _)) in settings.iter().enumerate() {
         print!("{name:>20}");
         for j in 0..durations.len() {
             let (mean, spread) = results[i * durations.len() + j];

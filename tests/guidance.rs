@@ -109,3 +109,71 @@ fn heading_rates_match_finite_differences() {
         assert!((now.frame.cross_track_rate - e_dot).abs() < 1e-9);
     }
 }
+
+/// Integral LOS and the course preview on a circle: `θ̇_ref`, `θ̈_ref` and `ė_int` against
+/// finite differences, with `e_int(t)` integrated along the motion.
+#[test]
+fn integral_and_preview_rates_match_finite_differences() {
+    let guidance = Guidance {
+        look_ahead: 2.0,
+        path: Path::Circle {
+            center: [0.0, 4.0],
+            radius: 3.0,
+            clockwise: false,
+        },
+        integral_gain: 0.3,
+        integral_limit: None,
+        course_preview: 0.3,
+    };
+    let (p0, v, a) = (
+        Vector2::new(0.5, -0.5),
+        Vector2::new(0.3, 0.1),
+        Vector2::new(-0.02, 0.04),
+    );
+    let path = guidance.path;
+    let frame = |t: f64| {
+        let p = p0 + v * t + a * (0.5 * t * t);
+        path.frame(&path.locate(&p), &p, &(v + a * t), &a)
+    };
+    // e_int(t) by RK4 from e_int(0) = 0.4, in steps of 1e-3 s.
+    let integral_at = |t: f64| {
+        let steps = (t / 1e-3).round().max(1.0) as usize;
+        let h = t / steps as f64;
+        let rate = |s: f64, i: f64| guidance.heading(frame(s), i).integral_rate;
+        (0..steps).fold(0.4, |i, k| {
+            let s = k as f64 * h;
+            let k1 = rate(s, i);
+            let k2 = rate(s + h / 2.0, i + h / 2.0 * k1);
+            let k3 = rate(s + h / 2.0, i + h / 2.0 * k2);
+            let k4 = rate(s + h, i + h * k3);
+            i + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        })
+    };
+    let at = |t: f64| guidance.heading(frame(t), integral_at(t));
+    let h = 1e-3;
+    for t in [1.0, 4.0] {
+        let now = at(t);
+        let (before, after) = (at(t - h), at(t + h));
+        let theta_dot = (after.theta - before.theta) / (2.0 * h);
+        let theta_ddot = (after.theta_dot - before.theta_dot) / (2.0 * h);
+        let integral_rate = (integral_at(t + h) - integral_at(t - h)) / (2.0 * h);
+        assert!(
+            (now.theta_dot - theta_dot).abs() < 1e-6,
+            "{t}: {} vs {theta_dot}",
+            now.theta_dot
+        );
+        assert!(
+            (now.theta_ddot - theta_ddot).abs() < 1e-6,
+            "{t}: {} vs {theta_ddot}",
+            now.theta_ddot
+        );
+        assert!((now.integral_rate - integral_rate).abs() < 1e-8, "{t}");
+        // The preview turns the course by L/R ahead on the circle.
+        assert!(
+            (now.theta - (now.frame.course + 0.3 / 3.0)
+                + (frame(t).cross_track + 0.3 * integral_at(t)).atan2(2.0))
+            .abs()
+                < 1e-12
+        );
+    }
+}

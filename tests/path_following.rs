@@ -149,6 +149,30 @@ fn integral_los_reduces_the_offset_slowly() {
 }
 
 #[test]
+fn anti_windup_lets_integral_los_converge_sooner() {
+    // The same law with its integral term limited to 0.4 m: within a centimetre by 1000 s.
+    let mut scenario = paper_law_on_the_circle(1200.0);
+    scenario.controller.guidance.integral_gain = 0.1;
+    scenario.controller.guidance.integral_limit = Some(0.4);
+    let result = run(&scenario);
+    result.outcome.unwrap();
+    let (mean, spread) = steady_offset(&result.samples, 1000.0);
+    assert!(
+        mean.abs() < 0.01 && spread < 0.015,
+        "offset {mean} ± {spread}"
+    );
+    let largest = result
+        .samples
+        .iter()
+        .map(|s| (0.1 * s.state.los_integral.unwrap()).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        largest <= 0.4 + 1e-3,
+        "the integral term reached {largest} m"
+    );
+}
+
+#[test]
 fn round_the_circuit_lap_after_lap_without_jumps() {
     let result = run(&Paper::circuit());
     result.outcome.unwrap();

@@ -32,6 +32,10 @@ pub struct Guidance {
     /// the plain law leaves on a curve, slowly at this robot's speed. Default 0: the paper's
     /// law, no integral state.
     pub integral_gain: f64,
+    /// Anti-windup of integral LOS: while `|σ e_int|` is at least this (m, `> 0`), `e_int`
+    /// stops growing in magnitude (conditional integration), so the integral term never
+    /// shifts the steering point by more than this. Default: none (the plain ILOS law).
+    pub integral_limit: Option<f64>,
     /// Course preview `L`, m, `>= 0`: steer by the path's course `L` m ahead of the
     /// projection, `θ_ref = χ(s* + L) − arctan(…)`, with `χ̇ = κ(s* + L) ṡ*`. On a curve the
     /// plain law (`L = 0`) leaves the centre of mass outside the path, by about
@@ -78,6 +82,7 @@ impl Guidance {
             look_ahead: 3.0,
             path: Path::x_axis(),
             integral_gain: 0.0,
+            integral_limit: None,
             course_preview: 0.0,
         }
     }
@@ -87,6 +92,9 @@ impl Guidance {
         check_positive("controller.guidance.look_ahead", self.look_ahead)?;
         check_non_negative("controller.guidance.integral_gain", self.integral_gain)?;
         check_non_negative("controller.guidance.course_preview", self.course_preview)?;
+        if let Some(limit) = self.integral_limit {
+            check_positive("controller.guidance.integral_limit", limit)?;
+        }
         self.path.validate()
     }
 
@@ -120,10 +128,17 @@ impl Guidance {
         if sigma > 0.0 {
             u = (e + sigma * integral) / delta;
             w = 1.0 / (1.0 + u * u);
-            integral_rate = e * w / delta;
+            let saturated = self
+                .integral_limit
+                .is_some_and(|limit| libm::fabs(sigma * integral) >= limit && e * integral > 0.0);
+            integral_rate = if saturated { 0.0 } else { e * w / delta };
             u_dot = (e_dot + sigma * integral_rate) / delta;
             let w_dot = -2.0 * u * u_dot * w * w;
-            let integral_accel = (e_dot * w + e * w_dot) / delta;
+            let integral_accel = if saturated {
+                0.0
+            } else {
+                (e_dot * w + e * w_dot) / delta
+            };
             u_ddot = (e_ddot + sigma * integral_accel) / delta;
         } else {
             u = e / delta;
