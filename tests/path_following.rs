@@ -271,6 +271,13 @@ fn the_controller_carries_its_progress_from_step_to_step() {
     let progress = controller.state().progress.unwrap();
     assert_eq!(progress, first.heading.frame.progress);
     assert_eq!(progress.leg(), sample.output.heading.frame.progress.leg());
+    // A state from elsewhere must name one of this path's pieces.
+    let mut foreign = *controller.state();
+    foreign.progress = Some(snakepf::PathProgress {
+        piece: 8,
+        ..progress
+    });
+    assert!(controller.set_state(foreign).is_err());
     // Tracking from the controller's state at the same position keeps the same projection.
     let position = Vector2::new(q[4], q[5]);
     assert_eq!(

@@ -165,3 +165,13 @@ def test_cli_runs_a_preset_and_draws_its_route(tmp_path) -> None:
     assert re.search(r"laps completed\s+1\n", done.stdout), done.stdout
     for name in ("fig5_path.png", "snapshots.png"):
         assert (out / name).stat().st_size > 10_000
+
+
+def test_the_schema_describes_every_path() -> None:
+    jsonschema = pytest.importorskip("jsonschema")
+    validator = jsonschema.Draft202012Validator(sp.scenario_schema())
+    for name in sp.PRESETS:
+        assert list(validator.iter_errors(sp.preset_scenario(name))) == []
+    scenario = sp.paper_scenario()
+    scenario["controller"]["guidance"]["path"] = {"waypoints": {"points": [[0, 0], [1, 0]], "corner": 1}}
+    assert list(validator.iter_errors(scenario))

@@ -414,6 +414,19 @@ impl Path {
         }
     }
 
+    /// How many pieces the path has (per lap): 1 for a line or a circle; a route's legs and
+    /// corners. [`PathProgress::piece`] is below it.
+    pub fn piece_count(&self) -> usize {
+        match *self {
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Route::new(&points, corner_radius, closed).pieces(),
+            _ => 1,
+        }
+    }
+
     /// The along-track length of one lap of a closed path (circle, closed route), m.
     pub fn lap_length(&self) -> Option<f64> {
         match *self {
