@@ -3,6 +3,9 @@
 //! laps, the tracked projection (no jumps to a far leg, no chattering at a sharp corner), the
 //! centre of a circle, and the validation of the geometry.
 
+mod common;
+
+use common::Rng;
 use core::f64::consts::PI;
 use nalgebra::Vector2;
 use snakepf::{Path, PathFrame, PathProgress, SnakeError, Waypoints};
@@ -499,4 +502,74 @@ fn invalid_geometry_names_the_field() {
         &Vector2::zeros(),
     );
     assert!((frame.cross_track - 0.5).abs() < 1e-15 && (frame.along_track - 2.0).abs() < 1e-15);
+}
+
+/// Random routes (any number of points, any radius that fits, open or closed) and random,
+/// hostile positions: every valid route tracks any finite position to a finite frame on one of
+/// its pieces, continuous along a random walk, and an invalid one is refused. Nothing panics.
+#[test]
+fn random_routes_always_give_a_finite_tracked_frame() {
+    let mut rng = Rng::new(10);
+    let zero = Vector2::zeros();
+    let mut valid = 0;
+    let mut largest_jump = 0.0f64;
+    for case in 0..400 {
+        let count = 2 + (rng.next_u64() % 12) as usize;
+        let points: Vec<[f64; 2]> = (0..count)
+            .map(|_| [rng.uniform(-10.0, 10.0), rng.uniform(-10.0, 10.0)])
+            .collect();
+        let closed = count >= 3 && rng.next_u64() % 2 == 0;
+        let sharp = route(&points, 0.0, closed);
+        let radius = match sharp.validate() {
+            Ok(()) => match route(&points, 1e9, closed).validate() {
+                Err(SnakeError::CornerRadiusTooLarge { largest, .. }) => {
+                    largest * rng.uniform(0.0, 1.0)
+                }
+                _ => rng.uniform(0.0, 3.0),
+            },
+            Err(_) => continue,
+        };
+        let path = route(&points, radius, closed);
+        path.validate()
+            .unwrap_or_else(|e| panic!("case {case}: {e}"));
+        valid += 1;
+        let mut p = Vector2::new(rng.uniform(-15.0, 15.0), rng.uniform(-15.0, 15.0));
+        let mut progress = path.locate(&p);
+        let mut previous = path.frame(&progress, &p, &zero, &zero);
+        for _ in 0..300 {
+            let step = Vector2::new(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01));
+            p += step;
+            let frame = path.frame(&progress, &p, &step, &zero);
+            assert!(frame.progress.piece < path.piece_count(), "case {case}");
+            let numbers = [
+                frame.cross_track,
+                frame.cross_track_rate,
+                frame.along_track,
+                frame.along_track_rate,
+                frame.course,
+                frame.course_rate,
+                frame.course_accel,
+            ];
+            assert!(
+                numbers.iter().all(|x| x.is_finite()),
+                "case {case}: {frame:?}"
+            );
+            largest_jump = largest_jump.max((frame.along_track - previous.along_track).abs());
+            progress = frame.progress;
+            previous = frame;
+        }
+        for far in [1e6, -1e9, 1e300] {
+            let frame = path.frame(&progress, &Vector2::new(far, -far), &zero, &zero);
+            assert!(frame.progress.piece < path.piece_count());
+        }
+        let nan = path.frame(&progress, &Vector2::new(f64::NAN, 0.0), &zero, &zero);
+        assert!(nan.progress.piece < path.piece_count());
+    }
+    assert!(valid > 300, "only {valid} valid routes");
+    // Steps of at most 1.5 cm move the projection by about as much (more only across the
+    // outside of a sharp corner, by the distance to it): never by a far leg's worth.
+    assert!(
+        largest_jump < 1.0,
+        "the projection jumped by {largest_jump} m"
+    );
 }
