@@ -518,7 +518,7 @@ fn random_routes_always_give_a_finite_tracked_frame() {
         let points: Vec<[f64; 2]> = (0..count)
             .map(|_| [rng.uniform(-10.0, 10.0), rng.uniform(-10.0, 10.0)])
             .collect();
-        let closed = count >= 3 && rng.next_u64() % 2 == 0;
+        let closed = count >= 3 && rng.next_u64().is_multiple_of(2);
         let sharp = route(&points, 0.0, closed);
         let radius = match sharp.validate() {
             Ok(()) => match route(&points, 1e9, closed).validate() {
