@@ -217,6 +217,12 @@ fn round_the_circuit_lap_after_lap_without_jumps() {
     // The course is unwrapped: after two laps and a bit, the head has turned by more than 4π.
     let last = result.samples.last().unwrap();
     assert!(last.output.heading.frame.course > 4.0 * core::f64::consts::PI);
+    // ...and so has θ_N, within the gait's swing of the course.
+    let theta_n = last.state.plant.q[3];
+    assert!(
+        (theta_n - last.output.heading.frame.course).abs() < 1.0,
+        "theta_N = {theta_n}"
+    );
     assert!(last.output.head_error.abs() < 0.2);
 }
 

@@ -222,21 +222,14 @@ impl From<Compensator> for ControllerState {
 }
 
 impl ControllerState {
-    /// `Ok` if every number is finite (the error names `field`).
-    pub fn check_finite(&self, field: &'static str) -> Result<(), SnakeError> {
+    /// `Ok` if every number is finite; the error names the part (`compensator`,
+    /// `los_integral`, `progress`).
+    pub fn check_finite(&self) -> Result<(), SnakeError> {
         let c = &self.compensator;
+        ensure_finite("compensator", &[c.phi_o, c.phi_o_dot])?;
+        ensure_finite("los_integral", &[self.los_integral])?;
         let p = self.progress.unwrap_or_default();
-        ensure_finite(
-            field,
-            &[
-                c.phi_o,
-                c.phi_o_dot,
-                self.los_integral,
-                p.piece_start,
-                p.piece_course,
-                p.along_track,
-            ],
-        )
+        ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])
     }
 }
 
@@ -310,7 +303,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
 
     /// Replaces the controller's state (restoring a saved controller, or a reset).
     pub fn set_state(&mut self, state: ControllerState) -> Result<(), SnakeError> {
-        state.check_finite("state")?;
+        state.check_finite()?;
         if let Some(progress) = state.progress
             && progress.piece >= self.config.guidance.path.piece_count()
         {
@@ -490,7 +483,5 @@ fn check_inputs<const D: usize>(
     ensure_finite("t", &[t])?;
     ensure_finite("q", q.as_slice())?;
     ensure_finite("qd", qd.as_slice())?;
-    let c = &state.compensator;
-    ensure_finite("compensator", &[c.phi_o, c.phi_o_dot])?;
-    state.check_finite("controller state")
+    state.check_finite()
 }
