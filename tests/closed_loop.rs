@@ -699,3 +699,49 @@ fn every_non_finite_input_of_the_control_law_is_named() {
         }
     }
 }
+
+/// `closed_loop_rate` computes the ground-independent link terms once for the plant and the
+/// controller when they are the same body: the result is the separate evaluation's, to the bit;
+/// with another body (a controller built for a heavier robot) it evaluates them apart.
+#[test]
+fn the_fused_closed_loop_rate_is_the_separate_one() {
+    use snakepf::{ControllerState, LoopState, PlantState, closed_loop_rate};
+    let scenario = Paper::circuit();
+    let plant = snakepf::Snake::<4, 3, 6>::new(scenario.robot).unwrap();
+    let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 1.0, -2.0]);
+    let qd = SVector::<f64, 6>::from_column_slice(&[0.1, 0.2, -0.3, 0.05, 0.01, 0.02]);
+    let x = LoopState {
+        plant: PlantState { q, qd },
+        compensator: Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.2,
+        },
+        los_integral: None,
+    };
+    let progress = scenario
+        .controller
+        .guidance
+        .path
+        .locate(&nalgebra::Vector2::new(1.0, -2.0));
+    for robot in [
+        scenario.robot,
+        snakepf::RobotParams {
+            link_mass: 0.7,
+            ..scenario.robot
+        },
+    ] {
+        let controller =
+            Controller::<4, 3, 6>::new(robot, scenario.controller, Compensator::default()).unwrap();
+        let fused = closed_loop_rate(&plant, &controller, 1.5, &x, progress).unwrap();
+        let state = ControllerState {
+            compensator: x.compensator,
+            los_integral: 0.0,
+            progress: Some(progress),
+        };
+        let output = controller.evaluate(1.5, &q, &qd, &state).unwrap();
+        let qdd = plant.forward_dynamics(&q, &qd, &output.torques).unwrap();
+        assert_eq!(fused.plant.q, qd);
+        assert_eq!(fused.plant.qd, qdd, "{robot:?}");
+        assert_eq!(fused.compensator.phi_o_dot, output.phi_o_ddot);
+    }
+}

@@ -13,7 +13,7 @@
 //! and `f_θN = −1ᵀ(c_θ + F_θ)/Σ_i u_i`. Every step is `O(N)`.
 
 use crate::chain::apply_link_inertia;
-use crate::model::{LinkState, Snake};
+use crate::model::{LinkMotion, LinkState, Snake};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// The blocks of the mass matrix in the actuated/unactuated split (eq. (22)).
@@ -125,14 +125,23 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         q: &SVector<f64, D>,
         qd: &SVector<f64, D>,
     ) -> PartialLinearization<'_, N, J, D> {
-        let links = self.link_state(q, qd);
-        let rotation_inertia = self.rotation_inertia(&links);
-        let (dissipation, planar) = self.link_dissipation(&links, qd);
-        let link_bias = self.link_coriolis(&links) + dissipation;
+        self.partial_linearization_with(&self.link_motion(q, qd), q)
+    }
+
+    /// [`Snake::partial_linearization`] from the state's [`LinkMotion`] (computed by this model
+    /// or one that [`Snake::shares_link_motion`] with it).
+    pub(crate) fn partial_linearization_with(
+        &self,
+        motion: &LinkMotion<N>,
+        q: &SVector<f64, D>,
+    ) -> PartialLinearization<'_, N, J, D> {
+        let rotation_inertia = self.rotation_inertia(&motion.links);
+        let (dissipation, planar) = self.link_dissipation(motion);
+        let link_bias = motion.coriolis + dissipation;
         PartialLinearization {
             model: self,
             q: *q,
-            links,
+            links: motion.links,
             rotation_inertia,
             link_bias,
             f: Vector3::new(

@@ -261,11 +261,15 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
 
         // The closed-loop right-hand side: held or live control.
         let mut rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
-            let output = match held {
-                Some(output) => output,
-                None => evaluate(ts, s, &mut interval)?,
-            };
-            loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts))
+            match held {
+                Some(output) => loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts)),
+                None => {
+                    let (rate, output) = live_rate(&plant, &controller, ts, s, progress.get())
+                        .map_err(|e| in_time(e, ts))?;
+                    interval.record(&output);
+                    Ok(rate)
+                }
+            }
         };
 
         match &mut stepping {
@@ -379,8 +383,30 @@ pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
     x: &LoopState<D>,
     progress: PathProgress,
 ) -> Result<LoopState<D>, SnakeError> {
-    let output = controller.evaluate(t, &x.plant.q, &x.plant.qd, &x.controller_state(progress))?;
-    loop_rate(plant, x, &output)
+    live_rate(plant, controller, t, x, progress).map(|(rate, _)| rate)
+}
+
+/// `ẋ` with the control law evaluated at `(t, x)`, and that evaluation. When the plant and the
+/// controller's nominal model are the same body (only the ground differs, as in every
+/// scenario), the ground-independent link terms (trigonometry, Coriolis force, link
+/// velocities) are computed once for both.
+fn live_rate<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    controller: &Controller<N, J, D>,
+    t: f64,
+    x: &LoopState<D>,
+    progress: PathProgress,
+) -> Result<(LoopState<D>, ControlOutput<J>), SnakeError> {
+    let (q, qd) = (&x.plant.q, &x.plant.qd);
+    let state = x.controller_state(progress);
+    if !controller.shares_link_motion(plant) {
+        let output = controller.evaluate(t, q, qd, &state)?;
+        return Ok((loop_rate(plant, x, &output)?, output));
+    }
+    let motion = plant.link_motion(q, qd);
+    let output = controller.evaluate_with(t, q, qd, &state, &motion)?;
+    let qdd = plant.forward_dynamics_with(&motion, q, qd, &output.torques)?;
+    Ok((rate_of(x, qdd, &output), output))
 }
 
 /// `ẋ` for a given control output (held or live).
@@ -389,14 +415,27 @@ fn loop_rate<const N: usize, const J: usize, const D: usize>(
     x: &LoopState<D>,
     output: &ControlOutput<J>,
 ) -> Result<LoopState<D>, SnakeError> {
-    Ok(LoopState {
-        plant: plant.plant_rate(&x.plant, &output.torques)?,
+    let qdd = plant.forward_dynamics(&x.plant.q, &x.plant.qd, &output.torques)?;
+    Ok(rate_of(x, qdd, output))
+}
+
+/// `ẋ` from the plant's accelerations `q̈` and the control output.
+fn rate_of<const J: usize, const D: usize>(
+    x: &LoopState<D>,
+    qdd: SVector<f64, D>,
+    output: &ControlOutput<J>,
+) -> LoopState<D> {
+    LoopState {
+        plant: PlantState {
+            q: x.plant.qd,
+            qd: qdd,
+        },
         compensator: Compensator {
             phi_o: x.compensator.phi_o_dot,
             phi_o_dot: output.phi_o_ddot,
         },
         los_integral: x.los_integral.map(|_| output.heading.integral_rate),
-    })
+    }
 }
 
 /// Attaches the simulation time to an error raised by a model or controller evaluation.

@@ -7,7 +7,7 @@ use super::guidance::{Guidance, HeadingReference};
 use super::path::{PathProgress, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
-use crate::model::{Snake, ensure_finite};
+use crate::model::{LinkMotion, Snake, ensure_finite};
 use crate::params::{Friction, RobotParams, check_each, check_non_negative, check_positive};
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
@@ -368,6 +368,25 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         qd: &SVector<f64, D>,
         state: &ControllerState,
     ) -> Result<ControlOutput<J>, SnakeError> {
+        self.evaluate_with(t, q, qd, state, &self.nominal.link_motion(q, qd))
+    }
+
+    /// `true` when the plant's [`LinkMotion`] of a state is the nominal model's too (the same
+    /// body: only the ground differs), so a closed loop may compute it once for both.
+    pub(crate) fn shares_link_motion(&self, plant: &Snake<N, J, D>) -> bool {
+        self.nominal.shares_link_motion(plant)
+    }
+
+    /// [`Controller::evaluate`] from the state's [`LinkMotion`] (computed by the nominal model
+    /// or by a plant that shares it).
+    pub(crate) fn evaluate_with(
+        &self,
+        t: f64,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        state: &ControllerState,
+        motion: &LinkMotion<N>,
+    ) -> Result<ControlOutput<J>, SnakeError> {
         let compensator = &state.compensator;
         let ControllerConfig {
             gait,
@@ -377,7 +396,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             guidance,
             ..
         } = &self.config;
-        let pfl = self.nominal.partial_linearization(q, qd);
+        let pfl = self.nominal.partial_linearization_with(motion, q);
 
         // Guidance (eq. (59)); p̈ = (f_x, f_y) does not depend on the input (eq. (30)–(31)).
         let p = Vector2::new(q[N], q[N + 1]);

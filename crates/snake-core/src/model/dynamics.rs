@@ -1,7 +1,7 @@
 //! Dynamics (paper §II.B–C, eq. (10)–(18)): the `O(N)` hot path. Bias forces, ground friction,
 //! forward and inverse dynamics, and the invariants (energy, momenta).
 
-use super::{LinkState, Snake, cumsum, ensure_finite, generalized};
+use super::{LinkMotion, LinkState, Snake, cumsum, ensure_finite, generalized};
 use crate::chain::{Pair, apply_k, apply_v, solve_link_inertia};
 use crate::error::SnakeError;
 use nalgebra::{SMatrix, SVector, Vector2};
@@ -23,24 +23,24 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qd: &SVector<f64, D>,
     ) -> SMatrix<f64, N, 2> {
         let ls = self.link_state(q, qd);
-        let (fx, fy) = self.link_friction(&ls, qd);
+        let (vx, vy) = self.link_velocity_components(&ls, qd);
+        let (fx, fy) = self.link_friction(&ls, &vx, &vy);
         SMatrix::<f64, N, 2>::from_columns(&[fx, fy])
     }
 
     /// The generalised dissipative force `F_diss = −Σ_i J_iᵀ f_i` (eq. (15)), length `N + 2`.
     /// Linear in `q̇`, with `F_dissᵀ q̇ >= 0`; it enters as `G q̈ + c + F_diss = τ`.
     pub fn dissipative_force(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> SVector<f64, D> {
-        let ls = self.link_state(q, qd);
-        let (theta_part, p_part) = self.link_dissipation(&ls, qd);
+        let (theta_part, p_part) = self.link_dissipation(&self.link_motion(q, qd));
         generalized(&cumsum(&theta_part), &p_part)
     }
 
     /// The bias force `h = c + F_diss` (length `N + 2`): everything in the equations of motion
     /// besides the inertia and the input, `G q̈ + h = τ`.
     pub fn bias_force(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> SVector<f64, D> {
-        let ls = self.link_state(q, qd);
-        let (diss_theta, diss_p) = self.link_dissipation(&ls, qd);
-        generalized(&cumsum(&(self.link_coriolis(&ls) + diss_theta)), &diss_p)
+        let motion = self.link_motion(q, qd);
+        let (diss_theta, diss_p) = self.link_dissipation(&motion);
+        generalized(&cumsum(&(motion.coriolis + diss_theta)), &diss_p)
     }
 
     /// Forward dynamics: `q̈ = G⁻¹(τ − c − F_diss)` with `τ = [ψ; 0, 0, 0]` (length `N + 2`) for
@@ -58,14 +58,26 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qd: &SVector<f64, D>,
         torques: &SVector<f64, J>,
     ) -> Result<SVector<f64, D>, SnakeError> {
-        let ls = self.link_state(q, qd);
-        let (diss_theta, diss_p) = self.link_dissipation(&ls, qd);
+        self.forward_dynamics_with(&self.link_motion(q, qd), q, qd, torques)
+    }
+
+    /// [`Snake::forward_dynamics`] from the state's [`LinkMotion`] (computed by this model or
+    /// one that [`Snake::shares_link_motion`] with it).
+    pub(crate) fn forward_dynamics_with(
+        &self,
+        motion: &LinkMotion<N>,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        torques: &SVector<f64, J>,
+    ) -> Result<SVector<f64, D>, SnakeError> {
+        let ls = &motion.links;
+        let (diss_theta, diss_p) = self.link_dissipation(motion);
         let link_torques = SVector::<f64, N>::from_fn(|i, _| {
             let ahead = if i < J { torques[i] } else { 0.0 };
             let behind = if i > 0 { torques[i - 1] } else { 0.0 };
             ahead - behind
         });
-        let rhs = link_torques - self.link_coriolis(&ls) - diss_theta;
+        let rhs = link_torques - motion.coriolis - diss_theta;
         let theta_ddot = solve_link_inertia::<N, J>(
             self.params.link_inertia,
             self.ml2(),
@@ -145,13 +157,13 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
 
-    /// Global friction forces on the links, `(f_x, f_y)`.
+    /// Global friction forces on the links, `(f_x, f_y)`, for link velocities `(vx, vy)`.
     fn link_friction(
         &self,
         ls: &LinkState<N>,
-        qd: &SVector<f64, D>,
+        vx: &SVector<f64, N>,
+        vy: &SVector<f64, N>,
     ) -> (SVector<f64, N>, SVector<f64, N>) {
-        let (vx, vy) = self.link_velocity_components(ls, qd);
         let (ct, cn) = (self.params.ct, self.params.cn);
         let mut fx = SVector::<f64, N>::zeros();
         let mut fy = SVector::<f64, N>::zeros();
@@ -169,10 +181,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// position part `−(Σ f_x, Σ f_y)`.
     pub(crate) fn link_dissipation(
         &self,
-        ls: &LinkState<N>,
-        qd: &SVector<f64, D>,
+        motion: &LinkMotion<N>,
     ) -> (SVector<f64, N>, Vector2<f64>) {
-        let (fx, fy) = self.link_friction(ls, qd);
+        let ls = &motion.links;
+        let (fx, fy) = self.link_friction(ls, &motion.vx, &motion.vy);
         let l = self.params.half_length;
         let kf = apply_k::<N, J>(&Pair::<N>::from_columns(&[fx, fy]));
         let theta_part =

@@ -39,6 +39,18 @@ pub(crate) struct LinkState<const N: usize> {
     pub(crate) theta_dot: SVector<f64, N>,
 }
 
+/// The ground-independent link-space terms of one state: the link trigonometry and rates, the
+/// link-space Coriolis force `W θ̇²` and the link centre-of-mass velocities. Two models of the
+/// same body (link mass and half-length; the ground may differ) share it: the closed loop
+/// computes it once per stage for the plant and the controller's nominal model.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkMotion<const N: usize> {
+    pub(crate) links: LinkState<N>,
+    pub(crate) coriolis: SVector<f64, N>,
+    pub(crate) vx: SVector<f64, N>,
+    pub(crate) vy: SVector<f64, N>,
+}
+
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     const SHAPE_OK: () = assert!(
         N >= 2 && J + 1 == N && D == N + 2,
@@ -88,6 +100,25 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             cos,
             theta_dot: self.link_angles(qd),
         }
+    }
+
+    /// The ground-independent terms of the state `(q, q̇)`.
+    pub(crate) fn link_motion(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> LinkMotion<N> {
+        let links = self.link_state(q, qd);
+        let (vx, vy) = self.link_velocity_components(&links, qd);
+        LinkMotion {
+            coriolis: self.link_coriolis(&links),
+            links,
+            vx,
+            vy,
+        }
+    }
+
+    /// `true` when `other`'s `LinkMotion` of a state is this model's (same link mass and
+    /// half-length, whatever the ground and the link inertia).
+    pub(crate) fn shares_link_motion(&self, other: &Self) -> bool {
+        self.params.link_mass == other.params.link_mass
+            && self.params.half_length == other.params.half_length
     }
 
     /// `m l²`, kg m².
