@@ -5,7 +5,7 @@
 use nalgebra::SVector;
 use snakepf::{
     Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
-    RobotParams, Snake, Waypoints, closed_loop_rate, rk4_step,
+    RobotParams, Scenario, Snake, closed_loop_rate, rk4_step,
 };
 use std::hint::black_box;
 
@@ -34,20 +34,12 @@ fn setup<const N: usize, const J: usize, const D: usize>(
 
 /// The circle of the `circle` preset: radius 3 m about (0, 5).
 fn circle() -> Path {
-    Path::Circle {
-        center: [0.0, 5.0],
-        radius: 3.0,
-        clockwise: false,
-    }
+    Scenario::<4, 3, 6>::circle().controller.guidance.path
 }
 
 /// The route of the `circuit` preset: a 6 m × 4 m rectangle, corners rounded to 1 m.
 fn circuit() -> Path {
-    Path::Waypoints {
-        points: Waypoints::new(&[[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]).unwrap(),
-        corner_radius: 1.0,
-        closed: true,
-    }
+    Scenario::<4, 3, 6>::circuit().controller.guidance.path
 }
 
 fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {

@@ -7,7 +7,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use snakepf::{
     Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
-    RobotParams, Scenario, Snake, Waypoints, closed_loop_rate, rk4_step, simulate,
+    RobotParams, Scenario, Snake, closed_loop_rate, rk4_step, simulate,
 };
 use std::hint::black_box;
 
@@ -115,19 +115,11 @@ fn control_by_path(c: &mut Criterion) {
         ("straight", Path::x_axis()),
         (
             "circle",
-            Path::Circle {
-                center: [0.0, 5.0],
-                radius: 3.0,
-                clockwise: false,
-            },
+            Scenario::<4, 3, 6>::circle().controller.guidance.path,
         ),
         (
             "circuit",
-            Path::Waypoints {
-                points: Waypoints::new(&[[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]).unwrap(),
-                corner_radius: 1.0,
-                closed: true,
-            },
+            Scenario::<4, 3, 6>::circuit().controller.guidance.path,
         ),
     ];
     let mut group = c.benchmark_group("control_by_path");

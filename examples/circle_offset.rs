@@ -42,47 +42,67 @@ fn steady_offset(
     (mean, spread)
 }
 
-/// Runs `jobs` on every core, keeping their order.
-fn parallel<T: Send + 'static>(jobs: Vec<Box<dyn FnOnce() -> T + Send>>) -> Vec<T> {
+/// Runs `run(row, column)` for every cell of the grid on every core; the results by row.
+fn grid<R, C>(
+    rows: &[R],
+    columns: &[C],
+    run: impl Fn(R, C) -> (f64, f64) + Copy + Send + 'static,
+) -> Vec<Vec<(f64, f64)>>
+where
+    R: Copy + Send + 'static,
+    C: Copy + Send + 'static,
+{
+    let cells: Vec<(R, C)> = rows
+        .iter()
+        .flat_map(|&r| columns.iter().map(move |&c| (r, c)))
+        .collect();
     let cores = thread::available_parallelism().map_or(1, |n| n.get());
     let mut results = Vec::new();
-    let mut jobs = jobs.into_iter().peekable();
-    while jobs.peek().is_some() {
-        let batch: Vec<_> = jobs.by_ref().take(cores).map(thread::spawn).collect();
-        results.extend(batch.into_iter().map(|h| h.join().expect("a run panicked")));
+    for batch in cells.chunks(cores) {
+        let running: Vec<_> = batch
+            .iter()
+            .map(|&(r, c)| thread::spawn(move || run(r, c)))
+            .collect();
+        results.extend(
+            running
+                .into_iter()
+                .map(|h| h.join().expect("a run panicked")),
+        );
     }
-    results
+    results.chunks(columns.len()).map(<[_]>::to_vec).collect()
 }
 
-/// Prints the offset over radius × look-ahead for one guidance setting.
-fn offset_table(title: &str, course_preview: f64) {
-    let radii = [2.0, 3.0, 5.0, 10.0];
-    let look_aheads = [1.5, 3.0, 6.0];
-    println!("{title}: steady offset, m (mean e over 800-1000 s ± largest deviation; - = outside)");
-    let jobs = radii
-        .iter()
-        .flat_map(|&r| {
-            look_aheads.iter().map(move |&d| {
-                Box::new(move || steady_offset(r, d, (0.0, None, course_preview), 1000.0))
-                    as Box<dyn FnOnce() -> _ + Send>
-            })
-        })
-        .collect();
-    let offsets = parallel(jobs);
-    print!("{:>10}", "R \\ Delta");
-    for d in look_aheads {
-        print!("{:>18}", format!("{d} m"));
+/// Prints a grid of `mean ± spread` cells under its column labels.
+fn print_grid(corner: &str, rows: &[String], columns: &[String], cells: &[Vec<(f64, f64)>]) {
+    print!("{corner:>20}");
+    for column in columns {
+        print!("{column:>18}");
     }
     println!();
-    for (i, r) in radii.iter().enumerate() {
-        print!("{:>10}", format!("{r} m"));
-        for j in 0..look_aheads.len() {
-            let (mean, spread) = offsets[i * look_aheads.len() + j];
+    for (row, values) in rows.iter().zip(cells) {
+        print!("{row:>20}");
+        for (mean, spread) in values {
             print!("{:>18}", format!("{mean:+.3} ± {spread:.3}"));
         }
         println!();
     }
     println!();
+}
+
+/// Prints the offset over radius × look-ahead for one course preview.
+fn offset_table(title: &str, course_preview: f64) {
+    let radii = [2.0, 3.0, 5.0, 10.0];
+    let look_aheads = [1.5, 3.0, 6.0];
+    println!("{title}: steady offset, m (mean e over 800-1000 s ± largest deviation; - = outside)");
+    let cells = grid(&radii, &look_aheads, move |r, d| {
+        steady_offset(r, d, (0.0, None, course_preview), 1000.0)
+    });
+    print_grid(
+        "R \\ Delta",
+        &radii.map(|r| format!("{r} m")),
+        &look_aheads.map(|d| format!("{d} m")),
+        &cells,
+    );
 }
 
 fn main() {
@@ -105,27 +125,12 @@ fn main() {
         ("preview+ILOS 0.05", (0.05, None, 0.3)),
     ];
     let durations = [600.0, 1200.0, 2400.0];
-    let jobs = settings
-        .iter()
-        .flat_map(|&(_, guidance)| {
-            durations.iter().map(move |&t| {
-                Box::new(move || steady_offset(3.0, 3.0, guidance, t))
-                    as Box<dyn FnOnce() -> _ + Send>
-            })
-        })
-        .collect();
-    let results = parallel(jobs);
-    print!("{:>20}", "guidance");
-    for t in durations {
-        print!("{:>18}", format!("{t} s"));
-    }
-    println!();
-    for (i, (name, _)) in settings.iter().enumerate() {
-        print!("{name:>20}");
-        for j in 0..durations.len() {
-            let (mean, spread) = results[i * durations.len() + j];
-            print!("{:>18}", format!("{mean:+.3} ± {spread:.3}"));
-        }
-        println!();
-    }
+    let guidance = settings.map(|(_, g)| g);
+    let cells = grid(&guidance, &durations, |g, t| steady_offset(3.0, 3.0, g, t));
+    print_grid(
+        "guidance",
+        &settings.map(|(name, _)| name.to_owned()),
+        &durations.map(|t| format!("{t} s")),
+        &cells,
+    );
 }

@@ -8,7 +8,7 @@ mod common;
 use common::Rng;
 use core::f64::consts::PI;
 use nalgebra::Vector2;
-use snakepf::{Path, PathFrame, PathProgress, SnakeError, Waypoints};
+use snakepf::{Path, PathFrame, PathProgress, Scenario, SnakeError, Waypoints};
 
 fn route(points: &[[f64; 2]], corner_radius: f64, closed: bool) -> Path {
     Path::Waypoints {
@@ -28,7 +28,7 @@ fn circle(center: [f64; 2], radius: f64, clockwise: bool) -> Path {
 
 /// The route of the `circuit` preset: a 6 m × 4 m rectangle, corners rounded to 1 m.
 fn circuit() -> Path {
-    route(&[[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]], 1.0, true)
+    Scenario::<4, 3, 6>::circuit().controller.guidance.path
 }
 
 /// A point moving with constant acceleration, its frame tracked along the motion in small
@@ -190,8 +190,8 @@ fn curvature_and_cross_track_signs_both_ways_round() {
     assert_eq!((on_left.progress.piece, on_left.curvature), (3, 1.0));
 }
 
-/// Walks `laps` times round a closed path at 1 cm per step, `offset` m to its left, tracking
-/// the projection; returns the frames.
+/// Walks `path` through `points(u)` for `u` from 0 to 1 in `steps` steps, tracking the
+/// projection; returns the frames.
 fn walk_laps(path: &Path, points: impl Fn(f64) -> Vector2<f64>, steps: usize) -> Vec<PathFrame> {
     let zero = Vector2::zeros();
     let mut progress = path.locate(&points(0.0));

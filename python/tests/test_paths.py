@@ -103,10 +103,13 @@ def test_integral_los_is_state_in_the_results_and_the_controller() -> None:
     assert progress is not None and progress["leg"] == 0 and progress["along_track"] == out["along_track"]
     assert out["curvature"] == pytest.approx(1 / 3.0)
     # Pickled and copied with its whole state.
-    for clone in (pickle.loads(pickle.dumps(controller)), copy.deepcopy(controller)):
+    clones = (pickle.loads(pickle.dumps(controller)), copy.deepcopy(controller))
+    for clone in clones:
         assert clone.progress == controller.progress and clone.los_integral == controller.los_integral
-        twin = copy.deepcopy(controller)
-        np.testing.assert_array_equal(clone.step(5.01, q, qd), twin.step(5.01, q, qd))
+    # The clones step as the original does (here, from the same state).
+    expected = controller.step(5.01, q, qd)
+    for clone in clones:
+        np.testing.assert_array_equal(clone.step(5.01, q, qd), expected)
     # A pickle of an earlier version held only the compensator.
     restored = sp.Controller(scenario)
     restored.__setstate__((0.1, -0.2))

@@ -124,29 +124,22 @@ impl Guidance {
             frame.cross_track_rate,
             frame.cross_track_accel,
         );
-        let (u, u_dot, u_ddot, w, integral_rate);
-        if sigma > 0.0 {
-            u = (e + sigma * integral) / delta;
-            w = 1.0 / (1.0 + u * u);
-            let saturated = self
+        // Integral action is on (σ > 0) and not held by the anti-windup limit.
+        let integrating = sigma > 0.0
+            && !self
                 .integral_limit
                 .is_some_and(|limit| libm::fabs(sigma * integral) >= limit && e * integral > 0.0);
-            integral_rate = if saturated { 0.0 } else { e * w / delta };
-            u_dot = (e_dot + sigma * integral_rate) / delta;
+        let u = (e + sigma * integral) / delta;
+        let w = 1.0 / (1.0 + u * u);
+        let integral_rate = if integrating { e * w / delta } else { 0.0 };
+        let u_dot = (e_dot + sigma * integral_rate) / delta;
+        let integral_accel = if integrating {
             let w_dot = -2.0 * u * u_dot * w * w;
-            let integral_accel = if saturated {
-                0.0
-            } else {
-                (e_dot * w + e * w_dot) / delta
-            };
-            u_ddot = (e_ddot + sigma * integral_accel) / delta;
+            (e_dot * w + e * w_dot) / delta
         } else {
-            u = e / delta;
-            u_dot = e_dot / delta;
-            u_ddot = e_ddot / delta;
-            w = 1.0 / (1.0 + u * u);
-            integral_rate = 0.0;
-        }
+            0.0
+        };
+        let u_ddot = (e_ddot + sigma * integral_accel) / delta;
         HeadingReference {
             theta: course - libm::atan(u),
             theta_dot: course_rate - u_dot * w,

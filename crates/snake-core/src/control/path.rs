@@ -233,14 +233,10 @@ impl Path {
 
     /// Checks the geometry; errors name `controller.guidance.path.<kind>.<field>[i]`.
     pub fn validate(&self) -> Result<(), SnakeError> {
-        match *self {
+        match self {
             Self::Straight { from, to } => {
-                check_each(
-                    "controller.guidance.path.straight.from",
-                    &from,
-                    check_finite,
-                )?;
-                check_each("controller.guidance.path.straight.to", &to, check_finite)?;
+                check_each("controller.guidance.path.straight.from", from, check_finite)?;
+                check_each("controller.guidance.path.straight.to", to, check_finite)?;
                 let length = libm::hypot(to[0] - from[0], to[1] - from[1]);
                 if length.is_finite() && length > 0.0 {
                     Ok(())
@@ -255,44 +251,56 @@ impl Path {
             Self::Circle { center, radius, .. } => {
                 check_each(
                     "controller.guidance.path.circle.center",
-                    &center,
+                    center,
                     check_finite,
                 )?;
-                check_positive("controller.guidance.path.circle.radius", radius)
+                check_positive("controller.guidance.path.circle.radius", *radius)
             }
             Self::Waypoints {
                 points,
                 corner_radius,
                 closed,
-            } => Route::new(&points, corner_radius, closed).validate(),
+            } => Route::new(points, *corner_radius, *closed).validate(),
+        }
+    }
+
+    /// The path as geometry, borrowing a route's points (nothing copied).
+    fn shape(&self) -> Shape<'_> {
+        match self {
+            Self::Straight { from, to } => Shape::Line {
+                from: Vector2::new(from[0], from[1]),
+                to: Vector2::new(to[0], to[1]),
+            },
+            Self::Circle {
+                center,
+                radius,
+                clockwise,
+            } => Shape::Circle(Arc {
+                centre: Vector2::new(center[0], center[1]),
+                radius: *radius,
+                turn: if *clockwise { -1.0 } else { 1.0 },
+            }),
+            Self::Waypoints {
+                points,
+                corner_radius,
+                closed,
+            } => Shape::Route(Route::new(points, *corner_radius, *closed)),
         }
     }
 
     /// The projection of `p` (m) found by searching the whole path for the nearest point: the
     /// start of tracking.
     pub fn locate(&self, p: &Vector2<f64>) -> PathProgress {
-        match *self {
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => Route::new(&points, corner_radius, closed).locate(p),
+        match self.shape() {
+            Shape::Route(route) => route.locate(p),
             _ => self.track(&PathProgress::default(), p),
         }
     }
 
     /// The projection of `p` (m) tracked from `progress`: [`Path::frame`]'s `progress`.
     pub fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
-        match *self {
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => {
-                Route::new(&points, corner_radius, closed)
-                    .track(progress, p)
-                    .0
-            }
+        match self.shape() {
+            Shape::Route(route) => route.track(progress, p).0,
             _ => {
                 let zero = Vector2::zeros();
                 self.frame(progress, p, &zero, &zero).progress
@@ -309,153 +317,127 @@ impl Path {
         p_dot: &Vector2<f64>,
         p_ddot: &Vector2<f64>,
     ) -> PathFrame {
-        match *self {
-            Self::Straight { from, to } => {
-                let direction = Vector2::new(to[0] - from[0], to[1] - from[1]);
+        match self.shape() {
+            Shape::Line { from, to } => {
+                let direction = to - from;
                 let tangent = direction / direction.norm();
-                let normal = Vector2::new(-tangent.y, tangent.x);
-                let course = libm::atan2(direction.y, direction.x);
-                let offset = p - Vector2::new(from[0], from[1]);
-                let along_track = tangent.dot(&offset);
-                PathFrame {
-                    cross_track: normal.dot(&offset),
-                    cross_track_rate: normal.dot(p_dot),
-                    cross_track_accel: normal.dot(p_ddot),
-                    along_track,
-                    along_track_rate: tangent.dot(p_dot),
-                    along_track_accel: tangent.dot(p_ddot),
-                    course,
-                    course_rate: 0.0,
-                    course_accel: 0.0,
-                    curvature: 0.0,
-                    progress: PathProgress {
-                        piece: 0,
-                        piece_start: 0.0,
-                        piece_course: course,
-                        along_track,
-                    },
-                }
-            }
-            Self::Circle {
-                center,
-                radius,
-                clockwise,
-            } => {
-                let turn = if clockwise { -1.0 } else { 1.0 };
-                let arc = Arc {
-                    centre: Vector2::new(center[0], center[1]),
-                    radius,
-                    turn,
+                let at = PathProgress {
+                    piece: 0,
+                    piece_start: 0.0,
+                    piece_course: libm::atan2(direction.y, direction.x),
+                    along_track: tangent.dot(&(p - from)),
                 };
+                line_frame(&from, &tangent, at, p, p_dot, p_ddot)
+            }
+            Shape::Circle(arc) => {
                 // β: the angle travelled from the east point, unwrapped from the last one.
-                let held = progress.along_track / radius;
+                let held = progress.along_track / arc.radius;
                 let r = p - arc.centre;
-                let beta = held + wrap_angle(turn * libm::atan2(r.y, r.x) - held);
+                let beta = held + wrap_angle(arc.turn * libm::atan2(r.y, r.x) - held);
                 let start = PathProgress {
                     piece: 0,
                     piece_start: 0.0,
-                    piece_course: turn * FRAC_PI_2,
+                    piece_course: arc.turn * FRAC_PI_2,
                     along_track: progress.along_track,
                 };
                 arc.frame(&start, beta, held, p, p_dot, p_ddot)
             }
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => Route::new(&points, corner_radius, closed).frame(progress, p, p_dot, p_ddot),
+            Shape::Route(route) => route.frame(progress, p, p_dot, p_ddot),
         }
     }
 
     /// The course `χ(s* + distance)` (rad, unwrapped) and the curvature there (1/m):
     /// `distance >= 0` m further along the path than the projection `progress`.
     pub fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
-        match *self {
-            Self::Straight { .. } => (progress.piece_course, 0.0),
-            Self::Circle {
-                radius, clockwise, ..
-            } => {
-                let turn = if clockwise { -1.0 } else { 1.0 };
-                let beta = (progress.along_track + distance) / radius;
-                (turn * (FRAC_PI_2 + beta), turn / radius)
+        match self.shape() {
+            Shape::Line { .. } => (progress.piece_course, 0.0),
+            Shape::Circle(arc) => {
+                let beta = (progress.along_track + distance) / arc.radius;
+                (arc.turn * (FRAC_PI_2 + beta), arc.turn / arc.radius)
             }
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => Route::new(&points, corner_radius, closed).course_ahead(progress, distance),
+            Shape::Route(route) => route.course_ahead(progress, distance),
         }
     }
 
     /// The point of the path at along-track position `along` (m; closed paths repeat every
     /// lap, open routes and lines extend beyond their ends): for drawing the path.
     pub fn point_at(&self, along: f64) -> Vector2<f64> {
-        match *self {
-            Self::Straight { from, to } => {
-                let direction = Vector2::new(to[0] - from[0], to[1] - from[1]);
-                Vector2::new(from[0], from[1]) + direction * (along / direction.norm())
+        match self.shape() {
+            Shape::Line { from, to } => {
+                let direction = to - from;
+                from + direction * (along / direction.norm())
             }
-            Self::Circle {
-                center,
-                radius,
-                clockwise,
-            } => {
-                let angle = if clockwise { -along } else { along } / radius;
-                Vector2::new(
-                    center[0] + radius * libm::cos(angle),
-                    center[1] + radius * libm::sin(angle),
-                )
+            Shape::Circle(arc) => {
+                let angle = arc.turn * along / arc.radius;
+                arc.centre + Vector2::new(libm::cos(angle), libm::sin(angle)) * arc.radius
             }
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => Route::new(&points, corner_radius, closed).point_at(along),
+            Shape::Route(route) => route.point_at(along),
         }
     }
 
     /// How many pieces the path has (per lap): 1 for a line or a circle; a route's legs and
     /// corners. [`PathProgress::piece`] is below it.
     pub fn piece_count(&self) -> usize {
-        match *self {
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => Route::new(&points, corner_radius, closed).pieces(),
+        match self.shape() {
+            Shape::Route(route) => route.pieces(),
             _ => 1,
         }
     }
 
     /// The along-track length of one lap of a closed path (circle, closed route), m.
     pub fn lap_length(&self) -> Option<f64> {
-        match *self {
-            Self::Straight { .. } => None,
-            Self::Circle { radius, .. } => Some(2.0 * PI * radius),
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed,
-            } => {
-                let route = Route::new(&points, corner_radius, closed);
-                closed.then(|| route.length_to(route.pieces()))
-            }
+        match self.shape() {
+            Shape::Line { .. } => None,
+            Shape::Circle(arc) => Some(2.0 * PI * arc.radius),
+            Shape::Route(route) => route.closed.then(|| route.length_to(route.pieces())),
         }
     }
 
     /// The along-track position of the last waypoint of an open route, m.
     pub fn route_end(&self) -> Option<f64> {
-        match *self {
-            Self::Waypoints {
-                points,
-                corner_radius,
-                closed: false,
-            } => {
-                let route = Route::new(&points, corner_radius, false);
-                Some(route.length_to(route.pieces()))
-            }
+        match self.shape() {
+            Shape::Route(route) if !route.closed => Some(route.length_to(route.pieces())),
             _ => None,
         }
+    }
+}
+
+/// A path as geometry.
+enum Shape<'a> {
+    /// The line through `from` and `to`, travelled towards `to`.
+    Line {
+        from: Vector2<f64>,
+        to: Vector2<f64>,
+    },
+    /// A whole circle.
+    Circle(Arc),
+    /// A waypoint route.
+    Route(Route<'a>),
+}
+
+/// The frame on a straight piece from `start` along the unit `direction`, the projection `at`
+/// (its course and along-track position) already found.
+fn line_frame(
+    start: &Vector2<f64>,
+    direction: &Vector2<f64>,
+    at: PathProgress,
+    p: &Vector2<f64>,
+    p_dot: &Vector2<f64>,
+    p_ddot: &Vector2<f64>,
+) -> PathFrame {
+    let normal = left_normal(direction);
+    PathFrame {
+        cross_track: normal.dot(&(p - start)),
+        cross_track_rate: normal.dot(p_dot),
+        cross_track_accel: normal.dot(p_ddot),
+        along_track: at.along_track,
+        along_track_rate: direction.dot(p_dot),
+        along_track_accel: direction.dot(p_ddot),
+        course: at.piece_course,
+        course_rate: 0.0,
+        course_accel: 0.0,
+        curvature: 0.0,
+        progress: at,
     }
 }
 
@@ -714,10 +696,10 @@ impl<'a> Route<'a> {
         }
     }
 
-    /// May the projection stop on piece `k` (all of them but the empty ones; an open route's
-    /// end legs always, since they extend)?
-    fn resting(&self, k: usize) -> bool {
-        self.piece(k).length() > 0.0 || self.extends_back(k) || self.extends_forward(k)
+    /// May the projection stop on `piece`, number `k` (all of them but the empty ones; an
+    /// open route's end legs always, since they extend)?
+    fn resting(&self, k: usize, piece: &Piece) -> bool {
+        piece.length() > 0.0 || self.extends_back(k) || self.extends_forward(k)
     }
 
     fn extends_back(&self, k: usize) -> bool {
@@ -733,34 +715,37 @@ impl<'a> Route<'a> {
         (0..k).map(|m| self.piece(m).length()).sum()
     }
 
-    /// Moves `progress` to the next resting piece (crossing empty ones), if there is one.
-    fn forward(&self, progress: &mut PathProgress) -> bool {
+    /// Moves `progress` from its piece `current` to the next resting piece (crossing empty
+    /// ones) and returns that piece, if there is one.
+    fn forward(&self, progress: &mut PathProgress, current: &Piece) -> Option<Piece> {
         if self.extends_forward(progress.piece) {
-            return false;
+            return None;
         }
+        let (mut length, mut turn) = (current.length(), current.turn());
         loop {
-            let piece = self.piece(progress.piece);
-            progress.piece_start += piece.length();
-            progress.piece_course += piece.turn();
+            progress.piece_start += length;
+            progress.piece_course += turn;
             progress.piece = (progress.piece + 1) % self.pieces();
-            if self.resting(progress.piece) {
-                return true;
+            let piece = self.piece(progress.piece);
+            if self.resting(progress.piece, &piece) {
+                return Some(piece);
             }
+            (length, turn) = (piece.length(), piece.turn());
         }
     }
 
-    /// Moves `progress` to the previous resting piece, if there is one.
-    fn backward(&self, progress: &mut PathProgress) -> bool {
+    /// Moves `progress` to the previous resting piece and returns it, if there is one.
+    fn backward(&self, progress: &mut PathProgress) -> Option<Piece> {
         if self.extends_back(progress.piece) {
-            return false;
+            return None;
         }
         loop {
             progress.piece = (progress.piece + self.pieces() - 1) % self.pieces();
             let piece = self.piece(progress.piece);
             progress.piece_start -= piece.length();
             progress.piece_course -= piece.turn();
-            if self.resting(progress.piece) {
-                return true;
+            if self.resting(progress.piece, &piece) {
+                return Some(piece);
             }
         }
     }
@@ -772,22 +757,21 @@ impl<'a> Route<'a> {
     /// Returns the projection and its piece.
     fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> (PathProgress, Piece) {
         let mut at = *progress;
-        if !self.resting(at.piece) {
-            self.forward(&mut at);
-        }
         let mut piece = self.piece(at.piece);
+        if !self.resting(at.piece, &piece) {
+            piece = self.forward(&mut at, &piece).unwrap_or(piece);
+        }
         let mut local = piece.local(p);
         for _ in 0..=self.pieces() {
             if local > piece.length() {
-                if self.forward(&mut at) {
-                    piece = self.piece(at.piece);
+                if let Some(next) = self.forward(&mut at, &piece) {
+                    piece = next;
                     local = piece.local(p);
                     continue;
                 }
             } else if local < 0.0 {
                 let mut previous = at;
-                if self.backward(&mut previous) {
-                    let before = self.piece(previous.piece);
+                if let Some(before) = self.backward(&mut previous) {
                     let before_local = before.local(p);
                     if before_local < before.length() {
                         (at, piece, local) = (previous, before, before_local);
@@ -812,23 +796,7 @@ impl<'a> Route<'a> {
         match piece {
             Piece::Line {
                 start, direction, ..
-            } => {
-                let normal = left_normal(&direction);
-                let offset = p - start;
-                PathFrame {
-                    cross_track: normal.dot(&offset),
-                    cross_track_rate: normal.dot(p_dot),
-                    cross_track_accel: normal.dot(p_ddot),
-                    along_track: at.along_track,
-                    along_track_rate: direction.dot(p_dot),
-                    along_track_accel: direction.dot(p_ddot),
-                    course: at.piece_course,
-                    course_rate: 0.0,
-                    course_accel: 0.0,
-                    curvature: 0.0,
-                    progress: at,
-                }
-            }
+            } => line_frame(&start, &direction, at, p, p_dot, p_ddot),
             Piece::Corner { arc, start, .. } => {
                 let beta = Piece::arc_angle(&arc, &start, p);
                 let held = if progress.piece == at.piece {
@@ -865,20 +833,21 @@ impl<'a> Route<'a> {
 
     fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
         let mut at = *progress;
+        let mut piece = self.piece(at.piece);
         let mut local = progress.along_track - progress.piece_start + distance;
         // At most one lap ahead, however far `distance` reaches.
         for _ in 0..=self.pieces() {
-            let length = self.piece(at.piece).length();
-            if local <= length {
+            if local <= piece.length() {
                 break;
             }
             let before = at.piece_start;
-            if !self.forward(&mut at) {
-                break;
+            match self.forward(&mut at, &piece) {
+                Some(next) => piece = next,
+                None => break,
             }
             local -= at.piece_start - before;
         }
-        match self.piece(at.piece) {
+        match piece {
             Piece::Corner { arc, .. } if arc.radius > 0.0 => (
                 at.piece_course + arc.turn * local / arc.radius,
                 arc.turn / arc.radius,
@@ -890,10 +859,13 @@ impl<'a> Route<'a> {
     /// The nearest point over every piece (the first of equals).
     fn locate(&self, p: &Vector2<f64>) -> PathProgress {
         let mut best = (f64::INFINITY, 0usize);
-        for k in (0..self.pieces()).filter(|&k| self.resting(k)) {
-            let distance = self.distance(k, p);
-            if distance < best.0 {
-                best = (distance, k);
+        for k in 0..self.pieces() {
+            let piece = self.piece(k);
+            if self.resting(k, &piece) {
+                let distance = self.distance(k, &piece, p);
+                if distance < best.0 {
+                    best = (distance, k);
+                }
             }
         }
         let (first_direction, _) = self.segment(0);
@@ -903,19 +875,19 @@ impl<'a> Route<'a> {
             piece_course: libm::atan2(first_direction.y, first_direction.x),
             along_track: 0.0,
         };
+        let mut piece = self.piece(0);
         while at.piece < best.1 {
-            let piece = self.piece(at.piece);
-            at.piece_start += piece.length();
-            at.piece_course += piece.turn();
-            at.piece += 1;
+            match self.forward(&mut at, &piece) {
+                Some(next) => piece = next,
+                None => break,
+            }
         }
-        at.along_track = at.piece_start + self.piece(at.piece).local(p);
+        at.along_track = at.piece_start + piece.local(p);
         at
     }
 
     /// Distance from `p` to piece `k` (an open route's end legs extended), m.
-    fn distance(&self, k: usize, p: &Vector2<f64>) -> f64 {
-        let piece = self.piece(k);
+    fn distance(&self, k: usize, piece: &Piece, p: &Vector2<f64>) -> f64 {
         let local = piece.local(p);
         let length = piece.length();
         match piece {
@@ -934,7 +906,7 @@ impl<'a> Route<'a> {
                 if (0.0..=length).contains(&local) {
                     libm::fabs((p - arc.centre).norm() - arc.radius)
                 } else {
-                    let end = arc.rotated(&start, angle);
+                    let end = arc.rotated(start, *angle);
                     (p - start).norm().min((p - end).norm())
                 }
             }
