@@ -285,6 +285,7 @@ fn backward_stable<const N: usize, const J: usize, const D: usize>(seed: u64) {
             link_inertia: ratio * 2.0 * 0.25,
             ct: 1.0,
             cn: 10.0,
+            ..snakepf::RobotParams::paper()
         };
         let robot = Snake::<N, J, D>::new(params).unwrap();
         for trial in 0..10 {

@@ -21,6 +21,7 @@ fn valid_params(n: usize) -> impl Strategy<Value = RobotParams> {
                 link_inertia,
                 ct,
                 cn,
+                ..RobotParams::paper()
             },
         )
 }
@@ -76,7 +77,7 @@ proptest! {
 
     #[test]
     fn invalid_parameters_are_typed_errors(mass in any_value(), length in any_value(), inertia in any_value(), ct in any_value(), cn in any_value(), n in 0usize..6) {
-        let params = RobotParams { n_links: n, link_mass: mass, half_length: length, link_inertia: inertia, ct, cn };
+        let params = RobotParams { n_links: n, link_mass: mass, half_length: length, link_inertia: inertia, ct, cn, ..RobotParams::paper() };
         let valid = n >= 2
             && [mass, length, inertia].iter().all(|x| x.is_finite() && *x > 0.0)
             && [ct, cn].iter().all(|x| x.is_finite() && *x >= 0.0);

@@ -52,6 +52,7 @@ pub fn random_params(rng: &mut Rng, n: usize) -> RobotParams {
         link_inertia: rng.uniform(0.0005, 0.02),
         ct: rng.uniform(0.5, 3.0),
         cn: rng.uniform(5.0, 30.0),
+        ..RobotParams::paper()
     }
 }
 

@@ -5,7 +5,7 @@
 //! matrices and no shared code with `snake-core`: agreement is a real check.
 
 use nalgebra::{DMatrix, DVector};
-use snakepf::RobotParams;
+use snakepf::{Ground, GroundLaw, RobotParams};
 
 pub struct Reference {
     pub p: RobotParams,
@@ -163,11 +163,35 @@ impl Reference {
             // Rotate into the link frame, apply (−c_t v_t, −c_n v_n), rotate back (eq. (11)–(14)).
             let (s, c) = th[i].sin_cos();
             let (vt, vn) = (c * vx[i] + s * vy[i], -s * vx[i] + c * vy[i]);
-            let (ft, fnrm) = (-self.p.ct * vt, -self.p.cn * vn);
+            let (ft, fnrm) = self.link_force(vt, vn);
             let (fx, fy) = (c * ft - s * fnrm, s * ft + c * fnrm);
             force -= jx.row(i).transpose() * fx + jy.row(i).transpose() * fy;
         }
         force
+    }
+
+    /// The ground's law in the link frame, written out from its definition (docs/model.md §7).
+    pub fn link_force(&self, vt: f64, vn: f64) -> (f64, f64) {
+        let ground = self.p.ground.unwrap_or(Ground::viscous(self.p.friction()));
+        let weight = self.p.link_mass * ground.gravity;
+        match ground.law {
+            GroundLaw::Viscous(f) => (-f.ct * vt, -f.cn * vn),
+            GroundLaw::Coulomb(c) => (
+                -weight * c.mu_t * (vt / c.smoothing).tanh(),
+                -weight * c.mu_n * (vn / c.smoothing).tanh(),
+            ),
+            GroundLaw::Directional(d) => {
+                let mu = if vt >= 0.0 {
+                    d.mu_forward
+                } else {
+                    d.mu_backward
+                };
+                (
+                    -weight * mu * (vt / d.smoothing).tanh(),
+                    -weight * d.mu_normal * (vn / d.smoothing).tanh(),
+                )
+            }
+        }
     }
 
     pub fn forward_dynamics(

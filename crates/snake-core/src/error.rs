@@ -8,7 +8,7 @@ pub enum SnakeError {
     /// A configuration value is out of its valid range. `field` is the dotted path of the value
     /// from the scenario's root (e.g. `"robot.link_mass"`, `"controller.joint_control.gamma"`),
     /// `index` its position when the field is a list; `reason` says what is required.
-    #[error("invalid `{field}{}` = {value}: {reason}", IndexSuffix(*.index))]
+    #[error("invalid `{}` = {value}: {reason}", FieldPath { path: field, index: *index })]
     InvalidParameter {
         /// Dotted path of the offending field from the scenario's root.
         field: &'static str,
@@ -89,7 +89,9 @@ pub enum SnakeError {
 }
 
 /// Where an invalid value sits in a configuration: its dotted path from the scenario's root and,
-/// for a list, the entry (`Display`s as `controller.joint_control.gamma[2]`).
+/// for a list, the entry. `Display`s as `controller.joint_control.gamma[2]`; a path with an
+/// empty `[]` takes the index there (`robot.ground_changes[].at` with entry 1 is
+/// `robot.ground_changes[1].at`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FieldPath {
     /// Dotted path from the scenario's root.
@@ -100,7 +102,10 @@ pub struct FieldPath {
 
 impl core::fmt::Display for FieldPath {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "{}{}", self.path, IndexSuffix(self.index))
+        match (self.index, self.path.split_once("[]")) {
+            (Some(i), Some((list, rest))) => write!(f, "{list}[{i}]{rest}"),
+            (index, _) => write!(f, "{}{}", self.path, IndexSuffix(index)),
+        }
     }
 }
 

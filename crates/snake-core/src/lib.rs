@@ -52,6 +52,7 @@ extern crate std;
 mod chain;
 pub mod control;
 pub mod error;
+pub mod ground;
 pub mod integrate;
 pub mod model;
 pub mod params;
@@ -65,11 +66,12 @@ mod spelling;
 pub mod summary;
 
 pub use control::{
-    Compensator, ControlOutput, Controller, ControllerConfig, ControllerState, Gait, Guidance,
-    HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame, PathProgress,
-    Switching, Waypoints,
+    Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig, ControllerState, Gait,
+    Guidance, HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame,
+    PathProgress, Switching, Waypoints,
 };
 pub use error::{FieldPath, SnakeError};
+pub use ground::{Coulomb, Directional, Ground, GroundChange, GroundChanges, GroundLaw};
 pub use integrate::{
     AdaptiveStepper, OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step,
 };

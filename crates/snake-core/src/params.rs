@@ -1,6 +1,7 @@
 //! Physical parameters of the robot (docs/model.md §1, paper §II.A and §II.C).
 
 use crate::error::SnakeError;
+use crate::ground::{Ground, GroundChanges, ROBOT_FIELDS};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -47,8 +48,12 @@ impl Friction {
     }
 }
 
-/// The robot: `n_links` identical rigid links (docs/model.md §1).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The robot: `n_links` identical rigid links (docs/model.md §1), and the ground it moves on.
+///
+/// The ground is viscous with `ct`, `cn` (the paper's law), or any [`Ground`] given as
+/// `ground`, in which case `ct` and `cn` are absent: NaN in the struct, left out of a document
+/// ([`RobotParams::with_ground`] does both).
+#[derive(Debug, Clone, Copy)]
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
@@ -65,10 +70,70 @@ pub struct RobotParams {
     pub half_length: f64,
     /// Moment of inertia `J` of each link about its centre of mass, kg m², `> 0`. Required.
     pub link_inertia: f64,
-    /// Tangential ground friction coefficient `c_t` of the true ground, N s/m, `>= 0`. Required.
+    /// Tangential viscous friction coefficient `c_t` of the true ground, N s/m, `>= 0`.
+    /// Required unless `ground` is given (then it must be left out).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "absent", skip_serializing_if = "is_absent")
+    )]
     pub ct: f64,
-    /// Normal ground friction coefficient `c_n` of the true ground, N s/m, `>= 0`. Required.
+    /// Normal viscous friction coefficient `c_n` of the true ground, N s/m, `>= 0`. Required
+    /// unless `ground` is given (then it must be left out).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default = "absent", skip_serializing_if = "is_absent")
+    )]
     pub cn: f64,
+    /// The true ground, when it is not the viscous `ct`, `cn`: one law (`viscous`, `coulomb`,
+    /// `directional`) with an optional `gravity` (docs/model.md §7). Default: none (viscous
+    /// with `ct`, `cn`).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(with = "Option<crate::ground::GroundDocument>")
+    )]
+    pub ground: Option<Ground>,
+    /// Changes of the ground during a run: a list of `{"at": t, "ground": {…}}`, times `> 0`
+    /// and increasing; from `at` on the ground is the change's (at most 16). The run's
+    /// integrator steps end exactly at each change. Default: none.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "GroundChanges::is_empty")
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(with = "std::vec::Vec<crate::ground::GroundChange>")
+    )]
+    pub ground_changes: GroundChanges,
+}
+
+/// A friction coefficient a document left out (the ground is given as `ground`).
+#[cfg(feature = "serde")]
+const fn absent() -> f64 {
+    f64::NAN
+}
+
+#[cfg(feature = "serde")]
+fn is_absent(value: &f64) -> bool {
+    value.is_nan()
+}
+
+impl PartialEq for RobotParams {
+    /// Field by field, with two absent (NaN) coefficients equal.
+    fn eq(&self, other: &Self) -> bool {
+        let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+        self.n_links == other.n_links
+            && self.link_mass == other.link_mass
+            && self.half_length == other.half_length
+            && self.link_inertia == other.link_inertia
+            && same(self.ct, other.ct)
+            && same(self.cn, other.cn)
+            && self.ground == other.ground
+            && self.ground_changes == other.ground_changes
+    }
 }
 
 impl RobotParams {
@@ -82,10 +147,12 @@ impl RobotParams {
             link_inertia: 0.0016,
             ct: 2.0,
             cn: 20.0,
+            ground: None,
+            ground_changes: GroundChanges::new_empty(),
         }
     }
 
-    /// The friction coefficients as one value.
+    /// The viscous coefficients `ct`, `cn` as one value (NaN when the ground is `ground`).
     pub const fn friction(&self) -> Friction {
         Friction {
             ct: self.ct,
@@ -93,11 +160,33 @@ impl RobotParams {
         }
     }
 
-    /// The same robot on another ground (e.g. the controller's nominal model).
+    /// The ground at the start of a run: `ground`, or viscous with `ct`, `cn`.
+    pub const fn initial_ground(&self) -> Ground {
+        match self.ground {
+            Some(ground) => ground,
+            None => Ground::viscous(self.friction()),
+        }
+    }
+
+    /// The same robot on the viscous ground `friction` (e.g. the controller's nominal model),
+    /// with no ground changes.
     pub const fn with_friction(self, friction: Friction) -> Self {
         Self {
             ct: friction.ct,
             cn: friction.cn,
+            ground: None,
+            ground_changes: GroundChanges::new_empty(),
+            ..self
+        }
+    }
+
+    /// The same robot on `ground` (`ct`, `cn` absent), with no ground changes.
+    pub const fn with_ground(self, ground: Ground) -> Self {
+        Self {
+            ct: f64::NAN,
+            cn: f64::NAN,
+            ground: Some(ground),
+            ground_changes: GroundChanges::new_empty(),
             ..self
         }
     }
@@ -114,7 +203,31 @@ impl RobotParams {
         check_positive("robot.link_mass", self.link_mass)?;
         check_positive("robot.half_length", self.half_length)?;
         check_positive("robot.link_inertia", self.link_inertia)?;
-        self.friction().validate("robot.ct", "robot.cn")
+        match &self.ground {
+            None if self.ct.is_nan() || self.cn.is_nan() => {
+                return Err(SnakeError::invalid(
+                    if self.ct.is_nan() {
+                        "robot.ct"
+                    } else {
+                        "robot.cn"
+                    },
+                    f64::NAN,
+                    "required: give the ground's viscous coefficients robot.ct and robot.cn, \
+                     or a robot.ground",
+                ));
+            }
+            None => self.friction().validate("robot.ct", "robot.cn")?,
+            Some(_) if !(self.ct.is_nan() && self.cn.is_nan()) => {
+                return Err(SnakeError::invalid(
+                    "robot.ground",
+                    f64::NAN,
+                    "give the ground either as robot.ground or as robot.ct and robot.cn, \
+                     not both",
+                ));
+            }
+            Some(ground) => ground.validate(&ROBOT_FIELDS)?,
+        }
+        self.ground_changes.validate()
     }
 }
 

@@ -375,7 +375,11 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         self.simulation.validate()?;
         let adaptive = matches!(self.simulation.integrator, Integrator::DormandPrince { .. });
         let continuous = self.simulation.control == ControlMode::Continuous;
-        if adaptive && continuous && self.controller.switching == Switching::Sign {
+        if adaptive
+            && continuous
+            && self.controller.law.uses_switching()
+            && self.controller.switching == Switching::Sign
+        {
             return Err(SnakeError::invalid(
                 "simulation.integrator",
                 f64::NAN,

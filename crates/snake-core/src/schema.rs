@@ -19,6 +19,10 @@ impl BareNames for crate::Switching {
     const BARE_NAMES: &'static [&'static str] = &["sign", "saturation", "tanh"];
 }
 
+impl BareNames for crate::ControlLaw {
+    const BARE_NAMES: &'static [&'static str] = &["sliding_mode", "linear", "pd"];
+}
+
 impl BareNames for crate::Integrator {
     const BARE_NAMES: &'static [&'static str] = &["rk4", "dormand_prince"];
 }

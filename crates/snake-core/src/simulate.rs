@@ -165,7 +165,10 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
     scenario.validate()?;
-    let plant = Snake::<N, J, D>::new(scenario.robot)?;
+    // The plant on the ground in force; `robot.ground_changes` replace it at their times.
+    let mut plant = Snake::<N, J, D>::new(scenario.robot)?;
+    let ground_changes = &scenario.robot.ground_changes;
+    let mut changes_done = 0;
     let controller = Controller::<N, J, D>::new(
         scenario.robot,
         scenario.controller,
@@ -228,6 +231,12 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     };
 
     loop {
+        while let Some(change) = ground_changes.get(changes_done)
+            && change.at <= t + tolerance
+        {
+            plant = plant.with_ground(change.ground)?;
+            changes_done += 1;
+        }
         let next_output = (outputs_done as f64 * sim.output_interval).min(sim.duration);
         if let Some(period) = period
             && controls_done as f64 * period <= t + tolerance
@@ -257,6 +266,9 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
         let mut next_event = ((outputs_done as f64) * sim.output_interval).min(sim.duration);
         if let Some(period) = period {
             next_event = next_event.min(controls_done as f64 * period);
+        }
+        if let Some(change) = ground_changes.get(changes_done) {
+            next_event = next_event.min(change.at);
         }
 
         // The closed-loop right-hand side: held or live control.

@@ -168,7 +168,7 @@ impl SummaryBuilder {
         s.peak_torque = s.peak_torque.max(sample.evaluations.peak_torque);
         s.clipped_evaluations += sample.evaluations.clipped;
         s.control_evaluations += sample.evaluations.count;
-        let phi_o = sample.state.compensator.phi_o;
+        let phi_o = sample.output.compensator.phi_o;
         // `f64::min` and `max` ignore the NaN of the empty range.
         s.phi_o_range = (s.phi_o_range.0.min(phi_o), s.phi_o_range.1.max(phi_o));
         s.samples += 1;

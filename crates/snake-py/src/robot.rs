@@ -13,12 +13,20 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use snakepf::{PlantState, RobotParams, Snake};
+use snakepf::{Ground, PlantState, RobotParams, Snake};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
-/// `Robot(...)`'s arguments: `(n_links, link_mass, half_length, link_inertia, ct, cn)`.
-type RobotArguments = (usize, f64, f64, f64, f64, f64);
+/// `Robot(...)`'s arguments: `(n_links, link_mass, half_length, link_inertia, ct, cn, ground)`.
+type RobotArguments<'py> = (
+    usize,
+    f64,
+    f64,
+    f64,
+    Option<f64>,
+    Option<f64>,
+    Option<Bound<'py, PyAny>>,
+);
 
 /// `(q, q̇)` as two `(N+2,)` arrays.
 type StatePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -80,30 +88,63 @@ impl Robot {
     fn params_of(&self) -> RobotParams {
         with_sized!(&self.model, AnySnake, model => *model.params())
     }
+
+    /// The viscous coefficients, if the ground is viscous.
+    fn viscous(&self) -> Option<snakepf::Friction> {
+        match self.params_of().initial_ground().law {
+            snakepf::GroundLaw::Viscous(friction) => Some(friction),
+            _ => None,
+        }
+    }
+}
+
+/// A `ground=` argument (a dict like a scenario's `robot.ground`) as a [`Ground`].
+fn ground_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Ground> {
+    let value = crate::scenario::to_json(obj, "ground")?;
+    serde_json::from_value(value)
+        .map_err(|e| config_err("ground", format!("invalid `ground`: {e}")))
+}
+
+/// A ground as the dict a scenario writes.
+fn ground_to_py<'py>(py: Python<'py>, ground: &Ground) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(ground).map_err(|e| config_err("ground", e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 #[pymethods]
 impl Robot {
     #[new]
-    #[pyo3(signature = (n_links = LinkCount(4), link_mass = 0.5, half_length = 0.1, link_inertia = 0.0016, ct = 2.0, cn = 20.0))]
+    #[pyo3(signature = (n_links = LinkCount(4), link_mass = 0.5, half_length = 0.1, link_inertia = 0.0016, ct = None, cn = None, ground = None))]
     #[pyo3(
-        text_signature = "(n_links=4, link_mass=0.5, half_length=0.1, link_inertia=0.0016, ct=2.0, cn=20.0)"
+        text_signature = "(n_links=4, link_mass=0.5, half_length=0.1, link_inertia=0.0016, ct=None, cn=None, ground=None)"
     )]
     fn new(
         n_links: LinkCount,
         link_mass: f64,
         half_length: f64,
         link_inertia: f64,
-        ct: f64,
-        cn: f64,
+        ct: Option<f64>,
+        cn: Option<f64>,
+        ground: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let params = RobotParams {
+        let viscous = RobotParams {
             n_links: n_links.0,
             link_mass,
             half_length,
             link_inertia,
-            ct,
-            cn,
+            ct: ct.unwrap_or(2.0),
+            cn: cn.unwrap_or(20.0),
+            ..RobotParams::paper()
+        };
+        let params = match ground {
+            None => viscous,
+            Some(_) if ct.is_some() || cn.is_some() => {
+                return Err(config_err(
+                    "ground",
+                    "give the ground either as `ground` or as `ct` and `cn`, not both".to_owned(),
+                ));
+            }
+            Some(ground) => viscous.with_ground(ground_from_py(ground)?),
         };
         Ok(Self {
             model: build_sized!(params.n_links, AnySnake, build(params), |wrap, snake| wrap(
@@ -137,17 +178,24 @@ impl Robot {
     fn link_inertia(&self) -> f64 {
         self.params_of().link_inertia
     }
-    /// Tangential friction coefficient `c_t`, N s/m.
+    /// Tangential viscous friction coefficient `c_t`, N s/m (`None` on a `ground` of another
+    /// law).
     #[getter]
-    fn ct(&self) -> f64 {
-        self.params_of().ct
+    fn ct(&self) -> Option<f64> {
+        self.viscous().map(|f| f.ct)
     }
-    /// Normal friction coefficient `c_n`, N s/m.
+    /// Normal viscous friction coefficient `c_n`, N s/m (`None` on a `ground` of another law).
     #[getter]
-    fn cn(&self) -> f64 {
-        self.params_of().cn
+    fn cn(&self) -> Option<f64> {
+        self.viscous().map(|f| f.cn)
     }
-    /// The parameters as a dict (the `robot` table of a scenario).
+    /// The ground as a scenario's `robot.ground` dict: one law (`viscous`, `coulomb`,
+    /// `directional`) and `gravity`.
+    #[getter]
+    fn ground<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        ground_to_py(py, &self.params_of().initial_ground())
+    }
+    /// The parameters as a dict (the `robot` table of a scenario): `ct` and `cn`, or `ground`.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let p = self.params_of();
         let out = PyDict::new(py);
@@ -155,28 +203,46 @@ impl Robot {
         out.set_item("link_mass", p.link_mass)?;
         out.set_item("half_length", p.half_length)?;
         out.set_item("link_inertia", p.link_inertia)?;
-        out.set_item("ct", p.ct)?;
-        out.set_item("cn", p.cn)?;
+        match &p.ground {
+            None => {
+                out.set_item("ct", p.ct)?;
+                out.set_item("cn", p.cn)?;
+            }
+            Some(ground) => out.set_item("ground", ground_to_py(py, ground)?)?,
+        }
         Ok(out)
     }
     /// Pickling and `copy.deepcopy`: the constructor's arguments.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, RobotArguments)> {
-        let p = slf.get().params_of();
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, RobotArguments<'py>)> {
+        let robot = slf.get();
+        let p = robot.params_of();
+        let ground = p.ground.map(|g| ground_to_py(slf.py(), &g)).transpose()?;
+        let friction = robot.viscous().filter(|_| ground.is_none());
         let arguments = (
             p.n_links,
             p.link_mass,
             p.half_length,
             p.link_inertia,
-            p.ct,
-            p.cn,
+            friction.map(|f| f.ct),
+            friction.map(|f| f.cn),
+            ground,
         );
         Ok((slf.get_type().into_any(), arguments))
     }
     fn __repr__(&self) -> String {
         let p = self.params_of();
+        let ground = match &p.ground {
+            None => format!("ct={}, cn={}", p.ct, p.cn),
+            Some(ground) => format!(
+                "ground={}",
+                serde_json::to_string(ground).unwrap_or_else(|e| e.to_string())
+            ),
+        };
         format!(
-            "Robot(n_links={}, link_mass={}, half_length={}, link_inertia={}, ct={}, cn={})",
-            p.n_links, p.link_mass, p.half_length, p.link_inertia, p.ct, p.cn
+            "Robot(n_links={}, link_mass={}, half_length={}, link_inertia={}, {ground})",
+            p.n_links, p.link_mass, p.half_length, p.link_inertia
         )
     }
 

@@ -30,7 +30,7 @@ pub(crate) fn scenario_value(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
 /// NaN and infinities (`ConfigError`), and objects that are not dicts, sequences, strings,
 /// numbers, booleans or `None` (`TypeError`). NumPy arrays and scalars of any dtype are taken
 /// like lists and Python numbers.
-fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+pub(crate) fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     let here = if path.is_empty() { "scenario" } else { path };
     if obj.is_none() {
         return Ok(Value::Null);

@@ -72,10 +72,13 @@ fn series<const N: usize, const J: usize, const D: usize>(
         ("t", column(s, |x| x.t).into_dyn()),
         ("q", rows(s, |x| vec_d(&x.state.plant.q)).into_dyn()),
         ("qd", rows(s, |x| vec_d(&x.state.plant.qd)).into_dyn()),
-        ("phi_o", column(s, |x| x.state.compensator.phi_o).into_dyn()),
+        (
+            "phi_o",
+            column(s, |x| x.output.compensator.phi_o).into_dyn(),
+        ),
         (
             "phi_o_dot",
-            column(s, |x| x.state.compensator.phi_o_dot).into_dyn(),
+            column(s, |x| x.output.compensator.phi_o_dot).into_dyn(),
         ),
         ("phi_o_ddot", column(s, |x| x.output.phi_o_ddot).into_dyn()),
         ("torques", rows(s, |x| vec_j(&x.output.torques)).into_dyn()),

@@ -4,6 +4,7 @@
 
 use super::gait::{Gait, GaitReference};
 use super::guidance::{Guidance, HeadingReference};
+use super::law::ControlLaw;
 use super::path::{PathProgress, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
@@ -94,6 +95,18 @@ impl Default for HeadControl {
 )]
 #[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct ControllerConfig<const J: usize> {
+    /// The control law: `sliding_mode` (the paper's, the default), or the baselines `linear`
+    /// (the same structure with linear feedback) and `pd` (model-free PD joint control with a
+    /// proportional heading offset).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::bare_or_tagged")
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(schema_with = "crate::schema::bare_or_tagged::<ControlLaw>")
+    )]
+    pub law: ControlLaw,
     /// The friction the controller believes in (the identified `ĉ_t, ĉ_n`). Default: the
     /// paper's `ĉ_t = 1`, `ĉ_n = 10` (half the true friction of its scenario).
     pub nominal_friction: Friction,
@@ -130,6 +143,7 @@ impl<const J: usize> ControllerConfig<J> {
     /// `Λ = 4`, `γ_θ = 10`, `Δ = 3 m`, `sgn`, no torque limit, `|Σβ| >= 1e-6`.
     pub fn paper() -> Self {
         Self {
+            law: ControlLaw::SlidingMode,
             nominal_friction: Friction::paper_nominal(),
             gait: Gait::paper(),
             joint_control: JointControl::default(),
@@ -141,6 +155,7 @@ impl<const J: usize> ControllerConfig<J> {
 
     /// Checks every field; the error names the first invalid one.
     pub fn validate(&self) -> Result<(), SnakeError> {
+        self.law.validate()?;
         self.nominal_friction.validate(
             "controller.nominal_friction.ct",
             "controller.nominal_friction.cn",
@@ -241,7 +256,8 @@ pub struct ControlOutput<const J: usize> {
     pub torques: SVector<f64, J>,
     /// `true` when `torque_limit` clipped at least one of the torques.
     pub torque_limited: bool,
-    /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s².
+    /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s² (zero for the PD law, which
+    /// commands torques directly).
     pub joint_acceleration_command: SVector<f64, J>,
     /// The gait at this time.
     pub gait: GaitReference<J>,
@@ -261,11 +277,12 @@ pub struct ControlOutput<const J: usize> {
     pub head_error_rate: f64,
     /// Head sliding variable `s_θ = θ̃̇ + Λθ̃` (eq. (52)), rad/s.
     pub head_surface: f64,
-    /// The compensator state this output was computed with.
+    /// The joint offset `(φ_o, φ̇_o)` this output was computed with: the compensator's state,
+    /// or the PD law's heading offset.
     pub compensator: Compensator,
     /// The integral LOS state `e_int` this output was computed with, s.
     pub los_integral: f64,
-    /// The compensator input `φ̈_o` (eq. (57)), rad/s².
+    /// The compensator input `φ̈_o` (eq. (57)), rad/s² (0 for the PD law, which has none).
     pub phi_o_ddot: f64,
     /// `Σβ_i` of the nominal model, the divisor of eq. (57).
     pub beta_sum: f64,
@@ -412,51 +429,83 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         let head_error_rate = heading.theta_dot - qd[J];
         let head_surface = head_error_rate + head_control.lambda * head_error;
 
+        // The joint offset: the compensator's state, or the PD law's proportional heading law
+        // on the mean link angle.
+        let offset = match self.config.law {
+            ControlLaw::Pd { heading_gain, .. } => {
+                let mean_angle = self.nominal.link_angles(q).sum() / N as f64;
+                let mean_rate = motion.links.theta_dot.sum() / N as f64;
+                Compensator {
+                    phi_o: heading_gain * wrap_angle(heading.theta - mean_angle),
+                    phi_o_dot: heading_gain * (heading.theta_dot - mean_rate),
+                }
+            }
+            ControlLaw::SlidingMode | ControlLaw::Linear { .. } => *compensator,
+        };
+
         // Joint errors and sliding variables (eq. (39)–(40), (50)).
         let gait_ref = gait.reference::<J>(t);
         let phi = q.fixed_rows::<J>(0);
         let phi_dot = qd.fixed_rows::<J>(0);
-        let joint_reference = gait_ref.s.add_scalar(compensator.phi_o);
+        let joint_reference = gait_ref.s.add_scalar(offset.phi_o);
         let joint_error = joint_reference - phi;
-        let joint_error_rate = gait_ref.s_dot.add_scalar(compensator.phi_o_dot) - phi_dot;
+        let joint_error_rate = gait_ref.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
         let joint_surface = joint_error_rate + joint_control.k.component_mul(&joint_error);
-        let robust = joint_control
-            .gamma
-            .component_mul(&joint_surface.map(|s| switching.apply(s)));
-
-        // The commanded joint acceleration without φ̈_o: S̈ + KΦ̇ + γσ(s).
-        let acceleration_without_offset =
-            gait_ref.s_ddot + joint_control.k.component_mul(&joint_error_rate) + robust;
-
-        // The dynamic compensator (eq. (57)).
         let beta_sum = pfl.beta.sum();
-        // Below the bound, or NaN (incomparable).
-        if matches!(
-            libm::fabs(beta_sum).partial_cmp(&head_control.min_beta_sum),
-            None | Some(core::cmp::Ordering::Less)
-        ) {
-            check_inputs(t, q, qd, state)?;
-            return Err(SnakeError::SingularCompensator {
-                time: t,
-                sum: beta_sum,
-                threshold: head_control.min_beta_sum,
-            });
-        }
-        let phi_o_ddot =
-            (heading.theta_ddot - pfl.f[0] - pfl.beta.dot(&acceleration_without_offset)
-                + head_control.lambda * head_error_rate
-                + head_control.gamma_theta * switching.apply(head_surface))
-                / beta_sum;
 
-        let joint_acceleration_command = acceleration_without_offset.add_scalar(phi_o_ddot);
-        let mut torques = pfl.joint_torques(&joint_acceleration_command);
+        let (mut torques, joint_acceleration_command, phi_o_ddot) = match self.config.law {
+            ControlLaw::Pd { kp, kd, .. } => (
+                joint_error * kp + joint_error_rate * kd,
+                SVector::zeros(),
+                0.0,
+            ),
+            ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
+                // The feedback terms: γσ(s) and γ_θσ(s_θ), or their linear replacements.
+                let (joint_feedback, head_feedback) = match self.config.law {
+                    ControlLaw::Linear {
+                        joint_gain,
+                        head_gain,
+                    } => (joint_surface * joint_gain, head_gain * head_surface),
+                    _ => (
+                        joint_control
+                            .gamma
+                            .component_mul(&joint_surface.map(|s| switching.apply(s))),
+                        head_control.gamma_theta * switching.apply(head_surface),
+                    ),
+                };
+                // The commanded joint acceleration without φ̈_o: S̈ + KΦ̇ + γσ(s).
+                let acceleration_without_offset = gait_ref.s_ddot
+                    + joint_control.k.component_mul(&joint_error_rate)
+                    + joint_feedback;
+
+                // The dynamic compensator (eq. (57)). Below the bound, or NaN (incomparable).
+                if matches!(
+                    libm::fabs(beta_sum).partial_cmp(&head_control.min_beta_sum),
+                    None | Some(core::cmp::Ordering::Less)
+                ) {
+                    check_inputs(t, q, qd, state)?;
+                    return Err(SnakeError::SingularCompensator {
+                        time: t,
+                        sum: beta_sum,
+                        threshold: head_control.min_beta_sum,
+                    });
+                }
+                let phi_o_ddot =
+                    (heading.theta_ddot - pfl.f[0] - pfl.beta.dot(&acceleration_without_offset)
+                        + head_control.lambda * head_error_rate
+                        + head_feedback)
+                        / beta_sum;
+                let command = acceleration_without_offset.add_scalar(phi_o_ddot);
+                (pfl.joint_torques(&command), command, phi_o_ddot)
+            }
+        };
         // One check of the result catches a non-finite input: every input reaches the torques
         // or φ̈_o, except through `sign`'s σ(NaN) = 0, the rotation and translation
         // invariance of the model (φ_o, θ_N, p) and an unused integral state, which are added
         // in as `0 · x` (NaN for a non-finite x). Finite inputs so extreme that the law
         // overflowed (ω = 1e308) must not come out as NaN torques either.
         let invariant = 0.0 * (compensator.phi_o + q[J] + q[N] + q[N + 1] + state.los_integral);
-        if !(torques.sum() + phi_o_ddot + invariant).is_finite() {
+        if !(torques.sum() + phi_o_ddot + offset.phi_o + invariant).is_finite() {
             check_inputs(t, q, qd, state)?;
             return Err(SnakeError::Overflow {
                 quantity: if phi_o_ddot.is_finite() {
@@ -484,7 +533,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             head_error,
             head_error_rate,
             head_surface,
-            compensator: *compensator,
+            compensator: offset,
             los_integral: state.los_integral,
             phi_o_ddot,
             beta_sum,

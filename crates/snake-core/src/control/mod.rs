@@ -5,6 +5,7 @@
 pub mod controller;
 pub mod gait;
 pub mod guidance;
+pub mod law;
 pub mod path;
 pub mod switching;
 
@@ -14,5 +15,6 @@ pub use controller::{
 };
 pub use gait::{Gait, GaitReference};
 pub use guidance::{Guidance, HeadingReference};
+pub use law::ControlLaw;
 pub use path::{MAX_WAYPOINTS, Path, PathFrame, PathProgress, Waypoints};
 pub use switching::Switching;

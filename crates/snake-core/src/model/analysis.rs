@@ -80,10 +80,13 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// The damping matrix `D(q)` with `F_diss = D(q) q̇`, `(N + 2) × (N + 2)`, symmetric positive
     /// semi-definite: `Σ_i J_iᵀ R_i diag(c_t, c_n) R_iᵀ J_i`. Cost `O(N³)`; for analysis.
+    /// On a Coulomb ground (not linear in `q̇`) it is the slope at rest, `∂F_diss/∂q̇` at
+    /// `q̇ = 0`, with `c = μ m g/ε` (the mean of the forward and backward slopes for the
+    /// directional law).
     pub fn damping_matrix(&self, q: &SVector<f64, D>) -> SMatrix<f64, D, D> {
         let (jx, jy) = self.link_jacobians(q);
         let theta = self.link_angles(q);
-        let (ct, cn) = (self.params.ct, self.params.cn);
+        let (ct, cn) = self.law.slope_at_rest();
         let mut damping = SMatrix::<f64, D, D>::zeros();
         for i in 0..N {
             let (s, c) = libm::sincos(theta[i]);

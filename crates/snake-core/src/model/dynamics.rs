@@ -157,22 +157,23 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
 
-    /// Global friction forces on the links, `(f_x, f_y)`, for link velocities `(vx, vy)`.
+    /// Global friction forces on the links, `(f_x, f_y)`, for link velocities `(vx, vy)`: the
+    /// ground's law in each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`.
     fn link_friction(
         &self,
         ls: &LinkState<N>,
         vx: &SVector<f64, N>,
         vy: &SVector<f64, N>,
     ) -> (SVector<f64, N>, SVector<f64, N>) {
-        let (ct, cn) = (self.params.ct, self.params.cn);
         let mut fx = SVector::<f64, N>::zeros();
         let mut fy = SVector::<f64, N>::zeros();
         for i in 0..N {
             let (s, c) = (ls.sin[i], ls.cos[i]);
             let v_t = c * vx[i] + s * vy[i];
             let v_n = -s * vx[i] + c * vy[i];
-            fx[i] = -(ct * v_t * c - cn * v_n * s);
-            fy[i] = -(ct * v_t * s + cn * v_n * c);
+            let (f_t, f_n) = self.law.force(v_t, v_n);
+            fx[i] = f_t * c - f_n * s;
+            fy[i] = f_t * s + f_n * c;
         }
         (fx, fy)
     }

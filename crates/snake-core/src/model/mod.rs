@@ -16,6 +16,7 @@ mod dynamics;
 mod kinematics;
 
 use crate::error::SnakeError;
+use crate::ground::{Ground, LinkLaw};
 use crate::params::RobotParams;
 use nalgebra::{SMatrix, SVector, Vector2};
 
@@ -28,6 +29,9 @@ use nalgebra::{SMatrix, SVector, Vector2};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Snake<const N: usize, const J: usize, const D: usize> {
     params: RobotParams,
+    /// The ground's law in force units (from `params`' initial ground, or the one set by
+    /// [`Snake::with_ground`]).
+    law: LinkLaw,
 }
 
 /// The link-space view of a state: sines, cosines and rates of the absolute link angles, the
@@ -67,7 +71,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
                 expected: N,
             });
         }
-        Ok(Self { params })
+        Ok(Self {
+            law: params.initial_ground().link_law(params.link_mass),
+            params,
+        })
     }
 
     /// The parameters the model was built with.
@@ -75,12 +82,19 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         &self.params
     }
 
-    /// The same robot on another ground: a copy with friction `(ct, cn)` replaced.
+    /// The same robot on another viscous ground: a copy with friction `(ct, cn)` replaced.
     pub fn with_friction(&self, friction: crate::params::Friction) -> Result<Self, SnakeError> {
-        friction.validate("robot.ct", "robot.cn")?;
-        Ok(Self {
-            params: self.params.with_friction(friction),
-        })
+        Self::new(self.params.with_friction(friction))
+    }
+
+    /// The same robot on `ground` (validated; errors name `robot.ground.…`).
+    pub fn with_ground(&self, ground: Ground) -> Result<Self, SnakeError> {
+        Self::new(self.params.with_ground(ground))
+    }
+
+    /// The ground the model moves on.
+    pub const fn ground(&self) -> Ground {
+        self.params.initial_ground()
     }
 
     /// Total mass `N m`, kg.
