@@ -3,6 +3,7 @@
     python -m snakepf_rs run [SCENARIO|PRESET] --out DIR [--no-figures] [--gif] [--no-progress]
     python -m snakepf_rs scenario paper|circle|circuit [--n-links N] [--format toml|json]
     python -m snakepf_rs scenario schema
+    python -m snakepf_rs compare --out DIR [--duration S] [--threads K] [--no-figures]
 
 PRESET is one of paper (the default), circle, circuit; SCENARIO a .toml or .json file.
 """
@@ -90,6 +91,31 @@ def _scenario(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from snakepf_rs import compare
+
+    cells = len(compare.LAWS) * len(compare.GROUNDS)
+    print(f"snakepf_rs: {len(compare.LAWS)} control laws x {len(compare.GROUNDS)} grounds ({cells} runs of {args.duration:g} s)")
+    started = time.perf_counter()
+    rows, results = compare.run_benchmark(duration=args.duration, threads=args.threads)
+    elapsed = time.perf_counter() - started
+    table = compare.markdown_table(rows)
+    print(table)
+    print(f"ran {cells} closed loops in {elapsed:.1f} s")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "compare.csv", out / "compare.md"]
+    compare.write_csv(rows, written[0])
+    written[1].write_text(table, encoding="utf-8")
+    if not args.no_figures:
+        try:
+            written.append(compare.plot(results, out / "compare.png"))
+        except ImportError as error:  # pragma: no cover - depends on the environment
+            print(f"warning: no figure ({error})", file=sys.stderr)
+    print(f"wrote {len(written)} files to {out}: " + ", ".join(p.name for p in written))
+    return 0
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m snakepf_rs", description=__doc__.split("\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -109,6 +135,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     preset.add_argument("--n-links", type=int, default=4)
     preset.add_argument("--format", choices=["toml", "json"], default="toml")
     preset.set_defaults(handler=_scenario)
+    bench = commands.add_parser(
+        "compare", help="benchmark the control laws on other grounds: table (CSV, Markdown) and figure"
+    )
+    bench.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
+    bench.add_argument("--duration", type=float, default=1000.0, help="robot time per run, s (default: 1000)")
+    bench.add_argument("--threads", type=int, default=None, help="threads (default: one per core)")
+    bench.add_argument("--no-figures", action="store_true", help="skip the figure")
+    bench.set_defaults(handler=_compare)
     args = parser.parse_args(argv)
     try:
         return int(args.handler(args))

@@ -435,9 +435,11 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             ControlLaw::Pd { heading_gain, .. } => {
                 let mean_angle = self.nominal.link_angles(q).sum() / N as f64;
                 let mean_rate = motion.links.theta_dot.sum() / N as f64;
+                // A positive offset turns the robot clockwise (β < 0, eq. (27)): steer with
+                // the opposite sign of the heading error.
                 Compensator {
-                    phi_o: heading_gain * wrap_angle(heading.theta - mean_angle),
-                    phi_o_dot: heading_gain * (heading.theta_dot - mean_rate),
+                    phi_o: -heading_gain * wrap_angle(heading.theta - mean_angle),
+                    phi_o_dot: -heading_gain * (heading.theta_dot - mean_rate),
                 }
             }
             ControlLaw::SlidingMode | ControlLaw::Linear { .. } => *compensator,

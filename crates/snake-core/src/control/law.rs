@@ -8,6 +8,11 @@ use serde::{Deserialize, Serialize};
 
 /// The control law (`controller.law`). Every law follows the same gait and the same guidance
 /// (`controller.gait`, `controller.guidance`) and respects `joint_control.torque_limit`.
+///
+/// The baselines' default gains were tuned on the controller's own (nominal) ground with the
+/// paper's scenario otherwise, by `examples/tune_baselines.py`: no larger peak torque than the
+/// sliding mode's there, and among those gains the ones that reach the path first (then the
+/// smallest steady joint error, then the larger gains).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(
     feature = "serde",
@@ -27,7 +32,7 @@ pub enum ControlLaw {
     /// sliding mode adds is the difference between this law and `sliding_mode`. `"linear"`
     /// alone means the default gains.
     Linear {
-        /// `k_s`, 1/s, `> 0`: the joint surfaces' decay rate. Default 10.
+        /// `k_s`, 1/s, `> 0`: the joint surfaces' decay rate. Default 50.
         #[cfg_attr(feature = "serde", serde(default = "ControlLaw::default_joint_gain"))]
         joint_gain: f64,
         /// `k_θ`, 1/s, `> 0`: the head surface's decay rate. Default 10.
@@ -36,19 +41,20 @@ pub enum ControlLaw {
     },
     /// The model-free baseline of Liljebäck et al. (*Snake Robots*, 2013, path following): PD joint
     /// control `ψ = k_p (φ_ref − φ) + k_d (φ̇_ref − φ̇)` of `φ_ref = S + φ_o`, with the heading
-    /// steered by a proportional offset `φ_o = k_φ (θ_ref − θ̄)` on the *mean link angle*
+    /// steered by a proportional offset `φ_o = −k_φ (θ_ref − θ̄)` on the *mean link angle*
     /// `θ̄ = Σθ_i/N` (the robot's average heading, which does not swing with the gait as the
-    /// head does), `φ̇_o = k_φ (θ̇_ref − mean θ̇)`. No model, no compensator state:
+    /// head does), `φ̇_o = −k_φ (θ̇_ref − mean θ̇)`; the minus sign because a positive offset
+    /// (`φ_i = θ_i − θ_{i+1} > 0`) turns the robot clockwise. No model, no compensator state:
     /// `controller.nominal_friction`, `joint_control.k`/`gamma` and `head_control` are unused.
     /// `"pd"` alone means the default gains.
     Pd {
         /// `k_p`, N m/rad, `> 0`. Default 0.5.
         #[cfg_attr(feature = "serde", serde(default = "ControlLaw::default_kp"))]
         kp: f64,
-        /// `k_d`, N m s/rad, `>= 0`. Default 0.05.
+        /// `k_d`, N m s/rad, `>= 0`. Default 0.01.
         #[cfg_attr(feature = "serde", serde(default = "ControlLaw::default_kd"))]
         kd: f64,
-        /// `k_φ`, rad/rad, `>= 0`: joint offset per radian of heading error. Default 0.3.
+        /// `k_φ`, rad/rad, `>= 0`: joint offset per radian of heading error. Default 0.1.
         #[cfg_attr(feature = "serde", serde(default = "ControlLaw::default_heading_gain"))]
         heading_gain: f64,
     },
@@ -57,7 +63,7 @@ pub enum ControlLaw {
 impl ControlLaw {
     /// The default `k_s` of the linear law, 1/s.
     pub const fn default_joint_gain() -> f64 {
-        10.0
+        50.0
     }
     /// The default `k_θ` of the linear law, 1/s.
     pub const fn default_head_gain() -> f64 {
@@ -69,11 +75,11 @@ impl ControlLaw {
     }
     /// The default `k_d` of the PD law, N m s/rad.
     pub const fn default_kd() -> f64 {
-        0.05
+        0.01
     }
     /// The default `k_φ` of the PD law, rad/rad.
     pub const fn default_heading_gain() -> f64 {
-        0.3
+        0.1
     }
 
     /// The linear law with its default gains.

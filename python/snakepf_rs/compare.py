@@ -1,0 +1,249 @@
+"""The controller benchmark: every control law on every ground, one table.
+
+The paper claims robustness: its sliding-mode controller keeps the snake on the path when the
+ground is not the one its model assumes. :func:`run_benchmark` tests that claim against the
+two baselines of ``controller.law`` (``linear``: the paper's structure with linear feedback in
+place of both sliding-mode terms; ``pd``: model-free PD joint control with a proportional
+heading offset) on grounds of the model's kind and of other kinds, all in one
+:func:`~snakepf_rs.simulate_batch` call. ``python -m snakepf_rs compare`` runs it and writes
+``compare.csv``, ``compare.md`` and ``compare.png``.
+
+Every run is the paper's scenario (the robot at rest 5 m off the x-axis, line-of-sight
+guidance with Δ = 3 m, the controller's model viscous with ĉ_t, ĉ_n = 1, 10) with only the
+law and the ground changed. The metrics (:func:`metrics`) come from the output samples.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import math
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from snakepf_rs._api import Scenario, SimulationResult, paper_scenario, simulate_batch
+from snakepf_rs._errors import SimulationError
+
+#: The control laws compared, by the name the table gives them: ``controller.law`` values.
+LAWS: Dict[str, Any] = {
+    "sliding mode (paper)": "sliding_mode",
+    "linear (PFL)": "linear",
+    "PD": "pd",
+}
+
+#: Time of the ground change in the ``"viscous x2 -> coulomb"`` ground, s.
+CHANGE_TIME = 400.0
+
+#: The Coulomb ground: dry friction whose full force, μ m g, is about the paper's viscous force
+#: at the gait's speeds (μ_n m g ≈ 1 N; c_n v_n ≈ 20 × 0.05 N), with the same 1 : 10 ratio.
+COULOMB = {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.01}
+
+#: The grounds, by the name the table gives them: ``(robot.ground, robot.ground_changes)``.
+#: ``viscous x1`` is the controller's own model (ĉ_t, ĉ_n = 1, 10); ``x2`` is the paper's true
+#: ground (2, 20).
+GROUNDS: Dict[str, Tuple[Dict[str, Any], List[Dict[str, Any]]]] = {
+    "viscous x1 (model)": ({"viscous": {"ct": 1.0, "cn": 10.0}}, []),
+    "viscous x2 (paper)": ({"viscous": {"ct": 2.0, "cn": 20.0}}, []),
+    "viscous x4": ({"viscous": {"ct": 4.0, "cn": 40.0}}, []),
+    "coulomb": ({"coulomb": dict(COULOMB)}, []),
+    "directional": (
+        {"directional": {"mu_forward": 0.01, "mu_backward": 0.05, "mu_normal": 0.2, "smoothing": 0.01}},
+        [],
+    ),
+    "viscous x2 -> coulomb": (
+        {"viscous": {"ct": 2.0, "cn": 20.0}},
+        [{"at": CHANGE_TIME, "ground": {"coulomb": dict(COULOMB)}}],
+    ),
+}
+
+#: Error below which the joint and head angles count as settled, rad.
+ANGLE_BAND = 0.05
+#: Distance from the path that counts as on it, m.
+PATH_BAND = 0.05
+#: The steady state over which the RMS errors are taken: this last fraction of the run.
+STEADY_FRACTION = 0.25
+
+#: The metrics, in table order: ``(key, heading, unit)``.
+COLUMNS: Tuple[Tuple[str, str, str], ...] = (
+    ("joint_settling", "joint settling", "s"),
+    ("head_settling", "head settling", "s"),
+    ("rms_joint_error", "RMS joint error", "rad"),
+    ("rms_head_error", "RMS head error", "rad"),
+    ("path_reached", "reaches path", "s"),
+    ("rms_cross_track", "RMS cross-track", "m"),
+    ("speed", "speed along path", "m/s"),
+    ("rms_torque", "RMS torque", "N m"),
+    ("energy_per_metre", "energy per metre", "J/m"),
+    ("chattering", "torque variation", "N m/s"),
+)
+
+
+def scenarios(duration: float = 1000.0, output_interval: float = 0.02) -> List[Tuple[str, str, Scenario]]:
+    """``(law, ground, scenario)`` for every cell of the table, laws outermost."""
+    base = paper_scenario()
+    base["simulation"]["duration"] = duration
+    base["simulation"]["output_interval"] = output_interval
+    cells = []
+    for law_name, law in LAWS.items():
+        for ground_name, (ground, changes) in GROUNDS.items():
+            scenario = copy.deepcopy(base)
+            robot = scenario["robot"]
+            del robot["ct"], robot["cn"]
+            robot["ground"] = copy.deepcopy(ground)
+            if changes:
+                robot["ground_changes"] = copy.deepcopy(changes)
+            scenario["controller"]["law"] = law
+            cells.append((law_name, ground_name, scenario))
+    return cells
+
+
+def _settling_time(t: np.ndarray, violation: np.ndarray) -> Optional[float]:
+    """The time after which ``violation`` is false for good (``None`` if true at the end)."""
+    if violation[-1]:
+        return None
+    bad = np.flatnonzero(violation)
+    return float(t[0]) if len(bad) == 0 else float(t[bad[-1] + 1])
+
+
+def metrics(result: SimulationResult) -> Dict[str, Optional[float]]:
+    """The benchmark's numbers for one run, from its output samples:
+
+    - ``joint_settling``, ``head_settling``: the time after which every joint error
+      (``head_error``) stays below :data:`ANGLE_BAND`, s (``None``: never);
+    - ``rms_joint_error``, ``rms_head_error``: RMS over the last :data:`STEADY_FRACTION` of the
+      run (all joints together), rad;
+    - ``path_reached``: the first time the cross-track error is within :data:`PATH_BAND`, s;
+      ``rms_cross_track``: its RMS from then on, m;
+    - ``speed``: mean speed along the path, ``(s*(end) − s*(0))/duration``, m/s;
+    - ``rms_torque``: RMS of every joint torque over the run, N m;
+    - ``energy_per_metre``: the actuators' absolute mechanical work ``∫ Σ|ψ_i φ̇_i| dt``
+      (trapezoidal) over the distance along the path, J/m;
+    - ``chattering``: the torques' total variation per second, ``Σ_k Σ_i |ψ_i(t_{k+1}) −
+      ψ_i(t_k)| / duration`` at the output rate, N m/s (a smooth gait's torques vary by
+      about ``4 α_ψ f`` per joint, with amplitude ``α_ψ`` and frequency ``f``; chattering adds
+      sample-to-sample jumps).
+    """
+    t = result.t
+    duration = float(t[-1] - t[0])
+    steady = t >= t[0] + (1.0 - STEADY_FRACTION) * duration
+    joint = np.abs(result.joint_errors).max(axis=1)
+    cross = np.abs(result.cross_track)
+    inside = np.flatnonzero(cross < PATH_BAND)
+    reached = float(t[inside[0]]) if len(inside) else None
+    distance = float(result.along_track[-1] - result.along_track[0])
+    torques = result.torques
+    joint_rates = result.qd[:, : torques.shape[1]]
+    power = np.abs(torques * joint_rates).sum(axis=1)
+    work = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+    return {
+        "joint_settling": _settling_time(t, joint >= ANGLE_BAND),
+        "head_settling": _settling_time(t, np.abs(result.head_error) >= ANGLE_BAND),
+        "rms_joint_error": float(np.sqrt(np.mean(result.joint_errors[steady] ** 2))),
+        "rms_head_error": float(np.sqrt(np.mean(result.head_error[steady] ** 2))),
+        "path_reached": reached,
+        "rms_cross_track": float(np.sqrt(np.mean(result.cross_track[inside[0] :] ** 2))) if reached is not None else None,
+        "speed": distance / duration,
+        "rms_torque": float(np.sqrt(np.mean(torques**2))),
+        "energy_per_metre": work / distance if distance > 0 else math.inf,
+        "chattering": float(np.abs(np.diff(torques, axis=0)).sum() / duration),
+    }
+
+
+Row = Dict[str, Any]
+
+
+def run_benchmark(
+    duration: float = 1000.0,
+    output_interval: float = 0.02,
+    threads: Optional[int] = None,
+) -> Tuple[List[Row], Dict[Tuple[str, str], Union[SimulationResult, SimulationError]]]:
+    """Runs every law on every ground (:data:`LAWS` × :data:`GROUNDS`) in one
+    :func:`~snakepf_rs.simulate_batch` and returns the table's rows (``law``, ``ground``, the
+    :data:`COLUMNS` metrics, and ``status``: ``"ok"`` or the divergence) and the results by
+    ``(law, ground)``. A run that diverges keeps its samples up to the failure; its metrics are
+    then ``None``."""
+    cells = scenarios(duration, output_interval)
+    outputs = simulate_batch([s for _, _, s in cells], threads=threads, errors="return")
+    rows: List[Row] = []
+    results: Dict[Tuple[str, str], Union[SimulationResult, SimulationError]] = {}
+    for (law, ground, _), output in zip(cells, outputs):
+        results[(law, ground)] = output
+        row: Row = {"law": law, "ground": ground}
+        if isinstance(output, SimulationError):
+            row.update({key: None for key, _, _ in COLUMNS})
+            row["status"] = f"diverged at t = {output.time:.1f} s ({output.quantity})"
+        else:
+            row.update(metrics(output))
+            row["status"] = "ok"
+        rows.append(row)
+    return rows, results
+
+
+def _cell(value: Any, key: str) -> str:
+    if value is None:
+        return "never" if key.endswith("settling") or key == "path_reached" else "—"
+    if isinstance(value, str):
+        return value
+    if key.endswith("settling") or key == "path_reached":
+        return f"{value:.0f}"
+    return f"{value:.3g}"
+
+
+def markdown_table(rows: Sequence[Row]) -> str:
+    """The rows as a Markdown table, one row per (ground, law)."""
+    header = ["ground", "law"] + [f"{name} ({unit})" for _, name, unit in COLUMNS]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in sorted(rows, key=lambda r: (list(GROUNDS).index(r["ground"]), list(LAWS).index(r["law"]))):
+        cells = [row["ground"], row["law"]] + [_cell(row[key], key) for key, _, _ in COLUMNS]
+        if row["status"] != "ok":
+            cells[-1] += f" ({row['status']})"
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(rows: Sequence[Row], path: Union[str, Path]) -> None:
+    """The rows as CSV (empty cells for metrics a run does not have)."""
+    keys = ["law", "ground"] + [key for key, _, _ in COLUMNS] + ["status"]
+    with open(path, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=keys)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if row[k] is None else row[k]) for k in keys})
+
+
+def plot(results: Dict[Tuple[str, str], Union[SimulationResult, SimulationError]], path: Union[str, Path]) -> Path:
+    """One panel per ground: the cross-track error of every law over time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    grounds = list(GROUNDS)
+    columns = 3
+    rows = math.ceil(len(grounds) / columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.2 * columns, 3.0 * rows), sharex=True, sharey=True)
+    for ax, ground in zip(np.ravel(axes), grounds):
+        for law in LAWS:
+            output = results[(law, ground)]
+            run = output.result if isinstance(output, SimulationError) else output
+            if run is not None and len(run.t):
+                ax.plot(run.t, run.cross_track, label=law, lw=1.0)
+        if ground.endswith("coulomb") and "->" in ground:
+            ax.axvline(CHANGE_TIME, color="0.5", ls=":", lw=1.0)
+        ax.set_title(ground, fontsize=10)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.grid(True, alpha=0.3)
+    for ax in np.ravel(axes)[len(grounds) :]:
+        ax.set_visible(False)
+    for ax in np.atleast_2d(axes)[:, 0]:
+        ax.set_ylabel("cross-track error e (m)")
+    for ax in np.atleast_2d(axes)[-1, :]:
+        ax.set_xlabel("t (s)")
+    np.ravel(axes)[0].legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
