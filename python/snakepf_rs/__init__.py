@@ -24,6 +24,7 @@ from snakepf_rs._api import (
     simulate_batch,
     validate_scenario,
 )
+from snakepf_rs.identify import identify_ground
 
 __all__ = [
     "MAX_LINKS",
@@ -38,6 +39,7 @@ __all__ = [
     "SimulationResult",
     "SnakeError",
     "__version__",
+    "identify_ground",
     "load_scenario",
     "paper_scenario",
     "path_points",

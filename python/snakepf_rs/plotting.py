@@ -31,7 +31,10 @@ def _pyplot() -> Any:
 
 
 def _robot(result: SimulationResult) -> Robot:
-    return Robot(**result.scenario["robot"])
+    """The robot of the run on its initial ground (the figures need only its geometry)."""
+    robot = dict(result.scenario["robot"])
+    robot.pop("ground_changes", None)
+    return Robot(**robot)
 
 
 def link_angles(result: SimulationResult) -> npt.NDArray[np.float64]:

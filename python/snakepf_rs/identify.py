@@ -1,0 +1,143 @@
+"""Ground identification: friction coefficients from a logged run, by least squares on the
+equations of motion.
+
+Every ground law of snakepf is linear in its coefficients for a fixed smoothing speed: the
+generalised friction force is ``F_diss(q, q̇) = Σ_j c_j Y_j(q, q̇)``, where ``Y_j`` is the
+friction force of the same robot on the *unit* ground (coefficient ``j`` one, the others
+zero). The equations of motion ``G(q) q̈ + c(q, q̇) + F_diss = τ`` then give, at every sample,
+``N + 2`` linear equations in the coefficients:
+
+    Σ_j c_j Y_j(q_k, q̇_k) = τ_k − G(q_k) q̈_k − c(q_k, q̇_k),
+
+with ``q̈`` from the logged ``q̇`` by central differences, solved for the coefficients over
+every sample at once (by instrumental variables, which measurement noise does not bias).
+
+The logged torques must be the torques that acted over each sample interval: a sliding-mode
+torque with the discontinuous ``sign`` switching chatters at the integrator's rate, and its
+value at the sample instants is not its mean over the interval. Log such a run with a
+continuous switching function (``saturation``, ``tanh``) or with interval-averaged torques.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, Mapping, Tuple, Union
+
+import numpy as np
+
+from snakepf_rs import _snakepf_rs as _rs
+from snakepf_rs._api import FloatArray, SimulationResult
+from snakepf_rs._errors import ConfigError
+
+#: The coefficients each ground kind is fitted by, in the order of the returned dict.
+COEFFICIENTS: Dict[str, Tuple[str, ...]] = {
+    "viscous": ("ct", "cn"),
+    "coulomb": ("mu_t", "mu_n"),
+    "directional": ("mu_forward", "mu_backward", "mu_normal"),
+}
+
+Log = Union[SimulationResult, Mapping[str, Any]]
+
+
+def _unit_grounds(kind: str, smoothing: float, gravity: float) -> List[Dict[str, Any]]:
+    """One ground per coefficient, that coefficient 1 and the others 0."""
+    names = COEFFICIENTS[kind]
+    grounds = []
+    for name in names:
+        law: Dict[str, Any] = {other: float(other == name) for other in names}
+        if kind != "viscous":
+            law["smoothing"] = smoothing
+        grounds.append({kind: law, "gravity": gravity})
+    return grounds
+
+
+def _log_arrays(log: Log, n_links: int) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    arrays = []
+    for name, width in (("t", None), ("q", n_links + 2), ("qd", n_links + 2), ("torques", n_links - 1)):
+        try:
+            value = log[name] if isinstance(log, Mapping) else getattr(log, name)
+        except (KeyError, AttributeError):
+            raise ConfigError(f"the log has no `{name}` (it needs t, q, qd and torques)", name) from None
+        array = np.asarray(value, dtype=float)
+        expected = (array.shape[0],) if width is None else (array.shape[0], width)
+        if array.shape != expected:
+            raise ConfigError(f"`{name}` must have shape {('T',) if width is None else ('T', width)}, got {array.shape}", name)
+        if not np.all(np.isfinite(array)):
+            raise ConfigError(f"`{name}` holds NaN or infinite values", name)
+        arrays.append(array)
+    t, q, qd, torques = arrays
+    if len(t) < 3 or not np.all(np.diff(t) > 0):
+        raise ConfigError("`t` needs at least 3 samples, strictly increasing", "t")
+    return t, q, qd, torques
+
+
+def identify_ground(
+    robot: Any,
+    log: Log,
+    kind: str = "viscous",
+    *,
+    smoothing: float = 0.01,
+    gravity: float = 9.81,
+    method: str = "instrumental",
+) -> Dict[str, float]:
+    """Fits the coefficients of a ground of ``kind`` to a logged run of ``robot``.
+
+    ``robot``: a :class:`Robot` (its geometry and inertia are used; its ground is not).
+    ``log``: a :class:`SimulationResult`, or a mapping with ``t (T,)``, ``q (T, N+2)``,
+    ``qd (T, N+2)``, ``torques (T, N-1)`` (measured on a robot, for instance), sampled finely
+    enough for central differences of ``qd`` (a few tens of samples per gait period).
+    ``kind``: ``"viscous"`` (fits ``ct``, ``cn``), ``"coulomb"`` (``mu_t``, ``mu_n``) or
+    ``"directional"`` (``mu_forward``, ``mu_backward``, ``mu_normal``); the Coulomb laws are
+    fitted for the given ``smoothing`` speed (m/s) and ``gravity`` (m/s²).
+    ``method``: ``"instrumental"`` (the default) or ``"least_squares"``. Measurement noise in
+    ``qd`` enters the regressors ``Y_j``, and plain least squares is then biased towards zero
+    (by the ratio of the noise's variance to the signal's in ``Y``: 25 % for 1 mm/s of noise
+    on the paper's robot). The instrumental-variable fit uses ``Y_j`` evaluated at the mean
+    of the neighbouring samples' ``q̇`` as instruments: their noise is independent of the
+    regressors' and uncorrelated with the central difference ``q̈_k``, so white noise leaves
+    the fit unbiased. On noise-free logs both agree.
+
+    Returns the coefficients by name and ``"residual"``, the relative residual
+    ``‖b − A c‖/‖b‖`` of the fit (near 0 when the law explains the log, larger for noise or
+    the wrong kind of ground). The first and last samples (one-sided differences) are left out.
+    """
+    if kind not in COEFFICIENTS:
+        raise ConfigError(f"kind must be one of {', '.join(COEFFICIENTS)}, got {kind!r}", "kind")
+    if method not in ("instrumental", "least_squares"):
+        raise ConfigError(f"method must be 'instrumental' or 'least_squares', got {method!r}", "method")
+    for name, value in (("smoothing", smoothing), ("gravity", gravity)):
+        if not (np.isfinite(value) and value > 0):
+            raise ConfigError(f"{name} must be finite and > 0, got {value!r}", name)
+    n = int(robot.n_links)
+    t, q, qd, torques = _log_arrays(log, n)
+    body = {
+        "n_links": n,
+        "link_mass": robot.link_mass,
+        "half_length": robot.half_length,
+        "link_inertia": robot.link_inertia,
+    }
+    frictionless = _rs.Robot(**body, ct=0.0, cn=0.0)
+    units = [_rs.Robot(**body, ground=g) for g in _unit_grounds(kind, smoothing, gravity)]
+    qdd = np.gradient(qd, t, axis=0)
+    inner = range(1, len(t) - 1)
+    dof = n + 2
+    regressors = np.empty((len(inner), dof, len(units)))
+    instruments = np.empty_like(regressors)
+    rhs = np.empty((len(inner), dof))
+    for row, k in enumerate(inner):
+        tau = np.zeros(dof)
+        tau[: n - 1] = torques[k]
+        rhs[row] = tau - frictionless.inverse_dynamics(q[k], qd[k], qdd[k])
+        neighbours = 0.5 * (qd[k - 1] + qd[k + 1])
+        for j, unit in enumerate(units):
+            regressors[row, :, j] = unit.dissipative_force(q[k], qd[k])
+            instruments[row, :, j] = unit.dissipative_force(q[k], neighbours)
+    a = regressors.reshape(-1, len(units))
+    z = instruments.reshape(-1, len(units))
+    b = rhs.reshape(-1)
+    if method == "least_squares":
+        coefficients, *_ = np.linalg.lstsq(a, b, rcond=None)
+    else:
+        coefficients = np.linalg.solve(z.T @ a, z.T @ b)
+    fit: Dict[str, float] = {name: float(c) for name, c in zip(COEFFICIENTS[kind], coefficients)}
+    fit["residual"] = float(np.linalg.norm(b - a @ coefficients) / max(np.linalg.norm(b), 1e-300))
+    return fit

@@ -1,0 +1,220 @@
+"""Grounds, control laws, the controller benchmark and ground identification from Python."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import pickle
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import snakepf_rs as sp
+from snakepf_rs import compare
+
+BODY = {"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016}
+COULOMB = {"coulomb": {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.01}, "gravity": 9.81}
+DIRECTIONAL = {"directional": {"mu_forward": 0.01, "mu_backward": 0.05, "mu_normal": 0.2, "smoothing": 0.02}, "gravity": 9.81}
+
+
+def on_ground(ground: dict, duration: float = 20.0) -> dict:
+    scenario = sp.paper_scenario()
+    del scenario["robot"]["ct"], scenario["robot"]["cn"]
+    scenario["robot"]["ground"] = ground
+    scenario["simulation"]["duration"] = duration
+    return scenario
+
+
+def test_a_robot_on_another_ground() -> None:
+    robot = sp.Robot(**BODY, ground=COULOMB)
+    assert robot.ct is None and robot.cn is None
+    assert robot.ground == COULOMB
+    assert robot.params() == {**BODY, "ground": COULOMB}
+    assert "coulomb" in repr(robot)
+    clone = pickle.loads(pickle.dumps(robot))
+    q, qd = np.linspace(-0.5, 0.5, 6), np.linspace(0.05, -0.05, 6)
+    assert np.array_equal(clone.dissipative_force(q, qd), robot.dissipative_force(q, qd))
+    # The paper's robot keeps its spelling, and its ground reads as viscous.
+    paper = sp.Robot(**BODY, ct=2.0, cn=20.0)
+    assert paper.ct == 2.0 and paper.ground == {"viscous": {"ct": 2.0, "cn": 20.0}, "gravity": 9.81}
+    assert sp.Robot().params() == {**BODY, "ct": 2.0, "cn": 20.0}
+    viscous = sp.Robot(**BODY, ground={"viscous": {"ct": 2.0, "cn": 20.0}})
+    assert np.array_equal(viscous.forward_dynamics(q, qd, [0.1, 0.0, -0.1]), paper.forward_dynamics(q, qd, [0.1, 0.0, -0.1]))
+
+
+@pytest.mark.parametrize("ground", [{"viscous": {"ct": 2.0, "cn": 20.0}}, COULOMB, DIRECTIONAL])
+def test_every_ground_dissipates(ground: dict) -> None:
+    robot = sp.Robot(**BODY, ground=ground)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q = rng.uniform(-1.5, 1.5, 6)
+        qd = rng.uniform(-0.3, 0.3, 6) * rng.choice([0.03, 1.0])
+        assert robot.dissipative_force(q, qd) @ qd >= 0.0
+
+
+def test_bad_grounds_name_the_field() -> None:
+    with pytest.raises(sp.ConfigError, match="not both") as error:
+        sp.Robot(**BODY, ct=1.0, ground=COULOMB)
+    assert error.value.field == "ground"
+    with pytest.raises(sp.ConfigError) as error:
+        sp.Robot(**BODY, ground={"coulomb": {"mu_t": -0.1, "mu_n": 0.2}})
+    assert error.value.field == "robot.ground.coulomb.mu_t"
+    with pytest.raises(sp.ConfigError, match="exactly one law"):
+        sp.Robot(**BODY, ground={"gravity": 9.81})
+    scenario = on_ground(COULOMB)
+    scenario["robot"]["ct"] = 2.0
+    with pytest.raises(sp.ConfigError, match="not both") as error:
+        sp.validate_scenario(scenario)
+    assert error.value.field == "robot.ground"
+    scenario = on_ground(COULOMB)
+    scenario["robot"]["ground_changes"] = [{"at": 10.0, "ground": DIRECTIONAL}, {"at": 5.0, "ground": COULOMB}]
+    with pytest.raises(sp.ConfigError, match="later than") as error:
+        sp.validate_scenario(scenario)
+    assert error.value.field == "robot.ground_changes[1].at"
+    scenario["robot"]["ground_changes"] = [{"at": 10.0, "ground": {"coulomb": {"mu_t": 0.1, "mu_n": 0.2, "smoothing": 0.0}}}]
+    with pytest.raises(sp.ConfigError) as error:
+        sp.validate_scenario(scenario)
+    assert error.value.field == "robot.ground_changes[0].ground.coulomb.smoothing"
+
+
+def test_a_viscous_ground_runs_the_paper_scenario_to_the_last_bit() -> None:
+    paper = sp.paper_scenario()
+    paper["simulation"]["duration"] = 20.0
+    ground = on_ground({"viscous": {"ct": 2.0, "cn": 20.0}})
+    a, b = sp.simulate_batch([paper, ground])
+    for name in ("q", "qd", "torques", "phi_o"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert sp.validate_scenario(paper)["robot"] == {**BODY, "ct": 2.0, "cn": 20.0}
+
+
+def test_a_ground_change_changes_the_run_from_its_time_on() -> None:
+    base = on_ground({"viscous": {"ct": 2.0, "cn": 20.0}}, duration=10.0)
+    changed = copy.deepcopy(base)
+    changed["robot"]["ground_changes"] = [{"at": 5.0, "ground": COULOMB}]
+    a, b = sp.simulate_batch([base, changed])
+    before = a.t <= 5.0
+    assert np.array_equal(a.q[before], b.q[before])
+    assert not np.allclose(a.q[a.t > 5.5], b.q[b.t > 5.5])
+    assert sp.validate_scenario(changed)["robot"]["ground_changes"][0]["at"] == 5.0
+
+
+@pytest.mark.parametrize("law", ["linear", "pd", {"pd": {"kp": 1.0, "kd": 0.0, "heading_gain": 0.2}}])
+def test_the_baselines_run_from_a_scenario_and_a_controller(law) -> None:
+    scenario = sp.paper_scenario()
+    scenario["controller"]["law"] = law
+    scenario["simulation"]["duration"] = 5.0
+    complete = sp.validate_scenario(scenario)
+    name = law if isinstance(law, str) else "pd"
+    assert set(complete["controller"]["law"]) == {name}
+    result = sp.simulate(scenario)
+    assert np.all(np.isfinite(result.torques))
+    controller = sp.Controller(scenario)
+    torques = controller.step(0.0, result.q[0], result.qd[0])
+    assert np.allclose(torques, result.torques[0])
+
+
+def test_the_benchmark_table_and_files(tmp_path) -> None:
+    rows, results = compare.run_benchmark(duration=10.0)
+    assert len(rows) == len(compare.LAWS) * len(compare.GROUNDS) == len(results)
+    assert {r["status"] for r in rows} == {"ok"}
+    for row in rows:
+        assert row["rms_torque"] > 0 and np.isfinite(row["chattering"])
+    table = compare.markdown_table(rows)
+    assert table.count("\n") == len(rows) + 2 and "sliding mode (paper)" in table
+    done = subprocess.run(
+        [sys.executable, "-m", "snakepf_rs", "compare", "--duration", "10", "--out", str(tmp_path), "--no-figures"],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "compare.csv", newline="", encoding="utf-8") as handle:
+        written = list(csv.DictReader(handle))
+    assert len(written) == len(rows) and written[0]["law"] == "sliding mode (paper)"
+    assert (tmp_path / "compare.md").read_text(encoding="utf-8") == table
+
+
+def test_metrics_of_a_known_run() -> None:
+    scenario = sp.paper_scenario()
+    scenario["simulation"]["duration"] = 20.0
+    result = sp.simulate(scenario)
+    m = compare.metrics(result)
+    assert m["rms_torque"] == pytest.approx(np.sqrt(np.mean(result.torques**2)))
+    assert m["speed"] == pytest.approx((result.along_track[-1] - result.along_track[0]) / 20.0)
+    assert m["path_reached"] is None  # 5 m off the path after 20 s
+    assert m["joint_settling"] is not None and m["joint_settling"] < 5.0
+
+
+@pytest.fixture(scope="module")
+def smooth_log() -> sp.SimulationResult:
+    scenario = sp.paper_scenario()
+    scenario["controller"]["switching"] = "saturation"
+    scenario["simulation"]["duration"] = 60.0
+    scenario["simulation"]["output_interval"] = 0.01
+    return sp.simulate(scenario)
+
+
+def test_identification_recovers_the_true_ground(smooth_log) -> None:
+    robot = sp.Robot(**BODY)
+    fit = sp.identify_ground(robot, smooth_log)
+    assert fit["ct"] == pytest.approx(2.0, rel=1e-3) and fit["cn"] == pytest.approx(20.0, rel=1e-3)
+    assert fit["residual"] < 0.01
+    # With 1 mm/s of noise on q̇, the instrumental fit stays within 1 %; plain least squares
+    # is biased towards zero.
+    rng = np.random.default_rng(0)
+    noisy = {"t": smooth_log.t, "q": smooth_log.q, "qd": smooth_log.qd + rng.normal(0, 1e-3, smooth_log.qd.shape), "torques": smooth_log.torques}
+    fit = sp.identify_ground(robot, noisy)
+    assert fit["ct"] == pytest.approx(2.0, rel=0.02) and fit["cn"] == pytest.approx(20.0, rel=0.02)
+    biased = sp.identify_ground(robot, noisy, method="least_squares")
+    assert biased["cn"] < 0.9 * 20.0
+    # The wrong kind of ground does not explain the log.
+    assert sp.identify_ground(robot, smooth_log, kind="coulomb")["residual"] > 0.3
+
+
+def test_identification_of_a_coulomb_ground() -> None:
+    scenario = on_ground({"coulomb": {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.05}}, duration=40.0)
+    scenario["controller"]["switching"] = "saturation"
+    scenario["simulation"]["output_interval"] = 0.01
+    result = sp.simulate(scenario)
+    fit = sp.identify_ground(sp.Robot(**BODY), result, kind="coulomb", smoothing=0.05)
+    assert fit["mu_t"] == pytest.approx(0.02, rel=1e-2) and fit["mu_n"] == pytest.approx(0.2, rel=1e-2)
+
+
+def test_identification_rejects_bad_input(smooth_log) -> None:
+    robot = sp.Robot(**BODY)
+    with pytest.raises(sp.ConfigError) as error:
+        sp.identify_ground(robot, smooth_log, kind="sand")
+    assert error.value.field == "kind"
+    with pytest.raises(sp.ConfigError) as error:
+        sp.identify_ground(robot, {"t": smooth_log.t, "q": smooth_log.q, "qd": smooth_log.qd})
+    assert error.value.field == "torques"
+    bad = {"t": smooth_log.t, "q": smooth_log.q, "qd": smooth_log.qd[:, :4], "torques": smooth_log.torques}
+    with pytest.raises(sp.ConfigError) as error:
+        sp.identify_ground(robot, bad)
+    assert error.value.field == "qd"
+    nan = {"t": smooth_log.t, "q": smooth_log.q, "qd": smooth_log.qd.copy(), "torques": smooth_log.torques}
+    nan["qd"][3, 2] = np.nan
+    with pytest.raises(sp.ConfigError, match="NaN"):
+        sp.identify_ground(robot, nan)
+    with pytest.raises(sp.ConfigError) as error:
+        sp.identify_ground(robot, smooth_log, kind="coulomb", smoothing=0.0)
+    assert error.value.field == "smoothing"
+
+
+def test_the_schema_documents_grounds_and_laws() -> None:
+    schema = sp.scenario_schema()
+    text = json.dumps(schema)
+    for word in ("coulomb", "directional", "ground_changes", "sliding_mode", "heading_gain"):
+        assert word in text, word
+
+
+def test_figures_of_a_run_with_ground_changes(tmp_path) -> None:
+    pytest.importorskip("matplotlib")
+    from snakepf_rs import plotting
+
+    scenario = on_ground(COULOMB, duration=4.0)
+    scenario["robot"]["ground_changes"] = [{"at": 2.0, "ground": DIRECTIONAL}]
+    written = plotting.paper_figures(sp.simulate(scenario), tmp_path)
+    assert written and all(path.exists() for path in written)
