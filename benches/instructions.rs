@@ -9,6 +9,8 @@ use snakepf::{
 };
 use std::hint::black_box;
 
+mod grounds;
+
 const REPEATS: usize = 1000;
 
 fn setup<const N: usize, const J: usize, const D: usize>(
@@ -44,11 +46,34 @@ fn circuit() -> Path {
 
 fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
     let (plant, _, q, qd) = setup::<N, J, D>(Path::x_axis());
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+/// Forward dynamics on the `k`-th of [`grounds::other_grounds`].
+fn forward_dynamics_on<const N: usize, const J: usize, const D: usize>(k: usize) {
+    let (plant, _, q, qd) = setup::<N, J, D>(Path::x_axis());
+    let plant = plant.with_ground(grounds::other_grounds()[k].1).unwrap();
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+fn forward_dynamics_coulomb<const N: usize, const J: usize, const D: usize>() {
+    forward_dynamics_on::<N, J, D>(0);
+}
+
+fn forward_dynamics_directional<const N: usize, const J: usize, const D: usize>() {
+    forward_dynamics_on::<N, J, D>(1);
+}
+
+fn forward_dynamics_of<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    q: &SVector<f64, D>,
+    qd: &SVector<f64, D>,
+) {
     let torques = SVector::<f64, J>::repeat(0.1);
     for _ in 0..REPEATS {
         black_box(
             plant
-                .forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques))
+                .forward_dynamics(black_box(q), black_box(qd), black_box(&torques))
                 .unwrap(),
         );
     }
@@ -126,6 +151,12 @@ entry_points! {
     count_forward_dynamics_n4 => forward_dynamics::<4, 3, 6>,
     count_forward_dynamics_n10 => forward_dynamics::<10, 9, 12>,
     count_forward_dynamics_n20 => forward_dynamics::<20, 19, 22>,
+    count_forward_dynamics_coulomb_n4 => forward_dynamics_coulomb::<4, 3, 6>,
+    count_forward_dynamics_coulomb_n10 => forward_dynamics_coulomb::<10, 9, 12>,
+    count_forward_dynamics_coulomb_n20 => forward_dynamics_coulomb::<20, 19, 22>,
+    count_forward_dynamics_directional_n4 => forward_dynamics_directional::<4, 3, 6>,
+    count_forward_dynamics_directional_n10 => forward_dynamics_directional::<10, 9, 12>,
+    count_forward_dynamics_directional_n20 => forward_dynamics_directional::<20, 19, 22>,
     count_control_step_n4 => control_step::<4, 3, 6>,
     count_control_step_n10 => control_step::<10, 9, 12>,
     count_control_step_n20 => control_step::<20, 19, 22>,

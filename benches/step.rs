@@ -11,6 +11,8 @@ use snakepf::{
 };
 use std::hint::black_box;
 
+mod grounds;
+
 /// A reproducible state: joint angles within the gait's range, moderate rates.
 fn state<const D: usize>(seed: u64) -> (SVector<f64, D>, SVector<f64, D>) {
     let mut x = seed;
@@ -54,6 +56,17 @@ fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion
     group.bench_with_input(BenchmarkId::new("forward_dynamics", N), &N, |b, _| {
         b.iter(|| robot.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques)))
     });
+    group.finish();
+    // The same call on the other grounds (the paper's viscous one is `model/forward_dynamics`).
+    let mut group = c.benchmark_group("forward_dynamics_by_ground");
+    for (name, ground) in grounds::other_grounds() {
+        let on_ground = robot.with_ground(ground).unwrap();
+        group.bench_with_input(BenchmarkId::new(name, N), &N, |b, _| {
+            b.iter(|| {
+                on_ground.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques))
+            })
+        });
+    }
     group.finish();
 }
 

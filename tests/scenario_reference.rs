@@ -15,8 +15,9 @@ fn robot() -> &'static str {
     common::PAPER_ROBOT_TOML.trim_start()
 }
 
-/// `(title, TOML after the robot section)`: one example of every variant.
-const EXAMPLES: [(&str, &str); 13] = [
+/// `(title, TOML after the robot section)`: one example of every variant. A body that starts
+/// with its own `[robot]` section is the whole document.
+const EXAMPLES: [(&str, &str); 17] = [
     (
         "The paper's scenario on this robot: nothing but the robot",
         "",
@@ -125,6 +126,47 @@ torque_limit = 0.3
 lambda = 2.0
 ",
     ),
+    (
+        "Another ground: dry (Coulomb) friction in place of `ct`, `cn` (a whole document)",
+        "[robot]
+n_links = 4
+link_mass = 0.5
+half_length = 0.1
+link_inertia = 0.0016
+
+[robot.ground]
+gravity = 9.81
+
+[robot.ground.coulomb]
+mu_t = 0.02
+mu_n = 0.2
+smoothing = 0.01
+",
+    ),
+    (
+        "A ground change: from 400 s on, scales (directional friction)",
+        "[[robot.ground_changes]]
+at = 400.0
+
+[robot.ground_changes.ground.directional]
+mu_forward = 0.01
+mu_backward = 0.05
+mu_normal = 0.2
+",
+    ),
+    (
+        "A baseline controller: model-free PD with its default gains",
+        "[controller]
+law = \"pd\"
+",
+    ),
+    (
+        "The paper's structure with linear feedback in place of the sliding mode",
+        "[controller.law.linear]
+joint_gain = 20.0
+head_gain = 5.0
+",
+    ),
 ];
 
 fn resolve<'a>(schema: &'a Value, node: &'a Value) -> &'a Value {
@@ -217,10 +259,23 @@ fn rows(schema: &Value, path: &str, node: &Value, out: &mut String) {
             }
             continue;
         }
-        let target = resolve(schema, property);
+        // A table, or an optional table (`anyOf` a table and null).
+        let target = variants;
         if target.get("properties").is_some() {
             writeln!(out, "| `{field}` | table | {} |", cell(description)).unwrap();
             rows(schema, &field, target, out);
+            continue;
+        }
+        // A list of tables: its entries' fields as `field[].…`.
+        let entries = resolve(schema, &target["items"]);
+        if entries.get("properties").is_some() {
+            writeln!(
+                out,
+                "| `{field}` | list of tables | {} |",
+                cell(description)
+            )
+            .unwrap();
+            rows(schema, &format!("{field}[]"), entries, out);
             continue;
         }
         writeln!(
@@ -261,7 +316,10 @@ fn reference() -> String {
         "\n## Examples\n\nEach example is a complete document: the `robot` section\n\n```toml\n",
     );
     out.push_str(robot());
-    out.push_str("```\n\nfollowed by what is shown.\n");
+    out.push_str(
+        "```\n\nfollowed by what is shown (an example that starts with its own `[robot]` is the \
+         whole document).\n",
+    );
     for (title, body) in EXAMPLES {
         write!(out, "\n### {title}\n\n").unwrap();
         if body.is_empty() {
@@ -276,7 +334,11 @@ fn reference() -> String {
 #[test]
 fn every_example_is_a_valid_scenario() {
     for (title, body) in EXAMPLES {
-        let document = format!("{}\n{body}", robot());
+        let document = if body.starts_with("[robot]") {
+            body.to_owned()
+        } else {
+            format!("{}\n{body}", robot())
+        };
         let scenario: Result<Scenario<4, 3, 6>, _> = scenario_from_toml(&document);
         assert!(scenario.is_ok(), "{title}: {scenario:?}");
     }

@@ -264,7 +264,7 @@ impl<const D: usize> Default for InitialState<D> {
     schemars(rename = "Scenario")
 )]
 pub struct Scenario<const N: usize, const J: usize, const D: usize> {
-    /// The true robot (the plant; its ground friction is `ct`, `cn`). Required.
+    /// The true robot (the plant) and its ground: viscous `ct`, `cn`, or `ground`. Required.
     pub robot: RobotParams,
     /// The controller, with the friction it believes in. Default: the paper's.
     #[cfg_attr(feature = "serde", serde(default))]

@@ -4,6 +4,7 @@
 use super::{LinkMotion, LinkState, Snake, cumsum, ensure_finite, generalized};
 use crate::chain::{Pair, apply_k, apply_v, solve_link_inertia};
 use crate::error::SnakeError;
+use crate::ground::LinkLaw;
 use nalgebra::{SMatrix, SVector, Vector2};
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
@@ -158,24 +159,20 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// Global friction forces on the links, `(f_x, f_y)`, for link velocities `(vx, vy)`: the
-    /// ground's law in each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`.
+    /// ground's law in each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`. The law is chosen
+    /// once per call, not per link (the viscous loop is the paper's arithmetic, unbranched).
     fn link_friction(
         &self,
         ls: &LinkState<N>,
         vx: &SVector<f64, N>,
         vy: &SVector<f64, N>,
     ) -> (SVector<f64, N>, SVector<f64, N>) {
-        let mut fx = SVector::<f64, N>::zeros();
-        let mut fy = SVector::<f64, N>::zeros();
-        for i in 0..N {
-            let (s, c) = (ls.sin[i], ls.cos[i]);
-            let v_t = c * vx[i] + s * vy[i];
-            let v_n = -s * vx[i] + c * vy[i];
-            let (f_t, f_n) = self.law.force(v_t, v_n);
-            fx[i] = f_t * c - f_n * s;
-            fy[i] = f_t * s + f_n * c;
+        match self.law {
+            LinkLaw::Viscous { ct, cn } => {
+                in_link_frames(ls, vx, vy, |v_t, v_n| (-ct * v_t, -cn * v_n))
+            }
+            law => law_in_link_frames(ls, vx, vy, law),
         }
-        (fx, fy)
     }
 
     /// `F_diss` split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its
@@ -192,4 +189,37 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             (ls.cos.component_mul(&kf.column(1)) - ls.sin.component_mul(&kf.column(0))) * l;
         (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
     }
+}
+
+/// [`in_link_frames`] for any [`LinkLaw`], out of line: the Coulomb laws' `tanh` calls would
+/// otherwise grow the viscous hot path's callers past the inliner's budget.
+#[inline(never)]
+fn law_in_link_frames<const N: usize>(
+    ls: &LinkState<N>,
+    vx: &SVector<f64, N>,
+    vy: &SVector<f64, N>,
+    law: LinkLaw,
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    in_link_frames(ls, vx, vy, |v_t, v_n| law.force(v_t, v_n))
+}
+
+/// The global forces `R(θ_i) law(R(θ_i)ᵀ v_i)` of a link-frame force law, for every link.
+#[inline(always)]
+fn in_link_frames<const N: usize>(
+    ls: &LinkState<N>,
+    vx: &SVector<f64, N>,
+    vy: &SVector<f64, N>,
+    law: impl Fn(f64, f64) -> (f64, f64),
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    let mut fx = SVector::<f64, N>::zeros();
+    let mut fy = SVector::<f64, N>::zeros();
+    for i in 0..N {
+        let (s, c) = (ls.sin[i], ls.cos[i]);
+        let v_t = c * vx[i] + s * vy[i];
+        let v_n = -s * vx[i] + c * vy[i];
+        let (f_t, f_n) = law(v_t, v_n);
+        fx[i] = f_t * c - f_n * s;
+        fy[i] = f_t * s + f_n * c;
+    }
+    (fx, fy)
 }
