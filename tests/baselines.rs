@@ -143,3 +143,63 @@ fn invalid_gains_name_the_field() {
     let scenario: Scenario<4, 3, 6> = snakepf::io::scenario_from_json(doc).unwrap();
     assert_eq!(scenario.controller.law, ControlLaw::pd());
 }
+
+/// In the closed loop the PD law's torques at every sample are its equations at the sampled
+/// state, and its offset steers towards the path: from 5 m to the right of the line, heading
+/// along it, the robot turns left (the mean link angle grows towards `θ_ref > 0`) and closes on
+/// the line.
+#[test]
+fn the_pd_closed_loop_turns_towards_the_path() {
+    let mut scenario = Scenario::<4, 3, 6>::paper();
+    scenario.controller.law = ControlLaw::pd();
+    scenario.simulation.duration = 60.0;
+    let controller = Controller::<4, 3, 6>::new(
+        scenario.robot,
+        scenario.controller,
+        scenario.initial.compensator,
+    )
+    .unwrap();
+    let mut samples: Vec<Sample<3, 6>> = Vec::new();
+    simulate(&scenario, |s: &Sample<3, 6>| samples.push(*s)).unwrap();
+    for s in &samples {
+        let state = ControllerState {
+            progress: Some(s.output.heading.frame.progress),
+            ..ControllerState::default()
+        };
+        let again = controller
+            .evaluate(s.t, &s.state.plant.q, &s.state.plant.qd, &state)
+            .unwrap();
+        assert_eq!(again.torques, s.output.torques, "at t = {}", s.t);
+    }
+    let last = samples.last().unwrap();
+    let q = &last.state.plant.q;
+    let mean_angle = (0..4)
+        .map(|i| (i..3).map(|k| q[k]).sum::<f64>() + q[3])
+        .sum::<f64>()
+        / 4.0;
+    assert!(mean_angle > 0.2, "mean heading {mean_angle} rad after 60 s");
+    assert!(q[5] > -4.9, "still at y = {} m", q[5]);
+}
+
+/// The paper's controller diverges on a ground lighter than its model (0.3× the nominal
+/// friction): the linearisation cancels friction that is not there, and the bounded switching
+/// gain cannot hold the resulting negative damping. At 0.4× it holds, and both baselines
+/// survive 0.3×.
+#[test]
+fn the_sliding_mode_diverges_below_a_third_of_the_model_friction() {
+    let run = |scale: f64, law: ControlLaw| {
+        let mut scenario = Scenario::<4, 3, 6>::paper();
+        scenario.robot.ct = scale;
+        scenario.robot.cn = 10.0 * scale;
+        scenario.controller.law = law;
+        scenario.simulation.duration = 10.0;
+        simulate(&scenario, |_: &Sample<3, 6>| {})
+    };
+    match run(0.3, ControlLaw::SlidingMode) {
+        Err(snakepf::SnakeError::Diverged { time, .. }) => assert!(time < 3.0, "at {time} s"),
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+    run(0.4, ControlLaw::SlidingMode).unwrap();
+    run(0.3, ControlLaw::linear()).unwrap();
+    run(0.3, ControlLaw::pd()).unwrap();
+}

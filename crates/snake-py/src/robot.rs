@@ -79,6 +79,12 @@ fn inverse_dynamics<const N: usize, const J: usize, const D: usize>(
 
 /// A planar snake robot of `n_links` identical links (docs/model.md §1). Coordinates
 /// `q = [φ_1 … φ_{N−1}, θ_N, p_x, p_y]`, SI units.
+///
+/// The ground is viscous with `ct`, `cn` (N s/m; 2 and 20 when neither they nor `ground` are
+/// given), or `ground`, a dict like a scenario's `robot.ground` (docs/model.md §7):
+/// `{"coulomb": {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.01}, "gravity": 9.81}`, or
+/// `"directional"` with `mu_forward`, `mu_backward`, `mu_normal`; `ct` and `cn` are then left
+/// out (and read `None`).
 #[pyclass(module = "snakepf_rs", frozen)]
 pub(crate) struct Robot {
     model: AnySnake,
