@@ -80,21 +80,34 @@ COLUMNS: Tuple[Tuple[str, str, str], ...] = (
 )
 
 
-def scenarios(duration: float = 1000.0, output_interval: float = 0.02) -> List[Tuple[str, str, Scenario]]:
-    """``(law, ground, scenario)`` for every cell of the table, laws outermost."""
+Laws = Dict[str, Any]
+Grounds = Dict[str, Tuple[Dict[str, Any], List[Dict[str, Any]]]]
+
+
+def scenarios(
+    duration: float = 1000.0,
+    output_interval: float = 0.02,
+    laws: Optional[Laws] = None,
+    grounds: Optional[Grounds] = None,
+) -> List[Tuple[str, str, Scenario]]:
+    """``(law, ground, scenario)`` for every cell of the table, laws outermost. ``laws`` maps a
+    name to a ``controller.law`` value, ``grounds`` a name to ``(robot.ground,
+    robot.ground_changes)``; by default :data:`LAWS` and :data:`GROUNDS`."""
+    laws = LAWS if laws is None else laws
+    grounds = GROUNDS if grounds is None else grounds
     base = paper_scenario()
     base["simulation"]["duration"] = duration
     base["simulation"]["output_interval"] = output_interval
     cells = []
-    for law_name, law in LAWS.items():
-        for ground_name, (ground, changes) in GROUNDS.items():
+    for law_name, law in laws.items():
+        for ground_name, (ground, changes) in grounds.items():
             scenario = copy.deepcopy(base)
             robot = scenario["robot"]
             del robot["ct"], robot["cn"]
             robot["ground"] = copy.deepcopy(ground)
             if changes:
                 robot["ground_changes"] = copy.deepcopy(changes)
-            scenario["controller"]["law"] = law
+            scenario["controller"]["law"] = copy.deepcopy(law)
             cells.append((law_name, ground_name, scenario))
     return cells
 
@@ -158,13 +171,16 @@ def run_benchmark(
     duration: float = 1000.0,
     output_interval: float = 0.02,
     threads: Optional[int] = None,
+    laws: Optional[Laws] = None,
+    grounds: Optional[Grounds] = None,
 ) -> Tuple[List[Row], Dict[Tuple[str, str], Union[SimulationResult, SimulationError]]]:
-    """Runs every law on every ground (:data:`LAWS` × :data:`GROUNDS`) in one
+    """Runs every law on every ground (``laws`` × ``grounds``, by default :data:`LAWS` ×
+    :data:`GROUNDS`, as in :func:`scenarios`) in one
     :func:`~snakepf_rs.simulate_batch` and returns the table's rows (``law``, ``ground``, the
     :data:`COLUMNS` metrics, and ``status``: ``"ok"`` or the divergence) and the results by
     ``(law, ground)``. A run that diverges keeps its samples up to the failure; its metrics are
     then ``None``."""
-    cells = scenarios(duration, output_interval)
+    cells = scenarios(duration, output_interval, laws, grounds)
     outputs = simulate_batch([s for _, _, s in cells], threads=threads, errors="return")
     rows: List[Row] = []
     results: Dict[Tuple[str, str], Union[SimulationResult, SimulationError]] = {}
@@ -192,10 +208,13 @@ def _cell(value: Any, key: str) -> str:
 
 
 def markdown_table(rows: Sequence[Row]) -> str:
-    """The rows as a Markdown table, one row per (ground, law)."""
+    """The rows as a Markdown table, one row per (ground, law), in the rows' order of grounds
+    and laws."""
     header = ["ground", "law"] + [f"{name} ({unit})" for _, name, unit in COLUMNS]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in sorted(rows, key=lambda r: (list(GROUNDS).index(r["ground"]), list(LAWS).index(r["law"]))):
+    grounds = list(dict.fromkeys(r["ground"] for r in rows))
+    laws = list(dict.fromkeys(r["law"] for r in rows))
+    for row in sorted(rows, key=lambda r: (grounds.index(r["ground"]), laws.index(r["law"]))):
         cells = [row["ground"], row["law"]] + [_cell(row[key], key) for key, _, _ in COLUMNS]
         if row["status"] != "ok":
             cells[-1] += f" ({row['status']})"
@@ -214,24 +233,28 @@ def write_csv(rows: Sequence[Row], path: Union[str, Path]) -> None:
 
 
 def plot(results: Dict[Tuple[str, str], Union[SimulationResult, SimulationError]], path: Union[str, Path]) -> Path:
-    """One panel per ground: the cross-track error of every law over time."""
+    """One panel per ground: the cross-track error of every law over time (the laws and
+    grounds of ``results``, in their order)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    grounds = list(GROUNDS)
+    grounds = list(dict.fromkeys(ground for _, ground in results))
+    laws = list(dict.fromkeys(law for law, _ in results))
     columns = 3
     rows = math.ceil(len(grounds) / columns)
     fig, axes = plt.subplots(rows, columns, figsize=(4.2 * columns, 3.0 * rows), sharex=True, sharey=True)
     for ax, ground in zip(np.ravel(axes), grounds):
-        for law in LAWS:
+        for law in laws:
             output = results[(law, ground)]
             run = output.result if isinstance(output, SimulationError) else output
             if run is not None and len(run.t):
                 ax.plot(run.t, run.cross_track, label=law, lw=1.0)
-        if ground.endswith("coulomb") and "->" in ground:
-            ax.axvline(CHANGE_TIME, color="0.5", ls=":", lw=1.0)
+        output = results[(laws[0], ground)]
+        run = output.result if isinstance(output, SimulationError) else output
+        for change in (run.scenario["robot"].get("ground_changes", []) if run is not None else []):
+            ax.axvline(change["at"], color="0.5", ls=":", lw=1.0)
         ax.set_title(ground, fontsize=10)
         ax.axhline(0.0, color="k", lw=0.5)
         ax.grid(True, alpha=0.3)

@@ -218,3 +218,16 @@ def test_figures_of_a_run_with_ground_changes(tmp_path) -> None:
     scenario["robot"]["ground_changes"] = [{"at": 2.0, "ground": DIRECTIONAL}]
     written = plotting.paper_figures(sp.simulate(scenario), tmp_path)
     assert written and all(path.exists() for path in written)
+
+
+def test_the_benchmark_on_grounds_of_ones_own(tmp_path) -> None:
+    grounds = {"light": ({"viscous": {"ct": 0.3, "cn": 3.0}}, []), "heavy": ({"viscous": {"ct": 3.0, "cn": 30.0}}, [{"at": 2.0, "ground": COULOMB}])}
+    laws = {"smc": "sliding_mode", "pd": {"pd": {"kp": 1.0}}}
+    rows, results = compare.run_benchmark(duration=5.0, laws=laws, grounds=grounds)
+    assert [(r["law"], r["ground"]) for r in rows] == [("smc", "light"), ("smc", "heavy"), ("pd", "light"), ("pd", "heavy")]
+    # The sliding mode diverges on the light ground (0.3x its model's friction); the row says so.
+    light = rows[0]
+    assert light["status"].startswith("diverged") and light["rms_torque"] is None
+    assert "diverged" in compare.markdown_table(rows)
+    pytest.importorskip("matplotlib")
+    assert compare.plot(results, tmp_path / "sweep.png").exists()
