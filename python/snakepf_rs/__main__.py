@@ -3,7 +3,7 @@
     python -m snakepf_rs run [SCENARIO|PRESET] --out DIR [--no-figures] [--gif] [--no-progress]
     python -m snakepf_rs scenario paper|circle|circuit [--n-links N] [--format toml|json]
     python -m snakepf_rs scenario schema
-    python -m snakepf_rs compare --out DIR [--duration S] [--threads K] [--no-figures]
+    python -m snakepf_rs compare [SCENARIO|PRESET] --out DIR [--duration S] [--threads K] [--no-figures]
 
 PRESET is one of paper (the default), circle, circuit; SCENARIO a .toml or .json file.
 """
@@ -15,7 +15,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import List, Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 from snakepf_rs import (
     SimulationError,
@@ -54,13 +54,7 @@ PROGRESS_AFTER = 3.0
 
 
 def _run(args: argparse.Namespace) -> int:
-    given = "paper" if args.scenario is None else args.scenario
-    if given in PRESETS and not Path(given).exists():
-        scenario = preset_scenario(given)
-        name = "the paper's scenario" if given == "paper" else f"the {given} preset"
-    else:
-        scenario = load_scenario(given)
-        name = given
+    scenario, name = _load(args.scenario)
     robot = scenario["robot"]
     print(f"snakepf_rs: {name} (N = {robot['n_links']}, {scenario['simulation']['duration']:g} s)")
     started = time.perf_counter()
@@ -91,13 +85,27 @@ def _scenario(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load(given: Optional[str]) -> Tuple[Dict[str, Any], str]:
+    """A scenario from a preset name or a file, and how to name it."""
+    given = "paper" if given is None else given
+    if given in PRESETS and not Path(given).exists():
+        name = "the paper's scenario" if given == "paper" else f"the {given} preset"
+        return preset_scenario(given), name
+    return load_scenario(given), given
+
+
 def _compare(args: argparse.Namespace) -> int:
     from snakepf_rs import compare
 
+    base, name = _load(args.scenario)
+    duration = base["simulation"]["duration"] if args.duration is None else args.duration
     cells = len(compare.LAWS) * len(compare.GROUNDS)
-    print(f"snakepf_rs: {len(compare.LAWS)} control laws x {len(compare.GROUNDS)} grounds ({cells} runs of {args.duration:g} s)")
+    print(
+        f"snakepf_rs: {len(compare.LAWS)} control laws x {len(compare.GROUNDS)} grounds on {name} "
+        f"({cells} runs of {duration:g} s)"
+    )
     started = time.perf_counter()
-    rows, results = compare.run_benchmark(duration=args.duration, threads=args.threads)
+    rows, results = compare.run_benchmark(duration=duration, threads=args.threads, base=base)
     elapsed = time.perf_counter() - started
     table = compare.markdown_table(rows)
     print(table)
@@ -138,8 +146,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     bench = commands.add_parser(
         "compare", help="benchmark the control laws on other grounds: table (CSV, Markdown) and figure"
     )
+    bench.add_argument(
+        "scenario",
+        nargs="?",
+        help=f"the base scenario (its robot, path and gains; ground and law are replaced): a .toml or .json file, or a preset: {', '.join(PRESETS)} (default: paper)",
+    )
     bench.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
-    bench.add_argument("--duration", type=float, default=1000.0, help="robot time per run, s (default: 1000)")
+    bench.add_argument("--duration", type=float, default=None, help="robot time per run, s (default: the scenario's)")
     bench.add_argument("--threads", type=int, default=None, help="threads (default: one per core)")
     bench.add_argument("--no-figures", action="store_true", help="skip the figure")
     bench.set_defaults(handler=_compare)

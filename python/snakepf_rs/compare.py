@@ -23,7 +23,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from snakepf_rs._api import Scenario, SimulationResult, paper_scenario, simulate_batch
+from snakepf_rs._api import Scenario, SimulationResult, paper_scenario, simulate_batch, validate_scenario
 from snakepf_rs._errors import SimulationError
 
 #: The control laws compared, by the name the table gives them: ``controller.law`` values.
@@ -85,25 +85,31 @@ Grounds = Dict[str, Tuple[Dict[str, Any], List[Dict[str, Any]]]]
 
 
 def scenarios(
-    duration: float = 1000.0,
+    duration: Optional[float] = None,
     output_interval: float = 0.02,
     laws: Optional[Laws] = None,
     grounds: Optional[Grounds] = None,
+    base: Optional[Scenario] = None,
 ) -> List[Tuple[str, str, Scenario]]:
     """``(law, ground, scenario)`` for every cell of the table, laws outermost. ``laws`` maps a
     name to a ``controller.law`` value, ``grounds`` a name to ``(robot.ground,
-    robot.ground_changes)``; by default :data:`LAWS` and :data:`GROUNDS`."""
+    robot.ground_changes)``; by default :data:`LAWS` and :data:`GROUNDS`. Every cell is
+    ``base`` (default: the paper's scenario; any robot, path and controller gains) with its
+    ground and law replaced, run for ``duration`` seconds (default: the base's own) and sampled
+    every ``output_interval`` seconds."""
     laws = LAWS if laws is None else laws
     grounds = GROUNDS if grounds is None else grounds
-    base = paper_scenario()
-    base["simulation"]["duration"] = duration
+    base = paper_scenario() if base is None else validate_scenario(base)
+    if duration is not None:
+        base["simulation"]["duration"] = duration
     base["simulation"]["output_interval"] = output_interval
     cells = []
     for law_name, law in laws.items():
         for ground_name, (ground, changes) in grounds.items():
             scenario = copy.deepcopy(base)
             robot = scenario["robot"]
-            del robot["ct"], robot["cn"]
+            for key in ("ct", "cn", "ground", "ground_changes"):
+                robot.pop(key, None)
             robot["ground"] = copy.deepcopy(ground)
             if changes:
                 robot["ground_changes"] = copy.deepcopy(changes)
@@ -168,19 +174,20 @@ Row = Dict[str, Any]
 
 
 def run_benchmark(
-    duration: float = 1000.0,
+    duration: Optional[float] = None,
     output_interval: float = 0.02,
     threads: Optional[int] = None,
     laws: Optional[Laws] = None,
     grounds: Optional[Grounds] = None,
+    base: Optional[Scenario] = None,
 ) -> Tuple[List[Row], Dict[Tuple[str, str], Union[SimulationResult, SimulationError]]]:
     """Runs every law on every ground (``laws`` × ``grounds``, by default :data:`LAWS` ×
-    :data:`GROUNDS`, as in :func:`scenarios`) in one
+    :data:`GROUNDS`, on ``base``, as in :func:`scenarios`) in one
     :func:`~snakepf_rs.simulate_batch` and returns the table's rows (``law``, ``ground``, the
     :data:`COLUMNS` metrics, and ``status``: ``"ok"`` or the divergence) and the results by
     ``(law, ground)``. A run that diverges keeps its samples up to the failure; its metrics are
     then ``None``."""
-    cells = scenarios(duration, output_interval, laws, grounds)
+    cells = scenarios(duration, output_interval, laws, grounds, base)
     outputs = simulate_batch([s for _, _, s in cells], threads=threads, errors="return")
     rows: List[Row] = []
     results: Dict[Tuple[str, str], Union[SimulationResult, SimulationError]] = {}

@@ -231,3 +231,22 @@ def test_the_benchmark_on_grounds_of_ones_own(tmp_path) -> None:
     assert "diverged" in compare.markdown_table(rows)
     pytest.importorskip("matplotlib")
     assert compare.plot(results, tmp_path / "sweep.png").exists()
+
+
+def test_the_benchmark_on_another_base_scenario(tmp_path) -> None:
+    circle = sp.preset_scenario("circle")
+    rows, results = compare.run_benchmark(
+        duration=3.0, base=circle, laws={"smc": "sliding_mode"}, grounds={"dry": ({"coulomb": {"mu_t": 0.02, "mu_n": 0.2}}, [])}
+    )
+    run = results[("smc", "dry")]
+    assert run.scenario["controller"]["guidance"]["path"] == circle["controller"]["guidance"]["path"]
+    assert "ct" not in run.scenario["robot"] and run.t[-1] == 3.0
+    scenario_file = tmp_path / "mine.json"
+    sp.save_scenario(circle, scenario_file)
+    done = subprocess.run(
+        [sys.executable, "-m", "snakepf_rs", "compare", str(scenario_file), "--duration", "2", "--out", str(tmp_path / "out"), "--no-figures"],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "on " + str(scenario_file) in done.stdout
