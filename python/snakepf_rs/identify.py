@@ -71,7 +71,7 @@ def _log_arrays(log: Log, n_links: int) -> Tuple[FloatArray, FloatArray, FloatAr
 
 
 def identify_ground(
-    robot: Any,
+    robot: "_rs.Robot",
     log: Log,
     kind: str = "viscous",
     *,
@@ -100,6 +100,8 @@ def identify_ground(
     ``‖b − A c‖/‖b‖`` of the fit (near 0 when the law explains the log, larger for noise or
     the wrong kind of ground). The first and last samples (one-sided differences) are left out.
     """
+    if not isinstance(robot, _rs.Robot):
+        raise TypeError(f"`robot` must be a snakepf_rs.Robot, got {type(robot).__name__}")
     if kind not in COEFFICIENTS:
         raise ConfigError(f"kind must be one of {', '.join(COEFFICIENTS)}, got {kind!r}", "kind")
     if method not in ("instrumental", "least_squares"):
@@ -109,7 +111,7 @@ def identify_ground(
             raise ConfigError(f"{name} must be finite and > 0, got {value!r}", name)
     n = int(robot.n_links)
     t, q, qd, torques = _log_arrays(log, n)
-    body = {
+    body: Dict[str, Any] = {
         "n_links": n,
         "link_mass": robot.link_mass,
         "half_length": robot.half_length,
@@ -134,10 +136,17 @@ def identify_ground(
     a = regressors.reshape(-1, len(units))
     z = instruments.reshape(-1, len(units))
     b = rhs.reshape(-1)
+    if np.linalg.matrix_rank(a) < len(units):
+        raise ConfigError(
+            f"the log cannot tell the {kind} coefficients apart (the links barely move, or move "
+            "in one direction only): identify from a run of the gait",
+            "log",
+        )
     if method == "least_squares":
         coefficients, *_ = np.linalg.lstsq(a, b, rcond=None)
     else:
         coefficients = np.linalg.solve(z.T @ a, z.T @ b)
     fit: Dict[str, float] = {name: float(c) for name, c in zip(COEFFICIENTS[kind], coefficients)}
-    fit["residual"] = float(np.linalg.norm(b - a @ coefficients) / max(np.linalg.norm(b), 1e-300))
+    scale = max(float(np.linalg.norm(b)), 1e-300)
+    fit["residual"] = float(np.linalg.norm(b - a @ coefficients)) / scale
     return fit

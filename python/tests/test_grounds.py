@@ -250,3 +250,13 @@ def test_the_benchmark_on_another_base_scenario(tmp_path) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert "on " + str(scenario_file) in done.stdout
+
+
+def test_identification_needs_a_moving_robot() -> None:
+    t = np.linspace(0.0, 1.0, 50)
+    rest = {"t": t, "q": np.zeros((50, 6)), "qd": np.zeros((50, 6)), "torques": np.zeros((50, 3))}
+    with pytest.raises(sp.ConfigError, match="cannot tell") as error:
+        sp.identify_ground(sp.Robot(**BODY), rest)
+    assert error.value.field == "log"
+    with pytest.raises(TypeError, match="Robot"):
+        sp.identify_ground(BODY, rest)
