@@ -300,11 +300,12 @@ impl Path {
     /// The projection of `p` (m) tracked from `progress`: [`Path::frame`]'s `progress`.
     pub fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
         match self.shape() {
-            Shape::Route(route) => route.track(progress, p).0,
-            _ => {
-                let zero = Vector2::zeros();
-                self.frame(progress, p, &zero, &zero).progress
+            Shape::Line { from, to } => line_projection(&from, &to, p).1,
+            Shape::Circle(arc) => {
+                let (start, beta, held) = arc.circle_angles(progress, p);
+                arc.progress_at(&start, beta, held, arc.offset(p).2)
             }
+            Shape::Route(route) => route.track(progress, p).0,
         }
     }
 
@@ -319,27 +320,11 @@ impl Path {
     ) -> PathFrame {
         match self.shape() {
             Shape::Line { from, to } => {
-                let direction = to - from;
-                let tangent = direction / direction.norm();
-                let at = PathProgress {
-                    piece: 0,
-                    piece_start: 0.0,
-                    piece_course: libm::atan2(direction.y, direction.x),
-                    along_track: tangent.dot(&(p - from)),
-                };
+                let (tangent, at) = line_projection(&from, &to, p);
                 line_frame(&from, &tangent, at, p, p_dot, p_ddot)
             }
             Shape::Circle(arc) => {
-                // β: the angle travelled from the east point, unwrapped from the last one.
-                let held = progress.along_track / arc.radius;
-                let r = p - arc.centre;
-                let beta = held + wrap_angle(arc.turn * libm::atan2(r.y, r.x) - held);
-                let start = PathProgress {
-                    piece: 0,
-                    piece_start: 0.0,
-                    piece_course: arc.turn * FRAC_PI_2,
-                    along_track: progress.along_track,
-                };
+                let (start, beta, held) = arc.circle_angles(progress, p);
                 arc.frame(&start, beta, held, p, p_dot, p_ddot)
             }
             Shape::Route(route) => route.frame(progress, p, p_dot, p_ddot),
@@ -415,6 +400,24 @@ enum Shape<'a> {
     Route(Route<'a>),
 }
 
+/// The projection of `p` on the line through `from` and `to`: the line's unit direction and
+/// the progress (course and along-track position from `from`).
+fn line_projection(
+    from: &Vector2<f64>,
+    to: &Vector2<f64>,
+    p: &Vector2<f64>,
+) -> (Vector2<f64>, PathProgress) {
+    let direction = to - from;
+    let tangent = direction / direction.norm();
+    let at = PathProgress {
+        piece: 0,
+        piece_start: 0.0,
+        piece_course: libm::atan2(direction.y, direction.x),
+        along_track: tangent.dot(&(p - from)),
+    };
+    (tangent, at)
+}
+
 /// The frame on a straight piece from `start` along the unit `direction`, the projection `at`
 /// (its course and along-track position) already found.
 fn line_frame(
@@ -473,6 +476,46 @@ impl Arc {
         self.centre + Vector2::new(c * a.x - s * a.y, s * a.x + c * a.y)
     }
 
+    /// For a whole circle, from the last projection `progress`: the progress at the circle's
+    /// start (the east point), the angle `β` travelled to `p`'s projection (unwrapped from the
+    /// last one) and the last one's angle, held near the centre.
+    fn circle_angles(&self, progress: &PathProgress, p: &Vector2<f64>) -> (PathProgress, f64, f64) {
+        let held = progress.along_track / self.radius;
+        let r = p - self.centre;
+        let beta = held + wrap_angle(self.turn * libm::atan2(r.y, r.x) - held);
+        let start = PathProgress {
+            piece: 0,
+            piece_start: 0.0,
+            piece_course: self.turn * FRAC_PI_2,
+            along_track: progress.along_track,
+        };
+        (start, beta, held)
+    }
+
+    /// `p − centre`, its length `ρ`, and whether `p` is too near the centre to be projected
+    /// (`ρ < CENTRE_FRACTION R`, or NaN): the projection is then held.
+    fn offset(&self, p: &Vector2<f64>) -> (Vector2<f64>, f64, bool) {
+        let r = p - self.centre;
+        let rho = r.norm();
+        (r, rho, rho.is_nan() || rho < CENTRE_FRACTION * self.radius)
+    }
+
+    /// The projection at angle `beta` along the arc from `start`, or at the held angle `held`
+    /// when `p` is `near_centre`.
+    fn progress_at(
+        &self,
+        start: &PathProgress,
+        beta: f64,
+        held: f64,
+        near_centre: bool,
+    ) -> PathProgress {
+        let angle = if near_centre { held } else { beta };
+        PathProgress {
+            along_track: start.piece_start + self.radius * angle,
+            ..*start
+        }
+    }
+
     /// The frame at angle `beta` travelled along the arc from the start of the piece
     /// (`start.piece_start`, `start.piece_course`). `held` is the angle of the last tracked
     /// projection, used where the projection is not defined (near the centre).
@@ -485,29 +528,25 @@ impl Arc {
         p_dot: &Vector2<f64>,
         p_ddot: &Vector2<f64>,
     ) -> PathFrame {
-        let r = p - self.centre;
-        let rho = r.norm();
+        let (r, rho, near_centre) = self.offset(p);
+        let progress = self.progress_at(start, beta, held, near_centre);
         let d = self.turn;
-        if rho.is_nan() || rho < CENTRE_FRACTION * self.radius {
+        if near_centre {
             // The tangent line at the held projection.
             let course = start.piece_course + d * held;
             let normal = Vector2::new(-libm::sin(course), libm::cos(course));
-            let along_track = start.piece_start + self.radius * held;
             return PathFrame {
                 cross_track: d * self.radius + normal.dot(&r),
                 cross_track_rate: normal.dot(p_dot),
                 cross_track_accel: normal.dot(p_ddot),
-                along_track,
+                along_track: progress.along_track,
                 along_track_rate: 0.0,
                 along_track_accel: 0.0,
                 course,
                 course_rate: 0.0,
                 course_accel: 0.0,
                 curvature: 0.0,
-                progress: PathProgress {
-                    along_track,
-                    ..*start
-                },
+                progress,
             };
         }
         // With ρ = |r|: e = d (R − ρ), ρ̇ = r·ṗ/ρ, ρ̈ = (ṗ·ṗ + r·p̈ − ρ̇²)/ρ;
@@ -516,22 +555,18 @@ impl Arc {
         let rho_ddot = (p_dot.dot(p_dot) + r.dot(p_ddot) - rho_dot * rho_dot) / rho;
         let phi_dot = cross(&r, p_dot) / (rho * rho);
         let phi_ddot = cross(&r, p_ddot) / (rho * rho) - 2.0 * phi_dot * rho_dot / rho;
-        let along_track = start.piece_start + self.radius * beta;
         PathFrame {
             cross_track: d * (self.radius - rho),
             cross_track_rate: -d * rho_dot,
             cross_track_accel: -d * rho_ddot,
-            along_track,
+            along_track: progress.along_track,
             along_track_rate: d * self.radius * phi_dot,
             along_track_accel: d * self.radius * phi_ddot,
             course: start.piece_course + d * beta,
             course_rate: phi_dot,
             course_accel: phi_ddot,
             curvature: d / self.radius,
-            progress: PathProgress {
-                along_track,
-                ..*start
-            },
+            progress,
         }
     }
 }
