@@ -226,10 +226,16 @@ pub struct GroundChange {
     pub ground: Ground,
 }
 
+/// What fills the unused entries of [`GroundChanges`].
+const UNUSED_CHANGE: GroundChange = GroundChange {
+    at: 0.0,
+    ground: Ground::viscous(Friction::paper_nominal()),
+};
+
 /// The ground changes of a run, in time order, stored inline (at most [`MAX_GROUND_CHANGES`]).
 #[derive(Clone, Copy, PartialEq)]
 pub struct GroundChanges {
-    entries: [Option<GroundChange>; MAX_GROUND_CHANGES],
+    entries: [GroundChange; MAX_GROUND_CHANGES],
     len: usize,
 }
 
@@ -237,7 +243,7 @@ impl GroundChanges {
     /// No changes.
     pub const fn new_empty() -> Self {
         Self {
-            entries: [None; MAX_GROUND_CHANGES],
+            entries: [UNUSED_CHANGE; MAX_GROUND_CHANGES],
             len: 0,
         }
     }
@@ -245,21 +251,21 @@ impl GroundChanges {
     /// The changes `changes`, or `None` if there are more than [`MAX_GROUND_CHANGES`].
     pub fn new(changes: &[GroundChange]) -> Option<Self> {
         let mut out = Self::new_empty();
-        for change in changes {
-            *out.entries.get_mut(out.len)? = Some(*change);
-            out.len += 1;
-        }
+        out.entries
+            .get_mut(..changes.len())?
+            .copy_from_slice(changes);
+        out.len = changes.len();
         Some(out)
     }
 
     /// The changes, in the order given.
     pub fn iter(&self) -> impl Iterator<Item = &GroundChange> {
-        self.entries[..self.len].iter().flatten()
+        self.entries[..self.len].iter()
     }
 
     /// Change `i`, if there are more than `i`.
     pub fn get(&self, i: usize) -> Option<&GroundChange> {
-        self.entries[..self.len].get(i)?.as_ref()
+        self.entries[..self.len].get(i)
     }
 
     /// `true` when the ground never changes.
@@ -333,19 +339,10 @@ impl<'de> Deserialize<'de> for GroundChanges {
             }
             fn visit_seq<A: serde::de::SeqAccess<'de>>(
                 self,
-                mut seq: A,
+                seq: A,
             ) -> Result<GroundChanges, A::Error> {
                 let mut out = GroundChanges::new_empty();
-                while let Some(change) = seq.next_element::<GroundChange>()? {
-                    let Some(slot) = out.entries.get_mut(out.len) else {
-                        return Err(serde::de::Error::invalid_length(
-                            MAX_GROUND_CHANGES + 1,
-                            &self,
-                        ));
-                    };
-                    *slot = Some(change);
-                    out.len += 1;
-                }
+                out.len = crate::spelling::fill_from_seq(seq, &mut out.entries, &self)?;
                 Ok(out)
             }
         }

@@ -2,7 +2,8 @@
 //! - an enum variant whose parameters all have defaults, as its bare name
 //!   (`switching = "saturation"` for `switching = { saturation = {} }`);
 //! - a fixed-length list, with a length error in the user's terms ("3 values, one per joint
-//!   for N = 4, got 2") instead of the generic one.
+//!   for N = 4, got 2") instead of the generic one;
+//! - a list of at most a fixed number of entries, stored inline ([`fill_from_seq`]).
 
 use core::fmt;
 use core::marker::PhantomData;
@@ -187,4 +188,22 @@ impl<const L: usize> fmt::Display for LengthMismatch<L> {
         self.list.describe(f)?;
         write!(f, ", got {}", self.count)
     }
+}
+
+/// Reads the sequence `seq` into `slots`, in order, and returns how many entries it had; a
+/// sequence longer than `slots` is an `invalid_length` error saying what was `expected`.
+pub(crate) fn fill_from_seq<'de, A: SeqAccess<'de>, T: Deserialize<'de>>(
+    mut seq: A,
+    slots: &mut [T],
+    expected: &dyn de::Expected,
+) -> Result<usize, A::Error> {
+    let mut len = 0;
+    while let Some(item) = seq.next_element::<T>()? {
+        let Some(slot) = slots.get_mut(len) else {
+            return Err(de::Error::invalid_length(slots.len() + 1, expected));
+        };
+        *slot = item;
+        len += 1;
+    }
+    Ok(len)
 }

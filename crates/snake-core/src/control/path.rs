@@ -146,19 +146,13 @@ impl<'de> Deserialize<'de> for Waypoints {
             }
             fn visit_seq<A: serde::de::SeqAccess<'de>>(
                 self,
-                mut seq: A,
+                seq: A,
             ) -> Result<Waypoints, A::Error> {
                 let mut out = Waypoints {
                     xy: [[0.0; 2]; MAX_WAYPOINTS],
                     len: 0,
                 };
-                while let Some(point) = seq.next_element::<[f64; 2]>()? {
-                    if out.len == MAX_WAYPOINTS {
-                        return Err(serde::de::Error::invalid_length(MAX_WAYPOINTS + 1, &self));
-                    }
-                    out.xy[out.len] = point;
-                    out.len += 1;
-                }
+                out.len = crate::spelling::fill_from_seq(seq, &mut out.xy, &self)?;
                 Ok(out)
             }
         }
