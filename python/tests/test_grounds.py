@@ -260,3 +260,36 @@ def test_identification_needs_a_moving_robot() -> None:
     assert error.value.field == "log"
     with pytest.raises(TypeError, match="Robot"):
         sp.identify_ground(BODY, rest)
+
+
+def test_metrics_against_signals_with_known_values() -> None:
+    import dataclasses
+
+    scenario = sp.paper_scenario()
+    scenario["simulation"]["duration"] = 20.0
+    scenario["simulation"]["output_interval"] = 0.01
+    run = sp.simulate(scenario)
+    t = run.t
+    amplitude, frequency = 0.2, 0.5  # N m, Hz: 10 whole periods
+    torques = amplitude * np.sin(2 * np.pi * frequency * t)[:, None] * np.ones((1, 3))
+    qd = np.zeros_like(run.qd)
+    qd[:, :3] = 1.0  # constant joint rates: power |ψ| per joint
+    synthetic = dataclasses.replace(
+        run,
+        torques=torques,
+        qd=qd,
+        joint_errors=0.5 * np.exp(-t)[:, None] * np.ones((1, 3)),
+        head_error=np.where(t < 7.0, 0.1, 0.01),
+        cross_track=np.linspace(-1.0, 1.0, len(t)),
+        along_track=0.05 * t,
+    )
+    m = compare.metrics(synthetic)
+    assert m["rms_torque"] == pytest.approx(amplitude / np.sqrt(2), rel=1e-3)
+    assert m["chattering"] == pytest.approx(3 * 4 * amplitude * frequency, rel=1e-3)
+    assert m["joint_settling"] == pytest.approx(np.log(10.0), abs=0.011)
+    assert m["head_settling"] == pytest.approx(7.0, abs=0.011)
+    assert m["path_reached"] == pytest.approx(9.5, abs=0.011)  # |e| < 0.05 m from e = -0.05
+    assert m["speed"] == pytest.approx(0.05)
+    # Work ∫ Σ|ψ_i| dt = 3 · (2/π) A · T over whole periods, per metre travelled (1 m).
+    assert m["energy_per_metre"] == pytest.approx(3 * 2 / np.pi * amplitude * 20.0 / 1.0, rel=1e-3)
+    assert m["rms_head_error"] == pytest.approx(0.01)
