@@ -293,3 +293,9 @@ def test_metrics_against_signals_with_known_values() -> None:
     # Work ∫ Σ|ψ_i| dt = 3 · (2/π) A · T over whole periods, per metre travelled (1 m).
     assert m["energy_per_metre"] == pytest.approx(3 * 2 / np.pi * amplitude * 20.0 / 1.0, rel=1e-3)
     assert m["rms_head_error"] == pytest.approx(0.01)
+
+
+def test_a_misspelt_ground_names_the_entry() -> None:
+    with pytest.raises(sp.ConfigError, match="unknown field") as error:
+        sp.Robot(**BODY, ground={"coulomb": {"mu_t": 0.1, "mu": 0.2}})
+    assert error.value.field == "ground.coulomb.mu"

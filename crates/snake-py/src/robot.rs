@@ -5,7 +5,7 @@
 
 use crate::convert::{LinkCount, finite, finite_result, rows, to_array1, to_array2, vector};
 use crate::dispatch::{build_sized, sized_enum, with_sized};
-use crate::errors::{config_err, to_py_err};
+use crate::errors::{config_err, scenario_err, to_py_err};
 use crate::interrupt::Watch;
 use core::ops::ControlFlow;
 use nalgebra::{SMatrix, SVector};
@@ -13,6 +13,7 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use snakepf::io::ScenarioError;
 use snakepf::{Ground, PlantState, RobotParams, Snake};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -104,11 +105,21 @@ impl Robot {
     }
 }
 
-/// A `ground=` argument (a dict like a scenario's `robot.ground`) as a [`Ground`].
+/// A `ground=` argument (a dict like a scenario's `robot.ground`) as a [`Ground`]; errors
+/// name the failing entry (`ground.coulomb.mu`).
 fn ground_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Ground> {
     let value = crate::scenario::to_json(obj, "ground")?;
-    serde_json::from_value(value)
-        .map_err(|e| config_err("ground", format!("invalid `ground`: {e}")))
+    snakepf::io::from_json_value(value).map_err(|error| match error {
+        ScenarioError::Parse { path, message } => {
+            let field = if path == "." {
+                "ground".to_owned()
+            } else {
+                format!("ground.{path}")
+            };
+            config_err(&field, format!("invalid `{field}`: {message}"))
+        }
+        other => scenario_err(other),
+    })
 }
 
 /// A ground as the dict a scenario writes.
