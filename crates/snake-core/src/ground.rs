@@ -139,18 +139,18 @@ impl Ground {
         let weight = link_mass * self.gravity;
         match self.law {
             GroundLaw::Viscous(f) => LinkLaw::Viscous { ct: f.ct, cn: f.cn },
-            GroundLaw::Coulomb(c) => LinkLaw::Coulomb {
+            GroundLaw::Coulomb(c) => LinkLaw::Coulomb(CoulombLaw {
                 forward: weight * c.mu_t,
                 backward: weight * c.mu_t,
                 normal: weight * c.mu_n,
                 inverse_smoothing: 1.0 / c.smoothing,
-            },
-            GroundLaw::Directional(d) => LinkLaw::Coulomb {
+            }),
+            GroundLaw::Directional(d) => LinkLaw::Coulomb(CoulombLaw {
                 forward: weight * d.mu_forward,
                 backward: weight * d.mu_backward,
                 normal: weight * d.mu_normal,
                 inverse_smoothing: 1.0 / d.smoothing,
-            },
+            }),
         }
     }
 }
@@ -160,51 +160,46 @@ impl Ground {
 pub(crate) enum LinkLaw {
     /// `f = −(c_t v_t, c_n v_n)`, N s/m.
     Viscous { ct: f64, cn: f64 },
-    /// `f = −(F_t tanh(v_t/ε), F_n tanh(v_n/ε))` with `F_t = forward` (N) for `v_t >= 0` and
-    /// `backward` otherwise, `F_n = normal`; `inverse_smoothing = 1/ε`, s/m.
-    Coulomb {
-        forward: f64,
-        backward: f64,
-        normal: f64,
-        inverse_smoothing: f64,
-    },
+    /// Both Coulomb laws.
+    Coulomb(CoulombLaw),
 }
 
-impl LinkLaw {
+/// `f = −(F_t tanh(v_t/ε), F_n tanh(v_n/ε))` with `F_t = forward` (N) for `v_t >= 0` and
+/// `backward` otherwise, `F_n = normal`; `inverse_smoothing = 1/ε`, s/m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CoulombLaw {
+    forward: f64,
+    backward: f64,
+    normal: f64,
+    inverse_smoothing: f64,
+}
+
+impl CoulombLaw {
     /// The friction force `(f_t, f_n)` (N, link frame) on a link whose centre of mass moves at
     /// `(v_t, v_n)` (m/s, link frame).
     #[inline]
     pub(crate) fn force(&self, v_t: f64, v_n: f64) -> (f64, f64) {
-        match *self {
-            Self::Viscous { ct, cn } => (-ct * v_t, -cn * v_n),
-            Self::Coulomb {
-                forward,
-                backward,
-                normal,
-                inverse_smoothing,
-            } => {
-                let tangential = if v_t >= 0.0 { forward } else { backward };
-                (
-                    -tangential * libm::tanh(v_t * inverse_smoothing),
-                    -normal * libm::tanh(v_n * inverse_smoothing),
-                )
-            }
-        }
+        let tangential = if v_t >= 0.0 {
+            self.forward
+        } else {
+            self.backward
+        };
+        (
+            -tangential * libm::tanh(v_t * self.inverse_smoothing),
+            -self.normal * libm::tanh(v_n * self.inverse_smoothing),
+        )
     }
+}
 
+impl LinkLaw {
     /// `(∂f_t/∂v_t, ∂f_n/∂v_n)` at rest, negated (N s/m): `(c_t, c_n)` for the viscous law,
     /// `(F/ε)` for the Coulomb ones (the mean of the forward and backward slopes).
     pub(crate) fn slope_at_rest(&self) -> (f64, f64) {
         match *self {
             Self::Viscous { ct, cn } => (ct, cn),
-            Self::Coulomb {
-                forward,
-                backward,
-                normal,
-                inverse_smoothing,
-            } => (
-                0.5 * (forward + backward) * inverse_smoothing,
-                normal * inverse_smoothing,
+            Self::Coulomb(c) => (
+                0.5 * (c.forward + c.backward) * c.inverse_smoothing,
+                c.normal * c.inverse_smoothing,
             ),
         }
     }

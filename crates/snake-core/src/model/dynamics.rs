@@ -4,7 +4,7 @@
 use super::{LinkMotion, LinkState, Snake, cumsum, ensure_finite, generalized};
 use crate::chain::{Pair, apply_k, apply_v, solve_link_inertia};
 use crate::error::SnakeError;
-use crate::ground::LinkLaw;
+use crate::ground::{CoulombLaw, LinkLaw};
 use nalgebra::{SMatrix, SVector, Vector2};
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
@@ -171,7 +171,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             LinkLaw::Viscous { ct, cn } => {
                 in_link_frames(ls, vx, vy, |v_t, v_n| (-ct * v_t, -cn * v_n))
             }
-            law => law_in_link_frames(ls, vx, vy, law),
+            LinkLaw::Coulomb(law) => coulomb_in_link_frames(ls, vx, vy, law),
         }
     }
 
@@ -191,14 +191,14 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 }
 
-/// [`in_link_frames`] for any [`LinkLaw`], out of line: the Coulomb laws' `tanh` calls would
-/// otherwise grow the viscous hot path's callers past the inliner's budget.
+/// [`in_link_frames`] for a Coulomb law, out of line: its `tanh` calls would otherwise grow the
+/// viscous hot path's callers past the inliner's budget.
 #[inline(never)]
-fn law_in_link_frames<const N: usize>(
+fn coulomb_in_link_frames<const N: usize>(
     ls: &LinkState<N>,
     vx: &SVector<f64, N>,
     vy: &SVector<f64, N>,
-    law: LinkLaw,
+    law: CoulombLaw,
 ) -> (SVector<f64, N>, SVector<f64, N>) {
     in_link_frames(ls, vx, vy, |v_t, v_n| law.force(v_t, v_n))
 }
