@@ -51,6 +51,7 @@ extern crate std;
 
 mod chain;
 pub mod control;
+pub mod environment;
 pub mod error;
 pub mod ground;
 pub mod integrate;
@@ -69,6 +70,10 @@ pub use control::{
     Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig, ControllerState, Gait,
     Guidance, HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame,
     PathProgress, Switching, Waypoints,
+};
+pub use environment::{
+    ActionMode, Environment, EnvironmentConfig, EnvironmentState, Observation, RewardTerms,
+    RewardWeights, Termination, Transition,
 };
 pub use error::{FieldPath, SnakeError};
 pub use ground::{Coulomb, Directional, Ground, GroundChange, GroundChanges, GroundLaw};

@@ -402,7 +402,7 @@ pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
 /// controller's nominal model are the same body (only the ground differs, as in every
 /// scenario), the ground-independent link terms (trigonometry, Coriolis force, link
 /// velocities) are computed once for both.
-fn live_rate<const N: usize, const J: usize, const D: usize>(
+pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     controller: &Controller<N, J, D>,
     t: f64,
@@ -451,7 +451,7 @@ fn rate_of<const J: usize, const D: usize>(
 }
 
 /// Attaches the simulation time to an error raised by a model or controller evaluation.
-fn in_time(error: SnakeError, time: f64) -> SnakeError {
+pub(crate) fn in_time(error: SnakeError, time: f64) -> SnakeError {
     match error {
         SnakeError::NonFiniteInput { argument } => SnakeError::Diverged {
             time,
@@ -485,7 +485,7 @@ fn check_budget(time: f64, limits: &Limits, steps: u64) -> Result<(), SnakeError
 }
 
 /// Fails with the first quantity that is non-finite or out of its bound.
-fn check_state<const D: usize>(
+pub(crate) fn check_state<const D: usize>(
     x: &LoopState<D>,
     time: f64,
     limits: &Limits,

@@ -407,7 +407,6 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         let compensator = &state.compensator;
         let ControllerConfig {
             gait,
-            joint_control,
             head_control,
             switching,
             guidance,
@@ -445,14 +444,13 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             ControlLaw::SlidingMode | ControlLaw::Linear { .. } => *compensator,
         };
 
-        // Joint errors and sliding variables (eq. (39)–(40), (50)).
         let gait_ref = gait.reference::<J>(t);
-        let phi = q.fixed_rows::<J>(0);
-        let phi_dot = qd.fixed_rows::<J>(0);
-        let joint_reference = gait_ref.s.add_scalar(offset.phi_o);
-        let joint_error = joint_reference - phi;
-        let joint_error_rate = gait_ref.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
-        let joint_surface = joint_error_rate + joint_control.k.component_mul(&joint_error);
+        let JointTracking {
+            reference: joint_reference,
+            error: joint_error,
+            error_rate: joint_error_rate,
+            surface: joint_surface,
+        } = self.joint_tracking(&gait_ref, &offset, q, qd);
         let beta_sum = pfl.beta.sum();
 
         let (mut torques, joint_acceleration_command, phi_o_ddot) = match self.config.law {
@@ -462,23 +460,13 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
                 0.0,
             ),
             ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
-                // The feedback terms: γσ(s) and γ_θσ(s_θ), or their linear replacements.
-                let (joint_feedback, head_feedback) = match self.config.law {
-                    ControlLaw::Linear {
-                        joint_gain,
-                        head_gain,
-                    } => (joint_surface * joint_gain, head_gain * head_surface),
-                    _ => (
-                        joint_control
-                            .gamma
-                            .component_mul(&joint_surface.map(|s| switching.apply(s))),
-                        head_control.gamma_theta * switching.apply(head_surface),
-                    ),
+                // The feedback term γ_θσ(s_θ), or its linear replacement.
+                let head_feedback = match self.config.law {
+                    ControlLaw::Linear { head_gain, .. } => head_gain * head_surface,
+                    _ => head_control.gamma_theta * switching.apply(head_surface),
                 };
-                // The commanded joint acceleration without φ̈_o: S̈ + KΦ̇ + γσ(s).
-                let acceleration_without_offset = gait_ref.s_ddot
-                    + joint_control.k.component_mul(&joint_error_rate)
-                    + joint_feedback;
+                let acceleration_without_offset =
+                    self.acceleration_without_offset(&gait_ref, &joint_error_rate, &joint_surface);
 
                 // The dynamic compensator (eq. (57)). Below the bound, or NaN (incomparable).
                 if matches!(
@@ -517,11 +505,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
                 },
             });
         }
-        let mut torque_limited = false;
-        if let Some(limit) = joint_control.torque_limit {
-            torque_limited = torques.amax() > limit;
-            torques.apply(|tau| *tau = tau.clamp(-limit, limit));
-        }
+        let torque_limited = self.limit_torques(&mut torques);
         Ok(ControlOutput {
             torques,
             torque_limited,
@@ -541,6 +525,141 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             beta_sum,
         })
     }
+
+    /// The joint torques that make the joints track `gait + offset` by the configured law
+    /// alone, with the joint offset given instead of steered by the head-angle compensator:
+    /// for a caller that steers the robot itself (a learned policy, a planner). With the
+    /// `sliding_mode` and `linear` laws this is the PFL (eq. (26)) of the commanded joint
+    /// acceleration `ϑ = S̈ + KΦ̇ + γσ(s) + φ̈_o` (eq. (44)) on the nominal model, `φ̈_o` =
+    /// `offset_acceleration` (rad/s²); with `pd`, `k_p Φ + k_d Φ̇`. The joint errors are those
+    /// of `φ_ref = S + φ_o` (eq. (39)–(40), (50)). `torque_limit` applies.
+    pub fn track_joints(
+        &self,
+        gait: &GaitReference<J>,
+        offset: &Compensator,
+        offset_acceleration: f64,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+    ) -> Result<SVector<f64, J>, SnakeError> {
+        self.track_joints_with(
+            gait,
+            offset,
+            offset_acceleration,
+            q,
+            qd,
+            &self.nominal.link_motion(q, qd),
+        )
+    }
+
+    /// [`Controller::track_joints`] from the state's [`LinkMotion`].
+    pub(crate) fn track_joints_with(
+        &self,
+        gait: &GaitReference<J>,
+        offset: &Compensator,
+        offset_acceleration: f64,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        motion: &LinkMotion<N>,
+    ) -> Result<SVector<f64, J>, SnakeError> {
+        let tracking = self.joint_tracking(gait, offset, q, qd);
+        let mut torques = match self.config.law {
+            ControlLaw::Pd { kp, kd, .. } => tracking.error * kp + tracking.error_rate * kd,
+            ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
+                let command = self
+                    .acceleration_without_offset(gait, &tracking.error_rate, &tracking.surface)
+                    .add_scalar(offset_acceleration);
+                self.nominal
+                    .partial_linearization_with(motion, q)
+                    .joint_torques(&command)
+            }
+        };
+        if !(torques.sum() + 0.0 * (q[J] + q[N] + q[N + 1])).is_finite() {
+            ensure_finite("q", q.as_slice())?;
+            ensure_finite("qd", qd.as_slice())?;
+            ensure_finite(
+                "offset",
+                &[offset.phi_o, offset.phi_o_dot, offset_acceleration],
+            )?;
+            return Err(SnakeError::Overflow {
+                quantity: "joint torques",
+            });
+        }
+        self.limit_torques(&mut torques);
+        Ok(torques)
+    }
+
+    /// The joint references `φ_ref = S + φ_o` (eq. (50)), errors `Φ = φ_ref − φ` (eq. (39)),
+    /// their rates and the sliding variables `s = Φ̇ + KΦ` (eq. (40)).
+    #[inline(always)]
+    fn joint_tracking(
+        &self,
+        gait: &GaitReference<J>,
+        offset: &Compensator,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+    ) -> JointTracking<J> {
+        let phi = q.fixed_rows::<J>(0);
+        let phi_dot = qd.fixed_rows::<J>(0);
+        let reference = gait.s.add_scalar(offset.phi_o);
+        let error = reference - phi;
+        let error_rate = gait.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
+        let surface = error_rate + self.config.joint_control.k.component_mul(&error);
+        JointTracking {
+            reference,
+            error,
+            error_rate,
+            surface,
+        }
+    }
+
+    /// The commanded joint acceleration without `φ̈_o`: `S̈ + KΦ̇ + γσ(s)` (eq. (44)), or
+    /// `S̈ + KΦ̇ + k_s s` for the linear law.
+    #[inline(always)]
+    fn acceleration_without_offset(
+        &self,
+        gait: &GaitReference<J>,
+        error_rate: &SVector<f64, J>,
+        surface: &SVector<f64, J>,
+    ) -> SVector<f64, J> {
+        let ControllerConfig {
+            joint_control,
+            switching,
+            law,
+            ..
+        } = &self.config;
+        let feedback = match *law {
+            ControlLaw::Linear { joint_gain, .. } => surface * joint_gain,
+            _ => joint_control
+                .gamma
+                .component_mul(&surface.map(|s| switching.apply(s))),
+        };
+        gait.s_ddot + joint_control.k.component_mul(error_rate) + feedback
+    }
+
+    /// Clamps the torques to `±torque_limit` (if any); `true` when one was clipped.
+    #[inline(always)]
+    fn limit_torques(&self, torques: &mut SVector<f64, J>) -> bool {
+        match self.config.joint_control.torque_limit {
+            Some(limit) => {
+                let limited = torques.amax() > limit;
+                torques.apply(|tau| *tau = tau.clamp(-limit, limit));
+                limited
+            }
+            None => false,
+        }
+    }
+}
+
+/// The joint-tracking terms of [`Controller::joint_tracking`], each of length `N − 1`.
+struct JointTracking<const J: usize> {
+    /// `φ_ref = S + φ_o`, rad.
+    reference: SVector<f64, J>,
+    /// `Φ = φ_ref − φ`, rad.
+    error: SVector<f64, J>,
+    /// `Φ̇`, rad/s.
+    error_rate: SVector<f64, J>,
+    /// `s = Φ̇ + KΦ`, rad/s.
+    surface: SVector<f64, J>,
 }
 
 /// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law.

@@ -63,9 +63,16 @@ impl Gait {
     /// `S`, `Ṡ`, `S̈` at time `t` (s) for `J` joints. Two `sincos` whatever `J`: joint `i + 1`'s
     /// phase is joint `i`'s turned by `δ` (angle addition), which drifts by a few ulps per joint.
     pub fn reference<const J: usize>(&self, t: f64) -> GaitReference<J> {
+        self.reference_at_phase(self.frequency * t)
+    }
+
+    /// `S`, `Ṡ`, `S̈` when the first joint's phase is `phase` (rad; `ωt` for [`Gait::reference`]):
+    /// for a gait whose frequency changes in time, where the phase is `∫ω dt`.
+    #[inline(always)]
+    pub fn reference_at_phase<const J: usize>(&self, phase: f64) -> GaitReference<J> {
         let (alpha, omega) = (self.amplitude, self.frequency);
         let (step_sin, step_cos) = libm::sincos(self.phase_shift);
-        let (mut sin, mut cos) = libm::sincos(omega * t);
+        let (mut sin, mut cos) = libm::sincos(phase);
         let mut out = GaitReference {
             s: SVector::zeros(),
             s_dot: SVector::zeros(),

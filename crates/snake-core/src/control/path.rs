@@ -190,7 +190,7 @@ impl PathProgress {
 }
 
 /// Where the robot is relative to the path, with time derivatives.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PathFrame {
     /// Signed cross-track error `e`, m: positive to the left of the direction of travel.
     pub cross_track: f64,

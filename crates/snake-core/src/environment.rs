@@ -1,0 +1,778 @@
+//! A path-following task for learning controllers (the core of the Python package's Gymnasium
+//! environment, `snakepf_rs.gym`): a scenario's robot, ground and path, advanced one control
+//! period per action, with an observation, a reward and the end of an episode. No allocation:
+//! a vector of environments is a plain array of these.
+//!
+//! One [`Environment::step`] integrates the closed loop over `environment.control_period` with
+//! the scenario's RK4 step (continuous control, as `simulate`), the action held over the period
+//! as [`ActionMode`] says. The reward of a step is
+//! `w_p Δs − w_e ∫e² dt − w_E ∫Σ|ψ_i φ̇_i| dt` ([`RewardWeights`]), minus `w_T` on the step that
+//! terminates the episode.
+
+use crate::control::Controller;
+use crate::control::path::wrap_angle;
+use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
+use crate::error::SnakeError;
+use crate::integrate::{PlantState, rk4_step};
+use crate::model::{Snake, ensure_finite};
+use crate::params::{check_finite, check_non_negative, check_positive};
+use crate::scenario::{ControlMode, Integrator, Scenario};
+use crate::simulate::{LoopState, check_state, in_time, live_rate};
+use core::f64::consts::{FRAC_PI_6, PI};
+use nalgebra::{SVector, Vector2};
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// What the policy's action sets, once per control period (`environment.action`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum ActionMode {
+    /// `[φ_o]`, rad (the default): the joint offset that steers the robot; the scenario's joint
+    /// law (the paper's sliding mode by default) tracks the gait `S + φ_o`. The offset moves
+    /// linearly from the previous step's value to the new one over the period (`φ̇_o` the
+    /// slope, `φ̈_o = 0`), so the joint references stay continuous. Bounds `±2α` (twice the
+    /// scenario's gait amplitude). The policy learns the head-angle loop only.
+    #[default]
+    Offset,
+    /// `[φ_o, α, ω]` (rad, rad, rad/s): the offset as in `offset`, and the gait's amplitude
+    /// and frequency, held over the period; the gait's phase `∫ω dt` is continuous. Bounds
+    /// `±2α`, `[0, 2α]`, `[0, 2ω]` of the scenario's gait.
+    Gait,
+    /// The `N − 1` joint torques `ψ`, N m, held over the period. Bounds
+    /// `±environment.torque_bound`.
+    Torque,
+    /// No action (an empty vector): the scenario's own controller steers (the paper's
+    /// compensator and line-of-sight guidance), exactly as `simulate` runs it: the baseline a
+    /// learned policy is compared with on the same reward.
+    None,
+}
+
+impl ActionMode {
+    /// The number of action components for a robot with `joints` joints.
+    pub const fn dimension(&self, joints: usize) -> usize {
+        match self {
+            Self::Offset => 1,
+            Self::Gait => 3,
+            Self::Torque => joints,
+            Self::None => 0,
+        }
+    }
+}
+
+/// The weights of the reward (`environment.reward`), each finite and `>= 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
+pub struct RewardWeights {
+    /// `w_p`, per metre of progress `Δs` along the path. Default 10.
+    pub progress: f64,
+    /// `w_e`, per m² s of squared cross-track error `∫e² dt`. Default 1.
+    pub cross_track: f64,
+    /// `w_E`, per joule of joint work `∫Σ|ψ_i φ̇_i| dt`. Default 0.1.
+    pub energy: f64,
+    /// `w_T`, subtracted once on the step that terminates the episode (divergence, or the
+    /// robot leaving the corridor), so that ending an episode early never pays. Default 10.
+    pub termination: f64,
+}
+
+impl Default for RewardWeights {
+    fn default() -> Self {
+        Self {
+            progress: 10.0,
+            cross_track: 1.0,
+            energy: 0.1,
+            termination: 10.0,
+        }
+    }
+}
+
+/// How an [`Environment`] runs (`environment.*`); every field has a default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+pub struct EnvironmentConfig {
+    /// What the action sets: `offset` (default), `gait`, `torque` or `none`.
+    pub action: ActionMode,
+    /// Time one step advances, s, `> 0`; integrated in RK4 steps of about the scenario's
+    /// `simulation.integrator.rk4.step` (the period divided into a whole number of them).
+    /// Default 0.05.
+    pub control_period: f64,
+    /// Robot time after which an episode is truncated, s, `> 0`. Default 60.
+    pub time_limit: f64,
+    /// The episode terminates when the centre of mass is farther than this from the path
+    /// (`|e|`, m, `> 0`). Default 2.
+    pub corridor: f64,
+    /// The range `[low, high]` (m) a reset draws the initial cross-track offset from (the
+    /// centre of mass this far to the left of the path's start, looking along the path).
+    /// Default `[−0.5, 0.5]`.
+    pub initial_offset: [f64; 2],
+    /// The range `[low, high]` (rad) a reset draws the initial heading from, relative to the
+    /// path's course at its start (the robot straight, every link at that angle). Default
+    /// `[−π/6, π/6]`.
+    pub initial_heading: [f64; 2],
+    /// The bound of the `torque` action, N m, `> 0`. Default: the scenario's
+    /// `controller.joint_control.torque_limit`, or 1 without one.
+    pub torque_bound: Option<f64>,
+    /// The reward's weights.
+    pub reward: RewardWeights,
+}
+
+impl Default for EnvironmentConfig {
+    fn default() -> Self {
+        Self {
+            action: ActionMode::default(),
+            control_period: 0.05,
+            time_limit: 60.0,
+            corridor: 2.0,
+            initial_offset: [-0.5, 0.5],
+            initial_heading: [-FRAC_PI_6, FRAC_PI_6],
+            torque_bound: None,
+            reward: RewardWeights::default(),
+        }
+    }
+}
+
+impl EnvironmentConfig {
+    /// Checks every field; errors name `environment.<field>`.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        check_positive("environment.control_period", self.control_period)?;
+        check_positive("environment.time_limit", self.time_limit)?;
+        check_positive("environment.corridor", self.corridor)?;
+        check_range("environment.initial_offset", self.initial_offset)?;
+        check_range("environment.initial_heading", self.initial_heading)?;
+        if let Some(bound) = self.torque_bound {
+            check_positive("environment.torque_bound", bound)?;
+        }
+        let w = &self.reward;
+        check_non_negative("environment.reward.progress", w.progress)?;
+        check_non_negative("environment.reward.cross_track", w.cross_track)?;
+        check_non_negative("environment.reward.energy", w.energy)?;
+        check_non_negative("environment.reward.termination", w.termination)
+    }
+}
+
+/// `Ok` if `[low, high]` is finite with `low <= high`.
+fn check_range(field: &'static str, [low, high]: [f64; 2]) -> Result<(), SnakeError> {
+    check_finite(field, low)?;
+    check_finite(field, high)?;
+    if low > high {
+        return Err(SnakeError::invalid(
+            field,
+            low,
+            "is [low, high]: low must not exceed high",
+        ));
+    }
+    Ok(())
+}
+
+/// What the policy sees after a step (or a reset), in this order when flattened
+/// ([`Observation::write_to`], `2(N − 1) + 4` numbers). Values are clipped to
+/// [`Environment::observation_bounds`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation<const J: usize> {
+    /// The joint angles `φ`, rad, within `±π`.
+    pub joint_angles: SVector<f64, J>,
+    /// The joint rates `φ̇`, rad/s, within `±simulation.limits.max_rate`.
+    pub joint_rates: SVector<f64, J>,
+    /// The head angle relative to the path's course at the projection, `θ_N − χ` wrapped to
+    /// `[−π, π)`, rad.
+    pub head_angle: f64,
+    /// The cross-track error `e` of the centre of mass (positive to the left of the path),
+    /// m, within `±environment.corridor`.
+    pub cross_track: f64,
+    /// `ė`, m/s, within `±simulation.limits.max_rate`.
+    pub cross_track_rate: f64,
+    /// The speed along the path `ṡ`, m/s, within `±simulation.limits.max_rate`.
+    pub along_track_speed: f64,
+}
+
+impl<const J: usize> Observation<J> {
+    /// The flattened length, `2J + 4`.
+    pub const LEN: usize = 2 * J + 4;
+
+    /// Writes the observation into `out[..2J + 4]`: joint angles, joint rates, head angle,
+    /// cross-track error, its rate, speed along the path.
+    pub fn write_to(&self, out: &mut [f64]) {
+        out[..J].copy_from_slice(self.joint_angles.as_slice());
+        out[J..2 * J].copy_from_slice(self.joint_rates.as_slice());
+        out[2 * J..Self::LEN].copy_from_slice(&[
+            self.head_angle,
+            self.cross_track,
+            self.cross_track_rate,
+            self.along_track_speed,
+        ]);
+    }
+
+    fn clamped(&self, low: &Self, high: &Self) -> Self {
+        let clamp = |v: f64, lo: f64, hi: f64| v.clamp(lo, hi);
+        Self {
+            joint_angles: self.joint_angles.zip_zip_map(
+                &low.joint_angles,
+                &high.joint_angles,
+                clamp,
+            ),
+            joint_rates: self
+                .joint_rates
+                .zip_zip_map(&low.joint_rates, &high.joint_rates, clamp),
+            head_angle: clamp(self.head_angle, low.head_angle, high.head_angle),
+            cross_track: clamp(self.cross_track, low.cross_track, high.cross_track),
+            cross_track_rate: clamp(
+                self.cross_track_rate,
+                low.cross_track_rate,
+                high.cross_track_rate,
+            ),
+            along_track_speed: clamp(
+                self.along_track_speed,
+                low.along_track_speed,
+                high.along_track_speed,
+            ),
+        }
+    }
+}
+
+/// The unweighted terms of one step's reward.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RewardTerms {
+    /// Progress along the path `Δs`, m.
+    pub progress: f64,
+    /// `∫e² dt` over the step, m² s (rectangle rule on the RK4 steps).
+    pub cross_track: f64,
+    /// Joint work `∫Σ|ψ_i φ̇_i| dt` over the step, J (rectangle rule on the RK4 steps).
+    pub energy: f64,
+}
+
+/// Why an episode terminated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Termination {
+    /// The simulation failed (diverged, or the law's compensator became singular); the state
+    /// is the last one before the failure.
+    Failed(SnakeError),
+    /// The centre of mass left the corridor around the path: `|e| > environment.corridor`.
+    LeftCorridor {
+        /// The cross-track error, m.
+        cross_track: f64,
+    },
+}
+
+/// What one step returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition<const J: usize> {
+    /// The observation after the step.
+    pub observation: Observation<J>,
+    /// The weighted reward.
+    pub reward: f64,
+    /// Its terms.
+    pub terms: RewardTerms,
+    /// `Some` when the episode terminated in this step, with the reason.
+    pub termination: Option<Termination>,
+    /// `true` when the episode reached `environment.time_limit` in this step.
+    pub truncated: bool,
+}
+
+/// Everything that changes during an episode: with the scenario and the configuration, it
+/// determines the environment (for saving and restoring one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvironmentState<const D: usize> {
+    /// Steps taken since the reset; the time is `steps · control_period`.
+    pub steps: u64,
+    /// The closed-loop state (the compensator and `e_int` evolve in the `none` mode only).
+    pub state: LoopState<D>,
+    /// The tracked projection on the path.
+    pub progress: PathProgress,
+    /// The joint offset commanded by the last action (`offset`, `gait`), rad.
+    pub offset: f64,
+    /// The gait in force (`gait` mode: the last action's amplitude and frequency).
+    pub gait: Gait,
+    /// The first joint's gait phase at the current time (`gait` mode), rad.
+    pub phase: f64,
+}
+
+/// A scenario's robot on its ground, following its path, one control period per
+/// [`Environment::step`] (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Environment<const N: usize, const J: usize, const D: usize> {
+    scenario: Scenario<N, J, D>,
+    config: EnvironmentConfig,
+    controller: Controller<N, J, D>,
+    /// The plant on the ground in force at the current time.
+    plant: Snake<N, J, D>,
+    episode: EnvironmentState<D>,
+    /// The path frame of the current state (zero path acceleration).
+    frame: PathFrame,
+    /// The nominal RK4 step, s.
+    step: f64,
+}
+
+/// What holds over one control period.
+enum Hold<const J: usize> {
+    /// The scenario's controller.
+    Controller,
+    /// The joint law tracks `gait` (at phase `phase + ω(t − start)`, or `ωt` when
+    /// `phase` is `None`) with the offset moving linearly from `from` to `to`.
+    Joints {
+        from: f64,
+        to: f64,
+        gait: Gait,
+        phase: Option<f64>,
+    },
+    /// Joint torques.
+    Torques(SVector<f64, J>),
+}
+
+impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
+    /// The environment of `scenario` (its robot, ground and ground changes, controller, path,
+    /// limits and RK4 step; its `simulation.duration` and `output_interval` are unused), at the
+    /// scenario's initial state. The scenario must use continuous control and RK4.
+    pub fn new(scenario: Scenario<N, J, D>, config: EnvironmentConfig) -> Result<Self, SnakeError> {
+        scenario.validate()?;
+        config.validate()?;
+        let step = match scenario.simulation.integrator {
+            Integrator::Rk4 { step } => step,
+            Integrator::DormandPrince { .. } => {
+                return Err(SnakeError::invalid(
+                    "simulation.integrator",
+                    f64::NAN,
+                    "an environment integrates with rk4 (its control period in fixed steps)",
+                ));
+            }
+        };
+        if scenario.simulation.control != ControlMode::Continuous {
+            return Err(SnakeError::invalid(
+                "simulation.control",
+                f64::NAN,
+                "an environment runs the joint law in continuous control (the policy is the \
+                 sampled part, at environment.control_period)",
+            ));
+        }
+        let controller = Controller::new(
+            scenario.robot,
+            scenario.controller,
+            scenario.initial.compensator,
+        )?;
+        let plant = Snake::new(scenario.robot)?;
+        let initial = PlantState {
+            q: scenario.initial.q,
+            qd: scenario.initial.qd,
+        };
+        let mut environment = Self {
+            scenario,
+            config,
+            controller,
+            plant,
+            episode: EnvironmentState {
+                steps: 0,
+                state: LoopState {
+                    plant: initial,
+                    compensator: Compensator::default(),
+                    los_integral: None,
+                },
+                progress: PathProgress::default(),
+                offset: 0.0,
+                gait: scenario.controller.gait,
+                phase: 0.0,
+            },
+            frame: PathFrame::default(),
+            step,
+        };
+        environment.reset_to(&initial)?;
+        Ok(environment)
+    }
+
+    /// The scenario.
+    pub const fn scenario(&self) -> &Scenario<N, J, D> {
+        &self.scenario
+    }
+
+    /// The configuration.
+    pub const fn config(&self) -> &EnvironmentConfig {
+        &self.config
+    }
+
+    /// The episode's state.
+    pub const fn state(&self) -> &EnvironmentState<D> {
+        &self.episode
+    }
+
+    /// The time since the reset, s.
+    pub fn time(&self) -> f64 {
+        self.episode.steps as f64 * self.config.control_period
+    }
+
+    /// The path frame of the current state (its `along_track`, `cross_track` …).
+    pub const fn frame(&self) -> &PathFrame {
+        &self.frame
+    }
+
+    /// The bounds `(low, high)` of action component `index` (see [`ActionMode`]), `None`
+    /// beyond the action's dimension.
+    pub fn action_bound(&self, index: usize) -> Option<(f64, f64)> {
+        let gait = &self.scenario.controller.gait;
+        let offset = 2.0 * gait.amplitude;
+        match (self.config.action, index) {
+            (ActionMode::Offset | ActionMode::Gait, 0) => Some((-offset, offset)),
+            (ActionMode::Gait, 1) => Some((0.0, 2.0 * gait.amplitude)),
+            (ActionMode::Gait, 2) => Some((0.0, 2.0 * gait.frequency)),
+            (ActionMode::Torque, i) if i < J => {
+                let bound = self.torque_bound();
+                Some((-bound, bound))
+            }
+            _ => None,
+        }
+    }
+
+    /// The torque action's bound, N m: `environment.torque_bound`, else the scenario's torque
+    /// limit, else 1.
+    pub fn torque_bound(&self) -> f64 {
+        self.config
+            .torque_bound
+            .or(self.scenario.controller.joint_control.torque_limit)
+            .unwrap_or(1.0)
+    }
+
+    /// The bounds `(low, high)` observations are clipped to.
+    pub fn observation_bounds(&self) -> (Observation<J>, Observation<J>) {
+        let rate = self.scenario.simulation.limits.max_rate;
+        let high = Observation {
+            joint_angles: SVector::repeat(PI),
+            joint_rates: SVector::repeat(rate),
+            head_angle: PI,
+            cross_track: self.config.corridor,
+            cross_track_rate: rate,
+            along_track_speed: rate,
+        };
+        let low = Observation {
+            joint_angles: -high.joint_angles,
+            joint_rates: -high.joint_rates,
+            head_angle: -PI,
+            cross_track: -high.cross_track,
+            cross_track_rate: -rate,
+            along_track_speed: -rate,
+        };
+        (low, high)
+    }
+
+    /// The observation of the current state.
+    pub fn observation(&self) -> Observation<J> {
+        let x = &self.episode.state.plant;
+        let (low, high) = self.observation_bounds();
+        Observation {
+            joint_angles: x.q.fixed_rows::<J>(0).into_owned(),
+            joint_rates: x.qd.fixed_rows::<J>(0).into_owned(),
+            head_angle: wrap_angle(x.q[J] - self.frame.course),
+            cross_track: self.frame.cross_track,
+            cross_track_rate: self.frame.cross_track_rate,
+            along_track_speed: self.frame.along_track_rate,
+        }
+        .clamped(&low, &high)
+    }
+
+    /// Starts an episode with the robot at rest and straight, its centre of mass `offset` m to
+    /// the left of the path's start (looking along the path), every link at `heading` rad from
+    /// the path's course there.
+    pub fn reset(&mut self, offset: f64, heading: f64) -> Result<Observation<J>, SnakeError> {
+        ensure_finite("offset", &[offset])?;
+        ensure_finite("heading", &[heading])?;
+        let path = &self.scenario.controller.guidance.path;
+        let start = path.point_at(0.0);
+        let (course, _) = path.course_ahead(&path.locate(&start), 0.0);
+        let left = Vector2::new(-libm::sin(course), libm::cos(course));
+        let p = start + left * offset;
+        let mut q = SVector::<f64, D>::zeros();
+        q[J] = course + heading;
+        q[N] = p.x;
+        q[N + 1] = p.y;
+        self.reset_to(&PlantState {
+            q,
+            qd: SVector::zeros(),
+        })
+    }
+
+    /// Starts an episode from the robot state `initial`, with the scenario's initial
+    /// compensator, no integral LOS state and the gait of the scenario.
+    pub fn reset_to(&mut self, initial: &PlantState<D>) -> Result<Observation<J>, SnakeError> {
+        ensure_finite("q", initial.q.as_slice())?;
+        ensure_finite("qd", initial.qd.as_slice())?;
+        let compensator = self.scenario.initial.compensator;
+        let guidance = &self.scenario.controller.guidance;
+        self.set_state(EnvironmentState {
+            steps: 0,
+            state: LoopState {
+                plant: *initial,
+                compensator,
+                los_integral: guidance.has_integral().then_some(0.0),
+            },
+            progress: guidance.path.locate(&position(initial)),
+            offset: compensator.phi_o,
+            gait: self.scenario.controller.gait,
+            phase: 0.0,
+        })?;
+        Ok(self.observation())
+    }
+
+    /// Restores a saved [`EnvironmentState`] (checked: finite, a piece of the path, a valid
+    /// gait).
+    pub fn set_state(&mut self, episode: EnvironmentState<D>) -> Result<(), SnakeError> {
+        let x = &episode.state;
+        ensure_finite("q", x.plant.q.as_slice())?;
+        ensure_finite("qd", x.plant.qd.as_slice())?;
+        let c = x.compensator;
+        ensure_finite(
+            "compensator",
+            &[c.phi_o, c.phi_o_dot, x.los_integral.unwrap_or(0.0)],
+        )?;
+        ensure_finite("offset", &[episode.offset, episode.phase])?;
+        let path = &self.scenario.controller.guidance.path;
+        let p = episode.progress;
+        ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])?;
+        if p.piece >= path.piece_count() {
+            return Err(SnakeError::invalid(
+                "state.progress.piece",
+                p.piece as f64,
+                "must be one of the path's pieces (below Path::piece_count)",
+            ));
+        }
+        let gait = episode.gait;
+        check_non_negative("gait.amplitude", gait.amplitude)?;
+        check_non_negative("gait.frequency", gait.frequency)?;
+        check_finite("gait.phase_shift", gait.phase_shift)?;
+        self.episode = episode;
+        self.plant = self.plant_at(self.time())?;
+        self.frame = self.frame_of(&self.episode.state.plant, &self.episode.progress);
+        Ok(())
+    }
+
+    /// One control period under `action` (see [`ActionMode`]; components outside their bounds
+    /// are clipped to them). A wrong number of components or a non-finite one is an error and
+    /// the environment is unchanged; a simulation that fails ends the episode
+    /// ([`Termination::Failed`]) with the state before the failure.
+    pub fn step(&mut self, action: &[f64]) -> Result<Transition<J>, SnakeError> {
+        let mode = self.config.action;
+        if action.len() != mode.dimension(J) {
+            return Err(SnakeError::invalid(
+                "action",
+                action.len() as f64,
+                "must have environment.action's number of components (1 for offset, 3 for \
+                 gait, N - 1 for torque, 0 for none)",
+            ));
+        }
+        ensure_finite("action", action)?;
+        let clipped = |i: usize| {
+            let (low, high) = self.action_bound(i).unwrap_or((f64::MIN, f64::MAX));
+            action[i].clamp(low, high)
+        };
+        let episode = self.episode;
+        let hold = match mode {
+            ActionMode::None => Hold::Controller,
+            ActionMode::Offset => Hold::Joints {
+                from: episode.offset,
+                to: clipped(0),
+                gait: self.scenario.controller.gait,
+                phase: None,
+            },
+            ActionMode::Gait => Hold::Joints {
+                from: episode.offset,
+                to: clipped(0),
+                gait: Gait {
+                    amplitude: clipped(1),
+                    frequency: clipped(2),
+                    phase_shift: self.scenario.controller.gait.phase_shift,
+                },
+                phase: Some(episode.phase),
+            },
+            ActionMode::Torque => Hold::Torques(SVector::from_fn(|i, _| clipped(i))),
+        };
+
+        let period = self.config.control_period;
+        let start = episode.steps as f64 * period;
+        let end = (episode.steps + 1) as f64 * period;
+        let tolerance = 1e-9 * period.min(self.step);
+        let start_along = self.frame.along_track;
+        let mut terms = RewardTerms::default();
+        let mut failure = None;
+        let mut t = start;
+        'period: while end - t > tolerance {
+            let mut next = end;
+            let changes = &self.scenario.robot.ground_changes;
+            if !changes.is_empty() {
+                let upcoming = changes.iter().find(|c| c.at > t + tolerance).map(|c| c.at);
+                self.plant = self.plant_at(t)?;
+                if let Some(at) = upcoming {
+                    next = next.min(at);
+                }
+            }
+            let substeps = libm::round((next - t) / self.step).max(1.0) as u64;
+            let h = (next - t) / substeps as f64;
+            for i in 0..substeps {
+                if let Err(error) = self.substep(t + i as f64 * h, h, start, &hold, &mut terms) {
+                    failure = Some(error);
+                    break 'period;
+                }
+            }
+            t = next;
+        }
+
+        self.episode.steps += 1;
+        if let Hold::Joints {
+            to, gait, phase, ..
+        } = hold
+        {
+            self.episode.offset = to;
+            self.episode.gait = gait;
+            if let Some(phase) = phase {
+                self.episode.phase = phase + gait.frequency * (end - start);
+            }
+        }
+        terms.progress = self.frame.along_track - start_along;
+        let termination = match failure {
+            Some(error) => Some(Termination::Failed(error)),
+            None if libm::fabs(self.frame.cross_track) > self.config.corridor => {
+                Some(Termination::LeftCorridor {
+                    cross_track: self.frame.cross_track,
+                })
+            }
+            None => None,
+        };
+        let w = &self.config.reward;
+        let penalty = if termination.is_some() {
+            w.termination
+        } else {
+            0.0
+        };
+        Ok(Transition {
+            observation: self.observation(),
+            reward: w.progress * terms.progress
+                - w.cross_track * terms.cross_track
+                - w.energy * terms.energy
+                - penalty,
+            terms,
+            termination,
+            truncated: self.time() >= self.config.time_limit - tolerance,
+        })
+    }
+
+    /// One RK4 step of `h` from `t` (s), the period having started at `start`; adds the step's
+    /// reward integrands (at its start) to `terms`.
+    fn substep(
+        &mut self,
+        t: f64,
+        h: f64,
+        start: f64,
+        hold: &Hold<J>,
+        terms: &mut RewardTerms,
+    ) -> Result<(), SnakeError> {
+        let x = self.episode.state;
+        let mut torques = None;
+        let next = rk4_step(t, &x, h, |ts, s| {
+            let (rate, applied) = self.rate(ts, s, start, hold).map_err(|e| in_time(e, ts))?;
+            torques.get_or_insert(applied);
+            Ok(rate)
+        })?;
+        check_state(&next, t + h, &self.scenario.simulation.limits, 0)?;
+        let power = torques.map_or(0.0, |tau: SVector<f64, J>| {
+            tau.zip_map(&x.plant.qd.fixed_rows::<J>(0), |a, b| libm::fabs(a * b))
+                .sum()
+        });
+        terms.energy += h * power;
+        terms.cross_track += h * self.frame.cross_track * self.frame.cross_track;
+        let path = &self.scenario.controller.guidance.path;
+        self.episode.state = next;
+        self.episode.progress = path.track(&self.episode.progress, &position(&next.plant));
+        self.frame = self.frame_of(&next.plant, &self.episode.progress);
+        Ok(())
+    }
+
+    /// The closed loop's `ẋ` at `(t, s)` under `hold`, and the joint torques applied.
+    fn rate(
+        &self,
+        t: f64,
+        s: &LoopState<D>,
+        start: f64,
+        hold: &Hold<J>,
+    ) -> Result<(LoopState<D>, SVector<f64, J>), SnakeError> {
+        let (q, qd) = (&s.plant.q, &s.plant.qd);
+        let (torques, qdd) = match *hold {
+            Hold::Controller => {
+                let (rate, output) =
+                    live_rate(&self.plant, &self.controller, t, s, self.episode.progress)?;
+                return Ok((rate, output.torques));
+            }
+            Hold::Torques(torques) => (torques, self.plant.forward_dynamics(q, qd, &torques)?),
+            Hold::Joints {
+                from,
+                to,
+                gait,
+                phase,
+            } => {
+                let slope = (to - from) / self.config.control_period;
+                let offset = Compensator {
+                    phi_o: from + (t - start) * slope,
+                    phi_o_dot: slope,
+                };
+                let reference: GaitReference<J> = match phase {
+                    Some(phase) => gait.reference_at_phase(phase + gait.frequency * (t - start)),
+                    None => gait.reference(t),
+                };
+                if self.controller.shares_link_motion(&self.plant) {
+                    let motion = self.plant.link_motion(q, qd);
+                    let torques = self
+                        .controller
+                        .track_joints_with(&reference, &offset, 0.0, q, qd, &motion)?;
+                    let qdd = self.plant.forward_dynamics_with(&motion, q, qd, &torques)?;
+                    (torques, qdd)
+                } else {
+                    let torques = self
+                        .controller
+                        .track_joints(&reference, &offset, 0.0, q, qd)?;
+                    (torques, self.plant.forward_dynamics(q, qd, &torques)?)
+                }
+            }
+        };
+        let rate = LoopState {
+            plant: PlantState { q: *qd, qd: qdd },
+            compensator: Compensator::default(),
+            los_integral: s.los_integral.map(|_| 0.0),
+        };
+        Ok((rate, torques))
+    }
+
+    /// The plant on the ground in force at time `t` (s): the robot's ground, replaced by every
+    /// `robot.ground_changes` entry at or before `t`.
+    fn plant_at(&self, t: f64) -> Result<Snake<N, J, D>, SnakeError> {
+        let tolerance = 1e-9 * self.config.control_period.min(self.step);
+        let robot = &self.scenario.robot;
+        let mut plant = Snake::new(*robot)?;
+        for change in robot
+            .ground_changes
+            .iter()
+            .filter(|c| c.at <= t + tolerance)
+        {
+            plant = plant.with_ground(change.ground)?;
+        }
+        Ok(plant)
+    }
+
+    fn frame_of(&self, x: &PlantState<D>, progress: &PathProgress) -> PathFrame {
+        self.scenario.controller.guidance.path.frame(
+            progress,
+            &position(x),
+            &Vector2::new(x.qd[N], x.qd[N + 1]),
+            &Vector2::zeros(),
+        )
+    }
+}
+
+/// The centre of mass `p` of a state.
+fn position<const D: usize>(x: &PlantState<D>) -> Vector2<f64> {
+    Vector2::new(x.q[D - 2], x.q[D - 1])
+}
