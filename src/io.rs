@@ -1,6 +1,6 @@
 //! Scenarios as TOML and JSON documents, the same schema as the serde types of `snake-core`.
 
-use crate::{Scenario, SnakeError};
+use crate::{EnvironmentConfig, Scenario, SnakeError};
 use serde::de::DeserializeOwned;
 
 /// Why a scenario document was rejected.
@@ -97,6 +97,26 @@ pub fn scenario_from_json_value<const N: usize, const J: usize, const D: usize>(
     value: serde_json::Value,
 ) -> Result<Scenario<N, J, D>, ScenarioError> {
     validated(from_json_value(value)?)
+}
+
+/// A learning environment's configuration from a JSON value (the fields of
+/// [`EnvironmentConfig`], each optional), validated; errors name `environment.<field>`.
+pub fn environment_from_json_value(
+    value: serde_json::Value,
+) -> Result<EnvironmentConfig, ScenarioError> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Document {
+        environment: EnvironmentConfig,
+    }
+    let document: Document = from_json_value(serde_json::json!({ "environment": value }))?;
+    document.environment.validate()?;
+    Ok(document.environment)
+}
+
+/// A learning environment's configuration as JSON, every field present.
+pub fn environment_to_json(config: &EnvironmentConfig) -> Result<String, ScenarioError> {
+    serde_json::to_string(config).map_err(|e| parse_error(String::new(), e.to_string()))
 }
 
 /// Any schema type from JSON, with the failing field's path in the error.

@@ -70,7 +70,6 @@ impl ActionMode {
     derive(Serialize, Deserialize),
     serde(default, deny_unknown_fields)
 )]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct RewardWeights {
     /// `w_p`, per metre of progress `Δs` along the path. Default 10.
     pub progress: f64,

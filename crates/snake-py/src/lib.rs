@@ -8,6 +8,7 @@
 mod controller;
 mod convert;
 mod dispatch;
+mod environment;
 mod errors;
 mod interrupt;
 mod robot;
@@ -20,6 +21,8 @@ use pyo3::prelude::*;
 mod _snakepf_rs {
     #[pymodule_export]
     use super::controller::Controller;
+    #[pymodule_export]
+    use super::environment::{Environment, VectorEnvironment};
     #[pymodule_export]
     use super::robot::{Robot, rollout, step};
     #[pymodule_export]

@@ -1,0 +1,261 @@
+"""The Gymnasium environments: API conformance, determinism, autoreset, pickling, and the
+vector environment against Gymnasium's own SyncVectorEnv."""
+
+from __future__ import annotations
+
+import pickle
+import warnings
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+import snakepf_rs as sp  # noqa: E402
+from snakepf_rs.gym import ENV_ID, PathFollowingEnv, PathFollowingVectorEnv  # noqa: E402
+
+MODES = ["offset", "gait", "torque", "none"]
+
+
+def rollout(env, actions, seed):
+    """Observations and rewards of `env` under `actions` from reset(seed)."""
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    rewards = []
+    for action in actions:
+        obs, reward, terminated, truncated, _ = env.step(action)
+        out.append(obs)
+        rewards.append(reward)
+        if terminated or truncated:
+            break
+    return np.array(out), np.array(rewards)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_check_env_passes(mode: str) -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    env = PathFollowingEnv(action=mode, time_limit=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # Gymnasium recommends normalised Box actions; ours are in physical units (see the docs).
+        warnings.filterwarnings("ignore", message=".*symmetric and normalized space")
+        check_env(env, skip_render_check=True)
+
+
+def test_make_by_id() -> None:
+    env = gymnasium.make(ENV_ID, action="gait", time_limit=2.0)
+    assert env.spec.id == "snakepf/PathFollowing-v0"
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert env.action_space.shape == (3,)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert np.isfinite(reward) and not terminated and not truncated
+    assert set(info) >= {"time", "along_track", "cross_track", "progress", "squared_cross_track", "work"}
+
+
+def test_spaces_follow_the_scenario() -> None:
+    env = PathFollowingEnv(action="gait")
+    alpha, omega = np.pi / 6, 80 * np.pi / 180
+    np.testing.assert_allclose(env.action_space.low, [-2 * alpha, 0, 0])
+    np.testing.assert_allclose(env.action_space.high, [2 * alpha, 2 * alpha, 2 * omega])
+    assert env.observation_space.shape == (2 * 3 + 4,)
+    limited = sp.paper_scenario()
+    limited["controller"]["joint_control"]["torque_limit"] = 0.3
+    assert PathFollowingEnv(limited, action="torque").action_space.high.tolist() == [0.3] * 3
+    assert PathFollowingEnv(limited, action="torque", torque_bound=2.0).action_space.high[0] == 2.0
+    six = sp.paper_scenario(n_links=6)
+    env = PathFollowingEnv(six, action="torque")
+    assert env.action_space.shape == (5,) and env.observation_space.shape == (14,)
+
+
+def test_reset_draws_reproducibly_from_the_ranges() -> None:
+    env = PathFollowingEnv(initial_offset=(0.2, 0.4), initial_heading=(-0.1, 0.1))
+    starts = []
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        again, _ = env.reset(seed=seed)
+        np.testing.assert_array_equal(obs, again)
+        starts.append(obs[-4:-2])
+    starts = np.array(starts)
+    assert (starts[:, 1] >= 0.2).all() and (starts[:, 1] <= 0.4).all()
+    assert (np.abs(starts[:, 0]) <= 0.1 + 1e-12).all()
+    assert len(np.unique(starts[:, 1])) == 20
+    obs, _ = env.reset(seed=0, options={"offset": 1.0, "heading": 0.0})
+    assert obs[-3] == pytest.approx(1.0) and obs[-4] == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(ValueError, match="speed"):
+        env.reset(options={"speed": 1.0})
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_same_seed_same_episode(mode: str) -> None:
+    env = PathFollowingEnv(action=mode, time_limit=2.0)
+    rng = np.random.default_rng(5)
+    actions = [env.action_space.low + (env.action_space.high - env.action_space.low) * rng.random(env.action_space.shape) for _ in range(40)]
+    a = rollout(env, actions, seed=11)
+    b = rollout(PathFollowingEnv(action=mode, time_limit=2.0), actions, seed=11)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    c = rollout(env, actions, seed=12)
+    assert not np.array_equal(a[0][0], c[0][0])
+
+
+def test_pickled_environment_continues_identically() -> None:
+    env = PathFollowingEnv(action="gait", time_limit=3.0)
+    env.reset(seed=2)
+    for _ in range(10):
+        env.step(np.array([0.2, 0.4, 1.0]))
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.time == env.time
+    for _ in range(10):
+        a = env.step(np.array([-0.1, 0.5, 1.5]))
+        b = clone.step(np.array([-0.1, 0.5, 1.5]))
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+    # The random stream travels too: the next reset draws the same start.
+    np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])
+
+
+def test_none_mode_is_simulate() -> None:
+    scenario = sp.paper_scenario()
+    scenario["simulation"] = {"duration": 1.0, "output_interval": 0.05}
+    result = sp.simulate(scenario)
+    env = PathFollowingEnv(scenario, action="none", corridor=10.0)
+    env.reset(seed=0)
+    obs, _ = env.unwrapped._env.reset_to(result.q[0], result.qd[0])
+    for k in range(1, len(result.t)):
+        env.step(np.zeros(0))
+        q, qd = env.state
+        np.testing.assert_array_equal(q, result.q[k])
+        np.testing.assert_array_equal(qd, result.qd[k])
+
+
+def test_divergence_terminates_with_the_reason() -> None:
+    light = sp.paper_scenario()
+    light["robot"]["ct"], light["robot"]["cn"] = 0.3, 3.0
+    env = PathFollowingEnv(light, action="none", corridor=10.0)
+    env.reset(seed=0, options={"offset": -5.0, "heading": 0.0})
+    for _ in range(200):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(0))
+        if terminated:
+            break
+    assert terminated and "diverged" in info["termination"]
+    assert np.isfinite(obs).all() and env.observation_space.contains(obs)
+    assert reward < -env.config["reward"]["termination"] + 1.0
+
+
+def test_leaving_the_corridor_terminates() -> None:
+    env = PathFollowingEnv(corridor=0.55)
+    env.reset(seed=0, options={"offset": 0.5, "heading": np.pi / 2})
+    for _ in range(2000):
+        obs, _, terminated, truncated, info = env.step(np.zeros(1))
+        if terminated:
+            break
+    assert terminated and "corridor" in info["termination"]
+    assert obs[-3] == pytest.approx(0.55)
+
+
+def test_truncation_at_the_time_limit() -> None:
+    env = PathFollowingEnv(time_limit=0.5)
+    env.reset(seed=0)
+    flags = [env.step(np.zeros(1))[3] for _ in range(10)]
+    assert flags == [False] * 9 + [True]
+
+
+def test_bad_input_is_named() -> None:
+    env = PathFollowingEnv(action="gait")
+    env.reset(seed=0)
+    with pytest.raises(sp.ConfigError, match="action") as error:
+        env.step(np.zeros(2))
+    assert error.value.field == "action"
+    with pytest.raises(ValueError, match="non-finite"):
+        env.step(np.array([0.0, np.nan, 1.0]))
+    with pytest.raises(TypeError):
+        env.step("fast")
+    with pytest.raises(sp.ConfigError) as error:
+        PathFollowingEnv(corridor=-1.0)
+    assert error.value.field == "environment.corridor"
+    with pytest.raises(sp.ConfigError) as error:
+        PathFollowingEnv(reward={"speed": 1.0})
+    assert error.value.field == "environment.reward.speed"
+    with pytest.raises(sp.ConfigError, match="action"):
+        PathFollowingEnv(action="steer")
+    adaptive = sp.paper_scenario()
+    adaptive["simulation"] = {"integrator": "dormand_prince"}
+    adaptive["controller"]["switching"] = "saturation"
+    with pytest.raises(sp.ConfigError) as error:
+        PathFollowingEnv(adaptive)
+    assert error.value.field == "simulation.integrator"
+    with pytest.raises(ValueError, match="render"):
+        PathFollowingEnv(render_mode="human")
+    with pytest.raises(sp.ConfigError):
+        PathFollowingVectorEnv(0)
+    vec = PathFollowingVectorEnv(2)
+    vec.reset(seed=0)
+    with pytest.raises(sp.ConfigError, match=r"shape \(2, 1\)"):
+        vec.step(np.zeros((3, 1)))
+
+
+def _random_actions(space, steps, seed):
+    rng = np.random.default_rng(seed)
+    return [space.low + (space.high - space.low) * rng.random(space.shape) for _ in range(steps)]
+
+
+@pytest.mark.parametrize("mode", ["offset", "torque"])
+def test_vector_env_equals_sync_vector_env(mode: str) -> None:
+    options = {"action": mode, "time_limit": 0.5, "initial_offset": (-1.0, 1.0)}
+    n = 3
+    vec = PathFollowingVectorEnv(n, threads=2, **options)
+    sync = gymnasium.vector.SyncVectorEnv(
+        [lambda: PathFollowingEnv(**options) for _ in range(n)],
+        autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP,
+    )
+    a, _ = vec.reset(seed=7)
+    b, _ = sync.reset(seed=7)
+    np.testing.assert_array_equal(a, b)
+    # Across two autoresets (episodes of 10 steps).
+    for action in _random_actions(vec.action_space, 25, seed=1):
+        va = vec.step(action)
+        sa = sync.step(action)
+        for x, y in zip(va[:4], sa[:4]):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_vector_env_autoreset_and_threads() -> None:
+    options = {"time_limit": 0.25}
+    one = PathFollowingVectorEnv(4, threads=1, **options)
+    two = PathFollowingVectorEnv(4, threads=2, **options)
+    assert (one.threads, two.threads) == (1, 2)
+    oa, _ = one.reset(seed=3)
+    ob, _ = two.reset(seed=3)
+    np.testing.assert_array_equal(oa, ob)
+    actions = _random_actions(one.action_space, 12, seed=2)
+    for k, action in enumerate(actions):
+        a = one.step(action)
+        b = two.step(action)
+        for x, y in zip(a[:4], b[:4]):
+            np.testing.assert_array_equal(x, y)
+        obs, rewards, terminated, truncated, _ = a
+        if k == 4:
+            assert truncated.all() and not terminated.any()
+        if k == 5:
+            # The step after the end resets: reward 0, neither flag, a fresh straight robot.
+            assert (rewards == 0).all() and not truncated.any() and not terminated.any()
+            np.testing.assert_array_equal(obs[:, :6], 0.0)
+            assert (np.abs(obs[:, -3]) <= 0.5).all()
+        if k == 6:
+            assert (rewards != 0).all()
+
+
+def test_vector_env_reports_terminations() -> None:
+    light = sp.paper_scenario()
+    light["robot"]["ct"], light["robot"]["cn"] = 0.3, 3.0
+    vec = PathFollowingVectorEnv(2, light, action="none", initial_offset=(-0.1, 0.1))
+    vec.reset(seed=0)
+    for _ in range(200):
+        _, _, terminated, _, infos = vec.step(np.zeros((2, 0)))
+        if terminated.any():
+            break
+    assert terminated.any()
+    assert infos["_termination"].tolist() == terminated.tolist()
+    assert all("diverged" in m for m in infos["termination"][terminated])
