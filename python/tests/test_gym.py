@@ -259,3 +259,20 @@ def test_vector_env_reports_terminations() -> None:
     assert terminated.any()
     assert infos["_termination"].tolist() == terminated.tolist()
     assert all("diverged" in m for m in infos["termination"][terminated])
+
+
+def test_throughput_benchmark_runs() -> None:
+    """benches/gym_throughput.py (the README's numbers) in its smoke mode, so it never rots."""
+    import pathlib
+    import runpy
+    import sys
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "benches" / "gym_throughput.py"
+    argv = sys.argv
+    sys.argv = [str(script), "--quick"]
+    try:
+        with pytest.raises(SystemExit) as done:
+            runpy.run_path(str(script), run_name="__main__")
+    finally:
+        sys.argv = argv
+    assert done.value.code == 0

@@ -34,14 +34,18 @@ sized_enum! {
     pub(crate) enum AnyEnvironment of CoreEnvironment
 }
 
-/// A vector of environments of one size, with their autoreset bookkeeping.
-pub(crate) struct Members<const N: usize, const J: usize, const D: usize> {
-    environments: Vec<CoreEnvironment<N, J, D>>,
-    /// `true` for the members whose episode ended in the last step: the next step resets them.
-    ended: Vec<bool>,
-    /// The `(offset, heading)` each member's next reset starts from.
-    next_start: Vec<(f64, f64)>,
+/// One environment of a vector, with its autoreset bookkeeping.
+#[derive(Clone, Copy)]
+pub(crate) struct Member<const N: usize, const J: usize, const D: usize> {
+    environment: CoreEnvironment<N, J, D>,
+    /// `true` when its episode ended in the last step: the next step resets it.
+    ended: bool,
+    /// The `(offset, heading)` its next reset starts from.
+    next_start: (f64, f64),
 }
+
+/// The environments of a vector, all of one size.
+pub(crate) type Members<const N: usize, const J: usize, const D: usize> = Vec<Member<N, J, D>>;
 
 sized_enum! {
     /// The members of a vector environment of any supported size.
@@ -465,51 +469,65 @@ struct Outcome {
     message: Option<String>,
 }
 
-/// Steps (or resets) every member on `pool`: member `i` takes `actions[i]` and writes its
-/// observation into `observations[i]` (a row of `2N + 2`).
+/// Steps `member` under `action`, or resets it to its next start if its episode ended in the
+/// previous step; writes its observation into `out`.
+fn member_step<const N: usize, const J: usize, const D: usize>(
+    member: &mut Member<N, J, D>,
+    out: &mut [f64],
+    action: &[f64],
+) -> Result<Outcome, snakepf::SnakeError> {
+    let env = &mut member.environment;
+    if member.ended {
+        member.ended = false;
+        let (offset, heading) = member.next_start;
+        env.reset(offset, heading)?.write_to(out);
+        return Ok(Outcome {
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            reset: true,
+            message: None,
+        });
+    }
+    let step = env.step(action)?;
+    step.observation.write_to(out);
+    member.ended = step.termination.is_some() || step.truncated;
+    Ok(Outcome {
+        reward: step.reward,
+        terminated: step.termination.is_some(),
+        truncated: step.truncated,
+        reset: false,
+        message: step.termination.as_ref().map(termination_message),
+    })
+}
+
+/// Steps (or resets) every member: member `i` takes `actions[i]` and writes its observation
+/// into `observations[i]` (a row of `2N + 2`). On `pool` when there is one (two threads or
+/// more), on the calling thread otherwise. Each member's result depends on that member alone:
+/// the same whatever the thread count.
 fn vector_step<const N: usize, const J: usize, const D: usize>(
     members: &mut Members<N, J, D>,
     actions: &[&[f64]],
     observations: &mut [f64],
-    pool: &ThreadPool,
+    pool: Option<&ThreadPool>,
 ) -> Result<Vec<Outcome>, snakepf::SnakeError> {
-    let Members {
-        environments,
-        ended,
-        next_start,
-    } = members;
-    pool.install(|| {
-        environments
-            .par_iter_mut()
-            .zip(ended.par_iter_mut())
-            .zip(next_start.par_iter())
-            .zip(observations.par_chunks_mut(Observation::<J>::LEN))
-            .zip(actions.par_iter())
-            .map(|((((env, ended), &(offset, heading)), out), action)| {
-                if *ended {
-                    *ended = false;
-                    env.reset(offset, heading)?.write_to(out);
-                    return Ok(Outcome {
-                        reward: 0.0,
-                        terminated: false,
-                        truncated: false,
-                        reset: true,
-                        message: None,
-                    });
-                }
-                let step = env.step(action)?;
-                step.observation.write_to(out);
-                *ended = step.termination.is_some() || step.truncated;
-                Ok(Outcome {
-                    reward: step.reward,
-                    terminated: step.termination.is_some(),
-                    truncated: step.truncated,
-                    reset: false,
-                    message: step.termination.as_ref().map(termination_message),
-                })
-            })
-            .collect()
-    })
+    let row = Observation::<J>::LEN;
+    match pool {
+        None => members
+            .iter_mut()
+            .zip(observations.chunks_mut(row))
+            .zip(actions)
+            .map(|((member, out), action)| member_step(member, out, action))
+            .collect(),
+        Some(pool) => pool.install(|| {
+            members
+                .par_iter_mut()
+                .zip(observations.par_chunks_mut(row))
+                .zip(actions.par_iter())
+                .map(|((member, out), action)| member_step(member, out, action))
+                .collect()
+        }),
+    }
 }
 
 /// Many environments of one scenario and configuration, stepped together (see the module
@@ -518,7 +536,8 @@ fn vector_step<const N: usize, const J: usize, const D: usize>(
 pub(crate) struct VectorEnvironment {
     members: AnyMembers,
     description: Description,
-    pool: ThreadPool,
+    /// The workers (none for one thread: the calling thread steps every member).
+    pool: Option<ThreadPool>,
     num_envs: usize,
     threads: usize,
 }
@@ -529,11 +548,14 @@ fn members<const N: usize, const J: usize, const D: usize>(
     num_envs: usize,
 ) -> PyResult<Members<N, J, D>> {
     let environment = build::<N, J, D>(value, config)?;
-    Ok(Members {
-        environments: vec![environment; num_envs],
-        ended: vec![false; num_envs],
-        next_start: vec![(0.0, 0.0); num_envs],
-    })
+    Ok(vec![
+        Member {
+            environment,
+            ended: false,
+            next_start: (0.0, 0.0),
+        };
+        num_envs
+    ])
 }
 
 /// A `(rows,)` float vector argument, every value finite.
@@ -555,6 +577,18 @@ fn floats(name: &str, obj: Arg<'_, '_>, rows: usize) -> PyResult<Vec<f64>> {
         ));
     }
     Ok(values)
+}
+
+/// A `(rows, row)` NumPy array from its rows laid end to end.
+fn observation_array(
+    py: Python<'_>,
+    values: Vec<f64>,
+    rows: usize,
+    row: usize,
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    Array2::from_shape_vec((rows, row), values)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 #[pymethods]
@@ -587,13 +621,17 @@ impl VectorEnvironment {
             members(value, config, num_envs),
             |wrap, m| wrap(m)
         )?;
-        let description = with_sized!(&members, AnyMembers, m => describe(&m.environments[0]))?;
-        let pool = ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| {
-                PyRuntimeError::new_err(format!("could not start the thread pool: {e}"))
-            })?;
+        let description = with_sized!(&members, AnyMembers, m => describe(&m[0].environment))?;
+        let pool = (threads > 1)
+            .then(|| {
+                ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| {
+                        PyRuntimeError::new_err(format!("could not start the thread pool: {e}"))
+                    })
+            })
+            .transpose()?;
         Ok(Self {
             members,
             description,
@@ -633,13 +671,14 @@ impl VectorEnvironment {
             floats("headings", headings, n)?,
         );
         with_sized!(&mut self.members, AnyMembers, m => {
-            let mut out = Array2::zeros((n, Observation::<J>::LEN));
-            for (i, env) in m.environments.iter_mut().enumerate() {
-                let observation = env.reset(offsets[i], headings[i]).map_err(to_py_err)?;
-                observation.write_to(out.row_mut(i).as_slice_mut().expect("a standard-layout row"));
-                m.ended[i] = false;
+            let row = Observation::<J>::LEN;
+            let mut out = vec![0.0; n * row];
+            for ((i, member), slot) in m.iter_mut().enumerate().zip(out.chunks_mut(row)) {
+                let observation = member.environment.reset(offsets[i], headings[i]).map_err(to_py_err)?;
+                observation.write_to(slot);
+                member.ended = false;
             }
-            Ok(out.into_pyarray(py))
+            observation_array(py, out, n, row)
         })
     }
 
@@ -658,10 +697,10 @@ impl VectorEnvironment {
         );
         with_sized!(&mut self.members, AnyMembers, m => {
             for (k, &i) in indices.iter().enumerate() {
-                let slot = m.next_start.get_mut(i).ok_or_else(|| {
+                let member = m.get_mut(i).ok_or_else(|| {
                     config_err("indices", format!("index {i} is not below num_envs = {}", self.num_envs))
                 })?;
-                *slot = (offsets[k], headings[k]);
+                member.next_start = (offsets[k], headings[k]);
             }
             Ok(())
         })
@@ -694,7 +733,7 @@ impl VectorEnvironment {
                 format!("`actions` contains a non-finite value ({bad})"),
             ));
         }
-        let pool = &self.pool;
+        let pool = self.pool.as_ref();
         let actions: Vec<&[f64]> = if dimension == 0 {
             vec![&[]; n]
         } else {
@@ -705,9 +744,7 @@ impl VectorEnvironment {
             let outcomes = py
                 .detach(|| vector_step(m, &actions, &mut observations, pool))
                 .map_err(to_py_err)?;
-            let observations = Array2::from_shape_vec((n, Observation::<J>::LEN), observations)
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-            (observations, outcomes)
+            (observation_array(py, observations, n, Observation::<J>::LEN)?, outcomes)
         });
         let rewards: Array1<f64> = outcomes.iter().map(|o| o.reward).collect();
         let terminated: Array1<bool> = outcomes.iter().map(|o| o.terminated).collect();
@@ -719,7 +756,7 @@ impl VectorEnvironment {
             .filter_map(|(i, o)| o.message.map(|m| (i, m)))
             .collect();
         Ok((
-            observations.into_pyarray(py),
+            observations,
             rewards.into_pyarray(py),
             terminated.into_pyarray(py),
             truncated.into_pyarray(py),
