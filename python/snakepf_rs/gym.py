@@ -17,11 +17,13 @@ equations.
 
 Action modes (``action=``), bounds taken from the scenario's gait ``α``, ``ω``:
 
-* ``"offset"`` (default): ``[φ_o]``, rad, in ``±2α``. The joint offset that steers the robot;
-  the scenario's joint law (the paper's sliding mode) tracks the gait ``S + φ_o``. The offset
-  moves linearly from the previous action to the new one over the period, so the joint
-  references stay continuous. The policy learns the head-angle loop only.
-* ``"gait"``: ``[φ_o, α, ω]``, in ``±2α``, ``[0, 2α]`` rad, ``[0, 2ω]`` rad/s: the offset as
+* ``"offset"`` (default): ``[φ_o]``, rad, in ``±offset_bound`` (default ``2α``). The joint
+  offset that steers the robot; the scenario's joint law (the paper's sliding mode) tracks the
+  gait ``S + φ_o``. The offset moves linearly from the previous action to the new one over the
+  period, so the joint references stay continuous. The policy learns the head-angle loop only,
+  but an offset that swings with the gait changes the gait itself (a learned policy does
+  exactly that; ``examples/learn_steering.py``): bound it tighter for a steering-only task.
+* ``"gait"``: ``[φ_o, α, ω]``, in ``±offset_bound``, ``[0, 2α]`` rad, ``[0, 2ω]`` rad/s: the offset as
   above, amplitude and frequency held over the period, the gait's phase ``∫ω dt`` continuous.
 * ``"torque"``: the ``N - 1`` joint torques, N m, in ``±torque_bound`` (default: the scenario's
   ``controller.joint_control.torque_limit``, or 1 N m), held over the period.
@@ -79,6 +81,7 @@ def _config(
     corridor: float,
     initial_offset: Sequence[float],
     initial_heading: Sequence[float],
+    offset_bound: float | None,
     torque_bound: float | None,
     reward: dict[str, float] | None,
 ) -> dict[str, Any]:
@@ -89,6 +92,7 @@ def _config(
         "corridor": corridor,
         "initial_offset": list(initial_offset),
         "initial_heading": list(initial_heading),
+        "offset_bound": offset_bound,
         "torque_bound": torque_bound,
     }
     if reward is not None:
@@ -137,6 +141,7 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         corridor: float = 2.0,
         initial_offset: Sequence[float] = (-0.5, 0.5),
         initial_heading: Sequence[float] = (-np.pi / 6, np.pi / 6),
+        offset_bound: float | None = None,
         torque_bound: float | None = None,
         reward: dict[str, float] | None = None,
         render_mode: str | None = None,
@@ -148,7 +153,7 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             )
         config = _config(
             action, control_period, time_limit, corridor, initial_offset, initial_heading,
-            torque_bound, reward,
+            offset_bound, torque_bound, reward,
         )
         self._env = Environment(_scenario(scenario), config)
         #: The complete configuration, every default filled in.

@@ -59,6 +59,7 @@ def test_spaces_follow_the_scenario() -> None:
     alpha, omega = np.pi / 6, 80 * np.pi / 180
     np.testing.assert_allclose(env.action_space.low, [-2 * alpha, 0, 0])
     np.testing.assert_allclose(env.action_space.high, [2 * alpha, 2 * alpha, 2 * omega])
+    assert PathFollowingEnv(offset_bound=0.2).action_space.high.tolist() == [0.2]
     assert env.observation_space.shape == (2 * 3 + 4,)
     limited = sp.paper_scenario()
     limited["controller"]["joint_control"]["torque_limit"] = 0.3

@@ -34,13 +34,15 @@ pub enum ActionMode {
     /// `[φ_o]`, rad (the default): the joint offset that steers the robot; the scenario's joint
     /// law (the paper's sliding mode by default) tracks the gait `S + φ_o`. The offset moves
     /// linearly from the previous step's value to the new one over the period (`φ̇_o` the
-    /// slope, `φ̈_o = 0`), so the joint references stay continuous. Bounds `±2α` (twice the
-    /// scenario's gait amplitude). The policy learns the head-angle loop only.
+    /// slope, `φ̈_o = 0`), so the joint references stay continuous. Bounds
+    /// `±environment.offset_bound` (default `2α`, twice the scenario's gait amplitude). The
+    /// policy learns the head-angle loop only (but an offset that swings with the gait changes
+    /// the gait: bound it tighter for a steering-only task).
     #[default]
     Offset,
     /// `[φ_o, α, ω]` (rad, rad, rad/s): the offset as in `offset`, and the gait's amplitude
     /// and frequency, held over the period; the gait's phase `∫ω dt` is continuous. Bounds
-    /// `±2α`, `[0, 2α]`, `[0, 2ω]` of the scenario's gait.
+    /// `±environment.offset_bound`, `[0, 2α]`, `[0, 2ω]` of the scenario's gait.
     Gait,
     /// The `N − 1` joint torques `ψ`, N m, held over the period. Bounds
     /// `±environment.torque_bound`.
@@ -120,6 +122,9 @@ pub struct EnvironmentConfig {
     /// path's course at its start (the robot straight, every link at that angle). Default
     /// `[−π/6, π/6]`.
     pub initial_heading: [f64; 2],
+    /// The bound of the offset in the `offset` and `gait` actions, rad, `> 0`. Default: twice
+    /// the scenario's gait amplitude `2α`.
+    pub offset_bound: Option<f64>,
     /// The bound of the `torque` action, N m, `> 0`. Default: the scenario's
     /// `controller.joint_control.torque_limit`, or 1 without one.
     pub torque_bound: Option<f64>,
@@ -136,6 +141,7 @@ impl Default for EnvironmentConfig {
             corridor: 2.0,
             initial_offset: [-0.5, 0.5],
             initial_heading: [-FRAC_PI_6, FRAC_PI_6],
+            offset_bound: None,
             torque_bound: None,
             reward: RewardWeights::default(),
         }
@@ -150,6 +156,9 @@ impl EnvironmentConfig {
         check_positive("environment.corridor", self.corridor)?;
         check_range("environment.initial_offset", self.initial_offset)?;
         check_range("environment.initial_heading", self.initial_heading)?;
+        if let Some(bound) = self.offset_bound {
+            check_positive("environment.offset_bound", bound)?;
+        }
         if let Some(bound) = self.torque_bound {
             check_positive("environment.torque_bound", bound)?;
         }
@@ -417,7 +426,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// beyond the action's dimension.
     pub fn action_bound(&self, index: usize) -> Option<(f64, f64)> {
         let gait = &self.scenario.controller.gait;
-        let offset = 2.0 * gait.amplitude;
+        let offset = self.config.offset_bound.unwrap_or(2.0 * gait.amplitude);
         match (self.config.action, index) {
             (ActionMode::Offset | ActionMode::Gait, 0) => Some((-offset, offset)),
             (ActionMode::Gait, 1) => Some((0.0, 2.0 * gait.amplitude)),
