@@ -6,8 +6,9 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use snakepf::{
-    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
-    RobotParams, Scenario, Snake, closed_loop_rate, rk4_step, simulate,
+    ActionMode, Compensator, Controller, ControllerConfig, ControllerState, Environment,
+    EnvironmentConfig, LoopState, Path, PlantState, RobotParams, Scenario, Snake, closed_loop_rate,
+    rk4_step, simulate,
 };
 use std::hint::black_box;
 
@@ -171,6 +172,29 @@ fn paper_run(c: &mut Criterion) {
     group.finish();
 }
 
+/// One learning-environment step (a 50 ms control period of the paper's robot in 1 ms RK4
+/// steps) in the `offset` mode (the joint law only) and the `none` mode (the paper's whole
+/// controller, as `simulate`): the Rust cost under `snakepf_rs.gym`'s `step`.
+fn environment_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("environment");
+    for (name, action, values) in [
+        ("step_offset_50ms", ActionMode::Offset, &[0.1][..]),
+        ("step_none_50ms", ActionMode::None, &[][..]),
+    ] {
+        let config = EnvironmentConfig {
+            action,
+            time_limit: 1e9,
+            corridor: 1e3,
+            ..EnvironmentConfig::default()
+        };
+        let mut env = Environment::<4, 3, 6>::new(Scenario::paper(), config).unwrap();
+        group.bench_function(name, |b| {
+            b.iter(|| env.step(black_box(values)).unwrap().reward)
+        });
+    }
+    group.finish();
+}
+
 fn all(c: &mut Criterion) {
     model_terms::<4, 3, 6>(c);
     model_terms::<10, 9, 12>(c);
@@ -180,6 +204,7 @@ fn all(c: &mut Criterion) {
     control::<20, 19, 22>(c);
     control_by_path(c);
     paper_run(c);
+    environment_step(c);
 }
 
 criterion_group!(benches, all);

@@ -1,7 +1,7 @@
 """Learn to steer the paper's snake robot onto its path from scratch, with NumPy only, and compare
 the learned policy with the paper's head-angle compensator on the same reward and the same starts.
 
-    python examples/learn_steering.py                      # about 2 minutes on 2 cores
+    python examples/learn_steering.py                      # about 90 s on 2 cores
     python examples/learn_steering.py --figure docs/figures/learning.png
 
 The task is `snakepf_rs.gym`'s default: the `offset` action (the joint offset `φ_o` that steers
@@ -55,22 +55,37 @@ def episode_returns(vec: PathFollowingVectorEnv, policies: np.ndarray, seeds: li
 
 def evaluate(action: str, policy: np.ndarray | None, offset_bound: float | None) -> dict[str, np.ndarray]:
     """Per evaluation start, one episode of `PathFollowingEnv`: the return, the distance
-    travelled along the path, the RMS and final cross-track error, the joint work."""
+    travelled along the path, the RMS and final cross-track error, the joint work, and how the
+    offset moved: its dominant frequency (Hz), the fraction of steps at its bound, the largest
+    joint angle (rad)."""
     rows = []
     for seed in EVALUATION_SEEDS:
         env = PathFollowingEnv(action=action, offset_bound=offset_bound)
         obs, info = env.reset(seed=seed)
-        start, total, work, squared, steps, done = info["along_track"], 0.0, 0.0, 0.0, 0, False
+        start, total, work, squared, done = info["along_track"], 0.0, 0.0, 0.0, False
+        offsets, peak_joint = [], 0.0
         while not done:
             if policy is None:
                 act = np.zeros(0)
             else:
                 act = np.clip([policy[:-1] @ (obs / SCALE) + policy[-1]], env.action_space.low, env.action_space.high)
+                offsets.append(act[0])
             obs, reward, terminated, truncated, info = env.step(act)
-            total, work, squared, steps = total + reward, work + info["work"], squared + info["squared_cross_track"], steps + 1
+            total, work, squared = total + reward, work + info["work"], squared + info["squared_cross_track"]
+            peak_joint = max(peak_joint, float(np.abs(env.state[0][: env.n_links - 1]).max()))
             done = terminated or truncated
-        rows.append((total, info["along_track"] - start, np.sqrt(squared / env.time), abs(info["cross_track"]), work))
-    names = ("return", "distance", "rms_cross_track", "final_cross_track", "work")
+        offsets = np.array(offsets)
+        if offsets.size:
+            spectrum = np.abs(np.fft.rfft(offsets - offsets.mean()))
+            frequency = np.fft.rfftfreq(offsets.size, env.config["control_period"])[spectrum.argmax()]
+            at_bound = np.mean(np.abs(offsets) >= env.action_space.high[0] * (1 - 1e-9))
+        else:
+            frequency, at_bound = np.nan, np.nan
+        rows.append((
+            total, info["along_track"] - start, np.sqrt(squared / env.time), abs(info["cross_track"]), work,
+            frequency, at_bound, peak_joint,
+        ))
+    names = ("return", "distance", "rms_cross_track", "final_cross_track", "work", "frequency", "at_bound", "peak_joint")
     return dict(zip(names, np.array(rows).T))
 
 
@@ -109,7 +124,7 @@ def train(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description="Learn a steering policy by random search, compare with the paper's compensator.")
-    parser.add_argument("--iterations", type=int, default=40)
+    parser.add_argument("--iterations", type=int, default=80)
     parser.add_argument("--directions", type=int, default=8)
     parser.add_argument("--top", type=int, default=4)
     parser.add_argument("--starts", type=int, default=2, help="starts per perturbation (common to +δ and −δ)")
@@ -139,16 +154,27 @@ def main() -> None:
     print()
     print("| controller (16 evaluation starts, seeds 1000-1015) | mean return | worst return | distance along the path (m) | RMS cross-track (m) | final abs cross-track (m) | joint work (J) |")
     print("|---|---|---|---|---|---|---|")
+    rows = {}
     for name, action, policy in (
         ("learned linear offset policy", "offset", theta),
         ("paper's compensator + LOS", "none", None),
         ("zero offset (gait only)", "offset", zero_policy),
     ):
-        m = evaluate(action, policy, args.offset_bound)
+        m = rows[name] = evaluate(action, policy, args.offset_bound)
         print(
             f"| {name} | {m['return'].mean():.2f} | {m['return'].min():.2f} | {m['distance'].mean():.2f} | "
             f"{m['rms_cross_track'].mean():.3f} | {m['final_cross_track'].mean():.3f} | {m['work'].mean():.2f} |"
         )
+    learned, paper_row = rows["learned linear offset policy"], rows["paper's compensator + LOS"]
+    gait = PathFollowingEnv().scenario["controller"]["gait"]
+    print()
+    print(
+        f"learned policy: offset's dominant frequency {np.median(learned['frequency']):.3f} Hz "
+        f"(the gait's {gait['frequency'] / (2 * np.pi):.3f} Hz), at its bound {learned['at_bound'].mean():.0%} of the steps, "
+        f"joints up to {learned['peak_joint'].max():.2f} rad (paper: {paper_row['peak_joint'].max():.2f} rad); "
+        f"work per metre {learned['work'].sum() / learned['distance'].sum():.1f} J/m "
+        f"(paper: {paper_row['work'].sum() / paper_row['distance'].sum():.1f} J/m)"
+    )
 
     if args.figure:
         import matplotlib
