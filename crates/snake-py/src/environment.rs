@@ -1,15 +1,16 @@
 //! `snakepf_rs._snakepf_rs.Environment` and `VectorEnvironment`: the learning environment of
 //! the core, one or many, stepped from NumPy arrays (the Gymnasium classes of
 //! `snakepf_rs.gym` wrap them). The vector environment steps every member in one call, with
-//! the GIL released, on a rayon pool; members that ended an episode in the previous call are
-//! reset instead of stepped (Gymnasium's next-step autoreset), from initial conditions the
-//! Python side drew beforehand.
+//! the GIL released, on a team of threads that spin between calls (`team`); members that ended
+//! an episode in the previous call are reset instead of stepped (Gymnasium's next-step
+//! autoreset), from initial conditions the Python side drew beforehand.
 
 use crate::controller::Reduced;
 use crate::convert::{count, finite, vector};
 use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, scenario_err, to_py_err, type_err};
 use crate::scenario::{links_of, parse, scenario_value, to_json};
+use crate::team::Team;
 use nalgebra::SVector;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
@@ -19,8 +20,6 @@ use numpy::{
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt, PyString};
-use rayon::prelude::*;
-use rayon::{ThreadPool, ThreadPoolBuilder};
 use serde_json::Value;
 use snakepf::{
     ActionMode, Compensator, Environment as CoreEnvironment, EnvironmentConfig, EnvironmentState,
@@ -34,22 +33,25 @@ sized_enum! {
     pub(crate) enum AnyEnvironment of CoreEnvironment
 }
 
-/// One environment of a vector, with its autoreset bookkeeping.
-#[derive(Clone, Copy)]
-pub(crate) struct Member<const N: usize, const J: usize, const D: usize> {
+/// One environment of a vector, with its autoreset bookkeeping and its part of a step: the
+/// action it takes, the observation and the outcome it leaves.
+pub(crate) struct Slot<const N: usize, const J: usize, const D: usize> {
     environment: CoreEnvironment<N, J, D>,
     /// `true` when its episode ended in the last step: the next step resets it.
     ended: bool,
     /// The `(offset, heading)` its next reset starts from.
     next_start: (f64, f64),
+    action: Vec<f64>,
+    observation: Observation<J>,
+    outcome: Option<Result<Outcome, snakepf::SnakeError>>,
 }
 
-/// The environments of a vector, all of one size.
-pub(crate) type Members<const N: usize, const J: usize, const D: usize> = Vec<Member<N, J, D>>;
+/// The environments of a vector, all of one size, and the threads that step them.
+pub(crate) type Slots<const N: usize, const J: usize, const D: usize> = Team<Slot<N, J, D>>;
 
 sized_enum! {
-    /// The members of a vector environment of any supported size.
-    pub(crate) enum AnyMembers of Members
+    /// The environments of a vector environment of any supported size.
+    pub(crate) enum AnySlots of Slots
 }
 
 /// The environment configuration from a Python dict or JSON text (`None`: every default).
@@ -469,93 +471,69 @@ struct Outcome {
     message: Option<String>,
 }
 
-/// Steps `member` under `action`, or resets it to its next start if its episode ended in the
-/// previous step; writes its observation into `out`.
-fn member_step<const N: usize, const J: usize, const D: usize>(
-    member: &mut Member<N, J, D>,
-    out: &mut [f64],
-    action: &[f64],
-) -> Result<Outcome, snakepf::SnakeError> {
-    let env = &mut member.environment;
-    if member.ended {
-        member.ended = false;
-        let (offset, heading) = member.next_start;
-        env.reset(offset, heading)?.write_to(out);
-        return Ok(Outcome {
-            reward: 0.0,
-            terminated: false,
-            truncated: false,
-            reset: true,
-            message: None,
-        });
-    }
-    let step = env.step(action)?;
-    step.observation.write_to(out);
-    member.ended = step.termination.is_some() || step.truncated;
-    Ok(Outcome {
-        reward: step.reward,
-        terminated: step.termination.is_some(),
-        truncated: step.truncated,
-        reset: false,
-        message: step.termination.as_ref().map(termination_message),
-    })
-}
-
-/// Steps (or resets) every member: member `i` takes `actions[i]` and writes its observation
-/// into `observations[i]` (a row of `2N + 2`). On `pool` when there is one (two threads or
-/// more), on the calling thread otherwise. Each member's result depends on that member alone:
-/// the same whatever the thread count.
-fn vector_step<const N: usize, const J: usize, const D: usize>(
-    members: &mut Members<N, J, D>,
-    actions: &[&[f64]],
-    observations: &mut [f64],
-    pool: Option<&ThreadPool>,
-) -> Result<Vec<Outcome>, snakepf::SnakeError> {
-    let row = Observation::<J>::LEN;
-    match pool {
-        None => members
-            .iter_mut()
-            .zip(observations.chunks_mut(row))
-            .zip(actions)
-            .map(|((member, out), action)| member_step(member, out, action))
-            .collect(),
-        Some(pool) => pool.install(|| {
-            members
-                .par_iter_mut()
-                .zip(observations.par_chunks_mut(row))
-                .zip(actions.par_iter())
-                .map(|((member, out), action)| member_step(member, out, action))
-                .collect()
-        }),
-    }
+/// A slot's part of a vector step: its environment steps under its action, or resets to its
+/// next start if its episode ended in the previous step.
+fn slot_step<const N: usize, const J: usize, const D: usize>(slot: &mut Slot<N, J, D>) {
+    let env = &mut slot.environment;
+    let outcome = if slot.ended {
+        slot.ended = false;
+        let (offset, heading) = slot.next_start;
+        env.reset(offset, heading).map(|observation| {
+            slot.observation = observation;
+            Outcome {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+                reset: true,
+                message: None,
+            }
+        })
+    } else {
+        env.step(&slot.action).map(|step| {
+            slot.observation = step.observation;
+            slot.ended = step.termination.is_some() || step.truncated;
+            Outcome {
+                reward: step.reward,
+                terminated: step.termination.is_some(),
+                truncated: step.truncated,
+                reset: false,
+                message: step.termination.as_ref().map(termination_message),
+            }
+        })
+    };
+    slot.outcome = Some(outcome);
 }
 
 /// Many environments of one scenario and configuration, stepped together (see the module
 /// documentation); `snakepf_rs.gym.PathFollowingVectorEnv` wraps it.
 #[pyclass(module = "snakepf_rs._snakepf_rs")]
 pub(crate) struct VectorEnvironment {
-    members: AnyMembers,
+    slots: AnySlots,
     description: Description,
-    /// The workers (none for one thread: the calling thread steps every member).
-    pool: Option<ThreadPool>,
     num_envs: usize,
-    threads: usize,
 }
 
-fn members<const N: usize, const J: usize, const D: usize>(
+fn slots<const N: usize, const J: usize, const D: usize>(
     value: Value,
     config: EnvironmentConfig,
     num_envs: usize,
-) -> PyResult<Members<N, J, D>> {
+    threads: usize,
+) -> PyResult<Slots<N, J, D>> {
     let environment = build::<N, J, D>(value, config)?;
-    Ok(vec![
-        Member {
+    let dimension = config.action.dimension(J);
+    let observation = environment.observation();
+    let slots = (0..num_envs)
+        .map(|_| Slot {
             environment,
             ended: false,
             next_start: (0.0, 0.0),
-        };
-        num_envs
-    ])
+            action: vec![0.0; dimension],
+            observation,
+            outcome: None,
+        })
+        .collect();
+    Team::new(slots, threads - 1, slot_step::<N, J, D>)
+        .map_err(|e| PyRuntimeError::new_err(format!("could not start the worker threads: {e}")))
 }
 
 /// A `(rows,)` float vector argument, every value finite.
@@ -615,29 +593,20 @@ impl VectorEnvironment {
         let value = scenario_value(scenario)?;
         let n_links = links_of(&value)?;
         let config = config_of(config)?;
-        let members = build_sized!(
+        let slots = build_sized!(
             n_links,
-            AnyMembers,
-            members(value, config, num_envs),
-            |wrap, m| wrap(m)
+            AnySlots,
+            slots(value, config, num_envs, threads),
+            |wrap, t| wrap(t)
         )?;
-        let description = with_sized!(&members, AnyMembers, m => describe(&m[0].environment))?;
-        let pool = (threads > 1)
-            .then(|| {
-                ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| {
-                        PyRuntimeError::new_err(format!("could not start the thread pool: {e}"))
-                    })
-            })
-            .transpose()?;
+        let description = with_sized!(&slots, AnySlots, team => {
+            let first = team.slots().next().map(|slot| describe(&slot.environment));
+            first.unwrap_or_else(|| Err(PyRuntimeError::new_err("a vector of no environments")))
+        })?;
         Ok(Self {
-            members,
+            slots,
             description,
-            pool,
             num_envs,
-            threads,
         })
     }
 
@@ -646,10 +615,10 @@ impl VectorEnvironment {
     fn num_envs(&self) -> usize {
         self.num_envs
     }
-    /// The number of threads that step them.
+    /// The number of threads that step them (the calling thread included).
     #[getter]
     fn threads(&self) -> usize {
-        self.threads
+        with_sized!(&self.slots, AnySlots, team => team.threads())
     }
     /// The complete configuration, as JSON text.
     #[getter]
@@ -670,13 +639,13 @@ impl VectorEnvironment {
             floats("offsets", offsets, n)?,
             floats("headings", headings, n)?,
         );
-        with_sized!(&mut self.members, AnyMembers, m => {
+        with_sized!(&mut self.slots, AnySlots, team => {
             let row = Observation::<J>::LEN;
             let mut out = vec![0.0; n * row];
-            for ((i, member), slot) in m.iter_mut().enumerate().zip(out.chunks_mut(row)) {
-                let observation = member.environment.reset(offsets[i], headings[i]).map_err(to_py_err)?;
-                observation.write_to(slot);
-                member.ended = false;
+            for ((i, mut slot), target) in team.slots().enumerate().zip(out.chunks_mut(row)) {
+                let observation = slot.environment.reset(offsets[i], headings[i]).map_err(to_py_err)?;
+                observation.write_to(target);
+                slot.ended = false;
             }
             observation_array(py, out, n, row)
         })
@@ -695,12 +664,12 @@ impl VectorEnvironment {
             floats("offsets", offsets, n)?,
             floats("headings", headings, n)?,
         );
-        with_sized!(&mut self.members, AnyMembers, m => {
+        with_sized!(&mut self.slots, AnySlots, team => {
             for (k, &i) in indices.iter().enumerate() {
-                let member = m.get_mut(i).ok_or_else(|| {
+                let mut slot = team.slot(i).ok_or_else(|| {
                     config_err("indices", format!("index {i} is not below num_envs = {}", self.num_envs))
                 })?;
-                member.next_start = (offsets[k], headings[k]);
+                slot.next_start = (offsets[k], headings[k]);
             }
             Ok(())
         })
@@ -715,7 +684,7 @@ impl VectorEnvironment {
         let array = actions
             .extract::<PyArrayLike2<'_, f64, AllowTypeChange>>()
             .map_err(|_| type_err("actions", "a 2-D array of floats", actions))?;
-        let dimension = with_sized!(&self.members, AnyMembers, _m => mode.dimension(J));
+        let dimension = with_sized!(&self.slots, AnySlots, _team => mode.dimension(J));
         if array.shape() != [n, dimension] {
             return Err(config_err(
                 "actions",
@@ -733,18 +702,20 @@ impl VectorEnvironment {
                 format!("`actions` contains a non-finite value ({bad})"),
             ));
         }
-        let pool = self.pool.as_ref();
-        let actions: Vec<&[f64]> = if dimension == 0 {
-            vec![&[]; n]
-        } else {
-            flat_actions.chunks(dimension).collect()
-        };
-        let (observations, outcomes) = with_sized!(&mut self.members, AnyMembers, m => {
-            let mut observations = vec![0.0; n * Observation::<J>::LEN];
-            let outcomes = py
-                .detach(|| vector_step(m, &actions, &mut observations, pool))
-                .map_err(to_py_err)?;
-            (observation_array(py, observations, n, Observation::<J>::LEN)?, outcomes)
+        let (observations, outcomes) = with_sized!(&mut self.slots, AnySlots, team => {
+            for (mut slot, action) in team.slots().zip(flat_actions.chunks(dimension.max(1))) {
+                slot.action.copy_from_slice(&action[..dimension]);
+            }
+            py.detach(|| team.run()).map_err(PyRuntimeError::new_err)?;
+            let row = Observation::<J>::LEN;
+            let mut observations = vec![0.0; n * row];
+            let mut outcomes = Vec::with_capacity(n);
+            for (mut slot, target) in team.slots().zip(observations.chunks_mut(row)) {
+                slot.observation.write_to(target);
+                let outcome = slot.outcome.take().unwrap_or(Err(snakepf::SnakeError::Interrupted { time: 0.0 }));
+                outcomes.push(outcome.map_err(to_py_err)?);
+            }
+            (observation_array(py, observations, n, row)?, outcomes)
         });
         let rewards: Array1<f64> = outcomes.iter().map(|o| o.reward).collect();
         let terminated: Array1<bool> = outcomes.iter().map(|o| o.terminated).collect();
@@ -768,7 +739,10 @@ impl VectorEnvironment {
     fn __repr__(&self) -> String {
         format!(
             "VectorEnvironment(n_links={}, num_envs={}, threads={}, action={:?})",
-            self.description.n_links, self.num_envs, self.threads, self.description.action
+            self.description.n_links,
+            self.num_envs,
+            self.threads(),
+            self.description.action
         )
     }
 }

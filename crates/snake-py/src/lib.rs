@@ -14,6 +14,7 @@ mod interrupt;
 mod robot;
 mod scenario;
 mod simulation;
+mod team;
 
 use pyo3::prelude::*;
 
