@@ -277,3 +277,22 @@ def test_throughput_benchmark_runs() -> None:
     finally:
         sys.argv = argv
     assert done.value.code == 0
+
+
+def test_learning_example_runs() -> None:
+    """examples/learn_steering.py's pieces at a tiny size (the README's run is the full one)."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "examples" / "learn_steering.py"
+    spec = importlib.util.spec_from_file_location("learn_steering", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    theta, curve, evaluations = module.train(
+        iterations=2, directions=2, top=1, starts=1, step_size=0.05, noise=0.05, seed=0, offset_bound=None
+    )
+    assert theta.shape == (11,) and np.isfinite(theta).all() and np.any(theta != 0)
+    assert len(curve) == 2 and [i for i, _ in evaluations] == [0, 2]
+    paper = module.evaluate("none", None, None)
+    assert paper["return"].shape == (16,) and np.isfinite(paper["return"]).all()
+    assert (paper["distance"] > 0).all()
