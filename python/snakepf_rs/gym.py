@@ -52,6 +52,10 @@ centre of mass leaves the corridor ``|e| > corridor`` (default 2 m); it is *trun
 (uniform in ``[-0.5, 0.5]`` by default) and the straight robot at rest, at ``initial_heading``
 rad from the path's course there (uniform in ``[-π/6, π/6]``). ``options={"offset": d,
 "heading": h}`` fixes either (the draws still happen, so the random stream stays the same).
+
+``render_mode="rgb_array"`` draws the robot from above (``render()``, 400 × 400 RGB).
+``gymnasium.make_vec(ENV_ID, num_envs=...)`` builds :class:`PathFollowingVectorEnv`, which steps
+every copy in one Rust call.
 """
 
 from __future__ import annotations
@@ -66,8 +70,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from snakepf_rs._api import Scenario, paper_scenario
-from snakepf_rs._snakepf_rs import Environment, VectorEnvironment
+from snakepf_rs._api import Scenario, paper_scenario, path_points
+from snakepf_rs._snakepf_rs import Environment, Robot, VectorEnvironment
 
 __all__ = ["ENV_ID", "PathFollowingEnv", "PathFollowingVectorEnv"]
 
@@ -129,7 +133,7 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     :class:`snakepf_rs.ConfigError` naming the field (``environment.corridor``, …).
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 20}
 
     def __init__(
         self,
@@ -146,11 +150,9 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         reward: dict[str, float] | None = None,
         render_mode: str | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise ValueError(
-                f"render_mode={render_mode!r}: this environment does not render; plot "
-                "info['along_track'] and the state (env.unwrapped.state) with matplotlib"
-            )
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode={render_mode!r}: the render modes are None and 'rgb_array'")
+        self.render_mode = render_mode
         config = _config(
             action, control_period, time_limit, corridor, initial_offset, initial_heading,
             offset_bound, torque_bound, reward,
@@ -161,6 +163,9 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         #: The complete scenario.
         self.scenario: Scenario = json.loads(self._env.scenario_json)
         self.action_space, self.observation_space = _spaces(self._env)
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self.config["control_period"]}
+        self._along_track = 0.0
+        self._robot: Robot | None = None
 
     @property
     def n_links(self) -> int:
@@ -188,12 +193,47 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"reset options {sorted(unknown)} are unknown: use offset, heading")
         offset = float(options.get("offset", offset))
         heading = float(options.get("heading", heading))
-        return self._env.reset(offset, heading)
+        observation, info = self._env.reset(offset, heading)
+        self._along_track = info["along_track"]
+        return observation, info
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        return self._env.step(action)
+        result = self._env.step(action)
+        self._along_track = result[4]["along_track"]
+        return result
+
+    def render(self) -> np.ndarray | None:
+        """With ``render_mode="rgb_array"``: a 400 × 400 RGB picture (uint8) of the robot seen
+        from above, 2 m across around its centre of mass, the head red, the path dashed
+        (matplotlib, about 10 ms). ``None`` without a render mode."""
+        if self.render_mode is None:
+            return None
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        if self._robot is None:
+            params = {k: v for k, v in self.scenario["robot"].items() if k != "ground_changes"}
+            self._robot = Robot(**params)
+        q, _ = self.state
+        theta = self._robot.link_angles(q)
+        centres = self._robot.link_positions(q)
+        half = self._robot.half_length * np.stack([np.cos(theta), np.sin(theta)], axis=1)
+        fig = Figure(figsize=(4, 4), dpi=100)
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.add_axes((0, 0, 1, 1))
+        path = path_points(self.scenario, np.linspace(self._along_track - 3.0, self._along_track + 3.0, 200))
+        ax.plot(path[:, 0], path[:, 1], "--", color="0.5", lw=1)
+        for k, (centre, tip) in enumerate(zip(centres, half)):
+            colour = "C3" if k == len(centres) - 1 else "C0"
+            ax.plot(*np.stack([centre - tip, centre + tip]).T, color=colour, lw=5, solid_capstyle="round")
+        ax.set_xlim(q[-2] - 1.0, q[-2] + 1.0)
+        ax.set_ylim(q[-1] - 1.0, q[-1] + 1.0)
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
 class PathFollowingVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -282,4 +322,8 @@ class PathFollowingVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         return observations, rewards, terminated, truncated, infos
 
 
-gymnasium.register(id=ENV_ID, entry_point="snakepf_rs.gym:PathFollowingEnv")
+gymnasium.register(
+    id=ENV_ID,
+    entry_point="snakepf_rs.gym:PathFollowingEnv",
+    vector_entry_point="snakepf_rs.gym:PathFollowingVectorEnv",
+)

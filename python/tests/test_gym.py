@@ -296,3 +296,30 @@ def test_learning_example_runs() -> None:
     paper = module.evaluate("none", None, None)
     assert paper["return"].shape == (16,) and np.isfinite(paper["return"]).all()
     assert (paper["distance"] > 0).all()
+
+
+def test_rgb_array_rendering() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make(ENV_ID, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*symmetric and normalized space")
+        check_env(env.unwrapped)
+    env.reset(seed=0)
+    env.step(np.array([0.2]))
+    image = env.render()
+    assert image.shape == (400, 400, 3) and image.dtype == np.uint8
+    # The robot (blue) and its head (red) are drawn on white.
+    assert (image[..., 2] > 150).any() and (image[..., 0] > 150).any() and (image < 250).any()
+    assert PathFollowingEnv().render() is None
+    assert env.metadata["render_fps"] == pytest.approx(20.0)
+
+
+def test_make_vec_uses_the_native_vector_env() -> None:
+    vec = gymnasium.make_vec(ENV_ID, num_envs=3, threads=2, action="torque")
+    assert isinstance(vec, PathFollowingVectorEnv) and vec.num_envs == 3 and vec.threads == 2
+    obs, _ = vec.reset(seed=0)
+    assert obs.shape == (3, 10) and vec.action_space.shape == (3, 3)
+    sync = gymnasium.make_vec(ENV_ID, num_envs=2, vectorization_mode="sync")
+    assert isinstance(sync, gymnasium.vector.SyncVectorEnv)
