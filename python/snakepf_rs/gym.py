@@ -63,8 +63,14 @@ from __future__ import annotations
 import json
 from typing import Any, Sequence
 
-import gymnasium
 import numpy as np
+
+try:
+    import gymnasium
+except ImportError as missing:  # pragma: no cover - depends on the installation
+    raise ImportError(
+        "snakepf_rs.gym needs Gymnasium >= 1.0: pip install 'snakepf-rs[gym]' (or gymnasium)"
+    ) from missing
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
