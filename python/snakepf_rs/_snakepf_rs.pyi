@@ -151,6 +151,7 @@ class VectorEnvironment:
         config: Optional[Dict[str, Any]],
         num_envs: int,
         threads: Optional[int] = None,
+        same_step: bool = False,
     ) -> VectorEnvironment: ...
     @property
     def num_envs(self) -> int: ...
@@ -162,7 +163,15 @@ class VectorEnvironment:
     def set_next_start(self, indices: Sequence[int], offsets: _ArrayLike, headings: _ArrayLike) -> None: ...
     def step(
         self, actions: _ArrayLike
-    ) -> Tuple[_FloatArray, _FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_], List[Tuple[int, str]]]: ...
+    ) -> Tuple[
+        _FloatArray,
+        _FloatArray,
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        List[Tuple[int, str]],
+        List[Tuple[int, _FloatArray]],
+    ]: ...
 
 def rollout(
     robot: Robot, q: _ArrayLike, qd: _ArrayLike, torques: _ArrayLike, dt: float

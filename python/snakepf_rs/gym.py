@@ -242,11 +242,27 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
+def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
+    """``AutoresetMode.NEXT_STEP`` or ``SAME_STEP``, from the enum, its value or its name."""
+    if isinstance(mode, str):
+        by_name = {m.name.lower(): m for m in AutoresetMode} | {m.value.lower(): m for m in AutoresetMode}
+        key = mode.lower()
+        if key not in by_name:
+            raise ValueError(f"autoreset_mode={mode!r}: use 'next_step' or 'same_step'")
+        mode = by_name[key]
+    if mode == AutoresetMode.DISABLED:
+        raise ValueError("autoreset_mode=DISABLED is not supported: use NEXT_STEP or SAME_STEP")
+    return AutoresetMode(mode)
+
+
 class PathFollowingVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     """``num_envs`` copies of :class:`PathFollowingEnv` stepped in one Rust call (GIL released)
-    on ``threads`` threads (default: one per core), with Gymnasium's next-step autoreset: the
-    step after an episode ends resets that environment (reward 0, neither terminated nor
-    truncated) and ignores its action.
+    on ``threads`` threads (default: one per core), with Gymnasium's autoreset: by default
+    ``AutoresetMode.NEXT_STEP``, the step after an episode ends resets that environment (reward
+    0, neither terminated nor truncated) and ignores its action; with
+    ``autoreset_mode=AutoresetMode.SAME_STEP`` (or ``"same_step"``) the step that ends an
+    episode resets it at once and returns the new episode's first observation, the last one in
+    ``infos["final_obs"]`` (mask ``infos["_final_obs"]``).
 
     Environment ``i`` draws its starts from its own generator, seeded ``seed + i`` by
     ``reset(seed=seed)`` (or ``seed[i]`` from a list), exactly as
@@ -263,10 +279,15 @@ class PathFollowingVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
         scenario: Scenario | str | None = None,
         *,
         threads: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **options: Any,
     ) -> None:
+        mode = _autoreset_mode(autoreset_mode)
         single = PathFollowingEnv(scenario, **options)
-        self._vec = VectorEnvironment(single.scenario, single.config, num_envs, threads)
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self._vec = VectorEnvironment(
+            single.scenario, single.config, num_envs, threads, mode == AutoresetMode.SAME_STEP
+        )
         self.num_envs = self._vec.num_envs
         self.config = single.config
         self.scenario = single.scenario
@@ -314,17 +335,18 @@ class PathFollowingVectorEnv(VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        observations, rewards, terminated, truncated, reset, failures = self._vec.step(actions)
+        observations, rewards, terminated, truncated, reset, failures, finals = self._vec.step(actions)
         if reset.any():
             self._prepare_next(np.flatnonzero(reset).tolist())
         infos: dict[str, Any] = {}
-        if failures:
-            messages = np.full(self.num_envs, None, dtype=object)
-            mask = np.zeros(self.num_envs, dtype=bool)
-            for i, message in failures:
-                messages[i] = message
-                mask[i] = True
-            infos = {"termination": messages, "_termination": mask}
+        for key, entries in (("termination", failures), ("final_obs", finals)):
+            if entries:
+                values = np.full(self.num_envs, None, dtype=object)
+                mask = np.zeros(self.num_envs, dtype=bool)
+                for i, value in entries:
+                    values[i] = value
+                    mask[i] = True
+                infos[key], infos[f"_{key}"] = values, mask
         return observations, rewards, terminated, truncated, infos
 
 

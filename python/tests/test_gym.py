@@ -191,6 +191,11 @@ def test_bad_input_is_named() -> None:
         PathFollowingEnv(render_mode="human")
     with pytest.raises(sp.ConfigError):
         PathFollowingVectorEnv(0)
+    with pytest.raises(ValueError, match="DISABLED"):
+        PathFollowingVectorEnv(2, autoreset_mode="disabled")
+    with pytest.raises(ValueError, match="same_step"):
+        PathFollowingVectorEnv(2, autoreset_mode="sometimes")
+    assert PathFollowingVectorEnv(1, autoreset_mode="same_step").metadata["autoreset_mode"].name == "SAME_STEP"
     vec = PathFollowingVectorEnv(2)
     vec.reset(seed=0)
     with pytest.raises(sp.ConfigError, match=r"shape \(2, 1\)"):
@@ -202,24 +207,36 @@ def _random_actions(space, steps, seed):
     return [space.low + (space.high - space.low) * rng.random(space.shape) for _ in range(steps)]
 
 
-@pytest.mark.parametrize("mode", ["offset", "torque"])
-def test_vector_env_equals_sync_vector_env(mode: str) -> None:
+@pytest.mark.parametrize(
+    "mode, autoreset",
+    [("offset", "NEXT_STEP"), ("torque", "NEXT_STEP"), ("offset", "SAME_STEP")],
+)
+def test_vector_env_equals_sync_vector_env(mode: str, autoreset: str) -> None:
     options = {"action": mode, "time_limit": 0.5, "initial_offset": (-1.0, 1.0)}
     n = 3
-    vec = PathFollowingVectorEnv(n, threads=2, **options)
+    autoreset_mode = gymnasium.vector.AutoresetMode[autoreset]
+    vec = PathFollowingVectorEnv(n, threads=2, autoreset_mode=autoreset_mode, **options)
     sync = gymnasium.vector.SyncVectorEnv(
         [lambda: PathFollowingEnv(**options) for _ in range(n)],
-        autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP,
+        autoreset_mode=autoreset_mode,
     )
     a, _ = vec.reset(seed=7)
     b, _ = sync.reset(seed=7)
     np.testing.assert_array_equal(a, b)
     # Across two autoresets (episodes of 10 steps).
+    finals = 0
     for action in _random_actions(vec.action_space, 25, seed=1):
         va = vec.step(action)
         sa = sync.step(action)
         for x, y in zip(va[:4], sa[:4]):
             np.testing.assert_array_equal(x, y)
+        if "final_obs" in sa[4]:
+            finals += 1
+            np.testing.assert_array_equal(va[4]["_final_obs"], sa[4]["_final_obs"])
+            for x, y in zip(va[4]["final_obs"][sa[4]["_final_obs"]], sa[4]["final_obs"][sa[4]["_final_obs"]]):
+                np.testing.assert_array_equal(x, y)
+    assert finals == (2 if autoreset == "SAME_STEP" else 0)
+    assert vec.metadata["autoreset_mode"] == autoreset_mode
 
 
 def test_vector_env_autoreset_and_threads() -> None:

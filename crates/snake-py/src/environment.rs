@@ -41,8 +41,13 @@ pub(crate) struct Slot<const N: usize, const J: usize, const D: usize> {
     ended: bool,
     /// The `(offset, heading)` its next reset starts from.
     next_start: (f64, f64),
+    /// Gymnasium's same-step autoreset: an ending episode resets in the step that ends it
+    /// (instead of the next step).
+    same_step: bool,
     action: Vec<f64>,
     observation: Observation<J>,
+    /// The observation that ended an episode reset in the same step.
+    final_observation: Option<Observation<J>>,
     outcome: Option<Result<Outcome, snakepf::SnakeError>>,
 }
 
@@ -451,8 +456,9 @@ impl Environment {
 }
 
 /// What one vector step returns: observations `(n, 2N + 2)`, rewards, terminated and truncated
-/// flags, the members reset in this step (whose next start the caller must draw), and the
-/// messages of the members that terminated.
+/// flags, the members reset in this step (whose next start the caller must draw), the messages
+/// of the members that terminated, and (same-step autoreset) the final observations of the
+/// episodes that ended.
 type VectorStep<'py> = (
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -460,6 +466,7 @@ type VectorStep<'py> = (
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
     Vec<(usize, String)>,
+    Vec<(usize, Bound<'py, PyArray1<f64>>)>,
 );
 
 /// One member's outcome in a vector step.
@@ -472,9 +479,11 @@ struct Outcome {
 }
 
 /// A slot's part of a vector step: its environment steps under its action, or resets to its
-/// next start if its episode ended in the previous step.
+/// next start if its episode ended in the previous step; with same-step autoreset, an episode
+/// that ends resets at once, its last observation kept aside.
 fn slot_step<const N: usize, const J: usize, const D: usize>(slot: &mut Slot<N, J, D>) {
     let env = &mut slot.environment;
+    slot.final_observation = None;
     let outcome = if slot.ended {
         slot.ended = false;
         let (offset, heading) = slot.next_start;
@@ -501,6 +510,19 @@ fn slot_step<const N: usize, const J: usize, const D: usize>(slot: &mut Slot<N, 
             }
         })
     };
+    let outcome = match outcome {
+        Ok(mut outcome) if slot.same_step && slot.ended => {
+            slot.ended = false;
+            slot.final_observation = Some(slot.observation);
+            let (offset, heading) = slot.next_start;
+            env.reset(offset, heading).map(|observation| {
+                slot.observation = observation;
+                outcome.reset = true;
+                outcome
+            })
+        }
+        other => other,
+    };
     slot.outcome = Some(outcome);
 }
 
@@ -518,6 +540,7 @@ fn slots<const N: usize, const J: usize, const D: usize>(
     config: EnvironmentConfig,
     num_envs: usize,
     threads: usize,
+    same_step: bool,
 ) -> PyResult<Slots<N, J, D>> {
     let environment = build::<N, J, D>(value, config)?;
     let dimension = config.action.dimension(J);
@@ -527,8 +550,10 @@ fn slots<const N: usize, const J: usize, const D: usize>(
             environment,
             ended: false,
             next_start: (0.0, 0.0),
+            same_step,
             action: vec![0.0; dimension],
             observation,
+            final_observation: None,
             outcome: None,
         })
         .collect();
@@ -572,12 +597,13 @@ fn observation_array(
 #[pymethods]
 impl VectorEnvironment {
     #[new]
-    #[pyo3(signature = (scenario, config, num_envs, threads = None))]
+    #[pyo3(signature = (scenario, config, num_envs, threads = None, same_step = false))]
     fn new(
         scenario: Arg<'_, '_>,
         config: Option<Arg<'_, '_>>,
         num_envs: Arg<'_, '_>,
         threads: Option<Arg<'_, '_>>,
+        same_step: bool,
     ) -> PyResult<Self> {
         let num_envs = match count("num_envs", num_envs)? {
             0 => return Err(config_err("num_envs", "`num_envs` must be >= 1".to_owned())),
@@ -596,7 +622,7 @@ impl VectorEnvironment {
         let slots = build_sized!(
             n_links,
             AnySlots,
-            slots(value, config, num_envs, threads),
+            slots(value, config, num_envs, threads, same_step),
             |wrap, t| wrap(t)
         )?;
         let description = with_sized!(&slots, AnySlots, team => {
@@ -702,7 +728,7 @@ impl VectorEnvironment {
                 format!("`actions` contains a non-finite value ({bad})"),
             ));
         }
-        let (observations, outcomes) = with_sized!(&mut self.slots, AnySlots, team => {
+        let (observations, outcomes, finals) = with_sized!(&mut self.slots, AnySlots, team => {
             for (mut slot, action) in team.slots().zip(flat_actions.chunks(dimension.max(1))) {
                 slot.action.copy_from_slice(&action[..dimension]);
             }
@@ -710,12 +736,16 @@ impl VectorEnvironment {
             let row = Observation::<J>::LEN;
             let mut observations = vec![0.0; n * row];
             let mut outcomes = Vec::with_capacity(n);
-            for (mut slot, target) in team.slots().zip(observations.chunks_mut(row)) {
+            let mut finals = Vec::new();
+            for (i, (mut slot, target)) in team.slots().zip(observations.chunks_mut(row)).enumerate() {
                 slot.observation.write_to(target);
+                if let Some(last) = slot.final_observation.take() {
+                    finals.push((i, flat(&last).into_pyarray(py)));
+                }
                 let outcome = slot.outcome.take().unwrap_or(Err(snakepf::SnakeError::Interrupted { time: 0.0 }));
                 outcomes.push(outcome.map_err(to_py_err)?);
             }
-            (observation_array(py, observations, n, row)?, outcomes)
+            (observation_array(py, observations, n, row)?, outcomes, finals)
         });
         let rewards: Array1<f64> = outcomes.iter().map(|o| o.reward).collect();
         let terminated: Array1<bool> = outcomes.iter().map(|o| o.terminated).collect();
@@ -733,6 +763,7 @@ impl VectorEnvironment {
             truncated.into_pyarray(py),
             reset.into_pyarray(py),
             messages,
+            finals,
         ))
     }
 
