@@ -139,7 +139,7 @@ fn offset_action_shifts_the_joints_and_turns_the_robot() {
 }
 
 #[test]
-fn the_offset_moves_linearly_over_the_period() {
+fn the_offset_action_is_kept_for_the_next_period_and_clipped() {
     let scenario = Scenario::<4, 3, 6>::paper();
     let mut env = Env4::new(scenario, config(ActionMode::Offset)).unwrap();
     env.step(&[0.2]).unwrap();

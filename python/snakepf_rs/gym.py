@@ -170,7 +170,6 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.scenario: Scenario = json.loads(self._env.scenario_json)
         self.action_space, self.observation_space = _spaces(self._env)
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.config["control_period"]}
-        self._along_track = 0.0
         self._robot: Robot | None = None
 
     @property
@@ -199,21 +198,17 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"reset options {sorted(unknown)} are unknown: use offset, heading")
         offset = float(options.get("offset", offset))
         heading = float(options.get("heading", heading))
-        observation, info = self._env.reset(offset, heading)
-        self._along_track = info["along_track"]
-        return observation, info
+        return self._env.reset(offset, heading)
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        result = self._env.step(action)
-        self._along_track = result[4]["along_track"]
-        return result
+        return self._env.step(action)
 
     def render(self) -> np.ndarray | None:
         """With ``render_mode="rgb_array"``: a 400 × 400 RGB picture (uint8) of the robot seen
         from above, 2 m across around its centre of mass, the head red, the path dashed
-        (matplotlib, about 10 ms). ``None`` without a render mode."""
+        (matplotlib). ``None`` without a render mode."""
         if self.render_mode is None:
             return None
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -229,7 +224,8 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         fig = Figure(figsize=(4, 4), dpi=100)
         canvas = FigureCanvasAgg(fig)
         ax = fig.add_axes((0, 0, 1, 1))
-        path = path_points(self.scenario, np.linspace(self._along_track - 3.0, self._along_track + 3.0, 200))
+        along = self._env.along_track
+        path = path_points(self.scenario, np.linspace(along - 3.0, along + 3.0, 200))
         ax.plot(path[:, 0], path[:, 1], "--", color="0.5", lw=1)
         for k, (centre, tip) in enumerate(zip(centres, half)):
             colour = "C3" if k == len(centres) - 1 else "C0"

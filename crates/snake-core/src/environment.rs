@@ -509,8 +509,6 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// Starts an episode from the robot state `initial`, with the scenario's initial
     /// compensator, no integral LOS state and the gait of the scenario.
     pub fn reset_to(&mut self, initial: &PlantState<D>) -> Result<Observation<J>, SnakeError> {
-        ensure_finite("q", initial.q.as_slice())?;
-        ensure_finite("qd", initial.qd.as_slice())?;
         let compensator = self.scenario.initial.compensator;
         let guidance = &self.scenario.controller.guidance;
         self.set_state(EnvironmentState {
@@ -540,16 +538,11 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             &[c.phi_o, c.phi_o_dot, x.los_integral.unwrap_or(0.0)],
         )?;
         ensure_finite("offset", &[episode.offset, episode.phase])?;
-        let path = &self.scenario.controller.guidance.path;
-        let p = episode.progress;
-        ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])?;
-        if p.piece >= path.piece_count() {
-            return Err(SnakeError::invalid(
-                "state.progress.piece",
-                p.piece as f64,
-                "must be one of the path's pieces (below Path::piece_count)",
-            ));
-        }
+        self.scenario
+            .controller
+            .guidance
+            .path
+            .check_progress(&episode.progress)?;
         let gait = episode.gait;
         check_non_negative("gait.amplitude", gait.amplitude)?;
         check_non_negative("gait.frequency", gait.frequency)?;
@@ -610,15 +603,16 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         let mut failure = None;
         let mut t = start;
         'period: while end - t > tolerance {
-            let mut next = end;
+            // Ground changes split the period; the plant changes at their times only.
             let changes = &self.scenario.robot.ground_changes;
-            if !changes.is_empty() {
-                let upcoming = changes.iter().find(|c| c.at > t + tolerance).map(|c| c.at);
+            if changes.iter().any(|c| libm::fabs(c.at - t) <= tolerance) {
                 self.plant = self.plant_at(t)?;
-                if let Some(at) = upcoming {
-                    next = next.min(at);
-                }
             }
+            let next = changes
+                .iter()
+                .map(|c| c.at)
+                .find(|&at| at > t + tolerance)
+                .map_or(end, |at| at.min(end));
             let substeps = libm::round((next - t) / self.step).max(1.0) as u64;
             let h = (next - t) / substeps as f64;
             for i in 0..substeps {
@@ -693,10 +687,10 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         });
         terms.energy += h * power;
         terms.cross_track += h * self.frame.cross_track * self.frame.cross_track;
-        let path = &self.scenario.controller.guidance.path;
-        self.episode.state = next;
-        self.episode.progress = path.track(&self.episode.progress, &position(&next.plant));
+        // The frame's projection, tracked from the previous one, is `Path::track`'s.
         self.frame = self.frame_of(&next.plant, &self.episode.progress);
+        self.episode.state = next;
+        self.episode.progress = self.frame.progress;
         Ok(())
     }
 
@@ -759,15 +753,16 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     fn plant_at(&self, t: f64) -> Result<Snake<N, J, D>, SnakeError> {
         let tolerance = 1e-9 * self.config.control_period.min(self.step);
         let robot = &self.scenario.robot;
-        let mut plant = Snake::new(*robot)?;
-        for change in robot
+        let plant = Snake::new(*robot)?;
+        match robot
             .ground_changes
             .iter()
             .filter(|c| c.at <= t + tolerance)
+            .last()
         {
-            plant = plant.with_ground(change.ground)?;
+            Some(change) => plant.with_ground(change.ground),
+            None => Ok(plant),
         }
-        Ok(plant)
     }
 
     fn frame_of(&self, x: &PlantState<D>, progress: &PathProgress) -> PathFrame {

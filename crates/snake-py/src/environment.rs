@@ -9,7 +9,7 @@ use crate::controller::Reduced;
 use crate::convert::{count, finite, vector};
 use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, scenario_err, to_py_err, type_err};
-use crate::scenario::{links_of, parse, scenario_value, to_json};
+use crate::scenario::{json_text, links_of, parse, scenario_value, to_json};
 use crate::team::Team;
 use nalgebra::SVector;
 use numpy::ndarray::{Array1, Array2};
@@ -63,12 +63,7 @@ sized_enum! {
 fn config_of(config: Option<Arg<'_, '_>>) -> PyResult<EnvironmentConfig> {
     let value = match config {
         Some(obj) if obj.is_instance_of::<PyString>() => {
-            serde_json::from_str(&obj.extract::<String>()?).map_err(|e| {
-                config_err(
-                    "environment",
-                    format!("the configuration text is not valid JSON: {e}"),
-                )
-            })?
+            json_text(obj, "environment", "configuration")?
         }
         Some(obj) if !obj.is_none() => to_json(obj, "environment")?,
         _ => Value::Object(serde_json::Map::new()),
@@ -145,31 +140,12 @@ fn action_values(
     mode: ActionMode,
     dimension: usize,
 ) -> PyResult<Vec<f64>> {
-    let values: Vec<f64> = if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
-        vec![obj.extract()?]
-    } else {
-        let array = obj
-            .extract::<PyArrayLike1<'_, f64, AllowTypeChange>>()
-            .map_err(|_| type_err(name, "a 1-D array of floats", obj))?;
-        array.as_array().iter().copied().collect()
-    };
-    if values.len() != dimension {
-        return Err(config_err(
-            name,
-            format!(
-                "`{name}` must have length {dimension} ({}), got {}",
-                action_layout(mode),
-                values.len()
-            ),
-        ));
+    let layout = Some(action_layout(mode));
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
+        let value = pyo3::types::PyList::new(obj.py(), [obj])?;
+        return floats(name, value.as_any(), dimension, layout);
     }
-    if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-        return Err(config_err(
-            name,
-            format!("`{name}` contains a non-finite value ({bad})"),
-        ));
-    }
-    Ok(values)
+    floats(name, obj, dimension, layout)
 }
 
 /// Why an episode ended, as the message a user reads.
@@ -384,6 +360,11 @@ impl Environment {
     fn observation_bounds(&self) -> (Vec<f64>, Vec<f64>) {
         with_sized!(&self.inner, AnyEnvironment, env => observation_bounds(env))
     }
+    /// The centre of mass's along-track position on the path, m.
+    #[getter]
+    fn along_track(&self) -> f64 {
+        with_sized!(&self.inner, AnyEnvironment, env => env.frame().along_track)
+    }
     /// Time since the reset, s.
     #[getter]
     fn time(&self) -> f64 {
@@ -561,15 +542,20 @@ fn slots<const N: usize, const J: usize, const D: usize>(
         .map_err(|e| PyRuntimeError::new_err(format!("could not start the worker threads: {e}")))
 }
 
-/// A `(rows,)` float vector argument, every value finite.
-fn floats(name: &str, obj: Arg<'_, '_>, rows: usize) -> PyResult<Vec<f64>> {
+/// A float vector argument of length `len`, every value finite; a wrong length is a
+/// `ConfigError` whose message says what the entries are (`layout`), if given.
+fn floats(name: &str, obj: Arg<'_, '_>, len: usize, layout: Option<&str>) -> PyResult<Vec<f64>> {
     let array = obj
         .extract::<PyArrayLike1<'_, f64, AllowTypeChange>>()
         .map_err(|_| type_err(name, "a 1-D array of floats", obj))?;
-    if array.len() != rows {
+    if array.len() != len {
         return Err(config_err(
             name,
-            format!("`{name}` must have length {rows}, got {}", array.len()),
+            format!(
+                "`{name}` must have length {len}{}, got {}",
+                layout.map_or(String::new(), |l| format!(" ({l})")),
+                array.len()
+            ),
         ));
     }
     let values: Vec<f64> = array.as_array().iter().copied().collect();
@@ -662,8 +648,8 @@ impl VectorEnvironment {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.num_envs;
         let (offsets, headings) = (
-            floats("offsets", offsets, n)?,
-            floats("headings", headings, n)?,
+            floats("offsets", offsets, n, None)?,
+            floats("headings", headings, n, None)?,
         );
         with_sized!(&mut self.slots, AnySlots, team => {
             let row = Observation::<J>::LEN;
@@ -687,8 +673,8 @@ impl VectorEnvironment {
     ) -> PyResult<()> {
         let n = indices.len();
         let (offsets, headings) = (
-            floats("offsets", offsets, n)?,
-            floats("headings", headings, n)?,
+            floats("offsets", offsets, n, None)?,
+            floats("headings", headings, n, None)?,
         );
         with_sized!(&mut self.slots, AnySlots, team => {
             for (k, &i) in indices.iter().enumerate() {

@@ -16,14 +16,20 @@ use snakepf::io::{
 /// A scenario argument (a dict, or JSON text the user wrote) as a JSON value.
 pub(crate) fn scenario_value(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     if obj.is_instance_of::<PyString>() {
-        let text: String = obj.extract()?;
-        return serde_json::from_str(&text)
-            .map_err(|e| config_err(".", format!("the scenario text is not valid JSON: {e}")));
+        return json_text(obj, ".", "scenario");
     }
     if !obj.is_instance_of::<PyDict>() {
         return Err(type_err("scenario", "a dict (see paper_scenario())", obj));
     }
     to_json(obj, "")
+}
+
+/// JSON text a user passed (a `str`) as a value; invalid JSON is a `ConfigError` naming `field`,
+/// its message calling the document `what`.
+pub(crate) fn json_text(obj: &Bound<'_, PyAny>, field: &str, what: &str) -> PyResult<Value> {
+    let text: String = obj.extract()?;
+    serde_json::from_str(&text)
+        .map_err(|e| config_err(field, format!("the {what} text is not valid JSON: {e}")))
 }
 
 /// A Python value as JSON, rejecting what JSON cannot hold with the dotted path of the value:

@@ -321,14 +321,8 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// Replaces the controller's state (restoring a saved controller, or a reset).
     pub fn set_state(&mut self, state: ControllerState) -> Result<(), SnakeError> {
         state.check_finite()?;
-        if let Some(progress) = state.progress
-            && progress.piece >= self.config.guidance.path.piece_count()
-        {
-            return Err(SnakeError::invalid(
-                "state.progress.piece",
-                progress.piece as f64,
-                "must be one of the path's pieces (below Path::piece_count)",
-            ));
+        if let Some(progress) = &state.progress {
+            self.config.guidance.path.check_progress(progress)?;
         }
         self.state = state;
         Ok(())

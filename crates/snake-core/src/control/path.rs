@@ -354,6 +354,22 @@ impl Path {
         }
     }
 
+    /// `Ok` if `progress` can be a projection on this path: finite numbers, a piece below
+    /// [`Path::piece_count`] (for restoring a saved controller or environment; errors name
+    /// `state.progress`).
+    pub fn check_progress(&self, progress: &PathProgress) -> Result<(), SnakeError> {
+        let p = progress;
+        crate::model::ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])?;
+        if p.piece >= self.piece_count() {
+            return Err(SnakeError::invalid(
+                "state.progress.piece",
+                p.piece as f64,
+                "must be one of the path's pieces (below Path::piece_count)",
+            ));
+        }
+        Ok(())
+    }
+
     /// How many pieces the path has (per lap): 1 for a line or a circle; a route's legs and
     /// corners. [`PathProgress::piece`] is below it.
     pub fn piece_count(&self) -> usize {
