@@ -5,7 +5,7 @@
 use nalgebra::SVector;
 use snakepf::{
     Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
-    RobotParams, Scenario, Snake, closed_loop_rate, rk4_step,
+    RobotParams, Scenario, Snake,
 };
 use std::hint::black_box;
 
@@ -120,9 +120,8 @@ fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>() {
     };
     let progress = Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]));
     for _ in 0..REPEATS {
-        let next = rk4_step(1.5, black_box(&x), 1e-3, |t, s| {
-            closed_loop_rate(&plant, &controller, t, s, progress)
-        });
+        let next =
+            snakepf::closed_loop_rk4_step(&plant, &controller, 1.5, black_box(&x), 1e-3, progress);
         black_box(next.unwrap());
     }
 }

@@ -7,8 +7,8 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use snakepf::{
     ActionMode, Compensator, Controller, ControllerConfig, ControllerState, Environment,
-    EnvironmentConfig, LoopState, Path, PlantState, RobotParams, Scenario, Snake, closed_loop_rate,
-    rk4_step, simulate,
+    EnvironmentConfig, LoopState, Path, PlantState, RobotParams, Scenario, Snake,
+    closed_loop_rk4_step, simulate,
 };
 use std::hint::black_box;
 
@@ -110,11 +110,7 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
     };
     let h = 1e-3;
     group.bench_with_input(BenchmarkId::new("closed_loop_rk4_step", N), &N, |b, _| {
-        b.iter(|| {
-            rk4_step(1.5, black_box(&x), h, |t, s| {
-                closed_loop_rate(&plant, &controller, t, s, progress)
-            })
-        })
+        b.iter(|| closed_loop_rk4_step(&plant, &controller, 1.5, black_box(&x), h, progress))
     });
     group.finish();
 }

@@ -745,3 +745,50 @@ fn the_fused_closed_loop_rate_is_the_separate_one() {
         assert_eq!(fused.compensator.phi_o_dot, output.phi_o_ddot);
     }
 }
+
+/// `closed_loop_rk4_step` is `rk4_step` of `closed_loop_rate` to the bit (it computes each
+/// stage time's gait reference once), with the evaluations of its four stages counted, on the
+/// paper's straight path and on a route, with integral LOS and a torque limit that clips.
+#[test]
+fn the_closed_loop_rk4_step_is_rk4_of_the_closed_loop_rate() {
+    use snakepf::{LoopState, PlantState, closed_loop_rate, closed_loop_rk4_step, rk4_step};
+    let q = SVector::<f64, 6>::from_column_slice(&[0.3, -0.2, 0.1, 0.5, 1.0, -2.0]);
+    let qd = SVector::<f64, 6>::from_column_slice(&[0.1, 0.2, -0.3, 0.05, 0.01, 0.02]);
+    let mut with_integral = Paper::circuit();
+    with_integral.controller.guidance.integral_gain = 0.5;
+    with_integral.controller.joint_control.torque_limit = Some(0.05);
+    for scenario in [Paper::paper(), with_integral] {
+        let plant = snakepf::Snake::<4, 3, 6>::new(scenario.robot).unwrap();
+        let controller =
+            Controller::<4, 3, 6>::new(scenario.robot, scenario.controller, Compensator::default())
+                .unwrap();
+        let x = LoopState {
+            plant: PlantState { q, qd },
+            compensator: Compensator {
+                phi_o: 0.1,
+                phi_o_dot: -0.2,
+            },
+            los_integral: scenario.controller.guidance.has_integral().then_some(0.3),
+        };
+        let progress = scenario
+            .controller
+            .guidance
+            .path
+            .locate(&nalgebra::Vector2::new(1.0, -2.0));
+        let (t, h) = (1.3, 1e-3);
+        let (fused, evaluations) =
+            closed_loop_rk4_step(&plant, &controller, t, &x, h, progress).unwrap();
+        let separate = rk4_step(t, &x, h, |ts, s| {
+            closed_loop_rate(&plant, &controller, ts, s, progress)
+        })
+        .unwrap();
+        assert_eq!(fused, separate);
+        assert_eq!(evaluations.count, 4);
+        let limited = scenario.controller.joint_control.torque_limit.is_some();
+        assert_eq!(evaluations.clipped, if limited { 4 } else { 0 });
+        let output = controller
+            .evaluate(t, &q, &qd, &x.controller_state(progress))
+            .unwrap();
+        assert!(evaluations.peak_torque >= output.torques.amax());
+    }
+}

@@ -70,16 +70,19 @@ pub(crate) fn k_matrix<const N: usize>() -> SMatrix<f64, N, N> {
 }
 
 /// `A x` (`N − 1` rows): `(A x)_k = x_k + x_{k+1}`.
+#[inline(always)]
 fn sum_adjacent<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<J> {
     Pair::<J>::from_fn(|k, c| x[(k, c)] + x[(k + 1, c)])
 }
 
 /// `D x` (`N − 1` rows): `(D x)_k = x_k − x_{k+1}`.
+#[inline(always)]
 fn difference<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<J> {
     Pair::<J>::from_fn(|k, c| x[(k, c)] - x[(k + 1, c)])
 }
 
 /// `Aᵀ y` (`N` rows): `(Aᵀy)_i = y_{i−1} + y_i`.
+#[inline(always)]
 fn spread_sum<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
     Pair::<N>::from_fn(
         |i, c| if i > 0 { y[(i - 1, c)] } else { 0.0 } + if i < J { y[(i, c)] } else { 0.0 },
@@ -87,6 +90,7 @@ fn spread_sum<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
 }
 
 /// `Dᵀ y` (`N` rows): `(Dᵀy)_i = y_i − y_{i−1}`.
+#[inline(always)]
 fn spread_difference<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
     Pair::<N>::from_fn(
         |i, c| if i < J { y[(i, c)] } else { 0.0 } - if i > 0 { y[(i - 1, c)] } else { 0.0 },
@@ -94,6 +98,7 @@ fn spread_difference<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
 }
 
 /// `L⁻¹ y` for `L = tridiag(−1, 2, −1)`, by the Thomas algorithm with tabulated pivots.
+#[inline(always)]
 fn solve_laplacian<const J: usize>(y: &Pair<J>) -> Pair<J> {
     let inverse = &LaplacianPivots::<J>::INVERSE;
     let mut x = *y;
@@ -114,21 +119,25 @@ fn solve_laplacian<const J: usize>(y: &Pair<J>) -> Pair<J> {
 }
 
 /// `V x = Aᵀ L⁻¹ A x`, column by column.
+#[inline(always)]
 pub(crate) fn apply_v<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
     spread_sum(&solve_laplacian(&sum_adjacent::<N, J>(x)))
 }
 
 /// `K x = Aᵀ L⁻¹ D x`, column by column.
+#[inline(always)]
 pub(crate) fn apply_k<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
     spread_sum(&solve_laplacian(&difference::<N, J>(x)))
 }
 
 /// `Kᵀ x = Dᵀ L⁻¹ A x`, column by column.
+#[inline(always)]
 pub(crate) fn apply_kt<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
     spread_difference(&solve_laplacian(&sum_adjacent::<N, J>(x)))
 }
 
 /// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`.
+#[inline(always)]
 pub(crate) fn apply_link_inertia<const N: usize, const J: usize>(
     inertia: f64,
     ml2: f64,

@@ -17,7 +17,7 @@ use crate::integrate::{PlantState, rk4_step};
 use crate::model::{Snake, ensure_finite};
 use crate::params::{check_finite, check_non_negative, check_positive};
 use crate::scenario::{ControlMode, Integrator, Scenario};
-use crate::simulate::{LoopState, check_state, in_time, live_rate};
+use crate::simulate::{GaitMemo, LoopState, check_state, in_time, live_rate};
 use core::f64::consts::{FRAC_PI_6, PI};
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
@@ -602,6 +602,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         let mut terms = RewardTerms::default();
         let mut failure = None;
         let mut t = start;
+        let gait = GaitMemo::default();
         'period: while end - t > tolerance {
             // Ground changes split the period; the plant changes at their times only.
             let changes = &self.scenario.robot.ground_changes;
@@ -616,7 +617,9 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             let substeps = libm::round((next - t) / self.step).max(1.0) as u64;
             let h = (next - t) / substeps as f64;
             for i in 0..substeps {
-                if let Err(error) = self.substep(t + i as f64 * h, h, start, &hold, &mut terms) {
+                if let Err(error) =
+                    self.substep(t + i as f64 * h, h, start, &hold, &gait, &mut terms)
+                {
                     failure = Some(error);
                     break 'period;
                 }
@@ -671,12 +674,15 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         h: f64,
         start: f64,
         hold: &Hold<J>,
+        gait: &GaitMemo<J>,
         terms: &mut RewardTerms,
     ) -> Result<(), SnakeError> {
         let x = self.episode.state;
         let mut torques = None;
         let next = rk4_step(t, &x, h, |ts, s| {
-            let (rate, applied) = self.rate(ts, s, start, hold).map_err(|e| in_time(e, ts))?;
+            let (rate, applied) = self
+                .rate(ts, s, start, hold, gait)
+                .map_err(|e| in_time(e, ts))?;
             torques.get_or_insert(applied);
             Ok(rate)
         })?;
@@ -694,20 +700,28 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         Ok(())
     }
 
-    /// The closed loop's `ẋ` at `(t, s)` under `hold`, and the joint torques applied.
+    /// The closed loop's `ẋ` at `(t, s)` under `hold`, and the joint torques applied (the
+    /// scenario's gait reference remembered in `gait`).
     fn rate(
         &self,
         t: f64,
         s: &LoopState<D>,
         start: f64,
         hold: &Hold<J>,
+        gait: &GaitMemo<J>,
     ) -> Result<(LoopState<D>, SVector<f64, J>), SnakeError> {
         let (q, qd) = (&s.plant.q, &s.plant.qd);
         let (torques, qdd) = match *hold {
             Hold::Controller => {
-                let (rate, output) =
-                    live_rate(&self.plant, &self.controller, t, s, self.episode.progress)?;
-                return Ok((rate, output.torques));
+                let (rate, action) = live_rate(
+                    &self.plant,
+                    &self.controller,
+                    t,
+                    s,
+                    self.episode.progress,
+                    gait,
+                )?;
+                return Ok((rate, action.torques));
             }
             Hold::Torques(torques) => (torques, self.plant.forward_dynamics(q, qd, &torques)?),
             Hold::Joints {
@@ -721,10 +735,12 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                     phi_o: from + (t - start) * slope,
                     phi_o_dot: slope,
                 };
-                let reference: GaitReference<J> = match phase {
-                    Some(phase) => gait.reference_at_phase(phase + gait.frequency * (t - start)),
-                    None => gait.reference(t),
+                let phase = match phase {
+                    Some(phase) => phase + gait.frequency * (t - start),
+                    None => gait.frequency * t,
                 };
+                let reference: GaitReference<J> =
+                    self.controller.gait_reference_at_phase(&gait, phase);
                 if self.controller.shares_link_motion(&self.plant) {
                     let motion = self.plant.link_motion(q, qd);
                     let torques = self

@@ -85,8 +85,8 @@ pub use params::{Friction, RobotParams};
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
 pub use simulate::{
-    Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate, rollout,
-    simulate, simulate_observed,
+    Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
+    closed_loop_rk4_step, rollout, simulate, simulate_observed,
 };
 pub use summary::{Summary, SummaryBuilder};
 

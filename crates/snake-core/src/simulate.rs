@@ -2,7 +2,10 @@
 //! integrator, and samples delivered to an observer, with no allocation; and the open-loop
 //! rollout of the plant alone.
 
-use crate::control::{Compensator, ControlOutput, Controller, ControllerState, PathProgress};
+use crate::control::{
+    Compensator, ControlAction, ControlOutput, Controller, ControllerState, GaitReference,
+    PathProgress,
+};
 use crate::error::SnakeError;
 use crate::integrate::{AdaptiveStepper, OdeState, PlantState, Tolerances, rk4_step};
 use crate::model::Snake;
@@ -91,10 +94,11 @@ pub struct Evaluations {
 }
 
 impl Evaluations {
-    fn record<const J: usize>(&mut self, output: &ControlOutput<J>) {
+    /// Counts one evaluation that gave `torques` (clipped when `torque_limited`).
+    fn record<const J: usize>(&mut self, torques: &SVector<f64, J>, torque_limited: bool) {
         self.count += 1;
-        self.clipped += u64::from(output.torque_limited);
-        self.peak_torque = self.peak_torque.max(output.torques.amax());
+        self.clipped += u64::from(torque_limited);
+        self.peak_torque = self.peak_torque.max(torques.amax());
     }
 
     /// Both counts added, the larger peak.
@@ -217,6 +221,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     };
     // The evaluations since the last output sample.
     let mut interval = Evaluations::default();
+    let gait = GaitMemo::default();
     let evaluate = |t: f64, x: &LoopState<D>, interval: &mut Evaluations| {
         let output = controller
             .evaluate(
@@ -226,7 +231,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                 &x.controller_state(progress.get()),
             )
             .map_err(|e| in_time(e, t))?;
-        interval.record(&output);
+        interval.record(&output.torques, output.torque_limited);
         Ok::<_, SnakeError>(output)
     };
 
@@ -276,9 +281,10 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
             match held {
                 Some(output) => loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts)),
                 None => {
-                    let (rate, output) = live_rate(&plant, &controller, ts, s, progress.get())
-                        .map_err(|e| in_time(e, ts))?;
-                    interval.record(&output);
+                    let (rate, action) =
+                        live_rate(&plant, &controller, ts, s, progress.get(), &gait)
+                            .map_err(|e| in_time(e, ts))?;
+                    interval.record(&action.torques, action.torque_limited);
                     Ok(rate)
                 }
             }
@@ -294,7 +300,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                     x = rk4_step(ts, &x, h, &mut rhs)?;
                     stats.steps += 1;
                     check_state(&x, ts + h, &sim.limits, stats.steps)?;
-                    progress.set(guidance.path.track(&progress.get(), &position(&x)));
+                    progress.set(controller.track(&progress.get(), &position(&x)));
                     if stats.steps.is_multiple_of(PROGRESS_STEPS) {
                         interrupt_check(observer, ts + h)?;
                     }
@@ -308,7 +314,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
                     if let Some((next, time)) = accepted {
                         (x, ts) = (next, time);
                         check_state(&x, ts, &sim.limits, stats.steps)?;
-                        progress.set(guidance.path.track(&progress.get(), &position(&x)));
+                        progress.set(controller.track(&progress.get(), &position(&x)));
                     } else {
                         stats.rejected_steps += 1;
                         check_budget(ts, &sim.limits, stats.steps)?;
@@ -395,12 +401,58 @@ pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
     x: &LoopState<D>,
     progress: PathProgress,
 ) -> Result<LoopState<D>, SnakeError> {
-    live_rate(plant, controller, t, x, progress).map(|(rate, _)| rate)
+    live_rate(plant, controller, t, x, progress, &GaitMemo::default()).map(|(rate, _)| rate)
 }
 
-/// `ẋ` with the control law evaluated at `(t, x)`, and that evaluation. When the plant and the
-/// controller's nominal model are the same body (only the ground differs, as in every
-/// scenario), the ground-independent link terms (trigonometry, Coriolis force, link
+/// One RK4 step of `h` seconds of the closed loop from `(t, x)` (continuous-time control, the
+/// projection on the path tracked from `progress` at every stage), and the control
+/// evaluations of its four stages: `rk4_step` of [`closed_loop_rate`], to the bit, with each
+/// gait reference computed once (the two middle stages share their time).
+pub fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    controller: &Controller<N, J, D>,
+    t: f64,
+    x: &LoopState<D>,
+    h: f64,
+    progress: PathProgress,
+) -> Result<(LoopState<D>, Evaluations), SnakeError> {
+    let gait = GaitMemo::default();
+    let mut evaluations = Evaluations::default();
+    let next = rk4_step(t, x, h, |ts, s| {
+        let (rate, action) = live_rate(plant, controller, ts, s, progress, &gait)?;
+        evaluations.record(&action.torques, action.torque_limited);
+        Ok(rate)
+    })?;
+    Ok((next, evaluations))
+}
+
+/// The gait reference at the last time a closed loop asked for: integrator stages at the
+/// same time (RK4's two middle ones, a step's last and the next step's first) share it.
+#[derive(Default)]
+pub(crate) struct GaitMemo<const J: usize>(Cell<Option<(f64, GaitReference<J>)>>);
+
+impl<const J: usize> GaitMemo<J> {
+    /// The controller's gait reference at `t`, s: the remembered one if `t` is its time
+    /// exactly.
+    fn at<const N: usize, const D: usize>(
+        &self,
+        controller: &Controller<N, J, D>,
+        t: f64,
+    ) -> GaitReference<J> {
+        match self.0.get() {
+            Some((time, reference)) if time == t => reference,
+            _ => {
+                let reference = controller.gait_reference(t);
+                self.0.set(Some((t, reference)));
+                reference
+            }
+        }
+    }
+}
+
+/// `ẋ` with the control law evaluated at `(t, x)`, and what the evaluation applied. When the
+/// plant and the controller's nominal model are the same body (only the ground differs, as in
+/// every scenario), the ground-independent link terms (trigonometry, Coriolis force, link
 /// velocities) are computed once for both.
 pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
@@ -408,34 +460,35 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     t: f64,
     x: &LoopState<D>,
     progress: PathProgress,
-) -> Result<(LoopState<D>, ControlOutput<J>), SnakeError> {
+    gait: &GaitMemo<J>,
+) -> Result<(LoopState<D>, ControlAction<J>), SnakeError> {
     let (q, qd) = (&x.plant.q, &x.plant.qd);
     let state = x.controller_state(progress);
-    if !controller.shares_link_motion(plant) {
-        let output = controller.evaluate(t, q, qd, &state)?;
-        return Ok((loop_rate(plant, x, &output)?, output));
-    }
-    let motion = plant.link_motion(q, qd);
-    let output = controller.evaluate_with(t, q, qd, &state, &motion)?;
-    let qdd = plant.forward_dynamics_with(&motion, q, qd, &output.torques)?;
-    Ok((rate_of(x, qdd, &output), output))
+    let motion = controller.nominal_model().link_motion(q, qd);
+    let action = controller.act_with(t, &gait.at(controller, t), q, qd, &state, &motion)?;
+    let qdd = if controller.shares_link_motion(plant) {
+        plant.forward_dynamics_with(&motion, q, qd, &action.torques)?
+    } else {
+        plant.forward_dynamics(q, qd, &action.torques)?
+    };
+    Ok((rate_of(x, qdd, &action), action))
 }
 
-/// `ẋ` for a given control output (held or live).
+/// `ẋ` for a held control output.
 fn loop_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     x: &LoopState<D>,
     output: &ControlOutput<J>,
 ) -> Result<LoopState<D>, SnakeError> {
     let qdd = plant.forward_dynamics(&x.plant.q, &x.plant.qd, &output.torques)?;
-    Ok(rate_of(x, qdd, output))
+    Ok(rate_of(x, qdd, &output.action()))
 }
 
-/// `ẋ` from the plant's accelerations `q̈` and the control output.
+/// `ẋ` from the plant's accelerations `q̈` and the control action.
 fn rate_of<const J: usize, const D: usize>(
     x: &LoopState<D>,
     qdd: SVector<f64, D>,
-    output: &ControlOutput<J>,
+    output: &ControlAction<J>,
 ) -> LoopState<D> {
     LoopState {
         plant: PlantState {
@@ -446,7 +499,7 @@ fn rate_of<const J: usize, const D: usize>(
             phi_o: x.compensator.phi_o_dot,
             phi_o_dot: output.phi_o_ddot,
         },
-        los_integral: x.los_integral.map(|_| output.heading.integral_rate),
+        los_integral: x.los_integral.map(|_| output.integral_rate),
     }
 }
 

@@ -2,10 +2,10 @@
 //! sliding-mode joint tracking (eq. (40)–(46)) and the sliding-mode head-angle compensator
 //! (eq. (52)–(57)) steered by line-of-sight guidance (eq. (59)).
 
-use super::gait::{Gait, GaitReference};
+use super::gait::{Gait, GaitReference, PhaseStep};
 use super::guidance::{Guidance, HeadingReference};
 use super::law::ControlLaw;
-use super::path::{PathProgress, wrap_angle};
+use super::path::{PathProgress, PreparedPath, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
 use crate::model::{LinkMotion, Snake, ensure_finite};
@@ -288,6 +288,32 @@ pub struct ControlOutput<const J: usize> {
     pub beta_sum: f64,
 }
 
+impl<const J: usize> ControlOutput<J> {
+    /// What the closed loop integrates of this output.
+    pub(crate) fn action(&self) -> ControlAction<J> {
+        ControlAction {
+            torques: self.torques,
+            torque_limited: self.torque_limited,
+            phi_o_ddot: self.phi_o_ddot,
+            integral_rate: self.heading.integral_rate,
+        }
+    }
+}
+
+/// The part of a [`ControlOutput`] a closed loop integrates: the torques on the plant and the
+/// rates of the controller's states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ControlAction<const J: usize> {
+    /// Joint torques `ψ`, N m.
+    pub(crate) torques: SVector<f64, J>,
+    /// `true` when `torque_limit` clipped at least one of the torques.
+    pub(crate) torque_limited: bool,
+    /// The compensator input `φ̈_o`, rad/s².
+    pub(crate) phi_o_ddot: f64,
+    /// `ė_int`, the integral LOS state's rate.
+    pub(crate) integral_rate: f64,
+}
+
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
 /// [`Controller::evaluate`] is the pure law (continuous-time use: the compensator and the
@@ -298,6 +324,10 @@ pub struct ControlOutput<const J: usize> {
 pub struct Controller<const N: usize, const J: usize, const D: usize> {
     nominal: Snake<N, J, D>,
     config: ControllerConfig<J>,
+    /// The gait's turn by its phase shift, computed once.
+    phase_step: PhaseStep,
+    /// The path's constant geometry, computed once.
+    path: PreparedPath,
     state: ControllerState,
 }
 
@@ -313,6 +343,8 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])?;
         Ok(Self {
             nominal: Snake::new(robot.with_friction(config.nominal_friction))?,
+            phase_step: config.gait.phase_step(),
+            path: config.guidance.path.prepared(),
             config,
             state: compensator.into(),
         })
@@ -398,9 +430,61 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         state: &ControllerState,
         motion: &LinkMotion<N>,
     ) -> Result<ControlOutput<J>, SnakeError> {
+        self.law(t, &self.gait_reference(t), q, qd, state, motion)
+    }
+
+    /// What a closed loop integrates of [`Controller::evaluate_with`], given the gait reference
+    /// at `t` (`self.gait_reference(t)`, which a loop may remember across its stages at the
+    /// same time): the same numbers, without assembling the diagnostics.
+    pub(crate) fn act_with(
+        &self,
+        t: f64,
+        gait: &GaitReference<J>,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        state: &ControllerState,
+        motion: &LinkMotion<N>,
+    ) -> Result<ControlAction<J>, SnakeError> {
+        self.law(t, gait, q, qd, state, motion)
+            .map(|output| output.action())
+    }
+
+    /// [`Gait::reference_at_phase`] of `gait`, with the controller's turn by the phase shift
+    /// when `gait` has the controller's phase shift (its amplitude and frequency may differ).
+    pub(crate) fn gait_reference_at_phase(&self, gait: &Gait, phase: f64) -> GaitReference<J> {
+        if gait.phase_shift == self.config.gait.phase_shift {
+            gait.reference_turning(phase, &self.phase_step)
+        } else {
+            gait.reference_at_phase(phase)
+        }
+    }
+
+    /// [`Path::track`](super::Path::track) on the controller's path: the projection of `p` (m)
+    /// tracked from `progress`.
+    pub(crate) fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
+        (self.config.guidance.path).track_prepared(&self.path, progress, p)
+    }
+
+    /// The gait's `S`, `Ṡ`, `S̈` at time `t`, s (eq. (37)).
+    pub(crate) fn gait_reference(&self, t: f64) -> GaitReference<J> {
+        let gait = &self.config.gait;
+        gait.reference_turning(gait.frequency * t, &self.phase_step)
+    }
+
+    /// The control law with the gait reference at `t` given; inlined into both callers, so
+    /// that [`Controller::act_with`] computes only what its action needs.
+    #[inline(always)]
+    fn law(
+        &self,
+        t: f64,
+        gait_ref: &GaitReference<J>,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        state: &ControllerState,
+        motion: &LinkMotion<N>,
+    ) -> Result<ControlOutput<J>, SnakeError> {
         let compensator = &state.compensator;
         let ControllerConfig {
-            gait,
             head_control,
             switching,
             guidance,
@@ -411,7 +495,8 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         // Guidance (eq. (59)); p̈ = (f_x, f_y) does not depend on the input (eq. (30)–(31)).
         let p = Vector2::new(q[N], q[N + 1]);
         let progress = state.progress.unwrap_or_else(|| guidance.path.locate(&p));
-        let frame = guidance.path.frame(
+        let frame = guidance.path.frame_prepared(
+            &self.path,
             &progress,
             &p,
             &Vector2::new(qd[N], qd[N + 1]),
@@ -438,13 +523,12 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             ControlLaw::SlidingMode | ControlLaw::Linear { .. } => *compensator,
         };
 
-        let gait_ref = gait.reference::<J>(t);
         let JointTracking {
             reference: joint_reference,
             error: joint_error,
             error_rate: joint_error_rate,
             surface: joint_surface,
-        } = self.joint_tracking(&gait_ref, &offset, q, qd);
+        } = self.joint_tracking(gait_ref, &offset, q, qd);
         let beta_sum = pfl.beta.sum();
 
         let (mut torques, joint_acceleration_command, phi_o_ddot) = match self.config.law {
@@ -460,7 +544,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
                     _ => head_control.gamma_theta * switching.apply(head_surface),
                 };
                 let acceleration_without_offset =
-                    self.acceleration_without_offset(&gait_ref, &joint_error_rate, &joint_surface);
+                    self.acceleration_without_offset(gait_ref, &joint_error_rate, &joint_surface);
 
                 // The dynamic compensator (eq. (57)). Below the bound, or NaN (incomparable).
                 if matches!(
@@ -504,7 +588,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             torques,
             torque_limited,
             joint_acceleration_command,
-            gait: gait_ref,
+            gait: *gait_ref,
             joint_reference,
             joint_error,
             joint_error_rate,

@@ -68,10 +68,26 @@ impl Gait {
 
     /// `S`, `Ṡ`, `S̈` when the first joint's phase is `phase` (rad; `ωt` for [`Gait::reference`]):
     /// for a gait whose frequency changes in time, where the phase is `∫ω dt`.
-    #[inline(always)]
     pub fn reference_at_phase<const J: usize>(&self, phase: f64) -> GaitReference<J> {
+        self.reference_turning(phase, &self.phase_step())
+    }
+
+    /// The turn by the phase shift `δ` between consecutive joints: constant for a gait, so a
+    /// controller computes it once rather than at every evaluation.
+    pub(crate) fn phase_step(&self) -> PhaseStep {
+        let (sin, cos) = libm::sincos(self.phase_shift);
+        PhaseStep { sin, cos }
+    }
+
+    /// [`Gait::reference_at_phase`] with the turn by `δ` given (`self.phase_step()`): one
+    /// `sincos` whatever `J`.
+    #[inline(always)]
+    pub(crate) fn reference_turning<const J: usize>(
+        &self,
+        phase: f64,
+        step: &PhaseStep,
+    ) -> GaitReference<J> {
         let (alpha, omega) = (self.amplitude, self.frequency);
-        let (step_sin, step_cos) = libm::sincos(self.phase_shift);
         let (mut sin, mut cos) = libm::sincos(phase);
         let mut out = GaitReference {
             s: SVector::zeros(),
@@ -83,10 +99,17 @@ impl Gait {
             out.s_dot[i] = alpha * omega * cos;
             out.s_ddot[i] = -alpha * omega * omega * sin;
             (sin, cos) = (
-                sin * step_cos + cos * step_sin,
-                cos * step_cos - sin * step_sin,
+                sin * step.cos + cos * step.sin,
+                cos * step.cos - sin * step.sin,
             );
         }
         out
     }
+}
+
+/// `(sin δ, cos δ)` of a gait's phase shift `δ` (see [`Gait::phase_step`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PhaseStep {
+    sin: f64,
+    cos: f64,
 }

@@ -9,6 +9,7 @@ pub mod law;
 pub mod path;
 pub mod switching;
 
+pub(crate) use controller::ControlAction;
 pub use controller::{
     Compensator, ControlOutput, Controller, ControllerConfig, ControllerState, HeadControl,
     JointControl,

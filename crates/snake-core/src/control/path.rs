@@ -261,10 +261,7 @@ impl Path {
     /// The path as geometry, borrowing a route's points (nothing copied).
     fn shape(&self) -> Shape<'_> {
         match self {
-            Self::Straight { from, to } => Shape::Line {
-                from: Vector2::new(from[0], from[1]),
-                to: Vector2::new(to[0], to[1]),
-            },
+            Self::Straight { from, to } => Shape::Line(Line::new(from, to)),
             Self::Circle {
                 center,
                 radius,
@@ -294,7 +291,7 @@ impl Path {
     /// The projection of `p` (m) tracked from `progress`: [`Path::frame`]'s `progress`.
     pub fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
         match self.shape() {
-            Shape::Line { from, to } => line_projection(&from, &to, p).1,
+            Shape::Line(line) => line.projection(p),
             Shape::Circle(arc) => {
                 let (start, beta, held) = arc.circle_angles(progress, p);
                 arc.progress_at(&start, beta, held, arc.offset(p).2)
@@ -313,10 +310,7 @@ impl Path {
         p_ddot: &Vector2<f64>,
     ) -> PathFrame {
         match self.shape() {
-            Shape::Line { from, to } => {
-                let (tangent, at) = line_projection(&from, &to, p);
-                line_frame(&from, &tangent, at, p, p_dot, p_ddot)
-            }
+            Shape::Line(line) => line.frame(p, p_dot, p_ddot),
             Shape::Circle(arc) => {
                 let (start, beta, held) = arc.circle_angles(progress, p);
                 arc.frame(&start, beta, held, p, p_dot, p_ddot)
@@ -325,11 +319,49 @@ impl Path {
         }
     }
 
+    /// What is constant about the path's geometry, worked out once for a control loop: with
+    /// it, [`Path::frame_prepared`] and [`Path::track_prepared`] do not redo a line's
+    /// direction and course at every evaluation.
+    pub(crate) fn prepared(&self) -> PreparedPath {
+        match self {
+            Self::Straight { from, to } => PreparedPath(Some(Line::new(from, to))),
+            _ => PreparedPath(None),
+        }
+    }
+
+    /// [`Path::frame`], given `self.prepared()`: the same numbers.
+    pub(crate) fn frame_prepared(
+        &self,
+        prepared: &PreparedPath,
+        progress: &PathProgress,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> PathFrame {
+        match &prepared.0 {
+            Some(line) => line.frame(p, p_dot, p_ddot),
+            None => self.frame(progress, p, p_dot, p_ddot),
+        }
+    }
+
+    /// [`Path::track`], given `self.prepared()`: the same numbers.
+    pub(crate) fn track_prepared(
+        &self,
+        prepared: &PreparedPath,
+        progress: &PathProgress,
+        p: &Vector2<f64>,
+    ) -> PathProgress {
+        match &prepared.0 {
+            Some(line) => line.projection(p),
+            None => self.track(progress, p),
+        }
+    }
+
     /// The course `χ(s* + distance)` (rad, unwrapped) and the curvature there (1/m):
     /// `distance >= 0` m further along the path than the projection `progress`.
     pub fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
         match self.shape() {
-            Shape::Line { .. } => (progress.piece_course, 0.0),
+            Shape::Line(_) => (progress.piece_course, 0.0),
             Shape::Circle(arc) => {
                 let beta = (progress.along_track + distance) / arc.radius;
                 (arc.turn * (FRAC_PI_2 + beta), arc.turn / arc.radius)
@@ -342,10 +374,7 @@ impl Path {
     /// lap, open routes and lines extend beyond their ends): for drawing the path.
     pub fn point_at(&self, along: f64) -> Vector2<f64> {
         match self.shape() {
-            Shape::Line { from, to } => {
-                let direction = to - from;
-                from + direction * (along / direction.norm())
-            }
+            Shape::Line(line) => line.from + line.direction * (along / line.direction.norm()),
             Shape::Circle(arc) => {
                 let angle = arc.turn * along / arc.radius;
                 arc.centre + Vector2::new(libm::cos(angle), libm::sin(angle)) * arc.radius
@@ -382,7 +411,7 @@ impl Path {
     /// The along-track length of one lap of a closed path (circle, closed route), m.
     pub fn lap_length(&self) -> Option<f64> {
         match self.shape() {
-            Shape::Line { .. } => None,
+            Shape::Line(_) => None,
             Shape::Circle(arc) => Some(2.0 * PI * arc.radius),
             Shape::Route(route) => route.closed.then(|| route.length_to(route.pieces())),
         }
@@ -399,33 +428,62 @@ impl Path {
 
 /// A path as geometry.
 enum Shape<'a> {
-    /// The line through `from` and `to`, travelled towards `to`.
-    Line {
-        from: Vector2<f64>,
-        to: Vector2<f64>,
-    },
+    /// A straight line.
+    Line(Line),
     /// A whole circle.
     Circle(Arc),
     /// A waypoint route.
     Route(Route<'a>),
 }
 
-/// The projection of `p` on the line through `from` and `to`: the line's unit direction and
-/// the progress (course and along-track position from `from`).
-fn line_projection(
-    from: &Vector2<f64>,
-    to: &Vector2<f64>,
-    p: &Vector2<f64>,
-) -> (Vector2<f64>, PathProgress) {
-    let direction = to - from;
-    let tangent = direction / direction.norm();
-    let at = PathProgress {
-        piece: 0,
-        piece_start: 0.0,
-        piece_course: libm::atan2(direction.y, direction.x),
-        along_track: tangent.dot(&(p - from)),
-    };
-    (tangent, at)
+/// A path's constant geometry (see [`Path::prepared`]): a line's; nothing for the others.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PreparedPath(Option<Line>);
+
+/// The line through `from` and `to`, travelled towards `to`: what is constant about it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Line {
+    from: Vector2<f64>,
+    /// `to − from`.
+    direction: Vector2<f64>,
+    /// The unit direction.
+    tangent: Vector2<f64>,
+    /// The course `atan2` of the direction, rad.
+    course: f64,
+}
+
+impl Line {
+    fn new(from: &[f64; 2], to: &[f64; 2]) -> Self {
+        let from = Vector2::new(from[0], from[1]);
+        let direction = Vector2::new(to[0], to[1]) - from;
+        Self {
+            from,
+            direction,
+            tangent: direction / direction.norm(),
+            course: libm::atan2(direction.y, direction.x),
+        }
+    }
+
+    /// The projection of `p`: the course and the along-track position from `from`.
+    fn projection(&self, p: &Vector2<f64>) -> PathProgress {
+        PathProgress {
+            piece: 0,
+            piece_start: 0.0,
+            piece_course: self.course,
+            along_track: self.tangent.dot(&(p - self.from)),
+        }
+    }
+
+    fn frame(&self, p: &Vector2<f64>, p_dot: &Vector2<f64>, p_ddot: &Vector2<f64>) -> PathFrame {
+        line_frame(
+            &self.from,
+            &self.tangent,
+            self.projection(p),
+            p,
+            p_dot,
+            p_ddot,
+        )
+    }
 }
 
 /// The frame on a straight piece from `start` along the unit `direction`, the projection `at`

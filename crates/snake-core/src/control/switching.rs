@@ -45,6 +45,7 @@ pub enum Switching {
 
 impl Switching {
     /// `σ(s)`, in `[−1, 1]`.
+    #[inline]
     pub fn apply(&self, s: f64) -> f64 {
         match *self {
             Self::Sign if s > 0.0 => 1.0,
