@@ -159,6 +159,7 @@ pub(crate) fn apply_link_inertia<const N: usize, const J: usize>(
 /// `E_i = (sin θ_i, cos θ_i)ᵀ(sin θ_i, cos θ_i)`; it is symmetric positive definite, so block
 /// Gaussian elimination without pivoting is stable. `None` if a pivot block is singular
 /// (non-finite input).
+#[inline(always)]
 fn solve_link_inertia_once<const N: usize, const J: usize>(
     inertia: f64,
     ml2: f64,
@@ -171,37 +172,36 @@ fn solve_link_inertia_once<const N: usize, const J: usize>(
         let (s, c) = (sin[i], cos[i]);
         Matrix2::new(s * s, s * c, s * c, c * c)
     };
-    // Forward elimination: pivots P_k and the reduced right-hand sides z_k.
-    let mut pivots_inv = [Matrix2::<f64>::zeros(); J];
-    let mut z = [Vector2::<f64>::zeros(); J];
-    let mut coupling_prev = Matrix2::<f64>::zeros(); // block (k−1, k)
-    for k in 0..J {
-        let (e_k, e_next) = (outer(k), outer(k + 1));
-        let rhs_k = Vector2::new(
+    let rhs_at = |k: usize| {
+        Vector2::new(
             sin[k] * r[k] + sin[k + 1] * r[k + 1],
             cos[k] * r[k] + cos[k + 1] * r[k + 1],
-        );
-        let mut pivot = Matrix2::identity() * (2.0 * ratio) + e_k + e_next;
-        let mut rhs = rhs_k;
-        if k > 0 {
-            // Block (k, k−1) is the transpose of (k−1, k); both are symmetric here.
-            let factor = coupling_prev * pivots_inv[k - 1];
-            pivot -= factor * coupling_prev;
-            rhs -= factor * z[k - 1];
-        }
+        )
+    };
+    // Forward elimination: the inverse pivots P_k⁻¹, the reduced right-hand sides z_k and the
+    // blocks B_k = (k, k+1) above the diagonal (symmetric, as is the matrix: block (k+1, k)
+    // is B_k too). The first row needs no elimination; each E_i is formed once.
+    let mut pivots_inv = [Matrix2::<f64>::zeros(); J];
+    let mut z = [Vector2::<f64>::zeros(); J];
+    let mut couplings = [Matrix2::<f64>::zeros(); J];
+    let mut e_next = outer(1);
+    pivots_inv[0] = (Matrix2::identity() * (2.0 * ratio) + outer(0) + e_next).try_inverse()?;
+    z[0] = rhs_at(0);
+    for k in 1..J {
+        let e_k = e_next;
+        e_next = outer(k + 1);
+        let coupling_prev = Matrix2::identity() * -ratio + e_k;
+        couplings[k - 1] = coupling_prev;
+        let factor = coupling_prev * pivots_inv[k - 1];
+        let pivot = Matrix2::identity() * (2.0 * ratio) + e_k + e_next - factor * coupling_prev;
         pivots_inv[k] = pivot.try_inverse()?;
-        z[k] = rhs;
-        coupling_prev = Matrix2::identity() * -ratio + e_next;
+        z[k] = rhs_at(k) - factor * z[k - 1];
     }
-    // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}), B_k the block (k, k+1).
+    // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}).
     let mut y = [Vector2::<f64>::zeros(); J];
-    for k in (0..J).rev() {
-        let mut rhs = z[k];
-        if k + 1 < J {
-            let coupling = Matrix2::identity() * -ratio + outer(k + 1);
-            rhs -= coupling * y[k + 1];
-        }
-        y[k] = pivots_inv[k] * rhs;
+    y[J - 1] = pivots_inv[J - 1] * z[J - 1];
+    for k in (0..J - 1).rev() {
+        y[k] = pivots_inv[k] * (z[k] - couplings[k] * y[k + 1]);
     }
     // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
     Some(SVector::<f64, N>::from_fn(|i, _| {

@@ -177,6 +177,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// `F_diss` split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its
     /// position part `−(Σ f_x, Σ f_y)`.
+    #[inline(always)]
     pub(crate) fn link_dissipation(
         &self,
         motion: &LinkMotion<N>,

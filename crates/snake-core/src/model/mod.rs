@@ -32,6 +32,8 @@ pub struct Snake<const N: usize, const J: usize, const D: usize> {
     /// The ground's law in force units (from `params`' initial ground, or the one set by
     /// [`Snake::with_ground`]).
     law: LinkLaw,
+    /// `m l²`, kg m², which every evaluation needs.
+    ml2: f64,
 }
 
 /// The link-space view of a state: sines, cosines and rates of the absolute link angles, the
@@ -73,6 +75,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         }
         Ok(Self {
             law: params.initial_ground().link_law(params.link_mass),
+            ml2: params.link_mass * params.half_length * params.half_length,
             params,
         })
     }
@@ -136,8 +139,8 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// `m l²`, kg m².
-    pub(crate) fn ml2(&self) -> f64 {
-        self.params.link_mass * self.params.half_length * self.params.half_length
+    pub(crate) const fn ml2(&self) -> f64 {
+        self.ml2
     }
 }
 
