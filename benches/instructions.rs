@@ -91,9 +91,11 @@ fn control_step_on<const N: usize, const J: usize, const D: usize>(path: Path) {
         progress: Some(path.locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
     };
     for _ in 0..REPEATS {
+        // By reference: the output is checked, not copied.
         black_box(
             controller
                 .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state)
+                .as_ref()
                 .unwrap(),
         );
     }

@@ -50,6 +50,7 @@ pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usi
 impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N, J, D> {
     /// Joint torques `ψ = M̄ ϑ + ĥ_a − G_au G_uu⁻¹ ĥ_u` (eq. (26)), N m, for the commanded joint
     /// accelerations `ϑ` (rad/s², length `N − 1`); `O(N)`.
+    #[inline(always)]
     pub fn joint_torques(&self, joint_acceleration_command: &SVector<f64, J>) -> SVector<f64, J> {
         let theta_ddot_head = self.f[0] + self.beta.dot(joint_acceleration_command);
         // θ̈ = θ̈_N 1 + σ with σ_i = Σ_{k>=i} ϑ_k.
@@ -130,6 +131,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// [`Snake::partial_linearization`] from the state's [`LinkMotion`] (computed by this model
     /// or one that [`Snake::shares_link_motion`] with it).
+    #[inline(always)]
     pub(crate) fn partial_linearization_with(
         &self,
         motion: &LinkMotion<N>,
