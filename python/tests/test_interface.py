@@ -406,3 +406,27 @@ def test_a_delayed_progress_bar_stays_hidden_on_short_runs(capsys) -> None:
     sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 5.0}}, progress=bar)
     bar.close()
     assert "simulating" not in capsys.readouterr().err
+
+
+def test_binding_overhead_benchmark_runs() -> None:
+    """benches/binding_overhead.py (the README's figures) at a tiny size, so it never rots; its
+    baseline, `Controller._noop_step`, returns a fresh zero torque vector and reads nothing."""
+    import importlib.util
+    import pathlib
+
+    import numpy as np
+
+    import snakepf_rs as sp
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "benches" / "binding_overhead.py"
+    spec = importlib.util.spec_from_file_location("binding_overhead", script)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    for n_links in (4, 10):
+        step, noop = module.measure(n_links, number=50, repeats=1)
+        assert step > 0.0 and noop > 0.0
+    controller = sp.Controller(sp.paper_scenario())
+    first = controller._noop_step(0.0, "not read", None)
+    second = controller._noop_step(0.0, np.zeros(6), np.zeros(6))
+    assert first.shape == (3,) and not first.any() and first is not second

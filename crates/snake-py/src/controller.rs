@@ -4,7 +4,7 @@ use crate::convert::{finite, to_array1, vector};
 use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, to_py_err};
 use crate::scenario::{links_of, parse, scenario_value};
-use numpy::{IntoPyArray, PyArray1};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
@@ -42,33 +42,30 @@ pub(crate) fn output_dict<'py, const J: usize>(
     out: &ControlOutput<J>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    d.set_item("torques", to_array1(py, "torques", &out.torques)?)?;
+    let command = &out.joint_acceleration_command;
+    // `vartheta` is the former name (the paper's ϑ), kept for compatibility (its own array).
+    d.set_item("vartheta", to_array1(py, "vartheta", command)?)?;
     d.set_item(
-        "torques",
-        to_array1("torques", &out.torques)?.into_pyarray(py),
-    )?;
-    let command = to_array1(
         "joint_acceleration_command",
-        &out.joint_acceleration_command,
+        to_array1(py, "joint_acceleration_command", command)?,
     )?;
-    // `vartheta` is the former name (the paper's ϑ), kept for compatibility.
-    d.set_item("vartheta", command.clone().into_pyarray(py))?;
-    d.set_item("joint_acceleration_command", command.into_pyarray(py))?;
     d.set_item("torque_limited", out.torque_limited)?;
     d.set_item(
         "joint_reference",
-        to_array1("joint_reference", &out.joint_reference)?.into_pyarray(py),
+        to_array1(py, "joint_reference", &out.joint_reference)?,
     )?;
     d.set_item(
         "joint_error",
-        to_array1("joint_error", &out.joint_error)?.into_pyarray(py),
+        to_array1(py, "joint_error", &out.joint_error)?,
     )?;
     d.set_item(
         "joint_error_rate",
-        to_array1("joint_error_rate", &out.joint_error_rate)?.into_pyarray(py),
+        to_array1(py, "joint_error_rate", &out.joint_error_rate)?,
     )?;
     d.set_item(
         "joint_surface",
-        to_array1("joint_surface", &out.joint_surface)?.into_pyarray(py),
+        to_array1(py, "joint_surface", &out.joint_surface)?,
     )?;
     d.set_item("theta_ref", out.heading.theta)?;
     d.set_item("theta_ref_dot", out.heading.theta_dot)?;
@@ -283,8 +280,24 @@ impl Controller {
         let dt = dt.unwrap_or(self.period);
         with_sized!(&mut self.inner, AnyController, controller => {
             let torques = measured_step(controller, t, q, qd, dt)?.torques;
-            Ok(to_array1("torques", &torques)?.into_pyarray(py))
+            Ok(to_array1(py, "torques", &torques)?)
         })
+    }
+
+    /// A step that does nothing: the same arguments as `step`, unread, and a new zero
+    /// `(N-1,)` array. The floor of a call through the binding, for
+    /// `benches/binding_overhead.py`, which times `step` against it in the same run.
+    #[pyo3(signature = (t, q, qd, dt = None))]
+    fn _noop_step<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: Option<f64>,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let _ = (t, q, qd, dt);
+        PyArray1::zeros(py, self.n_links - 1, false)
     }
 
     /// Like `step`, but returns everything the step computed as a dict (torques, references,

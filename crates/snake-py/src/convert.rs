@@ -2,7 +2,7 @@
 
 use crate::errors::{config_err, type_err};
 use nalgebra::{SMatrix, SVector};
-use numpy::ndarray::{Array1, Array2};
+use numpy::ndarray::Array2;
 use numpy::{
     AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
 };
@@ -16,9 +16,12 @@ pub(crate) fn vector<const D: usize>(
     obj: &Bound<'_, PyAny>,
 ) -> PyResult<SVector<f64, D>> {
     let out = if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        // Element by element: no copy of the array and no borrow to register (`readonly`
+        // costs more than the read itself for a short vector). The length is checked first,
+        // so every index is in range.
         collect::<D>(
             name,
-            array.readonly().as_array().iter().copied(),
+            (0..D).map(|i| array.get_owned(i).unwrap_or(f64::NAN)),
             array.len(),
         )?
     } else if let Ok(array) = obj.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
@@ -139,12 +142,14 @@ pub(crate) fn finite_result<'a>(quantity: &str, values: &'a [f64]) -> PyResult<&
 }
 
 /// A vector result as a NumPy array, checked finite.
-pub(crate) fn to_array1<const D: usize>(
+pub(crate) fn to_array1<'py, const D: usize>(
+    py: Python<'py>,
     quantity: &str,
     v: &SVector<f64, D>,
-) -> PyResult<Array1<f64>> {
-    Ok(Array1::from_iter(
-        finite_result(quantity, v.as_slice())?.iter().copied(),
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    Ok(PyArray1::from_slice(
+        py,
+        finite_result(quantity, v.as_slice())?,
     ))
 }
 

@@ -304,7 +304,7 @@ impl Robot {
     fn coriolis<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>, qd: Arg<'_, 'py>) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let c = model.coriolis(&vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-            Ok(to_array1("coriolis", &c)?.into_pyarray(py))
+            Ok(to_array1(py, "coriolis", &c)?)
         })
     }
     /// Generalised dissipative force `F_diss` (eq. (15)), `F_diss·q̇ >= 0`, shape `(N+2,)`.
@@ -316,7 +316,7 @@ impl Robot {
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let f = model.dissipative_force(&vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
-            Ok(to_array1("dissipative_force", &f)?.into_pyarray(py))
+            Ok(to_array1(py, "dissipative_force", &f)?)
         })
     }
     /// The former name of `dissipative_force` (kept for compatibility).
@@ -358,7 +358,7 @@ impl Robot {
                 vector::<J>("torques", torques)?,
             );
             let qdd = model.forward_dynamics(&q, &qd, &torques).map_err(to_py_err)?;
-            Ok(to_array1("forward_dynamics", &qdd)?.into_pyarray(py))
+            Ok(to_array1(py, "forward_dynamics", &qdd)?)
         })
     }
     /// Inverse dynamics: the generalised forces `τ = G q̈ + c + F_diss`, shape `(N+2,)`, laid
@@ -375,7 +375,7 @@ impl Robot {
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let tau = inverse_dynamics(model, q, qd, qdd)?;
-            Ok(to_array1("inverse_dynamics", &tau)?.into_pyarray(py))
+            Ok(to_array1(py, "inverse_dynamics", &tau)?)
         })
     }
     /// The joint torques `ψ` of `inverse_dynamics`, shape `(N-1,)`: the first `N-1` entries of
@@ -390,14 +390,14 @@ impl Robot {
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let tau = inverse_dynamics(model, q, qd, qdd)?;
-            Ok(to_array1("joint_torques", &tau.fixed_rows::<J>(0).into_owned())?.into_pyarray(py))
+            Ok(to_array1(py, "joint_torques", &tau.fixed_rows::<J>(0).into_owned())?)
         })
     }
     /// Absolute link angles `θ`, tail first, shape `(N,)`.
     fn link_angles<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let theta = model.link_angles(&vector::<D>("q", q)?);
-            Ok(to_array1("link_angles", &theta)?.into_pyarray(py))
+            Ok(to_array1(py, "link_angles", &theta)?)
         })
     }
     /// Link centres of mass, tail first, m, shape `(N, 2)`.
@@ -423,7 +423,7 @@ impl Robot {
     fn head_position<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let head = model.head_position(&vector::<D>("q", q)?);
-            Ok(to_array1("head_position", &head)?.into_pyarray(py))
+            Ok(to_array1(py, "head_position", &head)?)
         })
     }
     /// Kinetic energy, J.
@@ -437,7 +437,7 @@ impl Robot {
     fn linear_momentum<'py>(&self, py: Python<'py>, qd: Arg<'_, 'py>) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let momentum = model.linear_momentum(&vector::<D>("qd", qd)?);
-            Ok(to_array1("linear_momentum", &momentum)?.into_pyarray(py))
+            Ok(to_array1(py, "linear_momentum", &momentum)?)
         })
     }
     /// Angular momentum about the CM, kg m²/s.
@@ -451,7 +451,7 @@ impl Robot {
     fn beta<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let beta = model.beta(&vector::<D>("q", q)?);
-            Ok(to_array1("beta", &beta)?.into_pyarray(py))
+            Ok(to_array1(py, "beta", &beta)?)
         })
     }
     /// Partial feedback linearisation (eq. (26)–(31)) with this robot's friction:
@@ -466,10 +466,10 @@ impl Robot {
             let pfl = model.partial_linearization(&vector::<D>("q", q)?, &vector::<D>("qd", qd)?);
             let out = PyDict::new(py);
             out.set_item("m_bar", to_array2("m_bar", &pfl.m_bar())?.into_pyarray(py))?;
-            out.set_item("f", to_array1("f", &pfl.f)?.into_pyarray(py))?;
-            out.set_item("beta", to_array1("beta", &pfl.beta)?.into_pyarray(py))?;
-            let offset = to_array1("torque_offset", &pfl.torque_offset())?;
-            out.set_item("torque_offset", offset.into_pyarray(py))?;
+            out.set_item("f", to_array1(py, "f", &pfl.f)?)?;
+            out.set_item("beta", to_array1(py, "beta", &pfl.beta)?)?;
+            let offset = to_array1(py, "torque_offset", &pfl.torque_offset())?;
+            out.set_item("torque_offset", offset)?;
             Ok(out)
         })
     }
@@ -553,8 +553,8 @@ pub(crate) fn step<'py>(
         })
         .map_err(to_py_err)?;
         Ok((
-            to_array1("q", &next.q)?.into_pyarray(py),
-            to_array1("qd", &next.qd)?.into_pyarray(py),
+            to_array1(py, "q", &next.q)?,
+            to_array1(py, "qd", &next.qd)?,
         ))
     })
 }
