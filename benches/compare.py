@@ -12,7 +12,9 @@ batch scaling, all timed in this one process.
    `xfrc_applied`). Medians of repeated loops (wall clock), and ratios to snakepf_rs.
 3. A whole open-loop trajectory (RK4, 1 ms, frictionless, sinusoidal joint torques):
    `snakepf_rs.rollout` in one call, MuJoCo's `rollout` (RK4), a Python loop over
-   `pinocchio.aba` with RK4. Final states are checked to agree.
+   `pinocchio.aba` with RK4. Final states are checked to agree. Then one simulated second of
+   the paper's closed loop (`simulate`, the controller at every RK4 stage) against MuJoCo's
+   open-loop rollout of a second.
 4. One control step: `Controller.step` against the same law written in NumPy the way a
    researcher would (dense metric, blocks, Schur complement, eq. (26) and (57)).
 5. `simulate_batch` on 1 and 2 threads.
@@ -273,18 +275,12 @@ def rollout_table(steps: int, repeats: int, rng: np.random.Generator) -> List[st
         worst = 0.0
         qpos, qvel = chain_coordinates(robot, q, qd)
         if mujoco is not None:
-            mj = MujocoChain(n, dt)
-            mj.set(qpos, qvel, np.zeros(n - 1), None)
-            mj.data.qfrc_applied[:] = 0.0
-            spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-            state0 = np.empty(mujoco.mj_stateSize(mj.model, spec))
-            mujoco.mj_getState(mj.model, mj.data, state0, spec)
-            control = -torques[None, :, :]
-            states, _ = mj_rollout.rollout(mj.model, mj.data, state0, control)
-            nq = mj.model.nq
+            mj_run = mujoco_rollout(n, dt, qpos, qvel, torques)
+            states, _ = mj_run()
+            nq = n + 2
             theirs = np.concatenate([states[0, -1, 1 : 1 + nq], states[0, -1, 1 + nq : 1 + 2 * nq]])
             worst = max(worst, np.max(np.abs(theirs - final)))
-            cells.append(statistics.median(_timed(lambda: mj_rollout.rollout(mj.model, mj.data, state0, control)) for _ in range(repeats)))
+            cells.append(statistics.median(_timed(mj_run) for _ in range(repeats)))
         if pin is not None:
             chain = PinocchioChain(n)
             fext = chain.external_forces(qpos, None)
@@ -307,6 +303,49 @@ def rollout_table(steps: int, repeats: int, rng: np.random.Generator) -> List[st
         text += ["n/a"] * (3 - len(cells))
         rows.append(f"| {n} | " + " | ".join(text) + f" | {worst:.1e} |")
     return rows
+
+
+def mujoco_rollout(n: int, dt: float, qpos: np.ndarray, qvel: np.ndarray, torques: np.ndarray) -> Callable[[], Any]:
+    """MuJoCo's `rollout` (RK4, frictionless) of the chain from `(qpos, qvel)` under the joint
+    torques `torques` (one row per step), ready to call."""
+    mj = MujocoChain(n, dt)
+    mj.set(qpos, qvel, np.zeros(n - 1), None)
+    mj.data.qfrc_applied[:] = 0.0
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.empty(mujoco.mj_stateSize(mj.model, spec))
+    mujoco.mj_getState(mj.model, mj.data, state0, spec)
+    control = -torques[None, :, :]
+    return lambda: mj_rollout.rollout(mj.model, mj.data, state0, control)
+
+
+def closed_loop_table(repeats: int, rng: np.random.Generator) -> List[str]:
+    """One simulated second of the paper's closed loop (`simulate`, N = 4, RK4 at 1 kHz, the
+    controller at every stage) against MuJoCo's open-loop `rollout` of a second at 1 kHz of the
+    same chain (RK4, frictionless, sinusoidal torques), interleaved."""
+    scenario = sp.paper_scenario()
+    scenario["simulation"]["duration"] = 1.0
+    ours: List[float] = []
+    theirs: List[float] = []
+    mj_run = None
+    if mujoco is not None:
+        robot = sp.Robot(n_links=4, **{**ROBOT, "ct": 0.0, "cn": 0.0})
+        q, qd, _ = random_state(4, rng)
+        qpos, qvel = chain_coordinates(robot, q, qd)
+        t = np.arange(1000)[:, None] * 1e-3
+        mj_run = mujoco_rollout(4, 1e-3, qpos, qvel, 0.05 * np.sin(2 * t + np.arange(3)[None, :]))
+    for _ in range(repeats):
+        ours.append(_timed(lambda: sp.simulate(scenario)))
+        if mj_run is not None:
+            theirs.append(_timed(mj_run))
+    mine = statistics.median(ours)
+    if not theirs:
+        return ["| `simulate`, 1 s closed loop | MuJoCo `rollout`, 1 s open loop | ratio |", "|---|---|---|", f"| {1e3 * mine:.2f} ms | n/a | n/a |"]
+    other = statistics.median(theirs)
+    return [
+        "| `simulate`, 1 s closed loop | MuJoCo `rollout`, 1 s open loop | ratio |",
+        "|---|---|---|",
+        f"| {1e3 * mine:.2f} ms | {1e3 * other:.2f} ms | {mine / other:.3f}× |",
+    ]
 
 
 def _timed(call: Callable[[], Any]) -> float:
@@ -365,6 +404,8 @@ def main() -> None:
     print("\n".join(forward_dynamics_table(calls, repeats, rng)))
     print("\nOpen-loop trajectory, 1000 RK4 steps of 1 ms, frictionless (median):\n")
     print("\n".join(rollout_table(1000, repeats, rng)))
+    print("\nThe paper's closed loop against MuJoCo's open-loop rollout, one simulated second at 1 kHz, N = 4 (median):\n")
+    print("\n".join(closed_loop_table(max(repeats, 15), rng)))
     print("\nOne control step from Python (median):\n")
     print("\n".join(control_step_table(calls, repeats, rng)))
     print("\nsimulate_batch, 8 paper scenarios of 100 s (median):\n")

@@ -551,19 +551,28 @@ pub(crate) fn check_state<const D: usize>(
             value,
         })
     };
-    if let Some(&value) = x.plant.q.iter().find(|v| !v.is_finite()) {
-        return diverged("q", value);
-    }
-    if let Some(&value) = x.plant.qd.iter().find(|v| !v.is_finite()) {
-        return diverged("qd", value);
-    }
     let phi_o = x.compensator.phi_o;
-    if !phi_o.is_finite() || !x.compensator.phi_o_dot.is_finite() {
-        return diverged("compensator (phi_o, phi_o_dot)", phi_o);
+    // One sum is finite when every term is (a sum of finite terms may also overflow: then the
+    // terms are looked at one by one and found finite), so a healthy step pays one pass.
+    let sum = x.plant.q.sum() + x.plant.qd.sum() + phi_o + x.compensator.phi_o_dot;
+    if !sum.is_finite() {
+        if let Some(&value) = x.plant.q.iter().find(|v| !v.is_finite()) {
+            return diverged("q", value);
+        }
+        if let Some(&value) = x.plant.qd.iter().find(|v| !v.is_finite()) {
+            return diverged("qd", value);
+        }
+        if !phi_o.is_finite() || !x.compensator.phi_o_dot.is_finite() {
+            return diverged("compensator (phi_o, phi_o_dot)", phi_o);
+        }
     }
-    let distance = libm::hypot(x.plant.q[D - 2], x.plant.q[D - 1]);
-    if distance > limits.max_distance {
-        return diverged("distance of the CM from the origin |p|", distance);
+    // |p| <= |p_x| + |p_y|: the distance is computed when that bound is not far inside the limit.
+    let (p_x, p_y) = (x.plant.q[D - 2], x.plant.q[D - 1]);
+    if libm::fabs(p_x) + libm::fabs(p_y) > 0.5 * limits.max_distance {
+        let distance = libm::hypot(p_x, p_y);
+        if distance > limits.max_distance {
+            return diverged("distance of the CM from the origin |p|", distance);
+        }
     }
     let rate = x.plant.qd.amax();
     if rate > limits.max_rate {
