@@ -792,3 +792,52 @@ fn the_closed_loop_rk4_step_is_rk4_of_the_closed_loop_rate() {
         assert!(evaluations.peak_torque >= output.torques.amax());
     }
 }
+
+/// Each bound of `simulation.limits` stops the run when the state crosses it, naming the
+/// quantity and its value: the distance of the CM (the robot starts on the path 4.95 m from the
+/// origin and moves away along it, so a 4.9 m limit stops the first step, and 5 m a later one),
+/// the largest velocity, the offset.
+#[test]
+fn every_limit_stops_the_run_at_its_bound() {
+    let mut scenario = Paper::paper();
+    scenario.simulation.duration = 30.0;
+    scenario.initial.q[4] = 4.95;
+    scenario.initial.q[5] = 0.0;
+    let stopped = |scenario: &Paper| match run(scenario).outcome {
+        Err(SnakeError::Diverged {
+            time,
+            quantity,
+            value,
+        }) => (time, quantity, value),
+        other => panic!("the run should stop at a limit: {other:?}"),
+    };
+    for (limit, first_step) in [(4.9, true), (5.0, false)] {
+        let mut near = scenario;
+        near.simulation.limits.max_distance = limit;
+        let (time, quantity, value) = stopped(&near);
+        assert!(quantity.contains("distance"), "{quantity}");
+        assert!(value > limit, "{value}");
+        if first_step {
+            assert!(
+                time == 1e-3 && (value - 4.95).abs() < 1e-3,
+                "{time} {value}"
+            );
+        } else {
+            assert!(time > 1e-3 && value < limit + 0.01, "{time} {value}");
+        }
+    }
+    let mut slow = scenario;
+    slow.simulation.limits.max_rate = 0.05;
+    let (_, quantity, value) = stopped(&slow);
+    assert!(
+        quantity.contains("velocity") && value > 0.05,
+        "{quantity} {value}"
+    );
+    let mut narrow = scenario;
+    narrow.simulation.limits.max_offset = 0.01;
+    let (_, quantity, value) = stopped(&narrow);
+    assert!(
+        quantity.contains("phi_o") && value.abs() > 0.01,
+        "{quantity} {value}"
+    );
+}
