@@ -3,9 +3,27 @@
 # (N = 4, 10, 20), counted by callgrind: stable where wall-clock times are not. When the
 # hand-written C reference of the project's shared folder is beside the repository
 # (../shared/perf-reference/count.sh), its counts follow in the same format, with the ratio of
-# our forward dynamics to its articulated-body algorithm.
+# our forward dynamics (on each ground) to its articulated-body algorithm.
+#
+# `benches/callgrind.sh --profile OPERATION` (for example `closed_loop_rk4_step_n4`) prints
+# instead where that operation's instructions go: callgrind's top entries by source file and
+# function, inlined code attributed to where it is written (the benchmark built with line
+# tables, in target/profile; the same code as the counts').
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--profile" ]; then
+  operation=${2:?usage: benches/callgrind.sh --profile OPERATION (e.g. closed_loop_rk4_step_n4)}
+  CARGO_PROFILE_BENCH_DEBUG=line-tables-only CARGO_TARGET_DIR=target/profile \
+    cargo bench -p snake-benches --bench instructions --no-run --quiet 2>/dev/null
+  binary=$(ls -t target/profile/release/deps/instructions-* | grep -v '\.d$' | head -n 1)
+  out=$(mktemp)
+  valgrind --tool=callgrind --callgrind-out-file="$out" \
+    --toggle-collect="*count_${operation}*" "$binary" --count >/dev/null 2>&1
+  callgrind_annotate --threshold=95 "$out" | sed -n '/file:function/,/^$/p' \
+    | sed -E 's| \[/[^]]*\]$||; s|/root/.cargo/registry/src/[^/]*/||; s|/rustc/[0-9a-f]*/library/||'
+  rm -f "$out"
+  exit 0
+fi
 cargo bench -p snake-benches --bench instructions --no-run --quiet 2>/dev/null
 binary=$(ls -t target/release/deps/instructions-* | grep -v '\.d$' | head -n 1)
 out=$(mktemp)
@@ -26,11 +44,14 @@ reference=../shared/perf-reference/count.sh
 if [ -x "$reference" ] || [ -f "$reference" ]; then
   theirs=$(bash "$reference" 2>/dev/null | tail -n +2) || theirs=""
   printf '%s\n' "$theirs"
-  printf '\n%-28s %6s %14s\n' "forward_dynamics / hand_c_aba_fd" N ratio
-  for n in 4 10 20; do
-    a=$(printf '%s\n' "$ours" | awk -v n="$n" '$1 == "forward_dynamics" && $2 == n { print $3 }')
-    b=$(printf '%s\n' "$theirs" | awk -v n="$n" '$1 == "hand_c_aba_fd" && $2 == n { print $3 }')
-    [ -n "$a" ] && [ -n "$b" ] && awk -v n="$n" -v a="$a" -v b="$b" \
-      'BEGIN { printf "%-28s %6s %14.3f\n", "", n, a / b }'
+  # The ratio of each ground's forward dynamics to the C (whose friction is viscous).
+  for ours_name in forward_dynamics forward_dynamics_coulomb forward_dynamics_directional; do
+    printf '\n%-28s %6s %14s\n' "$ours_name / hand_c_aba_fd" N ratio
+    for n in 4 10 20; do
+      a=$(printf '%s\n' "$ours" | awk -v o="$ours_name" -v n="$n" '$1 == o && $2 == n { print $3 }')
+      b=$(printf '%s\n' "$theirs" | awk -v n="$n" '$1 == "hand_c_aba_fd" && $2 == n { print $3 }')
+      [ -n "$a" ] && [ -n "$b" ] && awk -v n="$n" -v a="$a" -v b="$b" \
+        'BEGIN { printf "%-28s %6s %14.3f\n", "", n, a / b }'
+    done
   done
 fi
