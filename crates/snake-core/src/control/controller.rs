@@ -462,7 +462,10 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// [`Path::track`](super::Path::track) on the controller's path: the projection of `p` (m)
     /// tracked from `progress`.
     pub(crate) fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
-        (self.config.guidance.path).track_prepared(&self.path, progress, p)
+        self.config
+            .guidance
+            .path
+            .track_prepared(&self.path, progress, p)
     }
 
     /// The gait's `S`, `Ṡ`, `S̈` at time `t`, s (eq. (37)).
