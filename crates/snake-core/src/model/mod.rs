@@ -1,7 +1,7 @@
 //! The robot model (docs/model.md §1–§2, paper §II.A–§II.C), by pipeline stage:
-//! [`kinematics`] (link angles, positions, velocities, Jacobians), [`dynamics`] (the `O(N)` hot
+//! `kinematics` (link angles, positions, velocities, Jacobians), `dynamics` (the `O(N)` hot
 //! path: bias forces, friction, forward and inverse dynamics, energy and momenta) and
-//! [`analysis`] (the mass matrix and its derivatives, Christoffel symbols, the damping matrix:
+//! `analysis` (the mass matrix and its derivatives, Christoffel symbols, the damping matrix:
 //! the `O(N²)` and dearer terms, for analysis rather than the control loop).
 //!
 //! All hot-path quantities are computed in *absolute link angles* `θ` with the closed form of
