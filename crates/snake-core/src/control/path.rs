@@ -1089,3 +1089,51 @@ impl<'a> Route<'a> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The prepared path gives `frame` and `track` to the bit, on lines in every direction (its
+    /// line is worked out once) and on the other shapes (which it passes through).
+    #[test]
+    fn the_prepared_path_is_the_path_to_the_bit() {
+        let square = Waypoints::from_array([[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]);
+        let paths = [
+            Path::x_axis(),
+            Path::Straight {
+                from: [1.5, -2.0],
+                to: [-0.3, 0.7],
+            },
+            Path::Straight {
+                from: [0.0, 0.0],
+                to: [0.0, -1e-3],
+            },
+            Path::Circle {
+                center: [0.0, 5.0],
+                radius: 3.0,
+                clockwise: true,
+            },
+            Path::Waypoints {
+                points: square,
+                corner_radius: 0.5,
+                closed: true,
+            },
+        ];
+        for path in &paths {
+            let prepared = path.prepared();
+            let mut progress = path.locate(&Vector2::new(0.3, -0.4));
+            for k in 0..40 {
+                let t = f64::from(k) * 0.37;
+                let p = Vector2::new(3.0 * libm::cos(t) + 0.1 * t, 2.0 * libm::sin(1.3 * t));
+                let (p_dot, p_ddot) = (Vector2::new(0.2, -t), Vector2::new(-t, 0.05));
+                let frame = path.frame(&progress, &p, &p_dot, &p_ddot);
+                let ours = path.frame_prepared(&prepared, &progress, &p, &p_dot, &p_ddot);
+                assert_eq!(ours, frame, "{path:?} at {p:?}");
+                let tracked = path.track_prepared(&prepared, &progress, &p);
+                assert_eq!(tracked, path.track(&progress, &p), "{path:?} at {p:?}");
+                progress = tracked;
+            }
+        }
+    }
+}
