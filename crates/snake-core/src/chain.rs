@@ -75,12 +75,6 @@ fn sum_adjacent<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<J> {
     Pair::<J>::from_fn(|k, c| x[(k, c)] + x[(k + 1, c)])
 }
 
-/// `D x` (`N − 1` rows): `(D x)_k = x_k − x_{k+1}`.
-#[inline(always)]
-fn difference<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<J> {
-    Pair::<J>::from_fn(|k, c| x[(k, c)] - x[(k + 1, c)])
-}
-
 /// `Aᵀ y` (`N` rows): `(Aᵀy)_i = y_{i−1} + y_i`.
 #[inline(always)]
 fn spread_sum<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
@@ -124,10 +118,30 @@ pub(crate) fn apply_v<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
     spread_sum(&solve_laplacian(&sum_adjacent::<N, J>(x)))
 }
 
-/// `K x = Aᵀ L⁻¹ D x`, column by column.
+/// `K x = Aᵀ L⁻¹ D x` for two vectors stored link by link (`x[i]` holds link `i`'s two
+/// components): the operations of the column sweeps above, each link's pair in one register. Its
+/// input, the friction forces, comes link by link from the ground's law; this layout saves their
+/// regrouping into columns (and, at `N = 20`, 3 % of forward dynamics).
 #[inline(always)]
-pub(crate) fn apply_k<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
-    spread_sum(&solve_laplacian(&difference::<N, J>(x)))
+pub(crate) fn apply_k<const N: usize, const J: usize>(x: &[Vector2<f64>; N]) -> [Vector2<f64>; N] {
+    let inverse = &LaplacianPivots::<J>::INVERSE;
+    let mut z = [Vector2::<f64>::zeros(); J];
+    // D x, then the forward sweep z_k = ((x_k − x_{k+1}) + z_{k−1}) / pivot_k, z_{−1} = 0.
+    let mut previous = Vector2::<f64>::zeros();
+    for k in 0..J {
+        previous = (x[k] - x[k + 1] + previous) * inverse[k];
+        z[k] = previous;
+    }
+    // Back substitution: z_k = z_k + z_{k+1} / pivot_k.
+    for k in (0..J.saturating_sub(1)).rev() {
+        z[k] += z[k + 1] * inverse[k];
+    }
+    // Aᵀ z: (Aᵀz)_i = z_{i−1} + z_i, zero beyond the ends.
+    core::array::from_fn(|i| {
+        let before = if i > 0 { z[i - 1] } else { Vector2::zeros() };
+        let after = if i < J { z[i] } else { Vector2::zeros() };
+        before + after
+    })
 }
 
 /// `Kᵀ x = Dᵀ L⁻¹ A x`, column by column.
@@ -261,7 +275,9 @@ mod tests {
         // And the O(N) operators apply the same matrices.
         let x = Pair::<N>::from_fn(|i, c| (1.0 + i as f64 * 0.7 + c as f64).sin());
         assert!((apply_v::<N, J>(&x) - v * x).amax() < 1e-12);
-        assert!((apply_k::<N, J>(&x) - k * x).amax() < 1e-12);
+        let pairs: [Vector2<f64>; N] = core::array::from_fn(|i| x.row(i).transpose());
+        let applied = apply_k::<N, J>(&pairs);
+        assert!((Pair::<N>::from_fn(|i, c| applied[i][c]) - k * x).amax() < 1e-12);
         assert!((apply_kt::<N, J>(&x) - k.transpose() * x).amax() < 1e-12);
     }
 

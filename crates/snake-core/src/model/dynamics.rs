@@ -185,9 +185,9 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         let ls = &motion.links;
         let (fx, fy) = self.link_friction(ls, &motion.vx, &motion.vy);
         let l = self.params.half_length;
-        let kf = apply_k::<N, J>(&Pair::<N>::from_columns(&[fx, fy]));
+        let kf = apply_k::<N, J>(&core::array::from_fn(|i| Vector2::new(fx[i], fy[i])));
         let theta_part =
-            (ls.cos.component_mul(&kf.column(1)) - ls.sin.component_mul(&kf.column(0))) * l;
+            SVector::<f64, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l);
         (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
     }
 }
