@@ -83,14 +83,6 @@ fn spread_sum<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
     )
 }
 
-/// `Dᵀ y` (`N` rows): `(Dᵀy)_i = y_i − y_{i−1}`.
-#[inline(always)]
-fn spread_difference<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
-    Pair::<N>::from_fn(
-        |i, c| if i < J { y[(i, c)] } else { 0.0 } - if i > 0 { y[(i - 1, c)] } else { 0.0 },
-    )
-}
-
 /// `L⁻¹ y` for `L = tridiag(−1, 2, −1)`, by the Thomas algorithm with tabulated pivots.
 #[inline(always)]
 fn solve_laplacian<const J: usize>(y: &Pair<J>) -> Pair<J> {
@@ -118,36 +110,51 @@ pub(crate) fn apply_v<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
     spread_sum(&solve_laplacian(&sum_adjacent::<N, J>(x)))
 }
 
-/// `K x = Aᵀ L⁻¹ D x` for two vectors stored link by link (`x[i]` holds link `i`'s two
-/// components): the operations of the column sweeps above, each link's pair in one register. Its
-/// input, the friction forces, comes link by link from the ground's law; this layout saves their
-/// regrouping into columns (and, at `N = 20`, 3 % of forward dynamics).
+/// Two link-space vectors stored link by link (`x[i]` holds link `i`'s two components): the
+/// layout of [`apply_k`] and [`apply_kt`], whose inputs and outputs are made and used link by
+/// link (the friction forces; the link velocities, which the friction law reads link by link),
+/// so each link's pair stays in one register. The sweeps are the column sweeps' operations in
+/// the same order; at `N = 20` this layout takes 6 % off forward dynamics (the Coriolis force's
+/// `V`, whose input and output are columns, is faster as columns).
+pub(crate) type LinkPairs<const N: usize> = [Vector2<f64>; N];
+
+/// `B₂ᵀ L⁻¹ B₁ x` on link pairs, for the bidiagonal `B₁` (`(B₁x)_k = first(x_k, x_{k+1})`) and
+/// `B₂ᵀ` (`(B₂ᵀz)_i = last(z_{i−1}, z_i)`, zero beyond the ends).
 #[inline(always)]
-pub(crate) fn apply_k<const N: usize, const J: usize>(x: &[Vector2<f64>; N]) -> [Vector2<f64>; N] {
+fn sweep_pairs<const N: usize, const J: usize>(
+    x: &LinkPairs<N>,
+    first: impl Fn(Vector2<f64>, Vector2<f64>) -> Vector2<f64>,
+    last: impl Fn(Vector2<f64>, Vector2<f64>) -> Vector2<f64>,
+) -> LinkPairs<N> {
     let inverse = &LaplacianPivots::<J>::INVERSE;
     let mut z = [Vector2::<f64>::zeros(); J];
-    // D x, then the forward sweep z_k = ((x_k − x_{k+1}) + z_{k−1}) / pivot_k, z_{−1} = 0.
+    // B₁ x, and the forward sweep z_k = ((B₁x)_k + z_{k−1}) / pivot_k, z_{−1} = 0.
     let mut previous = Vector2::<f64>::zeros();
     for k in 0..J {
-        previous = (x[k] - x[k + 1] + previous) * inverse[k];
+        previous = (first(x[k], x[k + 1]) + previous) * inverse[k];
         z[k] = previous;
     }
     // Back substitution: z_k = z_k + z_{k+1} / pivot_k.
     for k in (0..J.saturating_sub(1)).rev() {
         z[k] += z[k + 1] * inverse[k];
     }
-    // Aᵀ z: (Aᵀz)_i = z_{i−1} + z_i, zero beyond the ends.
     core::array::from_fn(|i| {
         let before = if i > 0 { z[i - 1] } else { Vector2::zeros() };
         let after = if i < J { z[i] } else { Vector2::zeros() };
-        before + after
+        last(before, after)
     })
 }
 
-/// `Kᵀ x = Dᵀ L⁻¹ A x`, column by column.
+/// `K x = Aᵀ L⁻¹ D x` on link pairs.
 #[inline(always)]
-pub(crate) fn apply_kt<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
-    spread_difference(&solve_laplacian(&sum_adjacent::<N, J>(x)))
+pub(crate) fn apply_k<const N: usize, const J: usize>(x: &LinkPairs<N>) -> LinkPairs<N> {
+    sweep_pairs::<N, J>(x, |a, b| a - b, |before, after| before + after)
+}
+
+/// `Kᵀ x = Dᵀ L⁻¹ A x` on link pairs.
+#[inline(always)]
+pub(crate) fn apply_kt<const N: usize, const J: usize>(x: &LinkPairs<N>) -> LinkPairs<N> {
+    sweep_pairs::<N, J>(x, |a, b| a + b, |before, after| after - before)
 }
 
 /// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`.
@@ -275,10 +282,10 @@ mod tests {
         // And the O(N) operators apply the same matrices.
         let x = Pair::<N>::from_fn(|i, c| (1.0 + i as f64 * 0.7 + c as f64).sin());
         assert!((apply_v::<N, J>(&x) - v * x).amax() < 1e-12);
-        let pairs: [Vector2<f64>; N] = core::array::from_fn(|i| x.row(i).transpose());
-        let applied = apply_k::<N, J>(&pairs);
-        assert!((Pair::<N>::from_fn(|i, c| applied[i][c]) - k * x).amax() < 1e-12);
-        assert!((apply_kt::<N, J>(&x) - k.transpose() * x).amax() < 1e-12);
+        let pairs: LinkPairs<N> = core::array::from_fn(|i| x.row(i).transpose());
+        let columns = |applied: LinkPairs<N>| Pair::<N>::from_fn(|i, c| applied[i][c]);
+        assert!((columns(apply_k::<N, J>(&pairs)) - k * x).amax() < 1e-12);
+        assert!((columns(apply_kt::<N, J>(&pairs)) - k.transpose() * x).amax() < 1e-12);
     }
 
     #[test]

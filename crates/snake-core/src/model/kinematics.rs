@@ -2,7 +2,7 @@
 
 use super::LinkState;
 use super::{Snake, cumsum_columns};
-use crate::chain::{Pair, apply_kt, k_matrix};
+use crate::chain::{apply_kt, k_matrix};
 use nalgebra::{SMatrix, SVector, Vector2};
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
@@ -22,8 +22,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     pub fn link_positions(&self, q: &SVector<f64, D>) -> SMatrix<f64, N, 2> {
         let ls = self.link_state(q, &SVector::zeros());
         let l = self.params.half_length;
-        let offsets = apply_kt::<N, J>(&Pair::<N>::from_columns(&[ls.cos, ls.sin])) * -l;
-        SMatrix::<f64, N, 2>::from_fn(|i, c| offsets[(i, c)] + q[N + c])
+        let offsets = apply_kt::<N, J>(&core::array::from_fn(|i| {
+            Vector2::new(ls.cos[i], ls.sin[i])
+        }));
+        SMatrix::<f64, N, 2>::from_fn(|i, c| offsets[i][c] * -l + q[N + c])
     }
 
     /// Link centre-of-mass velocities, m/s: row `i` is `(ẋ_i, ẏ_i)` of link `i + 1`.
@@ -70,14 +72,13 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qd: &SVector<f64, D>,
     ) -> (SVector<f64, N>, SVector<f64, N>) {
         let l = self.params.half_length;
-        let rates = Pair::<N>::from_columns(&[
-            ls.sin.component_mul(&ls.theta_dot),
-            -ls.cos.component_mul(&ls.theta_dot),
-        ]);
-        let v = apply_kt::<N, J>(&rates) * l;
+        let v = apply_kt::<N, J>(&core::array::from_fn(|i| {
+            let rate = ls.theta_dot[i];
+            Vector2::new(ls.sin[i] * rate, -(ls.cos[i] * rate))
+        }));
         (
-            v.column(0).add_scalar(qd[N]),
-            v.column(1).add_scalar(qd[N + 1]),
+            SVector::<f64, N>::from_fn(|i, _| v[i].x * l + qd[N]),
+            SVector::<f64, N>::from_fn(|i, _| v[i].y * l + qd[N + 1]),
         )
     }
 }
