@@ -12,7 +12,9 @@
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 /// A pair of link-space vectors as the columns of an `N × 2` matrix (x and y components, or
-/// sine and cosine parts): every operator below works on both at once.
+/// sine and cosine parts): the layout of [`apply_v`], whose inputs are products of whole link
+/// vectors (`sin ∘ x`, `cos ∘ θ̇²`); [`LinkPairs`] is the link-by-link layout of `K` and `Kᵀ`.
+/// Both sweeps work on the two vectors at once.
 pub(crate) type Pair<const N: usize> = SMatrix<f64, N, 2>;
 
 /// `1/pivot_k = (k + 1)/(k + 2)`: the inverse pivots of `L = tridiag(−1, 2, −1)`, a table built
