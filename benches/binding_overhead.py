@@ -29,18 +29,10 @@ def per_call(call, number: int, repeats: int) -> list[float]:
 def measure(n_links: int, number: int, repeats: int) -> tuple[float, float]:
     """Medians (s) of `step` and `_noop_step` for an `n_links` robot on the paper's ground and
     path, at a state of the paper's start, the two interleaved repeat by repeat."""
-    scenario = sp.paper_scenario()
-    scenario["robot"]["n_links"] = n_links
-    for key in ("k", "gamma"):
-        scenario["controller"]["joint_control"][key] = [
-            scenario["controller"]["joint_control"][key][0]
-        ] * (n_links - 1)
-    scenario["initial"]["q"] = [0.1, -0.1, 0.05][: n_links - 1] + [0.0] * max(
-        0, n_links - 4
-    ) + [0.0, 0.0, -5.0]
-    scenario["initial"]["qd"] = [0.0] * (n_links + 2)
+    scenario = sp.paper_scenario(n_links)
     controller = sp.Controller(scenario)
     q = np.array(scenario["initial"]["q"], dtype=float)
+    q[:3] = [0.1, -0.1, 0.05]
     qd = np.zeros(n_links + 2)
     step = lambda: controller.step(0.0, q, qd)  # noqa: E731
     noop = lambda: controller._noop_step(0.0, q, qd)  # noqa: E731

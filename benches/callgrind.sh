@@ -7,8 +7,9 @@
 #
 # `benches/callgrind.sh --profile OPERATION` (for example `closed_loop_rk4_step_n4`) prints
 # instead where that operation's instructions go: callgrind's top entries by source file and
-# function, inlined code attributed to where it is written (the benchmark built with line
-# tables, in target/profile; the same code as the counts').
+# function (totals of the 1000 calls), inlined code attributed to where it is written, then
+# those entries summed by function, per call (the benchmark built with line tables, in
+# target/profile; the same code as the counts').
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "--profile" ]; then
@@ -19,9 +20,15 @@ if [ "${1:-}" = "--profile" ]; then
   out=$(mktemp)
   valgrind --tool=callgrind --callgrind-out-file="$out" \
     --toggle-collect="*count_${operation}*" "$binary" --count >/dev/null 2>&1
-  callgrind_annotate --threshold=95 "$out" | sed -n '/file:function/,/^$/p' \
-    | sed -E 's| \[/[^]]*\]$||; s|/root/.cargo/registry/src/[^/]*/||; s|/rustc/[0-9a-f]*/library/||'
+  listing=$(callgrind_annotate --threshold=95 "$out" | sed -n '/file:function/,/^$/p' \
+    | sed -E 's| \[/[^]]*\]$||; s|/root/.cargo/registry/src/[^/]*/||; s|/rustc/[0-9a-f]*/library/||')
   rm -f "$out"
+  printf '%s\n\n%14s  function (the entries above summed, per call)\n' "$listing" instructions
+  printf '%s\n' "$listing" \
+    | sed -nE 's/^ *([0-9,]+) +\( *[0-9.]+%\) +[^:]*:(.*)$/\1 \2/p' \
+    | awk '{ gsub(",", "", $1); n = $1; $1 = ""; sum[substr($0, 2)] += n }
+           END { for (f in sum) printf "%14.0f  %s\n", sum[f] / 1000, f }' \
+    | sort -rn
   exit 0
 fi
 cargo bench -p snake-benches --bench instructions --no-run --quiet 2>/dev/null

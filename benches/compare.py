@@ -267,8 +267,7 @@ def rollout_table(steps: int, repeats: int, rng: np.random.Generator) -> List[st
     for n in (4, 10, 20):
         robot = sp.Robot(n_links=n, **{**ROBOT, "ct": 0.0, "cn": 0.0})
         q, qd, _ = random_state(n, rng)
-        t = np.arange(steps)[:, None] * dt
-        torques = 0.05 * np.sin(2 * t + np.arange(n - 1)[None, :])
+        torques = sinusoidal_torques(n, steps, dt)
         ours_q, ours_qd = sp.rollout(robot, q, qd, torques, dt)
         final = np.concatenate(chain_coordinates(robot, ours_q[-1], ours_qd[-1]))
         cells = [statistics.median(_timed(lambda: sp.rollout(robot, q, qd, torques, dt)) for _ in range(repeats))]
@@ -305,6 +304,12 @@ def rollout_table(steps: int, repeats: int, rng: np.random.Generator) -> List[st
     return rows
 
 
+def sinusoidal_torques(n: int, steps: int, dt: float) -> np.ndarray:
+    """The open-loop runs' joint torques, one row per step: `0.05 sin(2t + i)` N m on joint `i`."""
+    t = np.arange(steps)[:, None] * dt
+    return 0.05 * np.sin(2 * t + np.arange(n - 1)[None, :])
+
+
 def mujoco_rollout(n: int, dt: float, qpos: np.ndarray, qvel: np.ndarray, torques: np.ndarray) -> Callable[[], Any]:
     """MuJoCo's `rollout` (RK4, frictionless) of the chain from `(qpos, qvel)` under the joint
     torques `torques` (one row per step), ready to call."""
@@ -331,8 +336,7 @@ def closed_loop_table(repeats: int, rng: np.random.Generator) -> List[str]:
         robot = sp.Robot(n_links=4, **{**ROBOT, "ct": 0.0, "cn": 0.0})
         q, qd, _ = random_state(4, rng)
         qpos, qvel = chain_coordinates(robot, q, qd)
-        t = np.arange(1000)[:, None] * 1e-3
-        mj_run = mujoco_rollout(4, 1e-3, qpos, qvel, 0.05 * np.sin(2 * t + np.arange(3)[None, :]))
+        mj_run = mujoco_rollout(4, 1e-3, qpos, qvel, sinusoidal_torques(4, 1000, 1e-3))
     for _ in range(repeats):
         ours.append(_timed(lambda: sp.simulate(scenario)))
         if mj_run is not None:

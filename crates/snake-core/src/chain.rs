@@ -116,8 +116,9 @@ pub(crate) fn apply_v<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
 /// layout of [`apply_k`] and [`apply_kt`], whose inputs and outputs are made and used link by
 /// link (the friction forces; the link velocities, which the friction law reads link by link),
 /// so each link's pair stays in one register. The sweeps are the column sweeps' operations in
-/// the same order; at `N = 20` this layout takes 6 % off forward dynamics (the Coriolis force's
-/// `V`, whose input and output are columns, is faster as columns).
+/// the same order. `benches/callgrind.sh` counted forward dynamics at `N = 20` 6,848
+/// instructions before this layout and 6,425 with it (commit b3b704e and its parent); the
+/// Coriolis force's `V`, whose input and output are columns, counted more as pairs.
 pub(crate) type LinkPairs<const N: usize> = [Vector2<f64>; N];
 
 /// `B₂ᵀ L⁻¹ B₁ x` on link pairs, for the bidiagonal `B₁` (`(B₁x)_k = first(x_k, x_{k+1})`) and

@@ -326,8 +326,8 @@ pub struct Environment<const N: usize, const J: usize, const D: usize> {
 enum Hold<const J: usize> {
     /// The scenario's controller.
     Controller,
-    /// The joint law tracks `gait` (at phase `phase + ω(t − start)`, or `ωt` when
-    /// `phase` is `None`) with the offset moving linearly from `from` to `to`.
+    /// The joint law tracks `gait` (the scenario's phase shift; at phase `phase + ω(t − start)`,
+    /// or `ωt` when `phase` is `None`) with the offset moving linearly from `from` to `to`.
     Joints {
         from: f64,
         to: f64,
@@ -740,20 +740,16 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                     None => gait.frequency * t,
                 };
                 let reference: GaitReference<J> =
-                    self.controller.gait_reference_at_phase(&gait, phase);
-                if self.controller.shares_link_motion(&self.plant) {
-                    let motion = self.plant.link_motion(q, qd);
-                    let torques = self
-                        .controller
-                        .track_joints_with(&reference, &offset, 0.0, q, qd, &motion)?;
-                    let qdd = self.plant.forward_dynamics_with(&motion, q, qd, &torques)?;
-                    (torques, qdd)
-                } else {
-                    let torques = self
-                        .controller
-                        .track_joints(&reference, &offset, 0.0, q, qd)?;
-                    (torques, self.plant.forward_dynamics(q, qd, &torques)?)
-                }
+                    gait.reference_turning(phase, self.controller.phase_step());
+                let model = self.controller.nominal_model();
+                let motion = model.link_motion(q, qd);
+                let torques = self
+                    .controller
+                    .track_joints_with(&reference, &offset, 0.0, q, qd, &motion)?;
+                let qdd = self
+                    .plant
+                    .forward_dynamics_given(model, &motion, q, qd, &torques)?;
+                (torques, qdd)
             }
         };
         let rate = LoopState {
@@ -782,7 +778,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     }
 
     fn frame_of(&self, x: &PlantState<D>, progress: &PathProgress) -> PathFrame {
-        self.scenario.controller.guidance.path.frame(
+        self.controller.path_frame(
             progress,
             &position(x),
             &Vector2::new(x.qd[N], x.qd[N + 1]),

@@ -130,7 +130,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// [`Snake::partial_linearization`] from the state's [`LinkMotion`] (computed by this model
-    /// or one that [`Snake::shares_link_motion`] with it).
+    /// or one of the same body).
     #[inline(always)]
     pub(crate) fn partial_linearization_with(
         &self,

@@ -466,11 +466,13 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     let state = x.controller_state(progress);
     let motion = controller.nominal_model().link_motion(q, qd);
     let action = controller.act_with(t, &gait.at(controller, t), q, qd, &state, &motion)?;
-    let qdd = if controller.shares_link_motion(plant) {
-        plant.forward_dynamics_with(&motion, q, qd, &action.torques)?
-    } else {
-        plant.forward_dynamics(q, qd, &action.torques)?
-    };
+    let qdd = plant.forward_dynamics_given(
+        controller.nominal_model(),
+        &motion,
+        q,
+        qd,
+        &action.torques,
+    )?;
     Ok((rate_of(x, qdd, &action), action))
 }
 

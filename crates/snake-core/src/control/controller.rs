@@ -5,7 +5,7 @@
 use super::gait::{Gait, GaitReference, PhaseStep};
 use super::guidance::{Guidance, HeadingReference};
 use super::law::ControlLaw;
-use super::path::{PathProgress, PreparedPath, wrap_angle};
+use super::path::{PathFrame, PathProgress, PreparedPath, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
 use crate::model::{LinkMotion, Snake, ensure_finite};
@@ -414,12 +414,6 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         self.evaluate_with(t, q, qd, state, &self.nominal.link_motion(q, qd))
     }
 
-    /// `true` when the plant's [`LinkMotion`] of a state is the nominal model's too (the same
-    /// body: only the ground differs), so a closed loop may compute it once for both.
-    pub(crate) fn shares_link_motion(&self, plant: &Snake<N, J, D>) -> bool {
-        self.nominal.shares_link_motion(plant)
-    }
-
     /// [`Controller::evaluate`] from the state's [`LinkMotion`] (computed by the nominal model
     /// or by a plant that shares it).
     pub(crate) fn evaluate_with(
@@ -449,14 +443,10 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             .map(|output| output.action())
     }
 
-    /// [`Gait::reference_at_phase`] of `gait`, with the controller's turn by the phase shift
-    /// when `gait` has the controller's phase shift (its amplitude and frequency may differ).
-    pub(crate) fn gait_reference_at_phase(&self, gait: &Gait, phase: f64) -> GaitReference<J> {
-        if gait.phase_shift == self.config.gait.phase_shift {
-            gait.reference_turning(phase, &self.phase_step)
-        } else {
-            gait.reference_at_phase(phase)
-        }
+    /// The turn by the configured gait's phase shift, for a gait of the same phase shift (its
+    /// amplitude and frequency may differ): [`Gait::reference_turning`].
+    pub(crate) const fn phase_step(&self) -> &PhaseStep {
+        &self.phase_step
     }
 
     /// [`Path::track`](super::Path::track) on the controller's path: the projection of `p` (m)
@@ -466,6 +456,21 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             .guidance
             .path
             .track_prepared(&self.path, progress, p)
+    }
+
+    /// [`Path::frame`](super::Path::frame) on the controller's path: the frame of a point `p`
+    /// (m) moving at `p_dot` (m/s) with acceleration `p_ddot` (m/s²), tracked from `progress`.
+    pub(crate) fn path_frame(
+        &self,
+        progress: &PathProgress,
+        p: &Vector2<f64>,
+        p_dot: &Vector2<f64>,
+        p_ddot: &Vector2<f64>,
+    ) -> PathFrame {
+        self.config
+            .guidance
+            .path
+            .frame_prepared(&self.path, progress, p, p_dot, p_ddot)
     }
 
     /// The gait's `S`, `Ṡ`, `S̈` at time `t`, s (eq. (37)).
@@ -498,8 +503,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         // Guidance (eq. (59)); p̈ = (f_x, f_y) does not depend on the input (eq. (30)–(31)).
         let p = Vector2::new(q[N], q[N + 1]);
         let progress = state.progress.unwrap_or_else(|| guidance.path.locate(&p));
-        let frame = guidance.path.frame_prepared(
-            &self.path,
+        let frame = self.path_frame(
             &progress,
             &p,
             &Vector2::new(qd[N], qd[N + 1]),

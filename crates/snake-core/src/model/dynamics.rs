@@ -62,9 +62,27 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         self.forward_dynamics_with(&self.link_motion(q, qd), q, qd, torques)
     }
 
-    /// [`Snake::forward_dynamics`] from the state's [`LinkMotion`] (computed by this model or
-    /// one that [`Snake::shares_link_motion`] with it).
-    pub(crate) fn forward_dynamics_with(
+    /// [`Snake::forward_dynamics`] given the state's [`LinkMotion`] as `source` computed it (a
+    /// closed loop's controller model): used as it is when `source` is the same body (the same
+    /// link mass and half-length; the ground and the link inertia may differ), computed afresh
+    /// otherwise.
+    pub(crate) fn forward_dynamics_given(
+        &self,
+        source: &Self,
+        motion: &LinkMotion<N>,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        torques: &SVector<f64, J>,
+    ) -> Result<SVector<f64, D>, SnakeError> {
+        if self.shares_link_motion(source) {
+            self.forward_dynamics_with(motion, q, qd, torques)
+        } else {
+            self.forward_dynamics(q, qd, torques)
+        }
+    }
+
+    /// [`Snake::forward_dynamics`] from this model's [`LinkMotion`] of the state.
+    fn forward_dynamics_with(
         &self,
         motion: &LinkMotion<N>,
         q: &SVector<f64, D>,

@@ -133,7 +133,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// `true` when `other`'s `LinkMotion` of a state is this model's (same link mass and
     /// half-length, whatever the ground and the link inertia).
-    pub(crate) fn shares_link_motion(&self, other: &Self) -> bool {
+    fn shares_link_motion(&self, other: &Self) -> bool {
         self.params.link_mass == other.params.link_mass
             && self.params.half_length == other.params.half_length
     }
