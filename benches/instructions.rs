@@ -4,7 +4,7 @@
 
 use nalgebra::SVector;
 use snakepf::{
-    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState,
+    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState, Real,
     RobotParams, Scenario, Snake,
 };
 use std::hint::black_box;
@@ -13,13 +13,15 @@ mod grounds;
 
 const REPEATS: usize = 1000;
 
-fn setup<const N: usize, const J: usize, const D: usize>(
+/// The paper's robot and controller with `N` links on `path`, computing in `T`, at a state
+/// away from every symmetry.
+fn setup<T: Real, const N: usize, const J: usize, const D: usize>(
     path: Path,
 ) -> (
-    Snake<N, J, D>,
-    Controller<N, J, D>,
-    SVector<f64, D>,
-    SVector<f64, D>,
+    Snake<N, J, D, T>,
+    Controller<N, J, D, T>,
+    SVector<T, D>,
+    SVector<T, D>,
 ) {
     let params = RobotParams {
         n_links: N,
@@ -28,9 +30,13 @@ fn setup<const N: usize, const J: usize, const D: usize>(
     let plant = Snake::new(params).unwrap();
     let mut config = ControllerConfig::paper();
     config.guidance.path = path;
-    let controller = Controller::new(params, config, Compensator::default()).unwrap();
-    let q = SVector::<f64, D>::from_fn(|i, _| 0.3 * ((i as f64) * 1.7).sin());
-    let qd = SVector::<f64, D>::from_fn(|i, _| 0.5 * ((i as f64) * 0.9).cos());
+    let at_rest = Compensator {
+        phi_o: T::zero(),
+        phi_o_dot: T::zero(),
+    };
+    let controller = Controller::new(params, config, at_rest).unwrap();
+    let q = SVector::<T, D>::from_fn(|i, _| T::of(0.3 * ((i as f64) * 1.7).sin()));
+    let qd = SVector::<T, D>::from_fn(|i, _| T::of(0.5 * ((i as f64) * 0.9).cos()));
     (plant, controller, q, qd)
 }
 
@@ -45,13 +51,19 @@ fn circuit() -> Path {
 }
 
 fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
-    let (plant, _, q, qd) = setup::<N, J, D>(Path::x_axis());
+    let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+/// Forward dynamics in single precision (the f32 build of the same code).
+fn forward_dynamics_f32<const N: usize, const J: usize, const D: usize>() {
+    let (plant, _, q, qd) = setup::<f32, N, J, D>(Path::x_axis());
     forward_dynamics_of(&plant, &q, &qd);
 }
 
 /// Forward dynamics on the `k`-th of [`grounds::other_grounds`].
 fn forward_dynamics_on<const N: usize, const J: usize, const D: usize>(k: usize) {
-    let (plant, _, q, qd) = setup::<N, J, D>(Path::x_axis());
+    let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
     let plant = plant.with_ground(grounds::other_grounds()[k].1).unwrap();
     forward_dynamics_of(&plant, &q, &qd);
 }
@@ -64,12 +76,12 @@ fn forward_dynamics_directional<const N: usize, const J: usize, const D: usize>(
     forward_dynamics_on::<N, J, D>(1);
 }
 
-fn forward_dynamics_of<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    q: &SVector<f64, D>,
-    qd: &SVector<f64, D>,
+fn forward_dynamics_of<T: Real, const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D, T>,
+    q: &SVector<T, D>,
+    qd: &SVector<T, D>,
 ) {
-    let torques = SVector::<f64, J>::repeat(0.1);
+    let torques = SVector::<T, J>::repeat(T::of(0.1));
     for _ in 0..REPEATS {
         black_box(
             plant
@@ -80,21 +92,21 @@ fn forward_dynamics_of<const N: usize, const J: usize, const D: usize>(
 }
 
 /// One evaluation of the control law on `path`, the projection tracked from the last one.
-fn control_step_on<const N: usize, const J: usize, const D: usize>(path: Path) {
-    let (_, controller, q, qd) = setup::<N, J, D>(path);
+fn control_step_on<T: Real, const N: usize, const J: usize, const D: usize>(path: Path) {
+    let (_, controller, q, qd) = setup::<T, N, J, D>(path);
     let state = ControllerState {
         compensator: Compensator {
-            phi_o: 0.1,
-            phi_o_dot: -0.05,
+            phi_o: T::of(0.1),
+            phi_o_dot: T::of(-0.05),
         },
-        los_integral: 0.0,
+        los_integral: T::zero(),
         progress: Some(path.locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
     };
     for _ in 0..REPEATS {
         // By reference: the output is checked, not copied.
         black_box(
             controller
-                .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state)
+                .evaluate(black_box(T::of(1.5)), black_box(&q), black_box(&qd), &state)
                 .as_ref()
                 .unwrap(),
         );
@@ -102,19 +114,24 @@ fn control_step_on<const N: usize, const J: usize, const D: usize>(path: Path) {
 }
 
 fn control_step<const N: usize, const J: usize, const D: usize>() {
-    control_step_on::<N, J, D>(Path::x_axis());
+    control_step_on::<f64, N, J, D>(Path::x_axis());
+}
+
+/// The control step in single precision.
+fn control_step_f32<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<f32, N, J, D>(Path::x_axis());
 }
 
 fn control_step_circle<const N: usize, const J: usize, const D: usize>() {
-    control_step_on::<N, J, D>(circle());
+    control_step_on::<f64, N, J, D>(circle());
 }
 
 fn control_step_circuit<const N: usize, const J: usize, const D: usize>() {
-    control_step_on::<N, J, D>(circuit());
+    control_step_on::<f64, N, J, D>(circuit());
 }
 
 fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>() {
-    let (plant, controller, q, qd) = setup::<N, J, D>(Path::x_axis());
+    let (plant, controller, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
     let x = LoopState {
         plant: PlantState { q, qd },
         compensator: Compensator::default(),
@@ -166,6 +183,12 @@ entry_points! {
     count_closed_loop_rk4_step_n4 => closed_loop_rk4_step::<4, 3, 6>,
     count_closed_loop_rk4_step_n10 => closed_loop_rk4_step::<10, 9, 12>,
     count_closed_loop_rk4_step_n20 => closed_loop_rk4_step::<20, 19, 22>,
+    count_forward_dynamics_f32_n4 => forward_dynamics_f32::<4, 3, 6>,
+    count_forward_dynamics_f32_n10 => forward_dynamics_f32::<10, 9, 12>,
+    count_forward_dynamics_f32_n20 => forward_dynamics_f32::<20, 19, 22>,
+    count_control_step_f32_n4 => control_step_f32::<4, 3, 6>,
+    count_control_step_f32_n10 => control_step_f32::<10, 9, 12>,
+    count_control_step_f32_n20 => control_step_f32::<20, 19, 22>,
 }
 
 fn main() {

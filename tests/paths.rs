@@ -148,7 +148,7 @@ fn curvature_and_cross_track_signs_both_ways_round() {
     for clockwise in [false, true] {
         let path = circle([0.0, 0.0], 2.0, clockwise);
         let inside = Vector2::new(1.5, 0.0);
-        let frame = path.frame(
+        let frame: PathFrame = path.frame(
             &path.locate(&inside),
             &inside,
             &Vector2::zeros(),
@@ -291,7 +291,7 @@ fn two_waypoints_are_the_straight_line() {
     let (v, a) = (Vector2::new(0.3, 0.1), Vector2::new(-0.02, 0.05));
     for p in [[0.0, 0.0], [10.0, -3.0], [-20.0, 5.0], [2.5, 0.0]] {
         let p = Vector2::new(p[0], p[1]);
-        let f = line.frame(&line.locate(&p), &p, &v, &a);
+        let f: PathFrame = line.frame(&line.locate(&p), &p, &v, &a);
         let g = two.frame(&two.locate(&p), &p, &v, &a);
         for (x, y) in [
             (f.cross_track, g.cross_track),
@@ -325,7 +325,7 @@ fn the_projection_is_tracked_not_searched() {
     // ...tracked from the outbound leg, it stays there: the robot drifted off its leg.
     let outbound = path.locate(&Vector2::new(5.0, 0.1));
     assert_eq!(outbound.piece, 0);
-    let frame = path.frame(&outbound, &drifting, &zero, &zero);
+    let frame: PathFrame = path.frame(&outbound, &drifting, &zero, &zero);
     assert_eq!(frame.progress.piece, 0);
     assert!((frame.cross_track - 0.6).abs() < 1e-15);
 
@@ -495,7 +495,7 @@ fn invalid_geometry_names_the_field() {
     let collinear = route(&[[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]], 5.0, false);
     assert!(collinear.validate().is_ok());
     let p = Vector2::new(2.0, 0.5);
-    let frame = collinear.frame(
+    let frame: PathFrame = collinear.frame(
         &collinear.locate(&p),
         &p,
         &Vector2::zeros(),

@@ -2,7 +2,10 @@
 #![no_std]
 
 use core::panic::PanicInfo;
-use snake_core::{Compensator, Controller, ControllerConfig, RobotParams, Scenario, SummaryBuilder, simulate};
+use snake_core::{
+    Compensator, Controller, ControllerConfig, PlantState, RobotParams, Scenario, Snake,
+    SummaryBuilder, rk4_step, simulate,
+};
 
 #[panic_handler]
 fn panic(_: &PanicInfo) -> ! {
@@ -27,5 +30,30 @@ pub extern "C" fn nostd_check_step(t: f64) -> f64 {
     match simulate(&scenario, |sample| summary.observe(sample)) {
         Ok(_) => output.torques.norm() + summary.finish().final_cross_track,
         Err(_) => f64::NAN,
+    }
+}
+
+/// The same robot in single precision, as on an FPU without doubles: one `f32` control step
+/// and one `f32` RK4 step of the plant under its torques; returns the head angle after the
+/// step, or NaN on error.
+#[unsafe(no_mangle)]
+pub extern "C" fn nostd_check_step_f32(t: f32) -> f32 {
+    let at_rest = Compensator { phi_o: 0.0f32, phi_o_dot: 0.0 };
+    let Ok(mut controller) =
+        Controller::<4, 3, 6, f32>::new(RobotParams::paper(), ControllerConfig::paper(), at_rest)
+    else {
+        return f32::NAN;
+    };
+    let Ok(plant) = Snake::<4, 3, 6, f32>::new(RobotParams::paper()) else {
+        return f32::NAN;
+    };
+    let initial = Scenario::<4, 3, 6>::paper().initial;
+    let x = PlantState { q: initial.q.map(|v| v as f32), qd: initial.qd.map(|v| v as f32) };
+    let Ok(output) = controller.step(t, &x.q, &x.qd, 1e-3) else {
+        return f32::NAN;
+    };
+    match rk4_step(t, &x, 1e-3, |_, s: &PlantState<6, f32>| plant.plant_rate(s, &output.torques)) {
+        Ok(next) => next.q[3],
+        Err(_) => f32::NAN,
     }
 }

@@ -9,13 +9,14 @@
 //! `M_θ⁻¹` follows from the Woodbury identity with a block-tridiagonal (2 × 2 blocks) capacitance
 //! matrix: one `O(N)` block-Thomas solve.
 
+use crate::real::Real;
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 /// A pair of link-space vectors as the columns of an `N × 2` matrix (x and y components, or
 /// sine and cosine parts): the layout of [`apply_v`], whose inputs are products of whole link
 /// vectors (`sin ∘ x`, `cos ∘ θ̇²`); [`LinkPairs`] is the link-by-link layout of `K` and `Kᵀ`.
 /// Both sweeps work on the two vectors at once.
-pub(crate) type Pair<const N: usize> = SMatrix<f64, N, 2>;
+pub(crate) type Pair<const N: usize, T = f64> = SMatrix<T, N, 2>;
 
 /// `1/pivot_k = (k + 1)/(k + 2)`: the inverse pivots of `L = tridiag(−1, 2, −1)`, a table built
 /// at compile time.
@@ -73,34 +74,35 @@ pub(crate) fn k_matrix<const N: usize>() -> SMatrix<f64, N, N> {
 
 /// `A x` (`N − 1` rows): `(A x)_k = x_k + x_{k+1}`.
 #[inline(always)]
-fn sum_adjacent<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<J> {
-    Pair::<J>::from_fn(|k, c| x[(k, c)] + x[(k + 1, c)])
+fn sum_adjacent<T: Real, const N: usize, const J: usize>(x: &Pair<N, T>) -> Pair<J, T> {
+    Pair::<J, T>::from_fn(|k, c| x[(k, c)] + x[(k + 1, c)])
 }
 
 /// `Aᵀ y` (`N` rows): `(Aᵀy)_i = y_{i−1} + y_i`.
 #[inline(always)]
-fn spread_sum<const N: usize, const J: usize>(y: &Pair<J>) -> Pair<N> {
-    Pair::<N>::from_fn(
-        |i, c| if i > 0 { y[(i - 1, c)] } else { 0.0 } + if i < J { y[(i, c)] } else { 0.0 },
+fn spread_sum<T: Real, const N: usize, const J: usize>(y: &Pair<J, T>) -> Pair<N, T> {
+    Pair::<N, T>::from_fn(
+        |i, c| if i > 0 { y[(i - 1, c)] } else { T::zero() } + if i < J { y[(i, c)] } else { T::zero() },
     )
 }
 
 /// `L⁻¹ y` for `L = tridiag(−1, 2, −1)`, by the Thomas algorithm with tabulated pivots.
 #[inline(always)]
-fn solve_laplacian<const J: usize>(y: &Pair<J>) -> Pair<J> {
+fn solve_laplacian<T: Real, const J: usize>(y: &Pair<J, T>) -> Pair<J, T> {
     let inverse = &LaplacianPivots::<J>::INVERSE;
     let mut x = *y;
     // Forward sweep: z_k = (y_k + z_{k−1}) / pivot_k.
     for k in 0..J {
         for c in 0..2 {
-            let previous = if k > 0 { x[(k - 1, c)] } else { 0.0 };
-            x[(k, c)] = (x[(k, c)] + previous) * inverse[k];
+            let previous = if k > 0 { x[(k - 1, c)] } else { T::zero() };
+            x[(k, c)] = (x[(k, c)] + previous) * T::of(inverse[k]);
         }
     }
     // Back substitution: x_k = z_k + x_{k+1} / pivot_k.
     for k in (0..J.saturating_sub(1)).rev() {
         for c in 0..2 {
-            x[(k, c)] += x[(k + 1, c)] * inverse[k];
+            let next = x[(k + 1, c)] * T::of(inverse[k]);
+            x[(k, c)] += next;
         }
     }
     x
@@ -108,8 +110,8 @@ fn solve_laplacian<const J: usize>(y: &Pair<J>) -> Pair<J> {
 
 /// `V x = Aᵀ L⁻¹ A x`, column by column.
 #[inline(always)]
-pub(crate) fn apply_v<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
-    spread_sum(&solve_laplacian(&sum_adjacent::<N, J>(x)))
+pub(crate) fn apply_v<T: Real, const N: usize, const J: usize>(x: &Pair<N, T>) -> Pair<N, T> {
+    spread_sum(&solve_laplacian(&sum_adjacent::<T, N, J>(x)))
 }
 
 /// Two link-space vectors stored link by link (`x[i]` holds link `i`'s two components): the
@@ -119,27 +121,27 @@ pub(crate) fn apply_v<const N: usize, const J: usize>(x: &Pair<N>) -> Pair<N> {
 /// the same order. `benches/callgrind.sh` counted forward dynamics at `N = 20` 6,848
 /// instructions before this layout and 6,425 with it (commit b3b704e and its parent); the
 /// Coriolis force's `V`, whose input and output are columns, counted more as pairs.
-pub(crate) type LinkPairs<const N: usize> = [Vector2<f64>; N];
+pub(crate) type LinkPairs<const N: usize, T = f64> = [Vector2<T>; N];
 
 /// `B₂ᵀ L⁻¹ B₁ x` on link pairs, for the bidiagonal `B₁` (`(B₁x)_k = first(x_k, x_{k+1})`) and
 /// `B₂ᵀ` (`(B₂ᵀz)_i = last(z_{i−1}, z_i)`, zero beyond the ends).
 #[inline(always)]
-fn sweep_pairs<const N: usize, const J: usize>(
-    x: &LinkPairs<N>,
-    first: impl Fn(Vector2<f64>, Vector2<f64>) -> Vector2<f64>,
-    last: impl Fn(Vector2<f64>, Vector2<f64>) -> Vector2<f64>,
-) -> LinkPairs<N> {
+fn sweep_pairs<T: Real, const N: usize, const J: usize>(
+    x: &LinkPairs<N, T>,
+    first: impl Fn(Vector2<T>, Vector2<T>) -> Vector2<T>,
+    last: impl Fn(Vector2<T>, Vector2<T>) -> Vector2<T>,
+) -> LinkPairs<N, T> {
     let inverse = &LaplacianPivots::<J>::INVERSE;
-    let mut z = [Vector2::<f64>::zeros(); J];
+    let mut z = [Vector2::<T>::zeros(); J];
     // B₁ x, and the forward sweep z_k = ((B₁x)_k + z_{k−1}) / pivot_k, z_{−1} = 0.
-    let mut previous = Vector2::<f64>::zeros();
+    let mut previous = Vector2::<T>::zeros();
     for k in 0..J {
-        previous = (first(x[k], x[k + 1]) + previous) * inverse[k];
+        previous = (first(x[k], x[k + 1]) + previous) * T::of(inverse[k]);
         z[k] = previous;
     }
     // Back substitution: z_k = z_k + z_{k+1} / pivot_k.
     for k in (0..J.saturating_sub(1)).rev() {
-        z[k] += z[k + 1] * inverse[k];
+        z[k] += z[k + 1] * T::of(inverse[k]);
     }
     core::array::from_fn(|i| {
         let before = if i > 0 { z[i - 1] } else { Vector2::zeros() };
@@ -150,26 +152,30 @@ fn sweep_pairs<const N: usize, const J: usize>(
 
 /// `K x = Aᵀ L⁻¹ D x` on link pairs.
 #[inline(always)]
-pub(crate) fn apply_k<const N: usize, const J: usize>(x: &LinkPairs<N>) -> LinkPairs<N> {
-    sweep_pairs::<N, J>(x, |a, b| a - b, |before, after| before + after)
+pub(crate) fn apply_k<T: Real, const N: usize, const J: usize>(
+    x: &LinkPairs<N, T>,
+) -> LinkPairs<N, T> {
+    sweep_pairs::<T, N, J>(x, |a, b| a - b, |before, after| before + after)
 }
 
 /// `Kᵀ x = Dᵀ L⁻¹ A x` on link pairs.
 #[inline(always)]
-pub(crate) fn apply_kt<const N: usize, const J: usize>(x: &LinkPairs<N>) -> LinkPairs<N> {
-    sweep_pairs::<N, J>(x, |a, b| a + b, |before, after| after - before)
+pub(crate) fn apply_kt<T: Real, const N: usize, const J: usize>(
+    x: &LinkPairs<N, T>,
+) -> LinkPairs<N, T> {
+    sweep_pairs::<T, N, J>(x, |a, b| a + b, |before, after| after - before)
 }
 
 /// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`.
 #[inline(always)]
-pub(crate) fn apply_link_inertia<const N: usize, const J: usize>(
-    inertia: f64,
-    ml2: f64,
-    sin: &SVector<f64, N>,
-    cos: &SVector<f64, N>,
-    x: &SVector<f64, N>,
-) -> SVector<f64, N> {
-    let v = apply_v::<N, J>(&Pair::<N>::from_columns(&[
+pub(crate) fn apply_link_inertia<T: Real, const N: usize, const J: usize>(
+    inertia: T,
+    ml2: T,
+    sin: &SVector<T, N>,
+    cos: &SVector<T, N>,
+    x: &SVector<T, N>,
+) -> SVector<T, N> {
+    let v = apply_v::<T, N, J>(&Pair::<N, T>::from_columns(&[
         sin.component_mul(x),
         cos.component_mul(x),
     ]));
@@ -184,13 +190,13 @@ pub(crate) fn apply_link_inertia<const N: usize, const J: usize>(
 /// Gaussian elimination without pivoting is stable. `None` if a pivot block is singular
 /// (non-finite input).
 #[inline(always)]
-fn solve_link_inertia_once<const N: usize, const J: usize>(
-    inertia: f64,
-    ml2: f64,
-    sin: &SVector<f64, N>,
-    cos: &SVector<f64, N>,
-    r: &SVector<f64, N>,
-) -> Option<SVector<f64, N>> {
+fn solve_link_inertia_once<T: Real, const N: usize, const J: usize>(
+    inertia: T,
+    ml2: T,
+    sin: &SVector<T, N>,
+    cos: &SVector<T, N>,
+    r: &SVector<T, N>,
+) -> Option<SVector<T, N>> {
     let ratio = inertia / ml2;
     let outer = |i: usize| {
         let (s, c) = (sin[i], cos[i]);
@@ -205,11 +211,12 @@ fn solve_link_inertia_once<const N: usize, const J: usize>(
     // Forward elimination: the inverse pivots P_k⁻¹, the reduced right-hand sides z_k and the
     // blocks B_k = (k, k+1) above the diagonal (symmetric, as is the matrix: block (k+1, k)
     // is B_k too). The first row needs no elimination; each E_i is formed once.
-    let mut pivots_inv = [Matrix2::<f64>::zeros(); J];
-    let mut z = [Vector2::<f64>::zeros(); J];
-    let mut couplings = [Matrix2::<f64>::zeros(); J];
+    let mut pivots_inv = [Matrix2::<T>::zeros(); J];
+    let mut z = [Vector2::<T>::zeros(); J];
+    let mut couplings = [Matrix2::<T>::zeros(); J];
     let mut e_next = outer(1);
-    pivots_inv[0] = (Matrix2::identity() * (2.0 * ratio) + outer(0) + e_next).try_inverse()?;
+    pivots_inv[0] =
+        (Matrix2::identity() * (T::of(2.0) * ratio) + outer(0) + e_next).try_inverse()?;
     z[0] = rhs_at(0);
     for k in 1..J {
         let e_k = e_next;
@@ -217,18 +224,19 @@ fn solve_link_inertia_once<const N: usize, const J: usize>(
         let coupling_prev = Matrix2::identity() * -ratio + e_k;
         couplings[k - 1] = coupling_prev;
         let factor = coupling_prev * pivots_inv[k - 1];
-        let pivot = Matrix2::identity() * (2.0 * ratio) + e_k + e_next - factor * coupling_prev;
+        let pivot =
+            Matrix2::identity() * (T::of(2.0) * ratio) + e_k + e_next - factor * coupling_prev;
         pivots_inv[k] = pivot.try_inverse()?;
         z[k] = rhs_at(k) - factor * z[k - 1];
     }
     // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}).
-    let mut y = [Vector2::<f64>::zeros(); J];
+    let mut y = [Vector2::<T>::zeros(); J];
     y[J - 1] = pivots_inv[J - 1] * z[J - 1];
     for k in (0..J - 1).rev() {
         y[k] = pivots_inv[k] * (z[k] - couplings[k] * y[k + 1]);
     }
     // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
-    Some(SVector::<f64, N>::from_fn(|i, _| {
+    Some(SVector::<T, N>::from_fn(|i, _| {
         let mut acc = Vector2::zeros();
         if i > 0 {
             acc += y[i - 1];
@@ -240,28 +248,25 @@ fn solve_link_inertia_once<const N: usize, const J: usize>(
     }))
 }
 
-/// `J/(m l²)` below which [`solve_link_inertia`] refines its solution.
-pub(crate) const REFINE_BELOW: f64 = 0.1;
-
 /// `M_θ⁻¹ r` in `O(N)` (see [`solve_link_inertia_once`]). The last step of the Woodbury solve
 /// divides by `J`, which is not backward stable when `J ≪ m l²` (a nearly straight chain of
 /// nearly point-like links makes `M_θ` ill-conditioned: the relative residual grows like
-/// `10⁻¹⁵ N/(J/(m l²))`, about `10⁻⁸` at `N = 20`, `J/(m l²) = 10⁻³`). Below [`REFINE_BELOW`]
+/// `10⁻¹⁵ N/(J/(m l²))`, about `10⁻⁸` at `N = 20`, `J/(m l²) = 10⁻³`). Below [`Real::REFINE_BELOW`]
 /// one step of iterative refinement brings the residual back to rounding level; uniform rods
 /// (`J/(m l²) = 1/3`) do not need it and pay nothing. `None` for non-finite input.
-pub(crate) fn solve_link_inertia<const N: usize, const J: usize>(
-    inertia: f64,
-    ml2: f64,
-    sin: &SVector<f64, N>,
-    cos: &SVector<f64, N>,
-    r: &SVector<f64, N>,
-) -> Option<SVector<f64, N>> {
-    let x = solve_link_inertia_once::<N, J>(inertia, ml2, sin, cos, r)?;
-    if inertia >= REFINE_BELOW * ml2 {
+pub(crate) fn solve_link_inertia<T: Real, const N: usize, const J: usize>(
+    inertia: T,
+    ml2: T,
+    sin: &SVector<T, N>,
+    cos: &SVector<T, N>,
+    r: &SVector<T, N>,
+) -> Option<SVector<T, N>> {
+    let x = solve_link_inertia_once::<T, N, J>(inertia, ml2, sin, cos, r)?;
+    if inertia >= T::of(T::REFINE_BELOW) * ml2 {
         return Some(x);
     }
-    let residual = r - apply_link_inertia::<N, J>(inertia, ml2, sin, cos, &x);
-    Some(x + solve_link_inertia_once::<N, J>(inertia, ml2, sin, cos, &residual)?)
+    let residual = r - apply_link_inertia::<T, N, J>(inertia, ml2, sin, cos, &x);
+    Some(x + solve_link_inertia_once::<T, N, J>(inertia, ml2, sin, cos, &residual)?)
 }
 
 #[cfg(test)]
@@ -284,11 +289,11 @@ mod tests {
         assert!((k_matrix::<N>() - k).amax() < 1e-12);
         // And the O(N) operators apply the same matrices.
         let x = Pair::<N>::from_fn(|i, c| (1.0 + i as f64 * 0.7 + c as f64).sin());
-        assert!((apply_v::<N, J>(&x) - v * x).amax() < 1e-12);
+        assert!((apply_v::<f64, N, J>(&x) - v * x).amax() < 1e-12);
         let pairs: LinkPairs<N> = core::array::from_fn(|i| x.row(i).transpose());
         let columns = |applied: LinkPairs<N>| Pair::<N>::from_fn(|i, c| applied[i][c]);
-        assert!((columns(apply_k::<N, J>(&pairs)) - k * x).amax() < 1e-12);
-        assert!((columns(apply_kt::<N, J>(&pairs)) - k.transpose() * x).amax() < 1e-12);
+        assert!((columns(apply_k::<f64, N, J>(&pairs)) - k * x).amax() < 1e-12);
+        assert!((columns(apply_kt::<f64, N, J>(&pairs)) - k.transpose() * x).amax() < 1e-12);
     }
 
     #[test]

@@ -13,6 +13,7 @@
 
 use crate::error::SnakeError;
 use crate::params::{Friction, check_non_negative, check_positive};
+use crate::real::Real;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -134,71 +135,74 @@ impl Ground {
     }
 
     /// The per-link law for links of mass `link_mass` (kg): the coefficients as the force
-    /// evaluation uses them.
-    pub(crate) fn link_law(&self, link_mass: f64) -> LinkLaw {
-        let weight = link_mass * self.gravity;
+    /// evaluation uses them, in the model's scalar.
+    pub(crate) fn link_law<T: Real>(&self, link_mass: T) -> LinkLaw<T> {
+        let weight = link_mass * T::of(self.gravity);
+        let coulomb = |forward: f64, backward: f64, normal: f64, smoothing: f64| {
+            LinkLaw::Coulomb(CoulombLaw {
+                forward: weight * T::of(forward),
+                backward: weight * T::of(backward),
+                normal: weight * T::of(normal),
+                inverse_smoothing: T::one() / T::of(smoothing),
+            })
+        };
         match self.law {
-            GroundLaw::Viscous(f) => LinkLaw::Viscous { ct: f.ct, cn: f.cn },
-            GroundLaw::Coulomb(c) => LinkLaw::Coulomb(CoulombLaw {
-                forward: weight * c.mu_t,
-                backward: weight * c.mu_t,
-                normal: weight * c.mu_n,
-                inverse_smoothing: 1.0 / c.smoothing,
-            }),
-            GroundLaw::Directional(d) => LinkLaw::Coulomb(CoulombLaw {
-                forward: weight * d.mu_forward,
-                backward: weight * d.mu_backward,
-                normal: weight * d.mu_normal,
-                inverse_smoothing: 1.0 / d.smoothing,
-            }),
+            GroundLaw::Viscous(f) => LinkLaw::Viscous {
+                ct: T::of(f.ct),
+                cn: T::of(f.cn),
+            },
+            GroundLaw::Coulomb(c) => coulomb(c.mu_t, c.mu_t, c.mu_n, c.smoothing),
+            GroundLaw::Directional(d) => {
+                coulomb(d.mu_forward, d.mu_backward, d.mu_normal, d.smoothing)
+            }
         }
     }
 }
 
 /// A ground law with its coefficients in force units, as the dynamics evaluates it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum LinkLaw {
+pub(crate) enum LinkLaw<T> {
     /// `f = −(c_t v_t, c_n v_n)`, N s/m.
-    Viscous { ct: f64, cn: f64 },
+    Viscous { ct: T, cn: T },
     /// Both Coulomb laws.
-    Coulomb(CoulombLaw),
+    Coulomb(CoulombLaw<T>),
 }
 
 /// `f = −(F_t tanh(v_t/ε), F_n tanh(v_n/ε))` with `F_t = forward` (N) for `v_t >= 0` and
 /// `backward` otherwise, `F_n = normal`; `inverse_smoothing = 1/ε`, s/m.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct CoulombLaw {
-    forward: f64,
-    backward: f64,
-    normal: f64,
-    inverse_smoothing: f64,
+pub(crate) struct CoulombLaw<T> {
+    forward: T,
+    backward: T,
+    normal: T,
+    inverse_smoothing: T,
 }
 
-impl CoulombLaw {
+impl<T: Real> CoulombLaw<T> {
     /// The friction force `(f_t, f_n)` (N, link frame) on a link whose centre of mass moves at
     /// `(v_t, v_n)` (m/s, link frame).
     #[inline]
-    pub(crate) fn force(&self, v_t: f64, v_n: f64) -> (f64, f64) {
-        let tangential = if v_t >= 0.0 {
+    pub(crate) fn force(&self, v_t: T, v_n: T) -> (T, T) {
+        let tangential = if v_t >= T::zero() {
             self.forward
         } else {
             self.backward
         };
         (
-            -tangential * libm::tanh(v_t * self.inverse_smoothing),
-            -self.normal * libm::tanh(v_n * self.inverse_smoothing),
+            -tangential * Real::tanh(v_t * self.inverse_smoothing),
+            -self.normal * Real::tanh(v_n * self.inverse_smoothing),
         )
     }
 }
 
-impl LinkLaw {
+impl<T: Real> LinkLaw<T> {
     /// `(∂f_t/∂v_t, ∂f_n/∂v_n)` at rest, negated (N s/m): `(c_t, c_n)` for the viscous law,
     /// `(F/ε)` for the Coulomb ones (the mean of the forward and backward slopes).
-    pub(crate) fn slope_at_rest(&self) -> (f64, f64) {
+    pub(crate) fn slope_at_rest(&self) -> (T, T) {
         match *self {
             Self::Viscous { ct, cn } => (ct, cn),
             Self::Coulomb(c) => (
-                0.5 * (c.forward + c.backward) * c.inverse_smoothing,
+                T::of(0.5) * (c.forward + c.backward) * c.inverse_smoothing,
                 c.normal * c.inverse_smoothing,
             ),
         }

@@ -1,43 +1,49 @@
-//! Fixed-step ODE integration over any state made of `f64` components, without allocation.
+//! ODE integration (RK4, adaptive Dormand–Prince) over any state made of real components
+//! (`f64` by default, any [`Real`]), without allocation.
 
 use crate::error::SnakeError;
+use crate::real::Real;
 use nalgebra::SVector;
 
-/// A state an integrator can advance: a fixed collection of `f64` components that can be
-/// combined componentwise. Rates (time derivatives) use the same type.
-pub trait OdeState: Copy {
+/// A state an integrator can advance: a fixed collection of components of the scalar `T`
+/// (`f64` unless said) that can be combined componentwise. Rates (time derivatives) use the
+/// same type; time and step sizes are `T` too.
+pub trait OdeState<T: Real = f64>: Copy {
     /// Componentwise `f(self_i, other_i)`.
-    fn zip_map(&self, other: &Self, f: impl FnMut(f64, f64) -> f64) -> Self;
+    fn zip_map(&self, other: &Self, f: impl FnMut(T, T) -> T) -> Self;
     /// Folds `f` over the components, in a fixed order.
-    fn fold(&self, init: f64, f: impl FnMut(f64, f64) -> f64) -> f64;
+    fn fold(&self, init: T, f: impl FnMut(T, T) -> T) -> T;
 
     /// `self + h · rate`.
-    fn add_scaled(&self, rate: &Self, h: f64) -> Self {
+    fn add_scaled(&self, rate: &Self, h: T) -> Self {
         self.zip_map(rate, |x, r| x + h * r)
     }
     /// `true` when no component is NaN or infinite.
     fn is_finite(&self) -> bool {
-        self.fold(1.0, |acc, x| if x.is_finite() { acc } else { 0.0 }) == 1.0
+        self.fold(
+            T::one(),
+            |acc, x| if x.is_finite() { acc } else { T::zero() },
+        ) == T::one()
     }
 }
 
 /// The mechanical state `(q, q̇)` of the robot, each of length `N + 2`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantState<const D: usize> {
+pub struct PlantState<const D: usize, T = f64> {
     /// Generalised coordinates `q = [φ; θ_N; p]`, rad and m.
-    pub q: SVector<f64, D>,
+    pub q: SVector<T, D>,
     /// Generalised velocities `q̇`, rad/s and m/s.
-    pub qd: SVector<f64, D>,
+    pub qd: SVector<T, D>,
 }
 
-impl<const D: usize> OdeState for PlantState<D> {
-    fn zip_map(&self, other: &Self, mut f: impl FnMut(f64, f64) -> f64) -> Self {
+impl<T: Real, const D: usize> OdeState<T> for PlantState<D, T> {
+    fn zip_map(&self, other: &Self, mut f: impl FnMut(T, T) -> T) -> Self {
         Self {
             q: self.q.zip_map(&other.q, &mut f),
             qd: self.qd.zip_map(&other.qd, &mut f),
         }
     }
-    fn fold(&self, init: f64, mut f: impl FnMut(f64, f64) -> f64) -> f64 {
+    fn fold(&self, init: T, mut f: impl FnMut(T, T) -> T) -> T {
         let acc = self.q.iter().fold(init, |a, &x| f(a, x));
         self.qd.iter().fold(acc, |a, &x| f(a, x))
     }
@@ -45,30 +51,32 @@ impl<const D: usize> OdeState for PlantState<D> {
 
 /// One classical Runge–Kutta (RK4) step of size `h` from `(t, x)` for `ẋ = rhs(t, x)`.
 /// Errors from `rhs` (e.g. a failed factorisation) are passed through.
-pub fn rk4_step<S: OdeState>(
-    t: f64,
+pub fn rk4_step<T: Real, S: OdeState<T>>(
+    t: T,
     x: &S,
-    h: f64,
-    mut rhs: impl FnMut(f64, &S) -> Result<S, SnakeError>,
+    h: T,
+    mut rhs: impl FnMut(T, &S) -> Result<S, SnakeError>,
 ) -> Result<S, SnakeError> {
+    let half = T::of(0.5) * h;
     let k1 = rhs(t, x)?;
-    let k2 = rhs(t + 0.5 * h, &x.add_scaled(&k1, 0.5 * h))?;
-    let k3 = rhs(t + 0.5 * h, &x.add_scaled(&k2, 0.5 * h))?;
+    let k2 = rhs(t + half, &x.add_scaled(&k1, half))?;
+    let k3 = rhs(t + half, &x.add_scaled(&k2, half))?;
     let k4 = rhs(t + h, &x.add_scaled(&k3, h))?;
-    Ok(x.add_scaled(&k1, h / 6.0)
-        .add_scaled(&k2, h / 3.0)
-        .add_scaled(&k3, h / 3.0)
-        .add_scaled(&k4, h / 6.0))
+    let (sixth, third) = (h / T::of(6.0), h / T::of(3.0));
+    Ok(x.add_scaled(&k1, sixth)
+        .add_scaled(&k2, third)
+        .add_scaled(&k3, third)
+        .add_scaled(&k4, sixth))
 }
 
-impl<const N: usize, const J: usize, const D: usize> crate::model::Snake<N, J, D> {
+impl<T: Real, const N: usize, const J: usize, const D: usize> crate::model::Snake<N, J, D, T> {
     /// The plant's right-hand side `(q̇, q̈)` at state `x` under joint torques `ψ` (length
     /// `N − 1`), for the integrators.
     pub fn plant_rate(
         &self,
-        x: &PlantState<D>,
-        torques: &SVector<f64, J>,
-    ) -> Result<PlantState<D>, SnakeError> {
+        x: &PlantState<D, T>,
+        torques: &SVector<T, J>,
+    ) -> Result<PlantState<D, T>, SnakeError> {
         Ok(PlantState {
             q: x.qd,
             qd: self.forward_dynamics(&x.q, &x.qd, torques)?,
@@ -88,13 +96,13 @@ pub struct Tolerances {
 /// One Dormand–Prince 5(4) step of size `h` (Dormand & Prince 1980; the tableau of Hairer,
 /// Nørsett & Wanner, *Solving ODEs I*, Table 5.2). Returns the fifth-order solution and the
 /// scaled RMS error estimate (`<= 1` means the step meets `tol`).
-pub fn dormand_prince_step<S: OdeState>(
-    t: f64,
+pub fn dormand_prince_step<T: Real, S: OdeState<T>>(
+    t: T,
     x: &S,
-    h: f64,
+    h: T,
     tol: Tolerances,
-    mut rhs: impl FnMut(f64, &S) -> Result<S, SnakeError>,
-) -> Result<(S, f64), SnakeError> {
+    mut rhs: impl FnMut(T, &S) -> Result<S, SnakeError>,
+) -> Result<(S, T), SnakeError> {
     const C: [f64; 6] = [1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
     const A2: [f64; 1] = [1.0 / 5.0];
     const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
@@ -133,49 +141,47 @@ pub fn dormand_prince_step<S: OdeState>(
     let combine = |k: &[S], a: &[f64]| {
         k.iter()
             .zip(a)
-            .fold(*x, |acc, (ki, ai)| acc.add_scaled(ki, h * ai))
+            .fold(*x, |acc, (ki, &ai)| acc.add_scaled(ki, h * T::of(ai)))
     };
     let k1 = rhs(t, x)?;
-    let k2 = rhs(t + C[0] * h, &combine(&[k1], &A2))?;
-    let k3 = rhs(t + C[1] * h, &combine(&[k1, k2], &A3))?;
-    let k4 = rhs(t + C[2] * h, &combine(&[k1, k2, k3], &A4))?;
-    let k5 = rhs(t + C[3] * h, &combine(&[k1, k2, k3, k4], &A5))?;
-    let k6 = rhs(t + C[4] * h, &combine(&[k1, k2, k3, k4, k5], &A6))?;
+    let at = |c: f64| t + T::of(c) * h;
+    let k2 = rhs(at(C[0]), &combine(&[k1], &A2))?;
+    let k3 = rhs(at(C[1]), &combine(&[k1, k2], &A3))?;
+    let k4 = rhs(at(C[2]), &combine(&[k1, k2, k3], &A4))?;
+    let k5 = rhs(at(C[3]), &combine(&[k1, k2, k3, k4], &A5))?;
+    let k6 = rhs(at(C[4]), &combine(&[k1, k2, k3, k4, k5], &A6))?;
     let next = combine(&[k1, k2, k3, k4, k5, k6], &B);
-    let k7 = rhs(t + C[5] * h, &next)?;
+    let k7 = rhs(at(C[5]), &next)?;
     let stages = [k1, k2, k3, k4, k5, k6, k7];
-    let zero = x.zip_map(x, |_, _| 0.0);
+    let zero = x.zip_map(x, |_, _| T::zero());
     let error = stages
         .iter()
         .zip(E)
-        .fold(zero, |acc, (k, e)| acc.add_scaled(k, h * e));
-    let scale = x.zip_map(&next, |a, b| {
-        tol.atol + tol.rtol * libm::fmax(libm::fabs(a), libm::fabs(b))
-    });
+        .fold(zero, |acc, (k, e)| acc.add_scaled(k, h * T::of(e)));
+    let (atol, rtol) = (T::of(tol.atol), T::of(tol.rtol));
+    let scale = x.zip_map(&next, |a, b| atol + rtol * a.abs().max(b.abs()));
     let ratio = error.zip_map(&scale, |e, s| (e / s) * (e / s));
-    let count = x.fold(0.0, |n, _| n + 1.0);
-    Ok((next, libm::sqrt(ratio.fold(0.0, |acc, r| acc + r) / count)))
+    let count = x.fold(T::zero(), |n, _| n + T::one());
+    Ok((
+        next,
+        (ratio.fold(T::zero(), |acc, r| acc + r) / count).sqrt(),
+    ))
 }
 
 /// Dormand–Prince 5(4) with step-size control (safety factor 0.9, growth in `[0.2, 5]`): the
 /// state of the step size between calls, and the rule that changes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveStepper {
+pub struct AdaptiveStepper<T = f64> {
     tolerances: Tolerances,
-    min_step: f64,
-    max_step: f64,
-    step: f64,
+    min_step: T,
+    max_step: T,
+    step: T,
 }
 
-impl AdaptiveStepper {
+impl<T: Real> AdaptiveStepper<T> {
     /// A stepper that tries `first_step` first and keeps its steps in `[min_step, max_step]`
     /// (s); all three `> 0` (validated by the caller's configuration).
-    pub const fn new(
-        tolerances: Tolerances,
-        min_step: f64,
-        max_step: f64,
-        first_step: f64,
-    ) -> Self {
+    pub const fn new(tolerances: Tolerances, min_step: T, max_step: T, first_step: T) -> Self {
         Self {
             tolerances,
             min_step,
@@ -187,23 +193,24 @@ impl AdaptiveStepper {
     /// One attempted step from `(t, x)` that does not pass `until` (s). Returns the new state
     /// and time if the step met the tolerances, `None` if it was rejected (the next attempt is
     /// shorter), and [`SnakeError::Diverged`] when the step size falls below `min_step`.
-    pub fn step<S: OdeState>(
+    pub fn step<S: OdeState<T>>(
         &mut self,
-        t: f64,
+        t: T,
         x: &S,
-        until: f64,
-        rhs: impl FnMut(f64, &S) -> Result<S, SnakeError>,
-    ) -> Result<Option<(S, f64)>, SnakeError> {
+        until: T,
+        rhs: impl FnMut(T, &S) -> Result<S, SnakeError>,
+    ) -> Result<Option<(S, T)>, SnakeError> {
         let remaining = until - t;
         let h = self.step.min(remaining);
         let (candidate, error) = dormand_prince_step(t, x, h, self.tolerances, rhs)?;
-        let accepted = error <= 1.0 && candidate.is_finite();
-        let factor = if error.is_finite() && error > 0.0 {
-            (0.9 * libm::pow(error, -0.2)).clamp(0.2, 5.0)
-        } else if error == 0.0 {
-            5.0
+        let accepted = error <= T::one() && candidate.is_finite();
+        let (shrink, grow) = (T::of(0.2), T::of(5.0));
+        let factor = if error.is_finite() && error > T::zero() {
+            (T::of(0.9) * Real::pow(error, T::of(-0.2))).clamp(shrink, grow)
+        } else if error == T::zero() {
+            grow
         } else {
-            0.2
+            shrink
         };
         // A step clipped to reach an event does not shrink the steps that follow it.
         let base = if accepted && h >= remaining {
@@ -215,9 +222,9 @@ impl AdaptiveStepper {
         let reached = if h >= remaining { until } else { t + h };
         if self.step < self.min_step {
             return Err(SnakeError::Diverged {
-                time: if accepted { reached } else { t },
+                time: if accepted { reached } else { t }.to_f64(),
                 quantity: "adaptive step size (below simulation.integrator.dormand_prince.min_step)",
-                value: self.step,
+                value: self.step.to_f64(),
             });
         }
         Ok(accepted.then_some((candidate, reached)))

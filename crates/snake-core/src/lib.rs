@@ -51,6 +51,8 @@ extern crate std;
 
 mod chain;
 pub mod control;
+#[cfg(feature = "autodiff")]
+pub mod derivatives;
 pub mod environment;
 pub mod error;
 pub mod ground;
@@ -58,6 +60,7 @@ pub mod integrate;
 pub mod model;
 pub mod params;
 pub mod pfl;
+pub mod real;
 pub mod scenario;
 #[cfg(feature = "schemars")]
 mod schema;
@@ -71,6 +74,8 @@ pub use control::{
     Guidance, HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame,
     PathProgress, Switching, Waypoints,
 };
+#[cfg(feature = "autodiff")]
+pub use derivatives::{ControlJacobians, Dual64, DynamicsJacobians};
 pub use environment::{
     ActionMode, Environment, EnvironmentConfig, EnvironmentState, Observation, RewardTerms,
     RewardWeights, Termination, Transition,
@@ -83,6 +88,7 @@ pub use integrate::{
 pub use model::Snake;
 pub use params::{Friction, RobotParams};
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
+pub use real::Real;
 pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,

@@ -14,62 +14,62 @@
 
 use crate::chain::apply_link_inertia;
 use crate::model::{LinkMotion, LinkState, Snake};
+use crate::real::Real;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// The blocks of the mass matrix in the actuated/unactuated split (eq. (22)).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassMatrixBlocks<const J: usize> {
+pub struct MassMatrixBlocks<const J: usize, T = f64> {
     /// `G_aa`, `(N − 1) × (N − 1)`.
-    pub g_aa: SMatrix<f64, J, J>,
+    pub g_aa: SMatrix<T, J, J>,
     /// `G_au`, `(N − 1) × 3`.
-    pub g_au: SMatrix<f64, J, 3>,
+    pub g_au: SMatrix<T, J, 3>,
     /// `G_ua = G_auᵀ`, `3 × (N − 1)`.
-    pub g_ua: SMatrix<f64, 3, J>,
+    pub g_ua: SMatrix<T, 3, J>,
     /// `G_uu`, `3 × 3`.
-    pub g_uu: Matrix3<f64>,
+    pub g_uu: Matrix3<T>,
 }
 
 /// The partially linearised model at one state (eq. (26)–(31)), for the friction of the model
 /// it was computed from (the controller's nominal model: the hats of the paper).
 #[derive(Debug, Clone, Copy)]
-pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usize> {
-    model: &'a Snake<N, J, D>,
-    q: SVector<f64, D>,
-    links: LinkState<N>,
+pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usize, T = f64> {
+    model: &'a Snake<N, J, D, T>,
+    q: SVector<T, D>,
+    links: LinkState<N, T>,
     /// `u = M_θ 1`.
-    rotation_inertia: SVector<f64, N>,
+    rotation_inertia: SVector<T, N>,
     /// `c_θ + F_θ`: the link-space bias force.
-    link_bias: SVector<f64, N>,
+    link_bias: SVector<T, N>,
     /// The drift `f = −G_uu⁻¹ ĥ_u = [f_θN, f_x, f_y]` (eq. (28)), rad/s², m/s², m/s².
-    pub f: Vector3<f64>,
+    pub f: Vector3<T>,
     /// `β`, the `θ_N` row of `g = −G_uu⁻¹ G_ua` (eq. (28); the other rows are zero), length
     /// `N − 1`: the head's angular acceleration per unit joint acceleration.
-    pub beta: SVector<f64, J>,
+    pub beta: SVector<T, J>,
 }
 
-impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N, J, D> {
+impl<T: Real, const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N, J, D, T> {
     /// Joint torques `ψ = M̄ ϑ + ĥ_a − G_au G_uu⁻¹ ĥ_u` (eq. (26)), N m, for the commanded joint
     /// accelerations `ϑ` (rad/s², length `N − 1`); `O(N)`.
     #[inline(always)]
-    pub fn joint_torques(&self, joint_acceleration_command: &SVector<f64, J>) -> SVector<f64, J> {
+    pub fn joint_torques(&self, joint_acceleration_command: &SVector<T, J>) -> SVector<T, J> {
         let theta_ddot_head = self.f[0] + self.beta.dot(joint_acceleration_command);
         // θ̈ = θ̈_N 1 + σ with σ_i = Σ_{k>=i} ϑ_k.
-        let mut sigma = SVector::<f64, N>::zeros();
+        let mut sigma = SVector::<T, N>::zeros();
         for i in (0..J).rev() {
             sigma[i] = sigma[i + 1] + joint_acceleration_command[i];
         }
-        let p = self.model.params();
         let link_torques = self.rotation_inertia * theta_ddot_head
-            + apply_link_inertia::<N, J>(
-                p.link_inertia,
+            + apply_link_inertia::<T, N, J>(
+                self.model.link_inertia(),
                 self.model.ml2(),
                 &self.links.sin,
                 &self.links.cos,
                 &sigma,
             )
             + self.link_bias;
-        let mut torques = SVector::<f64, J>::zeros();
-        let mut running = 0.0;
+        let mut torques = SVector::<T, J>::zeros();
+        let mut running = T::zero();
         for i in 0..J {
             running += link_torques[i];
             torques[i] = running;
@@ -81,28 +81,33 @@ impl<const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N,
     /// model, `[θ̈_N, p̈_x, p̈_y]`.
     pub fn unactuated_acceleration(
         &self,
-        joint_acceleration_command: &SVector<f64, J>,
-    ) -> Vector3<f64> {
-        self.f + Vector3::new(self.beta.dot(joint_acceleration_command), 0.0, 0.0)
+        joint_acceleration_command: &SVector<T, J>,
+    ) -> Vector3<T> {
+        self.f
+            + Vector3::new(
+                self.beta.dot(joint_acceleration_command),
+                T::zero(),
+                T::zero(),
+            )
     }
 
     /// `ĥ_a − G_au G_uu⁻¹ ĥ_u`, N m: the torques at `ϑ = 0`.
-    pub fn torque_offset(&self) -> SVector<f64, J> {
+    pub fn torque_offset(&self) -> SVector<T, J> {
         self.joint_torques(&SVector::zeros())
     }
 
     /// `M̄ = G_aa − G_au G_uu⁻¹ G_ua` (Schur complement, positive definite), `(N − 1) × (N − 1)`.
     /// Built from the mass matrix, `O(N²)`: for analysis; the torque law does not need it.
-    pub fn m_bar(&self) -> SMatrix<f64, J, J> {
+    pub fn m_bar(&self) -> SMatrix<T, J, J> {
         let g = self.model.mass_matrix(&self.q);
         let coupling = g.fixed_view::<J, 1>(0, J).into_owned();
         g.fixed_view::<J, J>(0, 0) - coupling * coupling.transpose() / g[(J, J)]
     }
 }
 
-impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
+impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// The mass matrix split into the blocks of eq. (22).
-    pub fn mass_matrix_blocks(&self, q: &SVector<f64, D>) -> MassMatrixBlocks<J> {
+    pub fn mass_matrix_blocks(&self, q: &SVector<T, D>) -> MassMatrixBlocks<J, T> {
         let g = self.mass_matrix(q);
         MassMatrixBlocks {
             g_aa: g.fixed_view::<J, J>(0, 0).into_owned(),
@@ -114,7 +119,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
 
     /// `β = −G_{θN,a} / G_{θN,θN}` (the non-zero row of `g`, eq. (27)), length `N − 1`, in `O(N)`.
     /// The paper assumes `β_i < 0` everywhere (A.II); see the crate docs for where that holds.
-    pub fn beta(&self, q: &SVector<f64, D>) -> SVector<f64, J> {
+    pub fn beta(&self, q: &SVector<T, D>) -> SVector<T, J> {
         let links = self.link_state(q, &SVector::zeros());
         beta_from(&self.rotation_inertia(&links))
     }
@@ -123,9 +128,9 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// `O(N)`.
     pub fn partial_linearization(
         &self,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-    ) -> PartialLinearization<'_, N, J, D> {
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> PartialLinearization<'_, N, J, D, T> {
         self.partial_linearization_with(&self.link_motion(q, qd), q)
     }
 
@@ -134,9 +139,9 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     #[inline(always)]
     pub(crate) fn partial_linearization_with(
         &self,
-        motion: &LinkMotion<N>,
-        q: &SVector<f64, D>,
-    ) -> PartialLinearization<'_, N, J, D> {
+        motion: &LinkMotion<N, T>,
+        q: &SVector<T, D>,
+    ) -> PartialLinearization<'_, N, J, D, T> {
         let rotation_inertia = self.rotation_inertia(&motion.links);
         let (dissipation, planar) = self.link_dissipation(motion);
         let link_bias = motion.coriolis + dissipation;
@@ -156,24 +161,24 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// `u = M_θ 1`.
-    fn rotation_inertia(&self, links: &LinkState<N>) -> SVector<f64, N> {
-        apply_link_inertia::<N, J>(
-            self.params().link_inertia,
+    fn rotation_inertia(&self, links: &LinkState<N, T>) -> SVector<T, N> {
+        apply_link_inertia::<T, N, J>(
+            self.link_inertia(),
             self.ml2(),
             &links.sin,
             &links.cos,
-            &SVector::repeat(1.0),
+            &SVector::repeat(T::one()),
         )
     }
 }
 
 /// `β_k = −Σ_{i<=k} u_i / Σ_i u_i`.
-fn beta_from<const N: usize, const J: usize>(
-    rotation_inertia: &SVector<f64, N>,
-) -> SVector<f64, J> {
+fn beta_from<T: Real, const N: usize, const J: usize>(
+    rotation_inertia: &SVector<T, N>,
+) -> SVector<T, J> {
     let total = rotation_inertia.sum();
-    let mut beta = SVector::<f64, J>::zeros();
-    let mut running = 0.0;
+    let mut beta = SVector::<T, J>::zeros();
+    let mut running = T::zero();
     for k in 0..J {
         running += rotation_inertia[k];
         beta[k] = -running / total;

@@ -10,6 +10,7 @@ use super::switching::Switching;
 use crate::error::SnakeError;
 use crate::model::{LinkMotion, Snake, ensure_finite};
 use crate::params::{Friction, RobotParams, check_each, check_non_negative, check_positive};
+use crate::real::Real;
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -195,19 +196,31 @@ impl<const J: usize> ControllerConfig<J> {
     derive(Serialize, Deserialize),
     serde(default, deny_unknown_fields)
 )]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct Compensator {
+#[cfg_attr(
+    feature = "schemars",
+    derive(schemars::JsonSchema),
+    schemars(rename = "Compensator", bound = "T: schemars::JsonSchema + Default")
+)]
+pub struct Compensator<T = f64> {
     /// `φ_o`, rad, finite. Default 0.
-    pub phi_o: f64,
+    pub phi_o: T,
     /// `φ̇_o`, rad/s, finite. Default 0.
-    pub phi_o_dot: f64,
+    pub phi_o_dot: T,
 }
 
-impl Compensator {
+impl<T: Real> Compensator<T> {
+    /// The same compensator state in the scalar `U` (through `f64`).
+    pub fn cast<U: Real>(&self) -> Compensator<U> {
+        Compensator {
+            phi_o: U::of(self.phi_o.to_f64()),
+            phi_o_dot: U::of(self.phi_o_dot.to_f64()),
+        }
+    }
+
     /// The compensator after `dt` seconds of constant `φ̈_o` (exact zero-order-hold integration).
-    pub fn advanced(&self, phi_o_ddot: f64, dt: f64) -> Self {
+    pub fn advanced(&self, phi_o_ddot: T, dt: T) -> Self {
         Self {
-            phi_o: self.phi_o + dt * self.phi_o_dot + 0.5 * dt * dt * phi_o_ddot,
+            phi_o: self.phi_o + dt * self.phi_o_dot + T::of(0.5) * dt * dt * phi_o_ddot,
             phi_o_dot: self.phi_o_dot + dt * phi_o_ddot,
         }
     }
@@ -216,81 +229,93 @@ impl Compensator {
 /// Everything the controller remembers between evaluations: the compensator, the integral LOS
 /// state and the tracked projection on the path.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ControllerState {
+pub struct ControllerState<T = f64> {
     /// The compensator `(φ_o, φ̇_o)`.
-    pub compensator: Compensator,
+    pub compensator: Compensator<T>,
     /// The integral LOS state `e_int`, s (stays 0 without `controller.guidance.integral_gain`).
-    pub los_integral: f64,
+    pub los_integral: T,
     /// Where the projection on the path was; `None` (a new or reset controller): the next
     /// evaluation searches the whole path for the nearest point, and tracks from there on.
-    pub progress: Option<PathProgress>,
+    pub progress: Option<PathProgress<T>>,
 }
 
-impl From<Compensator> for ControllerState {
+impl<T: Real> From<Compensator<T>> for ControllerState<T> {
     /// A new controller's state with this compensator: no integral, no projection yet.
-    fn from(compensator: Compensator) -> Self {
+    fn from(compensator: Compensator<T>) -> Self {
         Self {
             compensator,
-            ..Self::default()
+            los_integral: T::zero(),
+            progress: None,
         }
     }
 }
 
-impl ControllerState {
+impl<T: Real> ControllerState<T> {
+    /// The same state in the scalar `U` (through `f64`).
+    pub fn cast<U: Real>(&self) -> ControllerState<U> {
+        ControllerState {
+            compensator: self.compensator.cast(),
+            los_integral: U::of(self.los_integral.to_f64()),
+            progress: self.progress.map(|p| p.cast()),
+        }
+    }
+
     /// `Ok` if every number is finite; the error names the part (`compensator`,
     /// `los_integral`, `progress`).
     pub fn check_finite(&self) -> Result<(), SnakeError> {
         let c = &self.compensator;
         ensure_finite("compensator", &[c.phi_o, c.phi_o_dot])?;
         ensure_finite("los_integral", &[self.los_integral])?;
-        let p = self.progress.unwrap_or_default();
-        ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])
+        match &self.progress {
+            Some(p) => ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track]),
+            None => Ok(()),
+        }
     }
 }
 
 /// One evaluation of the control law: the torques and everything a user plots.
 /// Vectors have length `N − 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControlOutput<const J: usize> {
+pub struct ControlOutput<const J: usize, T = f64> {
     /// Joint torques `ψ` (eq. (26)), after the optional limit, N m.
-    pub torques: SVector<f64, J>,
+    pub torques: SVector<T, J>,
     /// `true` when `torque_limit` clipped at least one of the torques.
     pub torque_limited: bool,
     /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s² (zero for the PD law, which
     /// commands torques directly).
-    pub joint_acceleration_command: SVector<f64, J>,
+    pub joint_acceleration_command: SVector<T, J>,
     /// The gait at this time.
-    pub gait: GaitReference<J>,
+    pub gait: GaitReference<J, T>,
     /// Joint references `φ_ref = S + φ_o` (eq. (50)), rad.
-    pub joint_reference: SVector<f64, J>,
+    pub joint_reference: SVector<T, J>,
     /// Joint errors `Φ = φ_ref − φ` (eq. (39)), rad.
-    pub joint_error: SVector<f64, J>,
+    pub joint_error: SVector<T, J>,
     /// `Φ̇`, rad/s.
-    pub joint_error_rate: SVector<f64, J>,
+    pub joint_error_rate: SVector<T, J>,
     /// Joint sliding variables `s = Φ̇ + KΦ` (eq. (40)), rad/s.
-    pub joint_surface: SVector<f64, J>,
+    pub joint_surface: SVector<T, J>,
     /// The LOS heading reference `θ_ref` with derivatives and the path frame.
-    pub heading: HeadingReference,
+    pub heading: HeadingReference<T>,
     /// Head-angle error `θ̃ = θ_ref − θ_N`, wrapped to `[−π, π)`, rad.
-    pub head_error: f64,
+    pub head_error: T,
     /// `θ̃̇`, rad/s.
-    pub head_error_rate: f64,
+    pub head_error_rate: T,
     /// Head sliding variable `s_θ = θ̃̇ + Λθ̃` (eq. (52)), rad/s.
-    pub head_surface: f64,
+    pub head_surface: T,
     /// The joint offset `(φ_o, φ̇_o)` this output was computed with: the compensator's state,
     /// or the PD law's heading offset.
-    pub compensator: Compensator,
+    pub compensator: Compensator<T>,
     /// The integral LOS state `e_int` this output was computed with, s.
-    pub los_integral: f64,
+    pub los_integral: T,
     /// The compensator input `φ̈_o` (eq. (57)), rad/s² (0 for the PD law, which has none).
-    pub phi_o_ddot: f64,
+    pub phi_o_ddot: T,
     /// `Σβ_i` of the nominal model, the divisor of eq. (57).
-    pub beta_sum: f64,
+    pub beta_sum: T,
 }
 
-impl<const J: usize> ControlOutput<J> {
+impl<T: Real, const J: usize> ControlOutput<J, T> {
     /// What the closed loop integrates of this output.
-    pub(crate) fn action(&self) -> ControlAction<J> {
+    pub(crate) fn action(&self) -> ControlAction<J, T> {
         ControlAction {
             torques: self.torques,
             torque_limited: self.torque_limited,
@@ -303,15 +328,15 @@ impl<const J: usize> ControlOutput<J> {
 /// The part of a [`ControlOutput`] a closed loop integrates: the torques on the plant and the
 /// rates of the controller's states.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ControlAction<const J: usize> {
+pub(crate) struct ControlAction<const J: usize, T = f64> {
     /// Joint torques `ψ`, N m.
-    pub(crate) torques: SVector<f64, J>,
+    pub(crate) torques: SVector<T, J>,
     /// `true` when `torque_limit` clipped at least one of the torques.
     pub(crate) torque_limited: bool,
     /// The compensator input `φ̈_o`, rad/s².
-    pub(crate) phi_o_ddot: f64,
+    pub(crate) phi_o_ddot: T,
     /// `ė_int`, the integral LOS state's rate.
-    pub(crate) integral_rate: f64,
+    pub(crate) integral_rate: T,
 }
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
@@ -321,37 +346,64 @@ pub(crate) struct ControlAction<const J: usize> {
 /// controller: it evaluates the law with its own [`ControllerState`], and advances that state
 /// over the sampling interval with the output held (zero-order hold), as firmware would.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Controller<const N: usize, const J: usize, const D: usize> {
-    nominal: Snake<N, J, D>,
+pub struct Controller<const N: usize, const J: usize, const D: usize, T = f64> {
+    nominal: Snake<N, J, D, T>,
     config: ControllerConfig<J>,
     /// The gait's turn by its phase shift, computed once.
-    phase_step: PhaseStep,
+    phase_step: PhaseStep<T>,
     /// The path's constant geometry, computed once.
-    path: PreparedPath,
-    state: ControllerState,
+    path: PreparedPath<T>,
+    /// `K` and `γ` of the joint-tracking law in the scalar (`joint_control.k`, `.gamma`).
+    joint_slope: SVector<T, J>,
+    joint_gain: SVector<T, J>,
+    /// The smallest `|Σβ|` the compensator divides by: the configured
+    /// `head_control.min_beta_sum`, or the scalar's floor [`Real::MIN_BETA_SUM`] if larger.
+    min_beta_sum: T,
+    state: ControllerState<T>,
 }
 
-impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
+impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D, T> {
     /// A controller for the robot `robot` (its geometry and inertia; its friction is replaced by
     /// `config.nominal_friction`), starting with the compensator state `compensator`.
     pub fn new(
         robot: RobotParams,
         config: ControllerConfig<J>,
-        compensator: Compensator,
+        compensator: Compensator<T>,
     ) -> Result<Self, SnakeError> {
         config.validate()?;
         ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])?;
-        Ok(Self {
-            nominal: Snake::new(robot.with_friction(config.nominal_friction))?,
+        let nominal = Snake::new(robot.with_friction(config.nominal_friction))?;
+        Ok(Self::from_parts(nominal, config, compensator.into()))
+    }
+
+    /// The controller of a (validated) nominal model and configuration, with the derived
+    /// constants worked out in the scalar.
+    fn from_parts(
+        nominal: Snake<N, J, D, T>,
+        config: ControllerConfig<J>,
+        state: ControllerState<T>,
+    ) -> Self {
+        Self {
+            nominal,
             phase_step: config.gait.phase_step(),
             path: config.guidance.path.prepared(),
+            joint_slope: config.joint_control.k.map(T::of),
+            joint_gain: config.joint_control.gamma.map(T::of),
+            min_beta_sum: T::of(config.head_control.min_beta_sum.max(T::MIN_BETA_SUM)),
             config,
-            state: compensator.into(),
-        })
+            state,
+        }
+    }
+
+    /// The same controller computing in `U` (an `f32` copy of a validated `f64` controller,
+    /// or a dual-number one for derivatives): the model and the state converted through their
+    /// `f64` values, the derived constants worked out again in `U`.
+    pub fn cast<U: Real>(&self) -> Controller<N, J, D, U> {
+        Controller::from_parts(self.nominal.cast(), self.config, self.state.cast())
     }
 
     /// Replaces the controller's state (restoring a saved controller, or a reset).
-    pub fn set_state(&mut self, state: ControllerState) -> Result<(), SnakeError> {
+    pub fn set_state(&mut self, state: ControllerState<T>) -> Result<(), SnakeError> {
         state.check_finite()?;
         if let Some(progress) = &state.progress {
             self.config.guidance.path.check_progress(progress)?;
@@ -361,7 +413,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     }
 
     /// The whole state [`Controller::step`] carries.
-    pub const fn state(&self) -> &ControllerState {
+    pub const fn state(&self) -> &ControllerState<T> {
         &self.state
     }
 
@@ -371,12 +423,12 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     }
 
     /// The nominal model the controller linearises.
-    pub const fn nominal_model(&self) -> &Snake<N, J, D> {
+    pub const fn nominal_model(&self) -> &Snake<N, J, D, T> {
         &self.nominal
     }
 
     /// The current compensator state (used by [`Controller::step`]).
-    pub const fn compensator(&self) -> Compensator {
+    pub const fn compensator(&self) -> Compensator<T> {
         self.state.compensator
     }
 
@@ -386,12 +438,12 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// Returns the torques to hold for `dt` and the diagnostics.
     pub fn step(
         &mut self,
-        t: f64,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        dt: f64,
-    ) -> Result<ControlOutput<J>, SnakeError> {
-        check_non_negative("dt", dt)?;
+        t: T,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        dt: T,
+    ) -> Result<ControlOutput<J, T>, SnakeError> {
+        check_non_negative("dt", dt.to_f64())?;
         let output = self.evaluate(t, q, qd, &self.state)?;
         self.state = ControllerState {
             compensator: self.state.compensator.advanced(output.phi_o_ddot, dt),
@@ -406,11 +458,11 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// `heading.frame.progress` is the new one).
     pub fn evaluate(
         &self,
-        t: f64,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        state: &ControllerState,
-    ) -> Result<ControlOutput<J>, SnakeError> {
+        t: T,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        state: &ControllerState<T>,
+    ) -> Result<ControlOutput<J, T>, SnakeError> {
         self.evaluate_with(t, q, qd, state, &self.nominal.link_motion(q, qd))
     }
 
@@ -418,12 +470,12 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// or by a plant that shares it).
     pub(crate) fn evaluate_with(
         &self,
-        t: f64,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        state: &ControllerState,
-        motion: &LinkMotion<N>,
-    ) -> Result<ControlOutput<J>, SnakeError> {
+        t: T,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        state: &ControllerState<T>,
+        motion: &LinkMotion<N, T>,
+    ) -> Result<ControlOutput<J, T>, SnakeError> {
         self.law(t, &self.gait_reference(t), q, qd, state, motion)
     }
 
@@ -432,26 +484,26 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// same time): the same numbers, without assembling the diagnostics.
     pub(crate) fn act_with(
         &self,
-        t: f64,
-        gait: &GaitReference<J>,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        state: &ControllerState,
-        motion: &LinkMotion<N>,
-    ) -> Result<ControlAction<J>, SnakeError> {
+        t: T,
+        gait: &GaitReference<J, T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        state: &ControllerState<T>,
+        motion: &LinkMotion<N, T>,
+    ) -> Result<ControlAction<J, T>, SnakeError> {
         self.law(t, gait, q, qd, state, motion)
             .map(|output| output.action())
     }
 
     /// The turn by the configured gait's phase shift, for a gait of the same phase shift (its
     /// amplitude and frequency may differ): [`Gait::reference_turning`].
-    pub(crate) const fn phase_step(&self) -> &PhaseStep {
+    pub(crate) const fn phase_step(&self) -> &PhaseStep<T> {
         &self.phase_step
     }
 
     /// [`Path::track`](super::Path::track) on the controller's path: the projection of `p` (m)
     /// tracked from `progress`.
-    pub(crate) fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
+    pub(crate) fn track(&self, progress: &PathProgress<T>, p: &Vector2<T>) -> PathProgress<T> {
         self.config
             .guidance
             .path
@@ -462,11 +514,11 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// (m) moving at `p_dot` (m/s) with acceleration `p_ddot` (m/s²), tracked from `progress`.
     pub(crate) fn path_frame(
         &self,
-        progress: &PathProgress,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> PathFrame {
+        progress: &PathProgress<T>,
+        p: &Vector2<T>,
+        p_dot: &Vector2<T>,
+        p_ddot: &Vector2<T>,
+    ) -> PathFrame<T> {
         self.config
             .guidance
             .path
@@ -474,9 +526,9 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     }
 
     /// The gait's `S`, `Ṡ`, `S̈` at time `t`, s (eq. (37)).
-    pub(crate) fn gait_reference(&self, t: f64) -> GaitReference<J> {
+    pub(crate) fn gait_reference(&self, t: T) -> GaitReference<J, T> {
         let gait = &self.config.gait;
-        gait.reference_turning(gait.frequency * t, &self.phase_step)
+        gait.reference_turning(T::of(gait.frequency) * t, &self.phase_step)
     }
 
     /// The control law with the gait reference at `t` given; inlined into both callers, so
@@ -484,13 +536,13 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     #[inline(always)]
     fn law(
         &self,
-        t: f64,
-        gait_ref: &GaitReference<J>,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        state: &ControllerState,
-        motion: &LinkMotion<N>,
-    ) -> Result<ControlOutput<J>, SnakeError> {
+        t: T,
+        gait_ref: &GaitReference<J, T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        state: &ControllerState<T>,
+        motion: &LinkMotion<N, T>,
+    ) -> Result<ControlOutput<J, T>, SnakeError> {
         let compensator = &state.compensator;
         let ControllerConfig {
             head_control,
@@ -512,14 +564,17 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         let heading = guidance.heading(frame, state.los_integral);
         let head_error = wrap_angle(heading.theta - q[J]);
         let head_error_rate = heading.theta_dot - qd[J];
-        let head_surface = head_error_rate + head_control.lambda * head_error;
+        let lambda = T::of(head_control.lambda);
+        let head_surface = head_error_rate + lambda * head_error;
 
         // The joint offset: the compensator's state, or the PD law's proportional heading law
         // on the mean link angle.
         let offset = match self.config.law {
             ControlLaw::Pd { heading_gain, .. } => {
-                let mean_angle = self.nominal.link_angles(q).sum() / N as f64;
-                let mean_rate = motion.links.theta_dot.sum() / N as f64;
+                let links = T::of(N as f64);
+                let mean_angle = self.nominal.link_angles(q).sum() / links;
+                let mean_rate = motion.links.theta_dot.sum() / links;
+                let heading_gain = T::of(heading_gain);
                 // A positive offset turns the robot clockwise (β < 0, eq. (27)): steer with
                 // the opposite sign of the heading error.
                 Compensator {
@@ -540,34 +595,34 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
 
         let (mut torques, joint_acceleration_command, phi_o_ddot) = match self.config.law {
             ControlLaw::Pd { kp, kd, .. } => (
-                joint_error * kp + joint_error_rate * kd,
+                joint_error * T::of(kp) + joint_error_rate * T::of(kd),
                 SVector::zeros(),
-                0.0,
+                T::zero(),
             ),
             ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
                 // The feedback term γ_θσ(s_θ), or its linear replacement.
                 let head_feedback = match self.config.law {
-                    ControlLaw::Linear { head_gain, .. } => head_gain * head_surface,
-                    _ => head_control.gamma_theta * switching.apply(head_surface),
+                    ControlLaw::Linear { head_gain, .. } => T::of(head_gain) * head_surface,
+                    _ => T::of(head_control.gamma_theta) * switching.apply(head_surface),
                 };
                 let acceleration_without_offset =
                     self.acceleration_without_offset(gait_ref, &joint_error_rate, &joint_surface);
 
                 // The dynamic compensator (eq. (57)). Below the bound, or NaN (incomparable).
                 if matches!(
-                    libm::fabs(beta_sum).partial_cmp(&head_control.min_beta_sum),
+                    beta_sum.abs().partial_cmp(&self.min_beta_sum),
                     None | Some(core::cmp::Ordering::Less)
                 ) {
                     check_inputs(t, q, qd, state)?;
                     return Err(SnakeError::SingularCompensator {
-                        time: t,
-                        sum: beta_sum,
-                        threshold: head_control.min_beta_sum,
+                        time: t.to_f64(),
+                        sum: beta_sum.to_f64(),
+                        threshold: self.min_beta_sum.to_f64(),
                     });
                 }
                 let phi_o_ddot =
                     (heading.theta_ddot - pfl.f[0] - pfl.beta.dot(&acceleration_without_offset)
-                        + head_control.lambda * head_error_rate
+                        + lambda * head_error_rate
                         + head_feedback)
                         / beta_sum;
                 let command = acceleration_without_offset.add_scalar(phi_o_ddot);
@@ -579,7 +634,8 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         // invariance of the model (φ_o, θ_N, p) and an unused integral state, which are added
         // in as `0 · x` (NaN for a non-finite x). Finite inputs so extreme that the law
         // overflowed (ω = 1e308) must not come out as NaN torques either.
-        let invariant = 0.0 * (compensator.phi_o + q[J] + q[N] + q[N + 1] + state.los_integral);
+        let invariant =
+            T::zero() * (compensator.phi_o + q[J] + q[N] + q[N + 1] + state.los_integral);
         if !(torques.sum() + phi_o_ddot + offset.phi_o + invariant).is_finite() {
             check_inputs(t, q, qd, state)?;
             return Err(SnakeError::Overflow {
@@ -620,12 +676,12 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// of `φ_ref = S + φ_o` (eq. (39)–(40), (50)). `torque_limit` applies.
     pub fn track_joints(
         &self,
-        gait: &GaitReference<J>,
-        offset: &Compensator,
-        offset_acceleration: f64,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-    ) -> Result<SVector<f64, J>, SnakeError> {
+        gait: &GaitReference<J, T>,
+        offset: &Compensator<T>,
+        offset_acceleration: T,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> Result<SVector<T, J>, SnakeError> {
         self.track_joints_with(
             gait,
             offset,
@@ -639,16 +695,18 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     /// [`Controller::track_joints`] from the state's [`LinkMotion`].
     pub(crate) fn track_joints_with(
         &self,
-        gait: &GaitReference<J>,
-        offset: &Compensator,
-        offset_acceleration: f64,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        motion: &LinkMotion<N>,
-    ) -> Result<SVector<f64, J>, SnakeError> {
+        gait: &GaitReference<J, T>,
+        offset: &Compensator<T>,
+        offset_acceleration: T,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        motion: &LinkMotion<N, T>,
+    ) -> Result<SVector<T, J>, SnakeError> {
         let tracking = self.joint_tracking(gait, offset, q, qd);
         let mut torques = match self.config.law {
-            ControlLaw::Pd { kp, kd, .. } => tracking.error * kp + tracking.error_rate * kd,
+            ControlLaw::Pd { kp, kd, .. } => {
+                tracking.error * T::of(kp) + tracking.error_rate * T::of(kd)
+            }
             ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
                 let command = self
                     .acceleration_without_offset(gait, &tracking.error_rate, &tracking.surface)
@@ -658,7 +716,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
                     .joint_torques(&command)
             }
         };
-        if !(torques.sum() + 0.0 * (q[J] + q[N] + q[N + 1])).is_finite() {
+        if !(torques.sum() + T::zero() * (q[J] + q[N] + q[N + 1])).is_finite() {
             ensure_finite("q", q.as_slice())?;
             ensure_finite("qd", qd.as_slice())?;
             ensure_finite(
@@ -678,17 +736,17 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     #[inline(always)]
     fn joint_tracking(
         &self,
-        gait: &GaitReference<J>,
-        offset: &Compensator,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-    ) -> JointTracking<J> {
+        gait: &GaitReference<J, T>,
+        offset: &Compensator<T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> JointTracking<J, T> {
         let phi = q.fixed_rows::<J>(0);
         let phi_dot = qd.fixed_rows::<J>(0);
         let reference = gait.s.add_scalar(offset.phi_o);
         let error = reference - phi;
         let error_rate = gait.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
-        let surface = error_rate + self.config.joint_control.k.component_mul(&error);
+        let surface = error_rate + self.joint_slope.component_mul(&error);
         JointTracking {
             reference,
             error,
@@ -702,30 +760,26 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
     #[inline(always)]
     fn acceleration_without_offset(
         &self,
-        gait: &GaitReference<J>,
-        error_rate: &SVector<f64, J>,
-        surface: &SVector<f64, J>,
-    ) -> SVector<f64, J> {
-        let ControllerConfig {
-            joint_control,
-            switching,
-            law,
-            ..
-        } = &self.config;
+        gait: &GaitReference<J, T>,
+        error_rate: &SVector<T, J>,
+        surface: &SVector<T, J>,
+    ) -> SVector<T, J> {
+        let ControllerConfig { switching, law, .. } = &self.config;
         let feedback = match *law {
-            ControlLaw::Linear { joint_gain, .. } => surface * joint_gain,
-            _ => joint_control
-                .gamma
+            ControlLaw::Linear { joint_gain, .. } => surface * T::of(joint_gain),
+            _ => self
+                .joint_gain
                 .component_mul(&surface.map(|s| switching.apply(s))),
         };
-        gait.s_ddot + joint_control.k.component_mul(error_rate) + feedback
+        gait.s_ddot + self.joint_slope.component_mul(error_rate) + feedback
     }
 
     /// Clamps the torques to `±torque_limit` (if any); `true` when one was clipped.
     #[inline(always)]
-    fn limit_torques(&self, torques: &mut SVector<f64, J>) -> bool {
+    fn limit_torques(&self, torques: &mut SVector<T, J>) -> bool {
         match self.config.joint_control.torque_limit {
             Some(limit) => {
+                let limit = T::of(limit);
                 let limited = torques.amax() > limit;
                 torques.apply(|tau| *tau = tau.clamp(-limit, limit));
                 limited
@@ -736,23 +790,23 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
 }
 
 /// The joint-tracking terms of [`Controller::joint_tracking`], each of length `N − 1`.
-struct JointTracking<const J: usize> {
+struct JointTracking<const J: usize, T> {
     /// `φ_ref = S + φ_o`, rad.
-    reference: SVector<f64, J>,
+    reference: SVector<T, J>,
     /// `Φ = φ_ref − φ`, rad.
-    error: SVector<f64, J>,
+    error: SVector<T, J>,
     /// `Φ̇`, rad/s.
-    error_rate: SVector<f64, J>,
+    error_rate: SVector<T, J>,
     /// `s = Φ̇ + KΦ`, rad/s.
-    surface: SVector<f64, J>,
+    surface: SVector<T, J>,
 }
 
 /// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law.
-fn check_inputs<const D: usize>(
-    t: f64,
-    q: &SVector<f64, D>,
-    qd: &SVector<f64, D>,
-    state: &ControllerState,
+fn check_inputs<T: Real, const D: usize>(
+    t: T,
+    q: &SVector<T, D>,
+    qd: &SVector<T, D>,
+    state: &ControllerState<T>,
 ) -> Result<(), SnakeError> {
     ensure_finite("t", &[t])?;
     ensure_finite("q", q.as_slice())?;

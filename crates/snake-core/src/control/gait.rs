@@ -2,6 +2,7 @@
 
 use crate::error::SnakeError;
 use crate::params::{check_finite, check_positive};
+use crate::real::Real;
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -34,13 +35,13 @@ impl Default for Gait {
 /// The sinusoidal part of the joint references and its first two time derivatives, each of
 /// length `N − 1`: `S` (rad), `Ṡ` (rad/s), `S̈` (rad/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GaitReference<const J: usize> {
+pub struct GaitReference<const J: usize, T = f64> {
     /// `S_i = α sin(ωt + (i − 1)δ)`.
-    pub s: SVector<f64, J>,
+    pub s: SVector<T, J>,
     /// `Ṡ_i = αω cos(ωt + (i − 1)δ)`.
-    pub s_dot: SVector<f64, J>,
+    pub s_dot: SVector<T, J>,
     /// `S̈_i = −αω² sin(ωt + (i − 1)δ)`.
-    pub s_ddot: SVector<f64, J>,
+    pub s_ddot: SVector<T, J>,
 }
 
 impl Gait {
@@ -73,22 +74,26 @@ impl Gait {
     }
 
     /// The turn by the phase shift `δ` between consecutive joints: constant for a gait, so a
-    /// controller computes it once rather than at every evaluation.
-    pub(crate) fn phase_step(&self) -> PhaseStep {
+    /// controller computes it once rather than at every evaluation (in `f64`, then rounded to
+    /// the scalar).
+    pub(crate) fn phase_step<T: Real>(&self) -> PhaseStep<T> {
         let (sin, cos) = libm::sincos(self.phase_shift);
-        PhaseStep { sin, cos }
+        PhaseStep {
+            sin: T::of(sin),
+            cos: T::of(cos),
+        }
     }
 
-    /// [`Gait::reference_at_phase`] with the turn by `δ` given (`self.phase_step()`): one
-    /// `sincos` whatever `J`.
+    /// [`Gait::reference_at_phase`] in any scalar, with the turn by `δ` given
+    /// (`self.phase_step()`): one `sincos` whatever `J`.
     #[inline(always)]
-    pub(crate) fn reference_turning<const J: usize>(
+    pub(crate) fn reference_turning<T: Real, const J: usize>(
         &self,
-        phase: f64,
-        step: &PhaseStep,
-    ) -> GaitReference<J> {
-        let (alpha, omega) = (self.amplitude, self.frequency);
-        let (mut sin, mut cos) = libm::sincos(phase);
+        phase: T,
+        step: &PhaseStep<T>,
+    ) -> GaitReference<J, T> {
+        let (alpha, omega) = (T::of(self.amplitude), T::of(self.frequency));
+        let (mut sin, mut cos) = Real::sincos(phase);
         let mut out = GaitReference {
             s: SVector::zeros(),
             s_dot: SVector::zeros(),
@@ -109,7 +114,7 @@ impl Gait {
 
 /// `(sin δ, cos δ)` of a gait's phase shift `δ` (see [`Gait::phase_step`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct PhaseStep {
-    sin: f64,
-    cos: f64,
+pub(crate) struct PhaseStep<T = f64> {
+    sin: T,
+    cos: T,
 }

@@ -4,6 +4,7 @@
 use super::path::{Path, PathFrame};
 use crate::error::SnakeError;
 use crate::params::{check_non_negative, check_positive};
+use crate::real::Real;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -62,17 +63,17 @@ impl Default for Path {
 
 /// The heading reference and its time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HeadingReference {
+pub struct HeadingReference<T = f64> {
     /// `θ_ref = χ − arctan((e + σe_int)/Δ)`, rad (eq. (59) for the x-axis: `−arctan(p_y/Δ)`).
-    pub theta: f64,
+    pub theta: T,
     /// `θ̇_ref`, rad/s.
-    pub theta_dot: f64,
+    pub theta_dot: T,
     /// `θ̈_ref`, rad/s².
-    pub theta_ddot: f64,
+    pub theta_ddot: T,
     /// `ė_int`, the rate of the integral LOS state (0 without integral action).
-    pub integral_rate: f64,
+    pub integral_rate: T,
     /// The robot's frame on the path.
-    pub frame: PathFrame,
+    pub frame: PathFrame<T>,
 }
 
 impl Guidance {
@@ -106,9 +107,11 @@ impl Guidance {
     /// The LOS heading for the robot's `frame` on the path and the integral state `e_int`.
     /// With `u = (e + σe_int)/Δ` and `w = 1/(1 + u²)`: `θ̇_ref = χ̇ − u̇w`,
     /// `θ̈_ref = χ̈ − (üw − 2uu̇²w²)`; `ė_int = ew/Δ`, `ë_int = (ėw + eẇ)/Δ`, `ẇ = −2uu̇w²`.
-    pub fn heading(&self, frame: PathFrame, integral: f64) -> HeadingReference {
+    pub fn heading<T: Real>(&self, frame: PathFrame<T>, integral: T) -> HeadingReference<T> {
         let (course, course_rate, course_accel) = if self.course_preview > 0.0 {
-            let (course, curvature) = self.path.course_ahead(&frame.progress, self.course_preview);
+            let (course, curvature) = self
+                .path
+                .course_ahead(&frame.progress, T::of(self.course_preview));
             (
                 course,
                 curvature * frame.along_track_rate,
@@ -117,33 +120,37 @@ impl Guidance {
         } else {
             (frame.course, frame.course_rate, frame.course_accel)
         };
-        let delta = self.look_ahead;
-        let sigma = self.integral_gain;
+        let delta = T::of(self.look_ahead);
+        let sigma = T::of(self.integral_gain);
         let (e, e_dot, e_ddot) = (
             frame.cross_track,
             frame.cross_track_rate,
             frame.cross_track_accel,
         );
         // Integral action is on (σ > 0) and not held by the anti-windup limit.
-        let integrating = sigma > 0.0
-            && !self
-                .integral_limit
-                .is_some_and(|limit| libm::fabs(sigma * integral) >= limit && e * integral > 0.0);
+        let integrating = sigma > T::zero()
+            && !self.integral_limit.is_some_and(|limit| {
+                (sigma * integral).abs() >= T::of(limit) && e * integral > T::zero()
+            });
         let u = (e + sigma * integral) / delta;
-        let w = 1.0 / (1.0 + u * u);
-        let integral_rate = if integrating { e * w / delta } else { 0.0 };
+        let w = T::one() / (T::one() + u * u);
+        let integral_rate = if integrating {
+            e * w / delta
+        } else {
+            T::zero()
+        };
         let u_dot = (e_dot + sigma * integral_rate) / delta;
         let integral_accel = if integrating {
-            let w_dot = -2.0 * u * u_dot * w * w;
+            let w_dot = -T::of(2.0) * u * u_dot * w * w;
             (e_dot * w + e * w_dot) / delta
         } else {
-            0.0
+            T::zero()
         };
         let u_ddot = (e_ddot + sigma * integral_accel) / delta;
         HeadingReference {
-            theta: course - libm::atan(u),
+            theta: course - Real::atan(u),
             theta_dot: course_rate - u_dot * w,
-            theta_ddot: course_accel - (u_ddot * w - 2.0 * u * u_dot * u_dot * w * w),
+            theta_ddot: course_accel - (u_ddot * w - T::of(2.0) * u * u_dot * u_dot * w * w),
             integral_rate,
             frame,
         }

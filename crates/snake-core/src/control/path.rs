@@ -13,8 +13,9 @@
 
 use crate::error::SnakeError;
 use crate::params::{check_each, check_finite, check_non_negative, check_positive};
+use crate::real::Real;
 use core::f64::consts::{FRAC_PI_2, PI};
-use nalgebra::Vector2;
+use nalgebra::{ComplexField, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -162,26 +163,48 @@ impl<'de> Deserialize<'de> for Waypoints {
 
 /// Where the tracked projection is: the piece and the unwrapped along-track position and
 /// course at the piece's start. Part of the controller's state.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
     serde(deny_unknown_fields)
 )]
-pub struct PathProgress {
+pub struct PathProgress<T = f64> {
     /// The piece: 0 for a line or a circle; on a route `2j` for leg `j`, `2j + 1` for the
     /// corner at its end.
     pub piece: usize,
     /// Along-track position of the piece's start, m (grows by the lap length every lap).
-    pub piece_start: f64,
+    pub piece_start: T,
     /// Course at the piece's start, rad, unwrapped (grows by the route's total turn every
     /// lap).
-    pub piece_course: f64,
+    pub piece_course: T,
     /// Along-track position of the projection, m.
-    pub along_track: f64,
+    pub along_track: T,
 }
 
-impl PathProgress {
+impl<T: Real> Default for PathProgress<T> {
+    /// The start of piece 0, at along-track 0 with course 0.
+    fn default() -> Self {
+        Self {
+            piece: 0,
+            piece_start: T::zero(),
+            piece_course: T::zero(),
+            along_track: T::zero(),
+        }
+    }
+}
+
+impl<T: Real> PathProgress<T> {
+    /// The same projection in the scalar `U` (through `f64`).
+    pub fn cast<U: Real>(&self) -> PathProgress<U> {
+        PathProgress {
+            piece: self.piece,
+            piece_start: U::of(self.piece_start.to_f64()),
+            piece_course: U::of(self.piece_course.to_f64()),
+            along_track: U::of(self.along_track.to_f64()),
+        }
+    }
+
     /// The route leg the projection is on (a corner counts with the leg it ends); 0 for a line
     /// or a circle.
     pub const fn leg(&self) -> usize {
@@ -190,30 +213,49 @@ impl PathProgress {
 }
 
 /// Where the robot is relative to the path, with time derivatives.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PathFrame {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathFrame<T = f64> {
     /// Signed cross-track error `e`, m: positive to the left of the direction of travel.
-    pub cross_track: f64,
+    pub cross_track: T,
     /// `ė`, m/s.
-    pub cross_track_rate: f64,
+    pub cross_track_rate: T,
     /// `ë`, m/s².
-    pub cross_track_accel: f64,
+    pub cross_track_accel: T,
     /// Along-track position `s*` of the robot's projection on the path, m (unwrapped).
-    pub along_track: f64,
+    pub along_track: T,
     /// `ṡ* = t·ṗ / (1 − κe)`, m/s.
-    pub along_track_rate: f64,
+    pub along_track_rate: T,
     /// `s̈*`, m/s².
-    pub along_track_accel: f64,
+    pub along_track_accel: T,
     /// The path's course angle `χ` at the projection, rad, unwrapped: continuous over laps.
-    pub course: f64,
+    pub course: T,
     /// `χ̇ = κ ṡ*`, rad/s (zero on a straight piece).
-    pub course_rate: f64,
+    pub course_rate: T,
     /// `χ̈`, rad/s² (zero on a straight piece).
-    pub course_accel: f64,
+    pub course_accel: T,
     /// Signed curvature `κ` at the projection, 1/m (positive turning left).
-    pub curvature: f64,
+    pub curvature: T,
     /// The tracked projection, to start the next one from.
-    pub progress: PathProgress,
+    pub progress: PathProgress<T>,
+}
+
+impl<T: Real> Default for PathFrame<T> {
+    /// Every quantity zero, at [`PathProgress::default`].
+    fn default() -> Self {
+        Self {
+            cross_track: T::zero(),
+            cross_track_rate: T::zero(),
+            cross_track_accel: T::zero(),
+            along_track: T::zero(),
+            along_track_rate: T::zero(),
+            along_track_accel: T::zero(),
+            course: T::zero(),
+            course_rate: T::zero(),
+            course_accel: T::zero(),
+            curvature: T::zero(),
+            progress: PathProgress::default(),
+        }
+    }
 }
 
 impl Path {
@@ -231,7 +273,7 @@ impl Path {
             Self::Straight { from, to } => {
                 check_each("controller.guidance.path.straight.from", from, check_finite)?;
                 check_each("controller.guidance.path.straight.to", to, check_finite)?;
-                let length = libm::hypot(to[0] - from[0], to[1] - from[1]);
+                let length = Real::hypot(to[0] - from[0], to[1] - from[1]);
                 if length.is_finite() && length > 0.0 {
                     Ok(())
                 } else {
@@ -259,7 +301,7 @@ impl Path {
     }
 
     /// The path as geometry, borrowing a route's points (nothing copied).
-    fn shape(&self) -> Shape<'_> {
+    fn shape<T: Real>(&self) -> Shape<'_, T> {
         match self {
             Self::Straight { from, to } => Shape::Line(Line::new(from, to)),
             Self::Circle {
@@ -267,9 +309,9 @@ impl Path {
                 radius,
                 clockwise,
             } => Shape::Circle(Arc {
-                centre: Vector2::new(center[0], center[1]),
-                radius: *radius,
-                turn: if *clockwise { -1.0 } else { 1.0 },
+                centre: Vector2::new(T::of(center[0]), T::of(center[1])),
+                radius: T::of(*radius),
+                turn: if *clockwise { -T::one() } else { T::one() },
             }),
             Self::Waypoints {
                 points,
@@ -281,7 +323,7 @@ impl Path {
 
     /// The projection of `p` (m) found by searching the whole path for the nearest point: the
     /// start of tracking.
-    pub fn locate(&self, p: &Vector2<f64>) -> PathProgress {
+    pub fn locate<T: Real>(&self, p: &Vector2<T>) -> PathProgress<T> {
         match self.shape() {
             Shape::Route(route) => route.locate(p),
             _ => self.track(&PathProgress::default(), p),
@@ -289,7 +331,7 @@ impl Path {
     }
 
     /// The projection of `p` (m) tracked from `progress`: [`Path::frame`]'s `progress`.
-    pub fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> PathProgress {
+    pub fn track<T: Real>(&self, progress: &PathProgress<T>, p: &Vector2<T>) -> PathProgress<T> {
         match self.shape() {
             Shape::Line(line) => line.projection(p),
             Shape::Circle(arc) => {
@@ -302,13 +344,13 @@ impl Path {
 
     /// The frame of a point `p` moving with velocity `ṗ` and acceleration `p̈`, its projection
     /// tracked from `progress` (the previous one, or [`Path::locate`]'s).
-    pub fn frame(
+    pub fn frame<T: Real>(
         &self,
-        progress: &PathProgress,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> PathFrame {
+        progress: &PathProgress<T>,
+        p: &Vector2<T>,
+        p_dot: &Vector2<T>,
+        p_ddot: &Vector2<T>,
+    ) -> PathFrame<T> {
         match self.shape() {
             Shape::Line(line) => line.frame(p, p_dot, p_ddot),
             Shape::Circle(arc) => {
@@ -322,7 +364,7 @@ impl Path {
     /// What is constant about the path's geometry, worked out once for a control loop: with
     /// it, [`Path::frame_prepared`] and [`Path::track_prepared`] do not redo a line's
     /// direction and course at every evaluation.
-    pub(crate) fn prepared(&self) -> PreparedPath {
+    pub(crate) fn prepared<T: Real>(&self) -> PreparedPath<T> {
         match self {
             Self::Straight { from, to } => PreparedPath(Some(Line::new(from, to))),
             _ => PreparedPath(None),
@@ -330,14 +372,15 @@ impl Path {
     }
 
     /// [`Path::frame`], given `self.prepared()`: the same numbers.
-    pub(crate) fn frame_prepared(
+    #[inline(always)]
+    pub(crate) fn frame_prepared<T: Real>(
         &self,
-        prepared: &PreparedPath,
-        progress: &PathProgress,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> PathFrame {
+        prepared: &PreparedPath<T>,
+        progress: &PathProgress<T>,
+        p: &Vector2<T>,
+        p_dot: &Vector2<T>,
+        p_ddot: &Vector2<T>,
+    ) -> PathFrame<T> {
         match &prepared.0 {
             Some(line) => line.frame(p, p_dot, p_ddot),
             None => self.frame(progress, p, p_dot, p_ddot),
@@ -345,12 +388,13 @@ impl Path {
     }
 
     /// [`Path::track`], given `self.prepared()`: the same numbers.
-    pub(crate) fn track_prepared(
+    #[inline(always)]
+    pub(crate) fn track_prepared<T: Real>(
         &self,
-        prepared: &PreparedPath,
-        progress: &PathProgress,
-        p: &Vector2<f64>,
-    ) -> PathProgress {
+        prepared: &PreparedPath<T>,
+        progress: &PathProgress<T>,
+        p: &Vector2<T>,
+    ) -> PathProgress<T> {
         match &prepared.0 {
             Some(line) => line.projection(p),
             None => self.track(progress, p),
@@ -359,12 +403,12 @@ impl Path {
 
     /// The course `χ(s* + distance)` (rad, unwrapped) and the curvature there (1/m):
     /// `distance >= 0` m further along the path than the projection `progress`.
-    pub fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
+    pub fn course_ahead<T: Real>(&self, progress: &PathProgress<T>, distance: T) -> (T, T) {
         match self.shape() {
-            Shape::Line(_) => (progress.piece_course, 0.0),
+            Shape::Line(_) => (progress.piece_course, T::zero()),
             Shape::Circle(arc) => {
                 let beta = (progress.along_track + distance) / arc.radius;
-                (arc.turn * (FRAC_PI_2 + beta), arc.turn / arc.radius)
+                (arc.turn * (T::of(FRAC_PI_2) + beta), arc.turn / arc.radius)
             }
             Shape::Route(route) => route.course_ahead(progress, distance),
         }
@@ -372,12 +416,12 @@ impl Path {
 
     /// The point of the path at along-track position `along` (m; closed paths repeat every
     /// lap, open routes and lines extend beyond their ends): for drawing the path.
-    pub fn point_at(&self, along: f64) -> Vector2<f64> {
+    pub fn point_at<T: Real>(&self, along: T) -> Vector2<T> {
         match self.shape() {
             Shape::Line(line) => line.from + line.direction * (along / line.direction.norm()),
             Shape::Circle(arc) => {
                 let angle = arc.turn * along / arc.radius;
-                arc.centre + Vector2::new(libm::cos(angle), libm::sin(angle)) * arc.radius
+                arc.centre + Vector2::new(Real::cos(angle), Real::sin(angle)) * arc.radius
             }
             Shape::Route(route) => route.point_at(along),
         }
@@ -386,7 +430,7 @@ impl Path {
     /// `Ok` if `progress` can be a projection on this path: finite numbers, a piece below
     /// [`Path::piece_count`] (for restoring a saved controller or environment; errors name
     /// `state.progress`).
-    pub fn check_progress(&self, progress: &PathProgress) -> Result<(), SnakeError> {
+    pub fn check_progress<T: Real>(&self, progress: &PathProgress<T>) -> Result<(), SnakeError> {
         let p = progress;
         crate::model::ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])?;
         if p.piece >= self.piece_count() {
@@ -402,7 +446,7 @@ impl Path {
     /// How many pieces the path has (per lap): 1 for a line or a circle; a route's legs and
     /// corners. [`PathProgress::piece`] is below it.
     pub fn piece_count(&self) -> usize {
-        match self.shape() {
+        match self.shape::<f64>() {
             Shape::Route(route) => route.pieces(),
             _ => 1,
         }
@@ -410,7 +454,7 @@ impl Path {
 
     /// The along-track length of one lap of a closed path (circle, closed route), m.
     pub fn lap_length(&self) -> Option<f64> {
-        match self.shape() {
+        match self.shape::<f64>() {
             Shape::Line(_) => None,
             Shape::Circle(arc) => Some(2.0 * PI * arc.radius),
             Shape::Route(route) => route.closed.then(|| route.length_to(route.pieces())),
@@ -419,7 +463,7 @@ impl Path {
 
     /// The along-track position of the last waypoint of an open route, m.
     pub fn route_end(&self) -> Option<f64> {
-        match self.shape() {
+        match self.shape::<f64>() {
             Shape::Route(route) if !route.closed => Some(route.length_to(route.pieces())),
             _ => None,
         }
@@ -427,54 +471,54 @@ impl Path {
 }
 
 /// A path as geometry.
-enum Shape<'a> {
+enum Shape<'a, T> {
     /// A straight line.
-    Line(Line),
+    Line(Line<T>),
     /// A whole circle.
-    Circle(Arc),
+    Circle(Arc<T>),
     /// A waypoint route.
-    Route(Route<'a>),
+    Route(Route<'a, T>),
 }
 
 /// A path's constant geometry (see [`Path::prepared`]): a line's; nothing for the others.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct PreparedPath(Option<Line>);
+pub(crate) struct PreparedPath<T = f64>(Option<Line<T>>);
 
 /// The line through `from` and `to`, travelled towards `to`: what is constant about it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Line {
-    from: Vector2<f64>,
+struct Line<T> {
+    from: Vector2<T>,
     /// `to − from`.
-    direction: Vector2<f64>,
+    direction: Vector2<T>,
     /// The unit direction.
-    tangent: Vector2<f64>,
+    tangent: Vector2<T>,
     /// The course `atan2` of the direction, rad.
-    course: f64,
+    course: T,
 }
 
-impl Line {
+impl<T: Real> Line<T> {
     fn new(from: &[f64; 2], to: &[f64; 2]) -> Self {
-        let from = Vector2::new(from[0], from[1]);
-        let direction = Vector2::new(to[0], to[1]) - from;
+        let from = Vector2::new(T::of(from[0]), T::of(from[1]));
+        let direction = Vector2::new(T::of(to[0]), T::of(to[1])) - from;
         Self {
             from,
             direction,
             tangent: direction / direction.norm(),
-            course: libm::atan2(direction.y, direction.x),
+            course: Real::atan2(direction.y, direction.x),
         }
     }
 
     /// The projection of `p`: the course and the along-track position from `from`.
-    fn projection(&self, p: &Vector2<f64>) -> PathProgress {
+    fn projection(&self, p: &Vector2<T>) -> PathProgress<T> {
         PathProgress {
             piece: 0,
-            piece_start: 0.0,
+            piece_start: T::zero(),
             piece_course: self.course,
             along_track: self.tangent.dot(&(p - self.from)),
         }
     }
 
-    fn frame(&self, p: &Vector2<f64>, p_dot: &Vector2<f64>, p_ddot: &Vector2<f64>) -> PathFrame {
+    fn frame(&self, p: &Vector2<T>, p_dot: &Vector2<T>, p_ddot: &Vector2<T>) -> PathFrame<T> {
         line_frame(
             &self.from,
             &self.tangent,
@@ -488,14 +532,14 @@ impl Line {
 
 /// The frame on a straight piece from `start` along the unit `direction`, the projection `at`
 /// (its course and along-track position) already found.
-fn line_frame(
-    start: &Vector2<f64>,
-    direction: &Vector2<f64>,
-    at: PathProgress,
-    p: &Vector2<f64>,
-    p_dot: &Vector2<f64>,
-    p_ddot: &Vector2<f64>,
-) -> PathFrame {
+fn line_frame<T: Real>(
+    start: &Vector2<T>,
+    direction: &Vector2<T>,
+    at: PathProgress<T>,
+    p: &Vector2<T>,
+    p_dot: &Vector2<T>,
+    p_ddot: &Vector2<T>,
+) -> PathFrame<T> {
     let normal = left_normal(direction);
     PathFrame {
         cross_track: normal.dot(&(p - start)),
@@ -505,56 +549,56 @@ fn line_frame(
         along_track_rate: direction.dot(p_dot),
         along_track_accel: direction.dot(p_ddot),
         course: at.piece_course,
-        course_rate: 0.0,
-        course_accel: 0.0,
-        curvature: 0.0,
+        course_rate: T::zero(),
+        course_accel: T::zero(),
+        curvature: T::zero(),
         progress: at,
     }
 }
 
 /// `x` wrapped to `[−π, π)`, rad.
-pub(crate) fn wrap_angle(x: f64) -> f64 {
-    let two_pi = 2.0 * PI;
-    x - two_pi * libm::floor((x + PI) / two_pi)
+pub(crate) fn wrap_angle<T: Real>(x: T) -> T {
+    let (pi, two_pi) = (T::of(PI), T::of(2.0 * PI));
+    x - two_pi * Real::floor((x + pi) / two_pi)
 }
 
 /// `(−u_y, u_x)`: `u` turned a quarter left.
-fn left_normal(u: &Vector2<f64>) -> Vector2<f64> {
+fn left_normal<T: Real>(u: &Vector2<T>) -> Vector2<T> {
     Vector2::new(-u.y, u.x)
 }
 
-fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+fn cross<T: Real>(a: &Vector2<T>, b: &Vector2<T>) -> T {
     a.x * b.y - a.y * b.x
 }
 
 /// A circular arc (or a whole circle) travelled in the direction `turn` (`+1` left,
 /// counter-clockwise; `−1` right).
-struct Arc {
-    centre: Vector2<f64>,
-    radius: f64,
-    turn: f64,
+struct Arc<T> {
+    centre: Vector2<T>,
+    radius: T,
+    turn: T,
 }
 
-impl Arc {
+impl<T: Real> Arc<T> {
     /// The point `point` of the arc's circle turned by `angle` (rad, counter-clockwise) about
     /// the centre.
-    fn rotated(&self, point: &Vector2<f64>, angle: f64) -> Vector2<f64> {
+    fn rotated(&self, point: &Vector2<T>, angle: T) -> Vector2<T> {
         let a = point - self.centre;
-        let (s, c) = (libm::sin(angle), libm::cos(angle));
+        let (s, c) = (Real::sin(angle), Real::cos(angle));
         self.centre + Vector2::new(c * a.x - s * a.y, s * a.x + c * a.y)
     }
 
     /// For a whole circle, from the last projection `progress`: the progress at the circle's
     /// start (the east point), the angle `β` travelled to `p`'s projection (unwrapped from the
     /// last one) and the last one's angle, held near the centre.
-    fn circle_angles(&self, progress: &PathProgress, p: &Vector2<f64>) -> (PathProgress, f64, f64) {
+    fn circle_angles(&self, progress: &PathProgress<T>, p: &Vector2<T>) -> (PathProgress<T>, T, T) {
         let held = progress.along_track / self.radius;
         let r = p - self.centre;
-        let beta = held + wrap_angle(self.turn * libm::atan2(r.y, r.x) - held);
+        let beta = held + wrap_angle(self.turn * Real::atan2(r.y, r.x) - held);
         let start = PathProgress {
             piece: 0,
-            piece_start: 0.0,
-            piece_course: self.turn * FRAC_PI_2,
+            piece_start: T::zero(),
+            piece_course: self.turn * T::of(FRAC_PI_2),
             along_track: progress.along_track,
         };
         (start, beta, held)
@@ -562,21 +606,29 @@ impl Arc {
 
     /// `p − centre`, its length `ρ`, and whether `p` is too near the centre to be projected
     /// (`ρ < CENTRE_FRACTION R`, or NaN): the projection is then held.
-    fn offset(&self, p: &Vector2<f64>) -> (Vector2<f64>, f64, bool) {
+    fn offset(&self, p: &Vector2<T>) -> (Vector2<T>, T, bool) {
         let r = p - self.centre;
         let rho = r.norm();
-        (r, rho, rho.is_nan() || rho < CENTRE_FRACTION * self.radius)
+        (
+            r,
+            rho,
+            // NaN (no projection) counts as near the centre.
+            matches!(
+                rho.partial_cmp(&(T::of(CENTRE_FRACTION) * self.radius)),
+                None | Some(core::cmp::Ordering::Less)
+            ),
+        )
     }
 
     /// The projection at angle `beta` along the arc from `start`, or at the held angle `held`
     /// when `p` is `near_centre`.
     fn progress_at(
         &self,
-        start: &PathProgress,
-        beta: f64,
-        held: f64,
+        start: &PathProgress<T>,
+        beta: T,
+        held: T,
         near_centre: bool,
-    ) -> PathProgress {
+    ) -> PathProgress<T> {
         let angle = if near_centre { held } else { beta };
         PathProgress {
             along_track: start.piece_start + self.radius * angle,
@@ -589,31 +641,31 @@ impl Arc {
     /// projection, used where the projection is not defined (near the centre).
     fn frame(
         &self,
-        start: &PathProgress,
-        beta: f64,
-        held: f64,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> PathFrame {
+        start: &PathProgress<T>,
+        beta: T,
+        held: T,
+        p: &Vector2<T>,
+        p_dot: &Vector2<T>,
+        p_ddot: &Vector2<T>,
+    ) -> PathFrame<T> {
         let (r, rho, near_centre) = self.offset(p);
         let progress = self.progress_at(start, beta, held, near_centre);
         let d = self.turn;
         if near_centre {
             // The tangent line at the held projection.
             let course = start.piece_course + d * held;
-            let normal = Vector2::new(-libm::sin(course), libm::cos(course));
+            let normal = Vector2::new(-Real::sin(course), Real::cos(course));
             return PathFrame {
                 cross_track: d * self.radius + normal.dot(&r),
                 cross_track_rate: normal.dot(p_dot),
                 cross_track_accel: normal.dot(p_ddot),
                 along_track: progress.along_track,
-                along_track_rate: 0.0,
-                along_track_accel: 0.0,
+                along_track_rate: T::zero(),
+                along_track_accel: T::zero(),
                 course,
-                course_rate: 0.0,
-                course_accel: 0.0,
-                curvature: 0.0,
+                course_rate: T::zero(),
+                course_accel: T::zero(),
+                curvature: T::zero(),
                 progress,
             };
         }
@@ -622,7 +674,7 @@ impl Arc {
         let rho_dot = r.dot(p_dot) / rho;
         let rho_ddot = (p_dot.dot(p_dot) + r.dot(p_ddot) - rho_dot * rho_dot) / rho;
         let phi_dot = cross(&r, p_dot) / (rho * rho);
-        let phi_ddot = cross(&r, p_ddot) / (rho * rho) - 2.0 * phi_dot * rho_dot / rho;
+        let phi_ddot = cross(&r, p_ddot) / (rho * rho) - T::of(2.0) * phi_dot * rho_dot / rho;
         PathFrame {
             cross_track: d * (self.radius - rho),
             cross_track_rate: -d * rho_dot,
@@ -641,56 +693,56 @@ impl Arc {
 
 /// A waypoint route's geometry, computed on demand from its points (nothing is stored but the
 /// points).
-struct Route<'a> {
+struct Route<'a, T> {
     points: &'a [[f64; 2]],
-    radius: f64,
+    radius: T,
     closed: bool,
 }
 
 /// One piece of a route.
-enum Piece {
+enum Piece<T> {
     /// A leg from `start` along the unit `direction` for `length` m.
     Line {
-        start: Vector2<f64>,
-        direction: Vector2<f64>,
-        length: f64,
+        start: Vector2<T>,
+        direction: Vector2<T>,
+        length: T,
     },
     /// A corner: the arc (radius 0 for a sharp corner, of zero length) from `start`, turning
     /// by `angle` (rad, signed, left positive).
     Corner {
-        arc: Arc,
-        start: Vector2<f64>,
-        angle: f64,
+        arc: Arc<T>,
+        start: Vector2<T>,
+        angle: T,
     },
 }
 
-impl Piece {
+impl<T: Real> Piece<T> {
     /// Length along the path, m.
-    fn length(&self) -> f64 {
+    fn length(&self) -> T {
         match self {
             Self::Line { length, .. } => *length,
-            Self::Corner { arc, angle, .. } => arc.radius * libm::fabs(*angle),
+            Self::Corner { arc, angle, .. } => arc.radius * ComplexField::abs(*angle),
         }
     }
 
     /// The course change along the piece, rad.
-    fn turn(&self) -> f64 {
+    fn turn(&self) -> T {
         match self {
-            Self::Line { .. } => 0.0,
+            Self::Line { .. } => T::zero(),
             Self::Corner { angle, .. } => *angle,
         }
     }
 
     /// The signed angle (rad) travelled along a corner's arc from its start to the radius
     /// through `p`, in `(−π, π]`.
-    fn arc_angle(arc: &Arc, start: &Vector2<f64>, p: &Vector2<f64>) -> f64 {
+    fn arc_angle(arc: &Arc<T>, start: &Vector2<T>, p: &Vector2<T>) -> T {
         let a = start - arc.centre;
         let r = p - arc.centre;
-        arc.turn * libm::atan2(cross(&a, &r), a.dot(&r))
+        arc.turn * Real::atan2(cross(&a, &r), a.dot(&r))
     }
 
     /// The local along-track coordinate of `p`'s projection, from the piece's start, m.
-    fn local(&self, p: &Vector2<f64>) -> f64 {
+    fn local(&self, p: &Vector2<T>) -> T {
         match self {
             Self::Line {
                 start, direction, ..
@@ -700,18 +752,18 @@ impl Piece {
     }
 }
 
-impl<'a> Route<'a> {
+impl<'a, T: Real> Route<'a, T> {
     fn new(points: &'a Waypoints, radius: f64, closed: bool) -> Self {
         Self {
             points: points.as_slice(),
-            radius,
+            radius: T::of(radius),
             closed,
         }
     }
 
-    fn point(&self, i: usize) -> Vector2<f64> {
+    fn point(&self, i: usize) -> Vector2<T> {
         let [x, y] = self.points[i % self.points.len()];
-        Vector2::new(x, y)
+        Vector2::new(T::of(x), T::of(y))
     }
 
     fn legs(&self) -> usize {
@@ -736,14 +788,14 @@ impl<'a> Route<'a> {
     }
 
     /// Unit direction of leg `j` and its full length (point to point).
-    fn segment(&self, j: usize) -> (Vector2<f64>, f64) {
+    fn segment(&self, j: usize) -> (Vector2<T>, T) {
         let delta = self.point(j + 1) - self.point(j);
         let length = delta.norm();
         (delta / length, length)
     }
 
     /// `(sin α, cos α)` of the turn `α` at point `i` (left positive).
-    fn corner_turn(&self, i: usize) -> (f64, f64) {
+    fn corner_turn(&self, i: usize) -> (T, T) {
         let j_in = (i + self.legs() - 1) % self.legs();
         let (u_in, _) = self.segment(j_in);
         let (u_out, _) = self.segment(i % self.legs());
@@ -751,25 +803,25 @@ impl<'a> Route<'a> {
     }
 
     /// `tan(|α|/2)` of the turn at point `i` (0 where the route has no corner).
-    fn half_turn_tangent(&self, i: usize) -> f64 {
+    fn half_turn_tangent(&self, i: usize) -> T {
         if self.has_corner(i) {
             let (sin, cos) = self.corner_turn(i);
-            libm::fabs(sin) / (1.0 + cos)
+            ComplexField::abs(sin) / (T::one() + cos)
         } else {
-            0.0
+            T::zero()
         }
     }
 
     /// How far the arc at point `i` reaches along each leg from the point, m.
-    fn tangent_length(&self, i: usize) -> f64 {
-        if self.radius > 0.0 {
+    fn tangent_length(&self, i: usize) -> T {
+        if self.radius > T::zero() {
             self.radius * self.half_turn_tangent(i)
         } else {
-            0.0
+            T::zero()
         }
     }
 
-    fn piece(&self, k: usize) -> Piece {
+    fn piece(&self, k: usize) -> Piece<T> {
         let j = (k % self.pieces()) / 2;
         if k.is_multiple_of(2) {
             let (direction, length) = self.segment(j);
@@ -782,11 +834,18 @@ impl<'a> Route<'a> {
         } else {
             let i = j + 1;
             let (sin, cos) = self.corner_turn(i);
-            let (angle, half_tan) = (libm::atan2(sin, cos), libm::fabs(sin) / (1.0 + cos));
+            let (angle, half_tan) = (
+                Real::atan2(sin, cos),
+                ComplexField::abs(sin) / (T::one() + cos),
+            );
             let (u_in, _) = self.segment(j);
             let radius = self.radius;
             let start = self.point(i) - u_in * (radius * half_tan);
-            let turn = if angle < 0.0 { -1.0 } else { 1.0 };
+            let turn = if angle < T::zero() {
+                -T::one()
+            } else {
+                T::one()
+            };
             Piece::Corner {
                 arc: Arc {
                     centre: start + left_normal(&u_in) * (turn * radius),
@@ -801,8 +860,8 @@ impl<'a> Route<'a> {
 
     /// May the projection stop on `piece`, number `k` (all of them but the empty ones; an
     /// open route's end legs always, since they extend)?
-    fn resting(&self, k: usize, piece: &Piece) -> bool {
-        piece.length() > 0.0 || self.extends_back(k) || self.extends_forward(k)
+    fn resting(&self, k: usize, piece: &Piece<T>) -> bool {
+        piece.length() > T::zero() || self.extends_back(k) || self.extends_forward(k)
     }
 
     fn extends_back(&self, k: usize) -> bool {
@@ -814,13 +873,13 @@ impl<'a> Route<'a> {
     }
 
     /// Along-track length of the first `k` pieces, m.
-    fn length_to(&self, k: usize) -> f64 {
+    fn length_to(&self, k: usize) -> T {
         (0..k).map(|m| self.piece(m).length()).sum()
     }
 
     /// Moves `progress` from its piece `current` to the next resting piece (crossing empty
     /// ones) and returns that piece, if there is one.
-    fn forward(&self, progress: &mut PathProgress, current: &Piece) -> Option<Piece> {
+    fn forward(&self, progress: &mut PathProgress<T>, current: &Piece<T>) -> Option<Piece<T>> {
         if self.extends_forward(progress.piece) {
             return None;
         }
@@ -838,7 +897,7 @@ impl<'a> Route<'a> {
     }
 
     /// Moves `progress` to the previous resting piece and returns it, if there is one.
-    fn backward(&self, progress: &mut PathProgress) -> Option<Piece> {
+    fn backward(&self, progress: &mut PathProgress<T>) -> Option<Piece<T>> {
         if self.extends_back(progress.piece) {
             return None;
         }
@@ -858,7 +917,7 @@ impl<'a> Route<'a> {
     /// start and the previous piece still holds it (so a sharp corner's outside, beyond both
     /// legs, belongs to the leg after it: no chattering). At most one lap of moves.
     /// Returns the projection and its piece.
-    fn track(&self, progress: &PathProgress, p: &Vector2<f64>) -> (PathProgress, Piece) {
+    fn track(&self, progress: &PathProgress<T>, p: &Vector2<T>) -> (PathProgress<T>, Piece<T>) {
         let mut at = *progress;
         let mut piece = self.piece(at.piece);
         if !self.resting(at.piece, &piece) {
@@ -872,7 +931,7 @@ impl<'a> Route<'a> {
                     local = piece.local(p);
                     continue;
                 }
-            } else if local < 0.0 {
+            } else if local < T::zero() {
                 let mut previous = at;
                 if let Some(before) = self.backward(&mut previous) {
                     let before_local = before.local(p);
@@ -890,11 +949,11 @@ impl<'a> Route<'a> {
 
     fn frame(
         &self,
-        progress: &PathProgress,
-        p: &Vector2<f64>,
-        p_dot: &Vector2<f64>,
-        p_ddot: &Vector2<f64>,
-    ) -> PathFrame {
+        progress: &PathProgress<T>,
+        p: &Vector2<T>,
+        p_dot: &Vector2<T>,
+        p_ddot: &Vector2<T>,
+    ) -> PathFrame<T> {
         let (at, piece) = self.track(progress, p);
         match piece {
             Piece::Line {
@@ -905,17 +964,17 @@ impl<'a> Route<'a> {
                 let held = if progress.piece == at.piece {
                     (progress.along_track - at.piece_start) / arc.radius
                 } else {
-                    0.0
+                    T::zero()
                 };
                 arc.frame(&at, beta, held, p, p_dot, p_ddot)
             }
         }
     }
 
-    fn point_at(&self, along: f64) -> Vector2<f64> {
+    fn point_at(&self, along: T) -> Vector2<T> {
         let mut local = if self.closed {
             let lap = self.length_to(self.pieces());
-            along - lap * libm::floor(along / lap)
+            along - lap * Real::floor(along / lap)
         } else {
             along
         };
@@ -928,13 +987,14 @@ impl<'a> Route<'a> {
             Piece::Line {
                 start, direction, ..
             } => start + direction * local,
-            Piece::Corner { arc, start, .. } => {
-                arc.rotated(&start, arc.turn * local / arc.radius.max(f64::MIN_POSITIVE))
-            }
+            Piece::Corner { arc, start, .. } => arc.rotated(
+                &start,
+                arc.turn * local / arc.radius.max(T::of(f64::MIN_POSITIVE)),
+            ),
         }
     }
 
-    fn course_ahead(&self, progress: &PathProgress, distance: f64) -> (f64, f64) {
+    fn course_ahead(&self, progress: &PathProgress<T>, distance: T) -> (T, T) {
         let mut at = *progress;
         let mut piece = self.piece(at.piece);
         let mut local = progress.along_track - progress.piece_start + distance;
@@ -951,17 +1011,17 @@ impl<'a> Route<'a> {
             local -= at.piece_start - before;
         }
         match piece {
-            Piece::Corner { arc, .. } if arc.radius > 0.0 => (
+            Piece::Corner { arc, .. } if arc.radius > T::zero() => (
                 at.piece_course + arc.turn * local / arc.radius,
                 arc.turn / arc.radius,
             ),
-            _ => (at.piece_course, 0.0),
+            _ => (at.piece_course, T::zero()),
         }
     }
 
     /// The nearest point over every piece (the first of equals).
-    fn locate(&self, p: &Vector2<f64>) -> PathProgress {
-        let mut best = (f64::INFINITY, 0usize);
+    fn locate(&self, p: &Vector2<T>) -> PathProgress<T> {
+        let mut best = (T::of(f64::INFINITY), 0usize);
         for k in 0..self.pieces() {
             let piece = self.piece(k);
             if self.resting(k, &piece) {
@@ -974,9 +1034,9 @@ impl<'a> Route<'a> {
         let (first_direction, _) = self.segment(0);
         let mut at = PathProgress {
             piece: 0,
-            piece_start: 0.0,
-            piece_course: libm::atan2(first_direction.y, first_direction.x),
-            along_track: 0.0,
+            piece_start: T::zero(),
+            piece_course: Real::atan2(first_direction.y, first_direction.x),
+            along_track: T::zero(),
         };
         let mut piece = self.piece(0);
         while at.piece < best.1 {
@@ -990,14 +1050,18 @@ impl<'a> Route<'a> {
     }
 
     /// Distance from `p` to piece `k` (an open route's end legs extended), m.
-    fn distance(&self, k: usize, piece: &Piece, p: &Vector2<f64>) -> f64 {
+    fn distance(&self, k: usize, piece: &Piece<T>, p: &Vector2<T>) -> T {
         let local = piece.local(p);
         let length = piece.length();
         match piece {
             Piece::Line {
                 start, direction, ..
             } => {
-                let low = if self.extends_back(k) { local } else { 0.0 };
+                let low = if self.extends_back(k) {
+                    local
+                } else {
+                    T::zero()
+                };
                 let high = if self.extends_forward(k) {
                     local
                 } else {
@@ -1006,8 +1070,8 @@ impl<'a> Route<'a> {
                 (p - (start + direction * local.clamp(low.min(high), high))).norm()
             }
             Piece::Corner { arc, start, angle } => {
-                if (0.0..=length).contains(&local) {
-                    libm::fabs((p - arc.centre).norm() - arc.radius)
+                if (T::zero()..=length).contains(&local) {
+                    ComplexField::abs((p - arc.centre).norm() - arc.radius)
                 } else {
                     let end = arc.rotated(start, *angle);
                     (p - start).norm().min((p - end).norm())
@@ -1015,7 +1079,9 @@ impl<'a> Route<'a> {
             }
         }
     }
+}
 
+impl Route<'_, f64> {
     fn validate(&self) -> Result<(), SnakeError> {
         const POINTS: &str = "controller.guidance.path.waypoints.points";
         const RADIUS: &str = "controller.guidance.path.waypoints.corner_radius";
@@ -1058,8 +1124,8 @@ impl<'a> Route<'a> {
         }
         for i in (0..self.points.len()).filter(|&i| self.has_corner(i)) {
             let (sin, cos) = self.corner_turn(i);
-            let angle = libm::atan2(sin, cos);
-            if angle.is_nan() || libm::fabs(angle) >= PI * (1.0 - 1e-9) {
+            let angle = Real::atan2(sin, cos);
+            if angle.is_nan() || ComplexField::abs(angle) >= PI * (1.0 - 1e-9) {
                 return Err(SnakeError::invalid_entry(
                     POINTS,
                     i,

@@ -2,6 +2,7 @@
 
 use crate::error::SnakeError;
 use crate::params::check_positive;
+use crate::real::Real;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -46,13 +47,15 @@ pub enum Switching {
 impl Switching {
     /// `σ(s)`, in `[−1, 1]`.
     #[inline]
-    pub fn apply(&self, s: f64) -> f64 {
+    pub fn apply<T: Real>(&self, s: T) -> T {
         match *self {
-            Self::Sign if s > 0.0 => 1.0,
-            Self::Sign if s < 0.0 => -1.0,
-            Self::Sign => 0.0,
-            Self::Saturation { boundary_layer } => (s / boundary_layer).clamp(-1.0, 1.0),
-            Self::Tanh { boundary_layer } => libm::tanh(s / boundary_layer),
+            Self::Sign if s > T::zero() => T::one(),
+            Self::Sign if s < T::zero() => -T::one(),
+            Self::Sign => T::zero(),
+            Self::Saturation { boundary_layer } => {
+                (s / T::of(boundary_layer)).clamp(-T::one(), T::one())
+            }
+            Self::Tanh { boundary_layer } => Real::tanh(s / T::of(boundary_layer)),
         }
     }
 

@@ -5,16 +5,17 @@
 use super::{LinkState, Snake, congruence_t};
 use crate::chain::v_matrix;
 use crate::error::SnakeError;
+use crate::real::Real;
 use nalgebra::{Cholesky, SMatrix, SVector};
 
-impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
+impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// The mass matrix `G(q)` (the paper's Riemannian metric, eq. (6)), `(N + 2) × (N + 2)`, kg m² / kg m / kg:
     /// `blockdiag(Tᵀ M_θ T, N m I₂)` with `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`.
     /// Symmetric positive definite; depends on the joint angles `φ` only.
-    pub fn mass_matrix(&self, q: &SVector<f64, D>) -> SMatrix<f64, D, D> {
+    pub fn mass_matrix(&self, q: &SVector<T, D>) -> SMatrix<T, D, D> {
         let ls = self.link_state(q, &SVector::zeros());
-        let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v_matrix::<N>()));
-        let mut g = SMatrix::<f64, D, D>::zeros();
+        let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v_matrix::<N>().map(T::of)));
+        let mut g = SMatrix::<T, D, D>::zeros();
         g.fixed_view_mut::<N, N>(0, 0).copy_from(&g_theta);
         g[(N, N)] = self.total_mass();
         g[(N + 1, N + 1)] = self.total_mass();
@@ -27,15 +28,15 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// In link space `∂M_ij/∂θ_m = −m l² V_ij sin(θ_i − θ_j)(δ_im − δ_jm)`; with `θ = T q_θ`,
     /// `∂M/∂φ_k` keeps the pairs with exactly one of `i, j` at or behind joint `k`.
     /// Cost `O(N³)`: for the Christoffel symbols, not for the control loop.
-    pub fn mass_matrix_derivatives(&self, q: &SVector<f64, D>) -> [SMatrix<f64, D, D>; D] {
+    pub fn mass_matrix_derivatives(&self, q: &SVector<T, D>) -> [SMatrix<T, D, D>; D] {
         let ls = self.link_state(q, &SVector::zeros());
-        let w = self.sine_coupling(&ls, &v_matrix::<N>());
-        let mut out = [SMatrix::<f64, D, D>::zeros(); D];
+        let w = self.sine_coupling(&ls, &v_matrix::<N>().map(T::of));
+        let mut out = [SMatrix::<T, D, D>::zeros(); D];
         for (k, dg) in out.iter_mut().enumerate().take(J) {
             // T_ik = 1 when link i lies at or behind joint k (i <= k, 0-based).
-            let dm = SMatrix::<f64, N, N>::from_fn(|i, j| {
-                let t_ik = f64::from(u8::from(i <= k));
-                let t_jk = f64::from(u8::from(j <= k));
+            let dm = SMatrix::<T, N, N>::from_fn(|i, j| {
+                let t_ik = T::of(f64::from(u8::from(i <= k)));
+                let t_jk = T::of(f64::from(u8::from(j <= k)));
                 -w[(i, j)] * (t_ik - t_jk)
             });
             dg.fixed_view_mut::<N, N>(0, 0)
@@ -48,11 +49,11 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// `out[k][(i, j)] = Γ_{ij,k} = ½(∂G_kj/∂q^i + ∂G_ki/∂q^j − ∂G_ij/∂q^k)`.
     /// Symmetric in `(i, j)`. Cost `O(N³)` plus `O(N³)` to fill; not needed by the dynamics, which
     /// use [`Snake::coriolis`].
-    pub fn christoffel_first_kind(&self, q: &SVector<f64, D>) -> [SMatrix<f64, D, D>; D] {
+    pub fn christoffel_first_kind(&self, q: &SVector<T, D>) -> [SMatrix<T, D, D>; D] {
         let dg = self.mass_matrix_derivatives(q);
         core::array::from_fn(|k| {
-            SMatrix::<f64, D, D>::from_fn(|i, j| {
-                0.5 * (dg[i][(k, j)] + dg[j][(k, i)] - dg[k][(i, j)])
+            SMatrix::<T, D, D>::from_fn(|i, j| {
+                T::of(0.5) * (dg[i][(k, j)] + dg[j][(k, i)] - dg[k][(i, j)])
             })
         })
     }
@@ -61,14 +62,14 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// `out[k][(i, j)] = Γ^k_ij = G^{kl} Γ_{ij,l}`.
     pub fn christoffel_second_kind(
         &self,
-        q: &SVector<f64, D>,
-    ) -> Result<[SMatrix<f64, D, D>; D], SnakeError> {
+        q: &SVector<T, D>,
+    ) -> Result<[SMatrix<T, D, D>; D], SnakeError> {
         let chol = Cholesky::new(self.mass_matrix(q)).ok_or(SnakeError::NotPositiveDefinite)?;
         let first = self.christoffel_first_kind(q);
-        let mut out = [SMatrix::<f64, D, D>::zeros(); D];
+        let mut out = [SMatrix::<T, D, D>::zeros(); D];
         for i in 0..D {
             for j in 0..D {
-                let lowered = SVector::<f64, D>::from_fn(|l, _| first[l][(i, j)]);
+                let lowered = SVector::<T, D>::from_fn(|l, _| first[l][(i, j)]);
                 let raised = chol.solve(&lowered);
                 for k in 0..D {
                     out[k][(i, j)] = raised[k];
@@ -83,13 +84,13 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// On a Coulomb ground (not linear in `q̇`) it is the slope at rest, `∂F_diss/∂q̇` at
     /// `q̇ = 0`, with `c = μ m g/ε` (the mean of the forward and backward slopes for the
     /// directional law).
-    pub fn damping_matrix(&self, q: &SVector<f64, D>) -> SMatrix<f64, D, D> {
+    pub fn damping_matrix(&self, q: &SVector<T, D>) -> SMatrix<T, D, D> {
         let (jx, jy) = self.link_jacobians(q);
         let theta = self.link_angles(q);
         let (ct, cn) = self.law.slope_at_rest();
-        let mut damping = SMatrix::<f64, D, D>::zeros();
+        let mut damping = SMatrix::<T, D, D>::zeros();
         for i in 0..N {
-            let (s, c) = libm::sincos(theta[i]);
+            let (s, c) = Real::sincos(theta[i]);
             // R diag(ct, cn) Rᵀ = [[a, b], [b, d]].
             let (a, b, d) = (
                 ct * c * c + cn * s * s,
@@ -103,23 +104,19 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`, the inertia in absolute angles.
-    fn link_inertia_matrix(&self, ls: &LinkState<N>, v: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    fn link_inertia_matrix(&self, ls: &LinkState<N, T>, v: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
         let ml2 = self.ml2();
-        SMatrix::<f64, N, N>::from_fn(|i, j| {
+        SMatrix::<T, N, N>::from_fn(|i, j| {
             let cos_ij = ls.cos[i] * ls.cos[j] + ls.sin[i] * ls.sin[j];
-            let diagonal = if i == j {
-                self.params.link_inertia
-            } else {
-                0.0
-            };
+            let diagonal = if i == j { self.link_inertia } else { T::zero() };
             diagonal + ml2 * v[(i, j)] * cos_ij
         })
     }
 
     /// `W = m l² V ∘ sin(θ_i − θ_j)`.
-    fn sine_coupling(&self, ls: &LinkState<N>, v: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    fn sine_coupling(&self, ls: &LinkState<N, T>, v: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
         let ml2 = self.ml2();
-        SMatrix::<f64, N, N>::from_fn(|i, j| {
+        SMatrix::<T, N, N>::from_fn(|i, j| {
             ml2 * v[(i, j)] * (ls.sin[i] * ls.cos[j] - ls.cos[i] * ls.sin[j])
         })
     }

@@ -18,6 +18,7 @@ mod kinematics;
 use crate::error::SnakeError;
 use crate::ground::{Ground, LinkLaw};
 use crate::params::RobotParams;
+use crate::real::Real;
 use nalgebra::{SMatrix, SVector, Vector2};
 
 /// A planar snake robot with `N` links, `J = N − 1` joints and `D = N + 2` generalised
@@ -26,23 +27,32 @@ use nalgebra::{SMatrix, SVector, Vector2};
 /// The struct is immutable after [`Snake::new`] and holds the validated parameters only: the
 /// constant matrices of the closed form (`V = Aᵀ(DDᵀ)⁻¹A`, `K = Aᵀ(DDᵀ)⁻¹D`, docs/model.md §2)
 /// are applied by `O(N)` sweeps, and built dense only by the analysis terms that need them.
+///
+/// `T` is the scalar every term is computed in ([`Real`]: `f64` by default, `f32`, or a dual
+/// number with the `autodiff` feature); the parameters are given in `f64` and converted once.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Snake<const N: usize, const J: usize, const D: usize> {
+pub struct Snake<const N: usize, const J: usize, const D: usize, T = f64> {
     params: RobotParams,
     /// The ground's law in force units (from `params`' initial ground, or the one set by
     /// [`Snake::with_ground`]).
-    law: LinkLaw,
+    law: LinkLaw<T>,
+    /// `m`, kg.
+    link_mass: T,
+    /// `l`, m.
+    half_length: T,
+    /// `J`, kg m².
+    link_inertia: T,
     /// `m l²`, kg m², which every evaluation needs.
-    ml2: f64,
+    ml2: T,
 }
 
 /// The link-space view of a state: sines, cosines and rates of the absolute link angles, the
 /// common intermediate of every model term, so trigonometry runs once per state.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LinkState<const N: usize> {
-    pub(crate) sin: SVector<f64, N>,
-    pub(crate) cos: SVector<f64, N>,
-    pub(crate) theta_dot: SVector<f64, N>,
+pub(crate) struct LinkState<const N: usize, T = f64> {
+    pub(crate) sin: SVector<T, N>,
+    pub(crate) cos: SVector<T, N>,
+    pub(crate) theta_dot: SVector<T, N>,
 }
 
 /// The ground-independent link-space terms of one state: the link trigonometry and rates, the
@@ -50,14 +60,14 @@ pub(crate) struct LinkState<const N: usize> {
 /// same body (link mass and half-length; the ground may differ) share it: the closed loop
 /// computes it once per stage for the plant and the controller's nominal model.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LinkMotion<const N: usize> {
-    pub(crate) links: LinkState<N>,
-    pub(crate) coriolis: SVector<f64, N>,
-    pub(crate) vx: SVector<f64, N>,
-    pub(crate) vy: SVector<f64, N>,
+pub(crate) struct LinkMotion<const N: usize, T = f64> {
+    pub(crate) links: LinkState<N, T>,
+    pub(crate) coriolis: SVector<T, N>,
+    pub(crate) vx: SVector<T, N>,
+    pub(crate) vy: SVector<T, N>,
 }
 
-impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
+impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     const SHAPE_OK: () = assert!(
         N >= 2 && J + 1 == N && D == N + 2,
         "Snake<N, J, D> needs N >= 2, J == N - 1 and D == N + 2: write the type as snake!(N)"
@@ -73,11 +83,43 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
                 expected: N,
             });
         }
-        Ok(Self {
-            law: params.initial_ground().link_law(params.link_mass),
-            ml2: params.link_mass * params.half_length * params.half_length,
+        Ok(Self::from_valid(params))
+    }
+
+    /// The model of validated parameters, converted to the scalar.
+    fn from_valid(params: RobotParams) -> Self {
+        let link_mass = T::of(params.link_mass);
+        Self::with_scalars(
             params,
-        })
+            link_mass,
+            T::of(params.link_inertia),
+            params.initial_ground().link_law(link_mass),
+        )
+    }
+
+    /// The model of `params` (validated) with its mass, inertia and ground law given in the
+    /// scalar: a dual number's derivative part seeds a parameter derivative.
+    pub(crate) fn with_scalars(
+        params: RobotParams,
+        link_mass: T,
+        link_inertia: T,
+        law: LinkLaw<T>,
+    ) -> Self {
+        let half_length = T::of(params.half_length);
+        Self {
+            params,
+            law,
+            link_mass,
+            half_length,
+            link_inertia,
+            ml2: link_mass * half_length * half_length,
+        }
+    }
+
+    /// The same model computing in `U` (for example an `f32` copy of a validated model, or a
+    /// dual-number one for derivatives), its parameters converted from their `f64` values.
+    pub fn cast<U: Real>(&self) -> Snake<N, J, D, U> {
+        Snake::from_valid(self.params)
     }
 
     /// The parameters the model was built with.
@@ -101,16 +143,16 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// Total mass `N m`, kg.
-    pub fn total_mass(&self) -> f64 {
-        N as f64 * self.params.link_mass
+    pub fn total_mass(&self) -> T {
+        T::of(N as f64) * self.link_mass
     }
 
-    pub(crate) fn link_state(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> LinkState<N> {
+    pub(crate) fn link_state(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> LinkState<N, T> {
         let theta = self.link_angles(q);
-        let mut sin = SVector::<f64, N>::zeros();
-        let mut cos = SVector::<f64, N>::zeros();
+        let mut sin = SVector::<T, N>::zeros();
+        let mut cos = SVector::<T, N>::zeros();
         for i in 0..N {
-            (sin[i], cos[i]) = libm::sincos(theta[i]);
+            (sin[i], cos[i]) = Real::sincos(theta[i]);
         }
         LinkState {
             sin,
@@ -120,7 +162,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     }
 
     /// The ground-independent terms of the state `(q, q̇)`.
-    pub(crate) fn link_motion(&self, q: &SVector<f64, D>, qd: &SVector<f64, D>) -> LinkMotion<N> {
+    pub(crate) fn link_motion(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> LinkMotion<N, T> {
         let links = self.link_state(q, qd);
         let (vx, vy) = self.link_velocity_components(&links, qd);
         LinkMotion {
@@ -134,29 +176,36 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// `true` when `other`'s `LinkMotion` of a state is this model's (same link mass and
     /// half-length, whatever the ground and the link inertia).
     fn shares_link_motion(&self, other: &Self) -> bool {
-        self.params.link_mass == other.params.link_mass
-            && self.params.half_length == other.params.half_length
+        self.link_mass == other.link_mass && self.half_length == other.half_length
+    }
+
+    /// `J`, kg m², in the model's scalar.
+    pub(crate) const fn link_inertia(&self) -> T {
+        self.link_inertia
     }
 
     /// `m l²`, kg m².
-    pub(crate) const fn ml2(&self) -> f64 {
+    pub(crate) const fn ml2(&self) -> T {
         self.ml2
     }
 }
 
 /// Assembles a generalised vector `[φ-and-θ_N part; p part]` (length `N + 2`).
-pub(crate) fn generalized<const N: usize, const D: usize>(
-    angular: &SVector<f64, N>,
-    planar: &Vector2<f64>,
-) -> SVector<f64, D> {
-    let mut out = SVector::<f64, D>::zeros();
+pub(crate) fn generalized<T: Real, const N: usize, const D: usize>(
+    angular: &SVector<T, N>,
+    planar: &Vector2<T>,
+) -> SVector<T, D> {
+    let mut out = SVector::<T, D>::zeros();
     out.fixed_rows_mut::<N>(0).copy_from(angular);
     out.fixed_rows_mut::<2>(N).copy_from(planar);
     out
 }
 
 /// `Err(NonFiniteInput)` naming `argument` if any value is NaN or infinite.
-pub(crate) fn ensure_finite(argument: &'static str, values: &[f64]) -> Result<(), SnakeError> {
+pub(crate) fn ensure_finite<T: Real>(
+    argument: &'static str,
+    values: &[T],
+) -> Result<(), SnakeError> {
     if values.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
@@ -165,22 +214,24 @@ pub(crate) fn ensure_finite(argument: &'static str, values: &[f64]) -> Result<()
 }
 
 /// `Tᵀ v`: prefix sums, `(Tᵀv)_i = Σ_{k<=i} v_k`; maps link-space forces to `[φ; θ_N]` forces.
-pub(crate) fn cumsum<const N: usize>(v: &SVector<f64, N>) -> SVector<f64, N> {
+pub(crate) fn cumsum<T: Real, const N: usize>(v: &SVector<T, N>) -> SVector<T, N> {
     let mut out = *v;
     for i in 1..N {
-        out[i] += out[i - 1];
+        let before = out[i - 1];
+        out[i] += before;
     }
     out
 }
 
 /// `M T`: prefix sums along each row (column `j` is the sum of columns `0..=j`).
-pub(crate) fn cumsum_columns<const R: usize, const N: usize>(
-    m: &SMatrix<f64, R, N>,
-) -> SMatrix<f64, R, N> {
+pub(crate) fn cumsum_columns<T: Real, const R: usize, const N: usize>(
+    m: &SMatrix<T, R, N>,
+) -> SMatrix<T, R, N> {
     let mut out = *m;
     for j in 1..N {
         for i in 0..R {
-            out[(i, j)] += out[(i, j - 1)];
+            let before = out[(i, j - 1)];
+            out[(i, j)] += before;
         }
     }
     out
@@ -188,7 +239,7 @@ pub(crate) fn cumsum_columns<const R: usize, const N: usize>(
 
 /// `Tᵀ M T` for a symmetric `M`: the congruence that carries a link-space matrix to `[φ; θ_N]`
 /// coordinates. The result is made exactly symmetric (rounding in the prefix sums is not).
-pub(crate) fn congruence_t<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+pub(crate) fn congruence_t<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
     let mut out = cumsum_columns(&cumsum_columns(m).transpose());
     out.fill_upper_triangle_with_lower_triangle();
     out
