@@ -191,6 +191,81 @@ fn environment_step(c: &mut Criterion) {
     group.finish();
 }
 
+/// The exact Jacobians of forward dynamics (dual numbers) against the same three matrices by
+/// central differences (two evaluations per column, `2(2D + J)` in all), and forward dynamics
+/// in `f32` against `f64`.
+fn jacobians<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
+    let robot = Snake::<N, J, D>::new(RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    })
+    .unwrap();
+    let (q, qd) = state::<D>(N as u64);
+    let torques = SVector::<f64, J>::repeat(0.1);
+    let central = |q: &SVector<f64, D>, qd: &SVector<f64, D>, tau: &SVector<f64, J>| {
+        let h = 1e-6;
+        let fd = |q: &SVector<f64, D>, qd: &SVector<f64, D>, tau: &SVector<f64, J>| {
+            robot.forward_dynamics(q, qd, tau).unwrap()
+        };
+        let mut wrt_q = nalgebra::SMatrix::<f64, D, D>::zeros();
+        let mut wrt_qd = nalgebra::SMatrix::<f64, D, D>::zeros();
+        let mut wrt_tau = nalgebra::SMatrix::<f64, D, J>::zeros();
+        for k in 0..D {
+            let mut step = SVector::<f64, D>::zeros();
+            step[k] = h;
+            wrt_q.set_column(
+                k,
+                &((fd(&(q + step), qd, tau) - fd(&(q - step), qd, tau)) / (2.0 * h)),
+            );
+            wrt_qd.set_column(
+                k,
+                &((fd(q, &(qd + step), tau) - fd(q, &(qd - step), tau)) / (2.0 * h)),
+            );
+        }
+        for k in 0..J {
+            let mut step = SVector::<f64, J>::zeros();
+            step[k] = h;
+            wrt_tau.set_column(
+                k,
+                &((fd(q, qd, &(tau + step)) - fd(q, qd, &(tau - step))) / (2.0 * h)),
+            );
+        }
+        (wrt_q, wrt_qd, wrt_tau)
+    };
+    let single = robot.cast::<f32>();
+    let (q32, qd32, torques32) = (
+        q.map(|x| x as f32),
+        qd.map(|x| x as f32),
+        torques.map(|x| x as f32),
+    );
+    let mut group = c.benchmark_group("jacobians");
+    group.bench_with_input(
+        BenchmarkId::new("forward_dynamics_jacobians", N),
+        &N,
+        |b, _| {
+            b.iter(|| {
+                robot.forward_dynamics_jacobians(black_box(&q), black_box(&qd), black_box(&torques))
+            })
+        },
+    );
+    group.bench_with_input(BenchmarkId::new("central_differences", N), &N, |b, _| {
+        b.iter(|| central(black_box(&q), black_box(&qd), black_box(&torques)))
+    });
+    group.bench_with_input(BenchmarkId::new("parameter_jacobian", N), &N, |b, _| {
+        b.iter(|| {
+            robot.forward_dynamics_parameter_jacobian(
+                black_box(&q),
+                black_box(&qd),
+                black_box(&torques),
+            )
+        })
+    });
+    group.bench_with_input(BenchmarkId::new("forward_dynamics_f32", N), &N, |b, _| {
+        b.iter(|| single.forward_dynamics(black_box(&q32), black_box(&qd32), black_box(&torques32)))
+    });
+    group.finish();
+}
+
 fn all(c: &mut Criterion) {
     model_terms::<4, 3, 6>(c);
     model_terms::<10, 9, 12>(c);
@@ -199,6 +274,8 @@ fn all(c: &mut Criterion) {
     control::<10, 9, 12>(c);
     control::<20, 19, 22>(c);
     control_by_path(c);
+    jacobians::<4, 3, 6>(c);
+    jacobians::<10, 9, 12>(c);
     paper_run(c);
     environment_step(c);
 }

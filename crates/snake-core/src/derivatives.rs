@@ -59,7 +59,8 @@ fn split<const K: usize>(v: &SVector<Dual64, K>) -> (SVector<f64, K>, SVector<f6
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
     /// [`Snake::forward_dynamics`] and its exact Jacobians with respect to `q`, `q̇` and the
-    /// joint torques `ψ`: one `f64` evaluation and `2(N + 2) + N − 1` in dual numbers. Fails as
+    /// joint torques `ψ`: one `f64` evaluation and `3N + 1` in dual numbers (one per column but
+    /// the position's, which the dynamics do not read). Fails as
     /// [`Snake::forward_dynamics`] does.
     pub fn forward_dynamics_jacobians(
         &self,
@@ -78,8 +79,12 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             wrt_qd: SMatrix::zeros(),
             wrt_torques: SMatrix::zeros(),
         };
-        for k in 0..D {
+        // The position p does not enter the dynamics (translation invariance): its two columns
+        // of ∂q̈/∂q are zero, and not evaluated.
+        for k in 0..N {
             out.wrt_q.set_column(k, &direction(Some(k), None, None)?.1);
+        }
+        for k in 0..D {
             out.wrt_qd.set_column(k, &direction(None, Some(k), None)?.1);
         }
         for k in 0..J {

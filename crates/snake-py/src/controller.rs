@@ -1,10 +1,10 @@
 //! `snakepf_rs.Controller`: the digital path-following controller, one step per call.
 
-use crate::convert::{finite, to_array1, vector};
+use crate::convert::{finite, to_array1, to_array2, vector};
 use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, to_py_err};
 use crate::scenario::{links_of, parse, scenario_value};
-use numpy::PyArray1;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
@@ -14,6 +14,13 @@ use snakepf::{
 };
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
+
+/// `(ψ, ∂ψ/∂q, ∂ψ/∂q̇)`: `(N-1,)`, `(N-1, N+2)`, `(N-1, N+2)`.
+type TorqueJacobians<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
 
 sized_enum! {
     /// The controller of a robot of any supported size.
@@ -281,6 +288,32 @@ impl Controller {
         with_sized!(&mut self.inner, AnyController, controller => {
             let torques = measured_step(controller, t, q, qd, dt)?.torques;
             Ok(to_array1(py, "torques", &torques)?)
+        })
+    }
+
+    /// The torques `step` would return at `(t, q, qd)` and their exact Jacobians, by
+    /// forward-mode automatic differentiation, with the controller's state held (nothing is
+    /// advanced): a tuple `(torques, d_q, d_qd)` of shapes `(N-1,)`, `(N-1, N+2)`,
+    /// `(N-1, N+2)`, entry `[i, k]` the derivative of `torques[i]` by `q[k]` (`qd[k]`). The
+    /// `sign` switching function contributes no slope (it is constant away from zero).
+    fn torque_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+    ) -> PyResult<TorqueJacobians<'py>> {
+        finite("t", t)?;
+        with_sized!(&self.inner, AnyController, controller => {
+            let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
+            let jac = controller
+                .control_jacobians(t, &q, &qd, controller.state())
+                .map_err(to_py_err)?;
+            Ok((
+                to_array1(py, "torques", &jac.torques)?,
+                to_array2("torque_jacobians", &jac.wrt_q)?.into_pyarray(py),
+                to_array2("torque_jacobians", &jac.wrt_qd)?.into_pyarray(py),
+            ))
         })
     }
 

@@ -39,6 +39,13 @@ type Vector<'py> = PyResult<Bound<'py, PyArray1<f64>>>;
 type Matrix<'py> = PyResult<Bound<'py, PyArray2<f64>>>;
 type Tensor<'py> = PyResult<Bound<'py, PyArray3<f64>>>;
 
+/// `(∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂ψ)`: `(N+2, N+2)`, `(N+2, N+2)`, `(N+2, N-1)`.
+type DynamicsJacobians<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
 sized_enum! {
     /// The model of a robot of any supported size.
     #[derive(Clone, Copy)]
@@ -359,6 +366,58 @@ impl Robot {
             );
             let qdd = model.forward_dynamics(&q, &qd, &torques).map_err(to_py_err)?;
             Ok(to_array1(py, "forward_dynamics", &qdd)?)
+        })
+    }
+    /// Exact Jacobians of `forward_dynamics` at `(q, q̇, ψ)`, by forward-mode automatic
+    /// differentiation (dual numbers; no step size): a tuple `(d_q, d_qd, d_torques)` of
+    /// `∂q̈/∂q` `(N+2, N+2)`, `∂q̈/∂q̇` `(N+2, N+2)` and `∂q̈/∂ψ` `(N+2, N-1)`, entry `[i, k]`
+    /// the derivative of `q̈[i]` by the `k`-th argument entry. Linearises the plant:
+    /// `δq̈ = d_q δq + d_qd δq̇ + d_torques δψ`. Raises as `forward_dynamics` does.
+    fn forward_dynamics_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        torques: Arg<'_, 'py>,
+    ) -> PyResult<DynamicsJacobians<'py>> {
+        with_sized!(&self.model, AnySnake, model => {
+            let (q, qd, torques) = (
+                vector::<D>("q", q)?,
+                vector::<D>("qd", qd)?,
+                vector::<J>("torques", torques)?,
+            );
+            let jac = model
+                .forward_dynamics_jacobians(&q, &qd, &torques)
+                .map_err(to_py_err)?;
+            Ok((
+                to_array2("forward_dynamics_jacobians", &jac.wrt_q)?.into_pyarray(py),
+                to_array2("forward_dynamics_jacobians", &jac.wrt_qd)?.into_pyarray(py),
+                to_array2("forward_dynamics_jacobians", &jac.wrt_torques)?.into_pyarray(py),
+            ))
+        })
+    }
+    /// Exact derivatives of `forward_dynamics` at `(q, q̇, ψ)` with respect to the robot's
+    /// parameters, shape `(N+2, 4)`: column `k` is `∂q̈/∂p_k` for
+    /// `p = (link_mass, link_inertia, ct, cn)` (kg, kg m², N s/m, N s/m), in that order. The
+    /// friction columns are the viscous ground's: a robot on another ground raises
+    /// `ConfigError` naming `robot.ground`.
+    fn forward_dynamics_parameter_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        torques: Arg<'_, 'py>,
+    ) -> Matrix<'py> {
+        with_sized!(&self.model, AnySnake, model => {
+            let (q, qd, torques) = (
+                vector::<D>("q", q)?,
+                vector::<D>("qd", qd)?,
+                vector::<J>("torques", torques)?,
+            );
+            let jac = model
+                .forward_dynamics_parameter_jacobian(&q, &qd, &torques)
+                .map_err(to_py_err)?;
+            Ok(to_array2("forward_dynamics_parameter_jacobian", &jac)?.into_pyarray(py))
         })
     }
     /// Inverse dynamics: the generalised forces `τ = G q̈ + c + F_diss`, shape `(N+2,)`, laid

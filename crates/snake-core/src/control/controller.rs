@@ -801,7 +801,10 @@ struct JointTracking<const J: usize, T> {
     surface: SVector<T, J>,
 }
 
-/// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law.
+/// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law
+/// (on error paths only).
+#[cold]
+#[inline(never)]
 fn check_inputs<T: Real, const D: usize>(
     t: T,
     q: &SVector<T, D>,

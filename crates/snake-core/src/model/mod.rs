@@ -201,7 +201,10 @@ pub(crate) fn generalized<T: Real, const N: usize, const D: usize>(
     out
 }
 
-/// `Err(NonFiniteInput)` naming `argument` if any value is NaN or infinite.
+/// `Err(NonFiniteInput)` naming `argument` if any value is NaN or infinite. Called on error
+/// paths only, so kept out of the hot functions.
+#[cold]
+#[inline(never)]
 pub(crate) fn ensure_finite<T: Real>(
     argument: &'static str,
     values: &[T],

@@ -1,0 +1,109 @@
+"""The exact Jacobians of the bindings: shapes, central finite differences, the chain rule,
+and their errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import snakepf_rs as sp
+
+
+def central(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """Central differences of ``f`` at ``x``: column ``k`` is ``∂f/∂x_k``."""
+    columns = []
+    for k in range(x.size):
+        step = np.zeros_like(x)
+        step[k] = h
+        columns.append((f(x + step) - f(x - step)) / (2 * h))
+    return np.stack(columns, axis=1)
+
+
+def relative(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+@pytest.fixture
+def point():
+    rng = np.random.default_rng(1)
+    return rng.uniform(-0.8, 0.8, 6), rng.uniform(-0.6, 0.6, 6), rng.uniform(-0.3, 0.3, 3)
+
+
+def test_forward_dynamics_jacobians_match_central_differences(point):
+    robot = sp.Robot()
+    q, qd, tau = point
+    d_q, d_qd, d_tau = robot.forward_dynamics_jacobians(q, qd, tau)
+    assert d_q.shape == (6, 6) and d_qd.shape == (6, 6) and d_tau.shape == (6, 3)
+    assert relative(central(lambda x: robot.forward_dynamics(x, qd, tau), q), d_q) < 1e-6
+    assert relative(central(lambda x: robot.forward_dynamics(q, x, tau), qd), d_qd) < 1e-6
+    assert relative(central(lambda x: robot.forward_dynamics(q, qd, x), tau), d_tau) < 1e-6
+    # Translation invariance: the position p has no column.
+    assert np.all(d_q[:, 4:] == 0.0)
+
+
+def test_parameter_jacobian_matches_central_differences(point):
+    q, qd, tau = point
+    params = {"link_mass": 0.5, "link_inertia": 0.0016, "ct": 2.0, "cn": 20.0}
+    jac = sp.Robot(**params).forward_dynamics_parameter_jacobian(q, qd, tau)
+    assert jac.shape == (6, 4)
+    for k, name in enumerate(["link_mass", "link_inertia", "ct", "cn"]):
+        h = 1e-6 * params[name]
+        plus = sp.Robot(**{**params, name: params[name] + h}).forward_dynamics(q, qd, tau)
+        minus = sp.Robot(**{**params, name: params[name] - h}).forward_dynamics(q, qd, tau)
+        assert relative((plus - minus) / (2 * h), jac[:, k]) < 1e-6, name
+
+
+def test_parameter_jacobian_needs_the_viscous_ground(point):
+    robot = sp.Robot(ground={"coulomb": {"mu_t": 0.02, "mu_n": 0.2}})
+    with pytest.raises(sp.ConfigError, match="robot.ground") as raised:
+        robot.forward_dynamics_parameter_jacobian(*point)
+    assert isinstance(raised.value, ValueError)
+
+
+def test_jacobian_arguments_are_checked():
+    robot = sp.Robot()
+    with pytest.raises(ValueError, match="torques"):
+        robot.forward_dynamics_jacobians(np.zeros(6), np.zeros(6), np.zeros(2))
+    with pytest.raises(ValueError, match="qd"):
+        robot.forward_dynamics_jacobians(np.zeros(6), [0.0, np.nan, 0, 0, 0, 0], np.zeros(3))
+
+
+def test_torque_jacobians_match_central_differences_and_hold_the_state(point):
+    scenario = sp.paper_scenario()
+    scenario["controller"]["switching"] = {"tanh": {"boundary_layer": 0.5}}
+    controller = sp.Controller(scenario)
+    controller.reset(phi_o=0.05, phi_o_dot=-0.02)
+    q, qd, _ = point
+    t = 1.3
+    torques, d_q, d_qd = controller.torque_jacobians(t, q, qd)
+    assert d_q.shape == (3, 6) and d_qd.shape == (3, 6)
+    probe = sp.Controller(scenario)
+
+    def law(q_, qd_):
+        probe.reset(phi_o=0.05, phi_o_dot=-0.02)
+        return probe.step(t, q_, qd_, 0.0)
+
+    assert np.array_equal(torques, law(q, qd))
+    assert relative(central(lambda x: law(x, qd), q), d_q) < 1e-6
+    assert relative(central(lambda x: law(q, x), qd), d_qd) < 1e-6
+    # Nothing advanced: the same call gives the same numbers.
+    again = controller.torque_jacobians(t, q, qd)
+    assert all(np.array_equal(a, b) for a, b in zip(again, (torques, d_q, d_qd)))
+
+
+def test_closed_loop_linearisation_composes_the_two(point):
+    """δq̈ of the closed loop: the plant's Jacobians plus ∂q̈/∂ψ times the law's."""
+    scenario = sp.paper_scenario()
+    scenario["controller"]["switching"] = {"tanh": {"boundary_layer": 0.5}}
+    controller = sp.Controller(scenario)
+    robot = sp.Robot()
+    q, qd, _ = point
+    torques, dpsi_dq, _ = controller.torque_jacobians(1.3, q, qd)
+    d_q, _, d_tau = robot.forward_dynamics_jacobians(q, qd, torques)
+    probe = sp.Controller(scenario)
+
+    def closed_loop(q_):
+        probe.reset()
+        return robot.forward_dynamics(q_, qd, probe.step(1.3, q_, qd, 0.0))
+
+    assert relative(central(closed_loop, q), d_q + d_tau @ dpsi_dq) < 1e-6
