@@ -107,3 +107,27 @@ def test_closed_loop_linearisation_composes_the_two(point):
         return robot.forward_dynamics(q_, qd, probe.step(1.3, q_, qd, 0.0))
 
     assert relative(central(closed_loop, q), d_q + d_tau @ dpsi_dq) < 1e-6
+
+
+def test_linearised_inner_loop_has_the_sliding_mode_design_eigenvalues():
+    """With the true friction as the nominal one (an exact PFL) and ``tanh`` switching
+    (boundary layer ε), the linearised inner loop has the design's eigenvalues: ``−k`` and
+    ``−γ/ε`` for two joint pairs, ``−Λ`` and ``−γ_θ/ε`` for the head angle
+    (examples/linearise_gait.py)."""
+    epsilon = 0.5
+    scenario = sp.paper_scenario()
+    scenario["controller"]["switching"] = {"tanh": {"boundary_layer": epsilon}}
+    scenario["controller"]["nominal_friction"] = {"ct": 2.0, "cn": 20.0}
+    scenario["simulation"]["duration"] = 20.0
+    run = sp.simulate(scenario)
+    q, qd = run.q[-1], run.qd[-1]
+    controller = sp.Controller(scenario)
+    controller.reset(phi_o=float(run.phi_o[-1]), phi_o_dot=float(run.phi_o_dot[-1]))
+    torques, dpsi_dq, dpsi_dqd = controller.torque_jacobians(float(run.t[-1]), q, qd)
+    d_q, d_qd, d_tau = sp.Robot().forward_dynamics_jacobians(q, qd, torques)
+    a = np.block([[np.zeros((6, 6)), np.eye(6)], [d_q + d_tau @ dpsi_dq, d_qd + d_tau @ dpsi_dqd]])
+    eigenvalues = np.linalg.eigvals(a)
+    for designed in [-2.0, -2.0, -15.0 / epsilon, -15.0 / epsilon, -4.0, -10.0 / epsilon]:
+        nearest = int(np.argmin(np.abs(eigenvalues - designed)))
+        assert abs(eigenvalues[nearest] - designed) < 1e-2 * abs(designed), (designed, eigenvalues)
+        eigenvalues = np.delete(eigenvalues, nearest)

@@ -18,16 +18,18 @@ use nalgebra::RealField;
 /// from and to `f64` and the transcendental functions the model and the controllers use, and
 /// the thresholds that depend on the precision.
 pub trait Real: RealField + Copy + core::iter::Sum {
-    /// The thin-link refinement of the mass-matrix solve (docs/model.md §2): below
+    /// The thin-link refinement of the mass-matrix solve (docs/model.md §2, §9): below
     /// `link_inertia / (m l²) <` this ratio the block solve of `M_θ θ̈ = r` loses digits to
     /// cancellation (its pivots approach singular 2 × 2 outer products), and one step of
-    /// iterative refinement restores them. `0.1` in `f64`; `1` in `f32`, where the same loss
-    /// costs a larger share of the 24-bit mantissa (`tests/scalars.rs` measures both).
+    /// iterative refinement restores them. `0.1` in `f64`; `0.2` in `f32`, where the same loss
+    /// costs a larger share of the 24-bit mantissa (`examples/scalar_accuracy.rs` tabulates the
+    /// `f32` error by ratio: 3e-5 at 0.2 unrefined, 8e-6 at 0.1 refined, N = 20).
     const REFINE_BELOW: f64;
     /// The smallest `|Σβ_i|` the head-angle compensator divides by (eq. (57)), whatever
     /// `controller.head_control.min_beta_sum` says: `0` in `f64` (the configured bound
-    /// alone), `1e-4` in `f32`, where `Σβ` carries an absolute rounding error near `1e-6` and
-    /// a smaller sum is mostly noise.
+    /// alone), `1e-4` in `f32`, whose rounding error (`ε = 1.2e-7` on each of `N − 1` terms of
+    /// order one) would otherwise be a sizeable share of the divisor: a margin of three orders
+    /// of magnitude.
     const MIN_BETA_SUM: f64;
 
     /// `x` rounded to this scalar (exact for `f64`; a constant with no derivative for a dual).

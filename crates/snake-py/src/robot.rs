@@ -70,6 +70,19 @@ fn tensor<'py, const D: usize>(
     Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| m[k][(i, j)]).into_pyarray(py))
 }
 
+/// `(q, q̇, ψ)` from Python arguments, checked (shapes `(N+2,)`, `(N+2,)`, `(N-1,)`, finite).
+fn state_and_torques<const D: usize, const J: usize>(
+    q: Arg<'_, '_>,
+    qd: Arg<'_, '_>,
+    torques: Arg<'_, '_>,
+) -> PyResult<(SVector<f64, D>, SVector<f64, D>, SVector<f64, J>)> {
+    Ok((
+        vector::<D>("q", q)?,
+        vector::<D>("qd", qd)?,
+        vector::<J>("torques", torques)?,
+    ))
+}
+
 /// `τ = G q̈ + c + F_diss` from Python arguments.
 fn inverse_dynamics<const N: usize, const J: usize, const D: usize>(
     model: &Snake<N, J, D>,
@@ -359,11 +372,7 @@ impl Robot {
         torques: Arg<'_, 'py>,
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
-            let (q, qd, torques) = (
-                vector::<D>("q", q)?,
-                vector::<D>("qd", qd)?,
-                vector::<J>("torques", torques)?,
-            );
+            let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
             let qdd = model.forward_dynamics(&q, &qd, &torques).map_err(to_py_err)?;
             Ok(to_array1(py, "forward_dynamics", &qdd)?)
         })
@@ -381,11 +390,7 @@ impl Robot {
         torques: Arg<'_, 'py>,
     ) -> PyResult<DynamicsJacobians<'py>> {
         with_sized!(&self.model, AnySnake, model => {
-            let (q, qd, torques) = (
-                vector::<D>("q", q)?,
-                vector::<D>("qd", qd)?,
-                vector::<J>("torques", torques)?,
-            );
+            let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
             let jac = model
                 .forward_dynamics_jacobians(&q, &qd, &torques)
                 .map_err(to_py_err)?;
@@ -409,11 +414,7 @@ impl Robot {
         torques: Arg<'_, 'py>,
     ) -> Matrix<'py> {
         with_sized!(&self.model, AnySnake, model => {
-            let (q, qd, torques) = (
-                vector::<D>("q", q)?,
-                vector::<D>("qd", qd)?,
-                vector::<J>("torques", torques)?,
-            );
+            let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
             let jac = model
                 .forward_dynamics_parameter_jacobian(&q, &qd, &torques)
                 .map_err(to_py_err)?;
