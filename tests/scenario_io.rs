@@ -270,3 +270,15 @@ fn the_schema_describes_every_field() {
     }
     assert!(checked > 30, "only {checked} fields checked");
 }
+
+/// The schema carries the defaults of defaulted structs as values, the generic ones (the
+/// compensator state, generic over its scalar) included.
+#[test]
+fn the_schema_gives_default_values() {
+    let schema = snakepf::io::scenario_schema();
+    let compensator = &schema["$defs"]["Compensator"]["properties"];
+    assert_eq!(compensator["phi_o"]["default"], serde_json::json!(0.0));
+    assert_eq!(compensator["phi_o_dot"]["default"], serde_json::json!(0.0));
+    let gait = &schema["$defs"]["Gait"]["properties"];
+    assert!(gait["amplitude"]["default"].is_number(), "{gait}");
+}

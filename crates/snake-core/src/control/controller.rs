@@ -199,7 +199,10 @@ impl<const J: usize> ControllerConfig<J> {
 #[cfg_attr(
     feature = "schemars",
     derive(schemars::JsonSchema),
-    schemars(rename = "Compensator", bound = "T: schemars::JsonSchema + Default")
+    schemars(
+        rename = "Compensator",
+        bound = "T: schemars::JsonSchema + Default + serde::Serialize"
+    )
 )]
 pub struct Compensator<T = f64> {
     /// `φ_o`, rad, finite. Default 0.
