@@ -14,9 +14,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "--profile" ]; then
   operation=${2:?usage: benches/callgrind.sh --profile OPERATION (e.g. closed_loop_rk4_step_n4)}
+  # The f32 operations count in a binary of their own (benches/counted.rs says why).
+  case "$operation" in *_f32_*) bench=instructions_f32 ;; *) bench=instructions ;; esac
   CARGO_PROFILE_BENCH_DEBUG=line-tables-only CARGO_TARGET_DIR=target/profile \
-    cargo bench -p snake-benches --bench instructions --no-run --quiet 2>/dev/null
-  binary=$(ls -t target/profile/release/deps/instructions-* | grep -v '\.d$' | head -n 1)
+    cargo bench -p snake-benches --bench "$bench" --no-run --quiet 2>/dev/null
+  binary=$(ls -t target/profile/release/deps/"$bench"-* | grep -v '\.d$' | head -n 1)
   out=$(mktemp)
   valgrind --tool=callgrind --callgrind-out-file="$out" \
     --toggle-collect="*count_${operation}*" "$binary" --count >/dev/null 2>&1
@@ -31,20 +33,24 @@ if [ "${1:-}" = "--profile" ]; then
     | sort -rn
   exit 0
 fi
-cargo bench -p snake-benches --bench instructions --no-run --quiet 2>/dev/null
-binary=$(ls -t target/release/deps/instructions-* | grep -v '\.d$' | head -n 1)
+# The f64 and the f32 operations count in two binaries (benches/counted.rs says why).
+cargo bench -p snake-benches --bench instructions --bench instructions_f32 --no-run --quiet \
+  2>/dev/null
 out=$(mktemp)
-valgrind --tool=callgrind --callgrind-out-file="$out" "$binary" --count >/dev/null 2>&1
-ours=$(
+for bench in instructions instructions_f32; do
+  binary=$(ls -t target/release/deps/"$bench"-* | grep -v '\.d$' | head -n 1)
+  valgrind --tool=callgrind --callgrind-out-file="$out" "$binary" --count >/dev/null 2>&1
   callgrind_annotate --inclusive=yes --threshold=100 "$out" 2>/dev/null \
-    | grep -E 'instructions::count_[a-z_0-9]+_n[0-9]+ ' \
-    | sed -E 's/^ *([0-9,]+) .*count_([a-z_0-9]+)_n([0-9]+) .*/\2 \3 \1/' \
+    | grep -E "$bench::count_[a-z_0-9]+_n[0-9]+ "
+done > "$out.counts"
+ours=$(
+  sed -E 's/^ *([0-9,]+) .*count_([a-z_0-9]+)_n([0-9]+) .*/\2 \3 \1/' "$out.counts" \
     | sort -k1,1 -k2,2n \
     | while read -r name n total; do
         printf '%-28s %6s %14.0f\n' "$name" "$n" "$(( ${total//,/} / 1000 ))"
       done
 )
-rm -f "$out"
+rm -f "$out" "$out.counts"
 printf '%-28s %6s %14s\n' operation N instructions
 printf '%s\n' "$ours"
 reference=../shared/perf-reference/count.sh

@@ -1,7 +1,7 @@
 //! The scalar the model and the controllers compute in: `f64` (the default everywhere, and the
 //! reference), `f32` (single-precision FPUs, Cortex-M4F class) and, with the `autodiff` feature,
-//! the dual number [`num_dual::Dual64`], whose derivative part makes every function of the crate
-//! give its exact directional derivative ([`crate::derivatives`]).
+//! the dual number `num_dual::Dual64`, whose derivative part makes every function of the crate
+//! give its exact directional derivative (the `derivatives` module).
 //!
 //! Configuration stays in `f64` (documents are decimal text, validated once, at the boundary):
 //! a model or a controller converts its parameters to its scalar when it is built

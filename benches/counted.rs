@@ -1,0 +1,171 @@
+//! The operations `benches/callgrind.sh` counts, generic in the size and the scalar, shared by
+//! the two counting binaries: `instructions` (f64) and `instructions_f32`. The scalars are
+//! counted in separate binaries because what else a binary contains moves the f64 counts by
+//! up to tens of instructions (the same code: with the f32 entries in the same binary, the f64
+//! control step at N = 4 counted 8 more, the RK4 step at N = 10 21 more; part of it in libm's
+//! `rem_pio2`, compiled differently). Each binary uses a part of this module.
+#![allow(dead_code)]
+
+use nalgebra::SVector;
+use snakepf::{
+    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState, Real,
+    RobotParams, Scenario, Snake,
+};
+use std::hint::black_box;
+
+use crate::grounds;
+
+pub(crate) const REPEATS: usize = 1000;
+
+/// The paper's robot and controller with `N` links on `path`, computing in `T`, at a state
+/// away from every symmetry.
+fn setup<T: Real, const N: usize, const J: usize, const D: usize>(
+    path: Path,
+) -> (
+    Snake<N, J, D, T>,
+    Controller<N, J, D, T>,
+    SVector<T, D>,
+    SVector<T, D>,
+) {
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let plant = Snake::new(params).unwrap();
+    let mut config = ControllerConfig::paper();
+    config.guidance.path = path;
+    let at_rest = Compensator {
+        phi_o: T::zero(),
+        phi_o_dot: T::zero(),
+    };
+    let controller = Controller::new(params, config, at_rest).unwrap();
+    let q = SVector::<T, D>::from_fn(|i, _| T::of(0.3 * ((i as f64) * 1.7).sin()));
+    let qd = SVector::<T, D>::from_fn(|i, _| T::of(0.5 * ((i as f64) * 0.9).cos()));
+    (plant, controller, q, qd)
+}
+
+/// The circle of the `circle` preset: radius 3 m about (0, 5).
+fn circle() -> Path {
+    Scenario::<4, 3, 6>::circle().controller.guidance.path
+}
+
+/// The route of the `circuit` preset: a 6 m × 4 m rectangle, corners rounded to 1 m.
+fn circuit() -> Path {
+    Scenario::<4, 3, 6>::circuit().controller.guidance.path
+}
+
+pub(crate) fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
+    let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+/// Forward dynamics in single precision (the f32 build of the same code).
+pub(crate) fn forward_dynamics_f32<const N: usize, const J: usize, const D: usize>() {
+    let (plant, _, q, qd) = setup::<f32, N, J, D>(Path::x_axis());
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+/// Forward dynamics on the `k`-th of [`grounds::other_grounds`].
+fn forward_dynamics_on<const N: usize, const J: usize, const D: usize>(k: usize) {
+    let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    let plant = plant.with_ground(grounds::other_grounds()[k].1).unwrap();
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+pub(crate) fn forward_dynamics_coulomb<const N: usize, const J: usize, const D: usize>() {
+    forward_dynamics_on::<N, J, D>(0);
+}
+
+pub(crate) fn forward_dynamics_directional<const N: usize, const J: usize, const D: usize>() {
+    forward_dynamics_on::<N, J, D>(1);
+}
+
+fn forward_dynamics_of<T: Real, const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D, T>,
+    q: &SVector<T, D>,
+    qd: &SVector<T, D>,
+) {
+    let torques = SVector::<T, J>::repeat(T::of(0.1));
+    for _ in 0..REPEATS {
+        black_box(
+            plant
+                .forward_dynamics(black_box(q), black_box(qd), black_box(&torques))
+                .unwrap(),
+        );
+    }
+}
+
+/// One evaluation of the control law on `path`, the projection tracked from the last one.
+fn control_step_on<T: Real, const N: usize, const J: usize, const D: usize>(path: Path) {
+    let (_, controller, q, qd) = setup::<T, N, J, D>(path);
+    let state = ControllerState {
+        compensator: Compensator {
+            phi_o: T::of(0.1),
+            phi_o_dot: T::of(-0.05),
+        },
+        los_integral: T::zero(),
+        progress: Some(path.locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
+    };
+    for _ in 0..REPEATS {
+        // By reference: the output is checked, not copied.
+        black_box(
+            controller
+                .evaluate(black_box(T::of(1.5)), black_box(&q), black_box(&qd), &state)
+                .as_ref()
+                .unwrap(),
+        );
+    }
+}
+
+pub(crate) fn control_step<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<f64, N, J, D>(Path::x_axis());
+}
+
+/// The control step in single precision.
+pub(crate) fn control_step_f32<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<f32, N, J, D>(Path::x_axis());
+}
+
+pub(crate) fn control_step_circle<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<f64, N, J, D>(circle());
+}
+
+pub(crate) fn control_step_circuit<const N: usize, const J: usize, const D: usize>() {
+    control_step_on::<f64, N, J, D>(circuit());
+}
+
+pub(crate) fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>() {
+    let (plant, controller, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    let x = LoopState {
+        plant: PlantState { q, qd },
+        compensator: Compensator::default(),
+        los_integral: None,
+    };
+    let progress = Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]));
+    for _ in 0..REPEATS {
+        let next =
+            snakepf::closed_loop_rk4_step(&plant, &controller, 1.5, black_box(&x), 1e-3, progress);
+        black_box(next.unwrap());
+    }
+}
+
+/// One non-generic, never-inlined entry point per (operation, N), so each gets its own line in
+/// the callgrind profile: `count_<operation>_n<N>`.
+#[macro_export]
+macro_rules! entry_points {
+    ($($name:ident => $operation:ident::<$n:literal, $j:literal, $d:literal>),* $(,)?) => {
+        $(
+            #[inline(never)]
+            fn $name() {
+                // Work after the call keeps it a call (a tail jump would hide this entry
+                // point from the profile).
+                let marker = std::hint::black_box(0u8);
+                $crate::counted::$operation::<$n, $j, $d>();
+                std::hint::black_box(marker);
+            }
+        )*
+        fn run_all() {
+            $($name();)*
+        }
+    };
+}
