@@ -28,14 +28,24 @@ fn state<const D: usize>(seed: u64) -> (SVector<f64, D>, SVector<f64, D>) {
     (q, qd)
 }
 
-fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
+/// The paper's robot with `N` links, a state of [`state`] and 0.1 N m on every joint.
+fn model_point<const N: usize, const J: usize, const D: usize>() -> (
+    Snake<N, J, D>,
+    SVector<f64, D>,
+    SVector<f64, D>,
+    SVector<f64, J>,
+) {
     let robot = Snake::<N, J, D>::new(RobotParams {
         n_links: N,
         ..RobotParams::paper()
     })
     .unwrap();
     let (q, qd) = state::<D>(N as u64);
-    let torques = SVector::<f64, J>::repeat(0.1);
+    (robot, q, qd, SVector::repeat(0.1))
+}
+
+fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
+    let (robot, q, qd, torques) = model_point::<N, J, D>();
     let mut group = c.benchmark_group("model");
     group.bench_with_input(BenchmarkId::new("mass_matrix", N), &N, |b, _| {
         b.iter(|| robot.mass_matrix(black_box(&q)))
@@ -195,13 +205,7 @@ fn environment_step(c: &mut Criterion) {
 /// central differences (two evaluations per column, `2(2D + J)` in all), and forward dynamics
 /// in `f32` against `f64`.
 fn jacobians<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
-    let robot = Snake::<N, J, D>::new(RobotParams {
-        n_links: N,
-        ..RobotParams::paper()
-    })
-    .unwrap();
-    let (q, qd) = state::<D>(N as u64);
-    let torques = SVector::<f64, J>::repeat(0.1);
+    let (robot, q, qd, torques) = model_point::<N, J, D>();
     let central = |q: &SVector<f64, D>, qd: &SVector<f64, D>, tau: &SVector<f64, J>| {
         let h = 1e-6;
         let fd = |q: &SVector<f64, D>, qd: &SVector<f64, D>, tau: &SVector<f64, J>| {

@@ -62,14 +62,10 @@ fn quantile(values: &mut [f64], p: f64) -> f64 {
 fn sampled_loop<T: snakepf::Real>(scenario: &Scenario<4, 3, 6>, period: f64) -> Vec<(f64, f64)> {
     let to_t = |x: f64| T::of(x);
     let plant = Snake::<4, 3, 6, f64>::new(scenario.robot).expect("valid robot");
-    let start = scenario.initial.compensator;
     let mut controller = Controller::<4, 3, 6, T>::new(
         scenario.robot,
         scenario.controller,
-        Compensator {
-            phi_o: to_t(start.phi_o),
-            phi_o_dot: to_t(start.phi_o_dot),
-        },
+        scenario.initial.compensator.cast(),
     )
     .expect("valid controller");
     let mut x = PlantState {
@@ -124,15 +120,7 @@ fn main() {
     let mut sign_flips = 0;
     for sample in &reference_run.samples {
         let exact = &sample.output;
-        let c = sample.state.compensator;
-        let state = ControllerState {
-            compensator: Compensator {
-                phi_o: c.phi_o as f32,
-                phi_o_dot: c.phi_o_dot as f32,
-            },
-            los_integral: 0.0,
-            progress: None,
-        };
+        let state = ControllerState::from(sample.state.compensator).cast::<f32>();
         let q = single(&sample.state.plant.q);
         let qd = single(&sample.state.plant.qd);
         let rounded = single_controller

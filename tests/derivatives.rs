@@ -77,8 +77,9 @@ fn dynamics_jacobians_match_central_differences<const N: usize, const J: usize, 
             relative(&wrt_tau, &jac.wrt_torques) < 1e-6,
             "∂q̈/∂ψ, N = {N}"
         );
-        // The dynamics are invariant under translation: no column for the position p.
-        assert!(jac.wrt_q.fixed_columns::<2>(N).amax() == 0.0);
+        // The dynamics are invariant under translation (why the exact Jacobian does not
+        // evaluate the position's columns): the differences see no p either.
+        assert!(wrt_q.fixed_columns::<2>(N).amax() == 0.0);
     }
 }
 

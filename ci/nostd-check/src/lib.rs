@@ -38,9 +38,11 @@ pub extern "C" fn nostd_check_step(t: f64) -> f64 {
 /// step, or NaN on error.
 #[unsafe(no_mangle)]
 pub extern "C" fn nostd_check_step_f32(t: f32) -> f32 {
-    let at_rest = Compensator { phi_o: 0.0f32, phi_o_dot: 0.0 };
-    let Ok(mut controller) =
-        Controller::<4, 3, 6, f32>::new(RobotParams::paper(), ControllerConfig::paper(), at_rest)
+    let Ok(mut controller) = Controller::<4, 3, 6, f32>::new(
+        RobotParams::paper(),
+        ControllerConfig::paper(),
+        Compensator::default(),
+    )
     else {
         return f32::NAN;
     };

@@ -19,9 +19,6 @@ use nalgebra::{SMatrix, SVector};
 /// model or a controller in it with `cast::<Dual64>()` to differentiate anything else.
 pub use num_dual::Dual64;
 
-/// The columns a parameter Jacobian has, in order: `∂/∂(link_mass, link_inertia, ct, cn)`.
-pub const PARAMETERS: [&str; 4] = ["link_mass", "link_inertia", "ct", "cn"];
-
 /// Forward dynamics `q̈ = f(q, q̇, ψ)` at one point and its three Jacobians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DynamicsJacobians<const J: usize, const D: usize> {
@@ -52,9 +49,9 @@ fn seeded<const K: usize>(v: &SVector<f64, K>, seed: Option<usize>) -> SVector<D
     SVector::from_fn(|i, _| Dual64::new(v[i], if seed == Some(i) { 1.0 } else { 0.0 }))
 }
 
-/// The real and the derivative parts of `v`.
-fn split<const K: usize>(v: &SVector<Dual64, K>) -> (SVector<f64, K>, SVector<f64, K>) {
-    (v.map(|x| x.re), v.map(|x| x.eps))
+/// The derivative parts of `v`.
+fn derivative<const K: usize>(v: &SVector<Dual64, K>) -> SVector<f64, K> {
+    v.map(|x| x.eps)
 }
 
 impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
@@ -71,7 +68,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         let dual = self.cast::<Dual64>();
         let direction = |dq: Option<usize>, dqd: Option<usize>, dtau: Option<usize>| {
             dual.forward_dynamics(&seeded(q, dq), &seeded(qd, dqd), &seeded(torques, dtau))
-                .map(|qdd| split(&qdd))
+                .map(|qdd| derivative(&qdd))
         };
         let mut out = DynamicsJacobians {
             qdd: self.forward_dynamics(q, qd, torques)?,
@@ -82,21 +79,21 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         // The position p does not enter the dynamics (translation invariance): its two columns
         // of ∂q̈/∂q are zero, and not evaluated.
         for k in 0..N {
-            out.wrt_q.set_column(k, &direction(Some(k), None, None)?.1);
+            out.wrt_q.set_column(k, &direction(Some(k), None, None)?);
         }
         for k in 0..D {
-            out.wrt_qd.set_column(k, &direction(None, Some(k), None)?.1);
+            out.wrt_qd.set_column(k, &direction(None, Some(k), None)?);
         }
         for k in 0..J {
             out.wrt_torques
-                .set_column(k, &direction(None, None, Some(k))?.1);
+                .set_column(k, &direction(None, None, Some(k))?);
         }
         Ok(out)
     }
 
     /// The exact derivatives of [`Snake::forward_dynamics`] with respect to the robot's
     /// parameters: column `k` is `∂q̈/∂p_k` for `p = (link_mass, link_inertia, ct, cn)`
-    /// ([`PARAMETERS`]; kg, kg m², N s/m, N s/m), `(N + 2) × 4`. The friction columns are those
+    /// (kg, kg m², N s/m, N s/m), `(N + 2) × 4`. The friction columns are those
     /// of the viscous ground: on any other ground this fails with
     /// [`SnakeError::InvalidParameter`] naming `robot.ground`.
     pub fn forward_dynamics_parameter_jacobian(
@@ -128,7 +125,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
                 },
             );
             let qdd = model.forward_dynamics(&q, &qd, &torques)?;
-            out.set_column(k, &split(&qdd).1);
+            out.set_column(k, &derivative(&qdd));
         }
         Ok(out)
     }
@@ -151,7 +148,7 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
         let t = Dual64::of(t);
         let direction = |dq: Option<usize>, dqd: Option<usize>| {
             dual.evaluate(t, &seeded(q, dq), &seeded(qd, dqd), &dual_state)
-                .map(|output: ControlOutput<J, Dual64>| split(&output.torques))
+                .map(|output: ControlOutput<J, Dual64>| derivative(&output.torques))
         };
         let mut out = ControlJacobians {
             torques,
@@ -159,8 +156,8 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             wrt_qd: SMatrix::zeros(),
         };
         for k in 0..D {
-            out.wrt_q.set_column(k, &direction(Some(k), None)?.1);
-            out.wrt_qd.set_column(k, &direction(None, Some(k))?.1);
+            out.wrt_q.set_column(k, &direction(Some(k), None)?);
+            out.wrt_qd.set_column(k, &direction(None, Some(k))?);
         }
         Ok(out)
     }

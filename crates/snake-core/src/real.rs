@@ -4,8 +4,9 @@
 //! give its exact directional derivative (the `derivatives` module).
 //!
 //! Configuration stays in `f64` (documents are decimal text, validated once, at the boundary):
-//! a model or a controller converts its parameters to its scalar when it is built
-//! ([`Real::of`]), and computes in that scalar from there on.
+//! a model or a controller converts its parameters and vectors to its scalar when it is built
+//! ([`Real::of`]; a few scalar gains where they are used, which costs nothing in `f64`), and
+//! computes in that scalar from there on.
 //!
 //! The transcendental functions go through [`Real`]'s own methods, called as `Real::sincos(x)`:
 //! for `f64` and `f32` they are the `libm` crate's, in `std` and `no_std` builds alike, so a
@@ -57,105 +58,70 @@ pub trait Real: RealField + Copy + core::iter::Sum {
     fn floor(self) -> Self;
 }
 
-impl Real for f64 {
-    const REFINE_BELOW: f64 = 0.1;
-    const MIN_BETA_SUM: f64 = 0.0;
+/// `Real` for a primitive float: its `libm` functions (`sincos` or `sincosf`, …), the
+/// conversions as casts, and its two thresholds.
+macro_rules! libm_real {
+    ($float:ty, refine_below: $refine:expr, min_beta_sum: $beta:expr,
+     of: |$x:ident| $of:expr, to_f64: |$y:ident| $to:expr,
+     $sincos:ident, $sin:ident, $cos:ident, $tanh:ident, $atan:ident, $atan2:ident,
+     $hypot:ident, $pow:ident, $floor:ident) => {
+        impl Real for $float {
+            const REFINE_BELOW: f64 = $refine;
+            const MIN_BETA_SUM: f64 = $beta;
 
-    #[inline(always)]
-    fn of(x: f64) -> Self {
-        x
-    }
-    #[inline(always)]
-    fn to_f64(self) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn sincos(self) -> (Self, Self) {
-        libm::sincos(self)
-    }
-    #[inline(always)]
-    fn sin(self) -> Self {
-        libm::sin(self)
-    }
-    #[inline(always)]
-    fn cos(self) -> Self {
-        libm::cos(self)
-    }
-    #[inline(always)]
-    fn tanh(self) -> Self {
-        libm::tanh(self)
-    }
-    #[inline(always)]
-    fn atan(self) -> Self {
-        libm::atan(self)
-    }
-    #[inline(always)]
-    fn atan2(self, x: Self) -> Self {
-        libm::atan2(self, x)
-    }
-    #[inline(always)]
-    fn hypot(self, y: Self) -> Self {
-        libm::hypot(self, y)
-    }
-    #[inline(always)]
-    fn pow(self, e: Self) -> Self {
-        libm::pow(self, e)
-    }
-    #[inline(always)]
-    fn floor(self) -> Self {
-        libm::floor(self)
-    }
+            #[inline(always)]
+            fn of($x: f64) -> Self {
+                $of
+            }
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                let $y = self;
+                $to
+            }
+            #[inline(always)]
+            fn sincos(self) -> (Self, Self) {
+                libm::$sincos(self)
+            }
+            #[inline(always)]
+            fn sin(self) -> Self {
+                libm::$sin(self)
+            }
+            #[inline(always)]
+            fn cos(self) -> Self {
+                libm::$cos(self)
+            }
+            #[inline(always)]
+            fn tanh(self) -> Self {
+                libm::$tanh(self)
+            }
+            #[inline(always)]
+            fn atan(self) -> Self {
+                libm::$atan(self)
+            }
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                libm::$atan2(self, x)
+            }
+            #[inline(always)]
+            fn hypot(self, y: Self) -> Self {
+                libm::$hypot(self, y)
+            }
+            #[inline(always)]
+            fn pow(self, e: Self) -> Self {
+                libm::$pow(self, e)
+            }
+            #[inline(always)]
+            fn floor(self) -> Self {
+                libm::$floor(self)
+            }
+        }
+    };
 }
 
-impl Real for f32 {
-    const REFINE_BELOW: f64 = 0.2;
-    const MIN_BETA_SUM: f64 = 1e-4;
-
-    #[inline(always)]
-    fn of(x: f64) -> Self {
-        x as f32
-    }
-    #[inline(always)]
-    fn to_f64(self) -> f64 {
-        f64::from(self)
-    }
-    #[inline(always)]
-    fn sincos(self) -> (Self, Self) {
-        libm::sincosf(self)
-    }
-    #[inline(always)]
-    fn sin(self) -> Self {
-        libm::sinf(self)
-    }
-    #[inline(always)]
-    fn cos(self) -> Self {
-        libm::cosf(self)
-    }
-    #[inline(always)]
-    fn tanh(self) -> Self {
-        libm::tanhf(self)
-    }
-    #[inline(always)]
-    fn atan(self) -> Self {
-        libm::atanf(self)
-    }
-    #[inline(always)]
-    fn atan2(self, x: Self) -> Self {
-        libm::atan2f(self, x)
-    }
-    #[inline(always)]
-    fn hypot(self, y: Self) -> Self {
-        libm::hypotf(self, y)
-    }
-    #[inline(always)]
-    fn pow(self, e: Self) -> Self {
-        libm::powf(self, e)
-    }
-    #[inline(always)]
-    fn floor(self) -> Self {
-        libm::floorf(self)
-    }
-}
+libm_real!(f64, refine_below: 0.1, min_beta_sum: 0.0, of: |x| x, to_f64: |y| y,
+    sincos, sin, cos, tanh, atan, atan2, hypot, pow, floor);
+libm_real!(f32, refine_below: 0.2, min_beta_sum: 1e-4, of: |x| x as f32, to_f64: |y| f64::from(y),
+    sincosf, sinf, cosf, tanhf, atanf, atan2f, hypotf, powf, floorf);
 
 /// The dual number `a + b ε` (`ε² = 0`): computing `f(x + ε)` gives `f(x) + f'(x) ε`. The
 /// transcendental functions take their real part from `libm`, as `f64` does (num-dual's

@@ -357,8 +357,8 @@ pub struct Controller<const N: usize, const J: usize, const D: usize, T = f64> {
     /// The path's constant geometry, computed once.
     path: PreparedPath<T>,
     /// `K` and `γ` of the joint-tracking law in the scalar (`joint_control.k`, `.gamma`).
-    joint_slope: SVector<T, J>,
-    joint_gain: SVector<T, J>,
+    joint_k: SVector<T, J>,
+    joint_gamma: SVector<T, J>,
     /// The smallest `|Σβ|` the compensator divides by: the configured
     /// `head_control.min_beta_sum`, or the scalar's floor [`Real::MIN_BETA_SUM`] if larger.
     min_beta_sum: T,
@@ -390,8 +390,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
             nominal,
             phase_step: config.gait.phase_step(),
             path: config.guidance.path.prepared(),
-            joint_slope: config.joint_control.k.map(T::of),
-            joint_gain: config.joint_control.gamma.map(T::of),
+            joint_k: config.joint_control.k.map(T::of),
+            joint_gamma: config.joint_control.gamma.map(T::of),
             min_beta_sum: T::of(config.head_control.min_beta_sum.max(T::MIN_BETA_SUM)),
             config,
             state,
@@ -749,7 +749,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         let reference = gait.s.add_scalar(offset.phi_o);
         let error = reference - phi;
         let error_rate = gait.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
-        let surface = error_rate + self.joint_slope.component_mul(&error);
+        let surface = error_rate + self.joint_k.component_mul(&error);
         JointTracking {
             reference,
             error,
@@ -771,10 +771,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         let feedback = match *law {
             ControlLaw::Linear { joint_gain, .. } => surface * T::of(joint_gain),
             _ => self
-                .joint_gain
+                .joint_gamma
                 .component_mul(&surface.map(|s| switching.apply(s))),
         };
-        gait.s_ddot + self.joint_slope.component_mul(error_rate) + feedback
+        gait.s_ddot + self.joint_k.component_mul(error_rate) + feedback
     }
 
     /// Clamps the torques to `±torque_limit` (if any); `true` when one was clipped.
