@@ -8,8 +8,8 @@
 
 use nalgebra::SVector;
 use snakepf::{
-    Compensator, Controller, ControllerConfig, ControllerState, LoopState, Path, PlantState, Real,
-    RobotParams, Scenario, Snake,
+    AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, GivenLoads,
+    LinkWrenches, LoopState, Path, PlantState, Real, RobotParams, Scenario, Snake,
 };
 use std::hint::black_box;
 
@@ -78,6 +78,40 @@ pub(crate) fn forward_dynamics_coulomb<const N: usize, const J: usize, const D: 
 
 pub(crate) fn forward_dynamics_directional<const N: usize, const J: usize, const D: usize>() {
     forward_dynamics_on::<N, J, D>(1);
+}
+
+/// Forward dynamics with a wrench on every link (the isotropic solve) and with an added
+/// inertia across every link as well (the general chain solve): the underwater snake's
+/// added mass `diag(0, 0.3958)` kg and rotational added inertia.
+pub(crate) fn forward_dynamics_wrenches<const N: usize, const J: usize, const D: usize>() {
+    forward_dynamics_loaded::<N, J, D>(None);
+}
+
+pub(crate) fn forward_dynamics_added_inertia<const N: usize, const J: usize, const D: usize>() {
+    forward_dynamics_loaded::<N, J, D>(Some(AddedInertia::normal(0.3958, 2.2988e-7)));
+}
+
+fn forward_dynamics_loaded<const N: usize, const J: usize, const D: usize>(
+    added: Option<AddedInertia>,
+) {
+    let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    let mut wrenches = LinkWrenches::zeros();
+    for i in 0..N {
+        wrenches.add_at_centre(i, nalgebra::Vector2::new(0.1, -0.05 * i as f64));
+        wrenches.add_torque(i, 0.01);
+    }
+    let loads = GivenLoads {
+        wrenches,
+        added_inertia: added.map(|a| [a; N]),
+    };
+    let torques = SVector::<f64, J>::repeat(0.1);
+    for _ in 0..REPEATS {
+        black_box(
+            plant
+                .forward_dynamics_in(black_box(&loads), black_box(&q), black_box(&qd), &torques)
+                .unwrap(),
+        );
+    }
 }
 
 fn forward_dynamics_of<T: Real, const N: usize, const J: usize, const D: usize>(

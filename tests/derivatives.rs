@@ -236,3 +236,59 @@ fn closed_loop_jacobian_is_the_composition_of_the_two() {
         assert!(relative(&chain_qd, &direct_qd) < 1e-12);
     }
 }
+
+/// A world generic over its scalar: a spring pulling every link's centre of mass towards the
+/// origin (so the dynamics depend on where the robot is), a drag on the links' rates, and a
+/// constant added inertia across each link.
+struct Tether {
+    stiffness: f64,
+}
+
+impl<T: snakepf::Real, const N: usize> snakepf::LinkForceModel<N, T> for Tether {
+    fn add_wrenches(
+        &self,
+        links: &snakepf::LinkKinematics<'_, N, T>,
+        wrenches: &mut snakepf::LinkWrenches<N, T>,
+    ) {
+        let centres = links.centres();
+        for (i, centre) in centres.iter().enumerate() {
+            wrenches.add_at_centre(i, centre * -T::of(self.stiffness));
+            wrenches.add_torque(i, links.angular_velocity(i) * T::of(-0.01));
+        }
+    }
+
+    fn added_inertia(
+        &self,
+        _: &snakepf::LinkKinematics<'_, N, T>,
+    ) -> Option<[snakepf::AddedInertia<T>; N]> {
+        Some([snakepf::AddedInertia::normal(T::of(0.3), T::of(2e-4)); N])
+    }
+}
+
+#[test]
+fn jacobians_with_a_world_match_central_differences() {
+    let model = <snakepf::snake!(5)>::new(robot::<5>(None)).unwrap();
+    let world = Tether { stiffness: 2.0 };
+    let mut rng = Rng::new(99);
+    for _ in 0..5 {
+        let q = rng.vector::<7>(-0.8, 0.8);
+        let qd = rng.vector::<7>(-0.6, 0.6);
+        let tau = rng.vector::<4>(-0.3, 0.3);
+        let jac = model
+            .forward_dynamics_jacobians_in(&world, &q, &qd, &tau)
+            .unwrap();
+        let f = |q: &SVector<f64, 7>, qd: &SVector<f64, 7>, tau: &SVector<f64, 4>| {
+            model.forward_dynamics_in(&world, q, qd, tau).unwrap()
+        };
+        assert_eq!(jac.qdd, f(&q, &qd, &tau));
+        let h = 1e-6;
+        let wrt_q = central(&q, h, |x| f(x, &qd, &tau));
+        let wrt_qd = central(&qd, h, |x| f(&q, x, &tau));
+        let wrt_tau = central(&tau, h, |x| f(&q, &qd, x));
+        assert!(relative(&wrt_q, &jac.wrt_q) < 1e-6, "∂q̈/∂q");
+        assert!(relative(&wrt_qd, &jac.wrt_qd) < 1e-6, "∂q̈/∂q̇");
+        assert!(relative(&wrt_tau, &jac.wrt_torques) < 1e-6, "∂q̈/∂ψ");
+        // The tether breaks translation invariance, and the exact Jacobian sees it.
+        assert!(jac.wrt_q.fixed_columns::<2>(5).amax() > 0.1);
+    }
+}

@@ -2,7 +2,9 @@
 //! walking the chain from the tail, explicit Jacobians and their derivatives, the metric as
 //! `Σ m JᵀJ + J J_θᵀ J_θ` (eq. (4)–(6)), Christoffel symbols from `∂G/∂q` (eq. (17)), friction
 //! through the Jacobians (eq. (11)–(16)) and `q̈ = G⁻¹(τ − c − F_diss)` by LU. Dynamic-size
-//! matrices and no shared code with `snake-core`: agreement is a real check.
+//! matrices and no shared code with `snake-core`: agreement is a real check. External link
+//! wrenches and added inertia enter as generalised forces through the same Jacobians
+//! ([`Reference::forward_dynamics_loaded`]), not through the library's chain solve.
 
 use nalgebra::{DMatrix, DVector};
 use snakepf::{Ground, GroundLaw, RobotParams};
@@ -207,5 +209,53 @@ impl Reference {
             .lu()
             .solve(&rhs)
             .expect("reference metric is invertible")
+    }
+
+    /// Forward dynamics with link forces `fx`, `fy` (global frame, at the centres of mass),
+    /// link torques `tz` and added inertia (`added[i]` is link `i`'s translational block in its
+    /// link frame, `rotational[i]` its rotational term): the generalised equations
+    /// `(G + Σ J_iᵀ M_a,i J_i + J_θᵀ Λ J_θ) q̈ = τ − c − F_diss + Σ J_iᵀ f_i + J_θᵀ τ_z
+    /// − Σ J_iᵀ M_a,i (J̇_i q̇)`, with `M_a,i = R(θ_i) A_i R(θ_i)ᵀ` and `J̇_i q̇ = q̇ᵀ H_i q̇`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forward_dynamics_loaded(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        torques: &DVector<f64>,
+        fx: &DVector<f64>,
+        fy: &DVector<f64>,
+        tz: &DVector<f64>,
+        added: &[nalgebra::Matrix2<f64>],
+        rotational: &[f64],
+    ) -> DVector<f64> {
+        let (jx, jy) = self.jacobians(q);
+        let jt = self.angle_jacobian();
+        let th = self.angles(q);
+        let mut tau = DVector::zeros(self.dim());
+        tau.rows_mut(0, self.n - 1).copy_from(torques);
+        let mut rhs = tau - self.coriolis(q, qd) - self.dissipative_force(q, qd)
+            + jx.transpose() * fx
+            + jy.transpose() * fy
+            + jt.transpose() * tz;
+        let mut g = self.mass_matrix(q);
+        for i in 0..self.n {
+            let (s, c) = th[i].sin_cos();
+            let r = nalgebra::Matrix2::new(c, -s, s, c);
+            let m = r * added[i] * r.transpose();
+            let ji = nalgebra::DMatrix::from_fn(2, self.dim(), |row, col| {
+                if row == 0 { jx[(i, col)] } else { jy[(i, col)] }
+            });
+            let (hx, hy) = self.hessians(q, i);
+            let bias = nalgebra::DVector::from_column_slice(&[
+                (qd.transpose() * &hx * qd)[0],
+                (qd.transpose() * &hy * qd)[0],
+            ]);
+            let m = nalgebra::DMatrix::from_column_slice(2, 2, m.as_slice());
+            g += ji.transpose() * &m * &ji;
+            rhs -= ji.transpose() * (&m * bias);
+            let jti = jt.row(i);
+            g += jti.transpose() * jti * rotational[i];
+        }
+        g.lu().solve(&rhs).expect("reference metric is invertible")
     }
 }

@@ -9,6 +9,7 @@
 //! `M_θ⁻¹` follows from the Woodbury identity with a block-tridiagonal (2 × 2 blocks) capacitance
 //! matrix: one `O(N)` block-Thomas solve.
 
+use crate::model::LinkState;
 use crate::real::Real;
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
@@ -267,6 +268,77 @@ pub(crate) fn solve_link_inertia<T: Real, const N: usize, const J: usize>(
     }
     let residual = r - apply_link_inertia::<T, N, J>(inertia, ml2, sin, cos, &x);
     Some(x + solve_link_inertia_once::<T, N, J>(inertia, ml2, sin, cos, &residual)?)
+}
+
+/// The accelerations of the chain, each link with its own inertia, in `O(N)`: the
+/// Newton–Euler equations of the links with the joints' constraint forces `h_k` as unknowns
+/// (docs/model.md §10). Link `i` (mass matrix `M_i`, global frame, and rotational inertia
+/// `J_i`) under the force `f_i` and the torque `τ_i`, `+h_i` on its front joint and `−h_{i−1}`
+/// on its rear one:
+/// `M_i a_i = f_i + h_i − h_{i−1}`, `J_i θ̈_i = τ_i + l n_i·(h_i + h_{i−1})`,
+/// and each joint keeps its links together, `a_{k+1} − a_k = l (θ̈_k n_k + θ̈_{k+1} n_{k+1}) −
+/// l (θ̇_k² t_k + θ̇_{k+1}² t_{k+1})`. Eliminating `a` and `θ̈` leaves a symmetric positive
+/// definite block-tridiagonal system in `h` (2 × 2 blocks `P_k = W_k + W_{k+1} + Q_k + Q_{k+1}`
+/// on the diagonal, `−(W_{k+1} − Q_{k+1})` beside it, `W_i = M_i⁻¹`, `Q_i = l² n_i n_iᵀ/J_i`),
+/// solved by block elimination without pivoting. `mobility[i]` is `(W_i, 1/J_i)`. Returns
+/// `(θ̈, a)`, or `None` if a pivot is singular (non-finite input).
+pub(crate) fn solve_chain<T: Real, const N: usize, const J: usize>(
+    half_length: T,
+    links: &LinkState<N, T>,
+    mobility: &[(Matrix2<T>, T); N],
+    force: &LinkPairs<N, T>,
+    torque: &SVector<T, N>,
+) -> Option<(SVector<T, N>, LinkPairs<N, T>)> {
+    let l = half_length;
+    let (sin, cos, theta_dot) = (&links.sin, &links.cos, &links.theta_dot);
+    let normal = |i: usize| Vector2::new(-sin[i], cos[i]);
+    // Q_i, the free accelerations W_i f_i, the torques' s_i = l τ_i n_i / J_i and the
+    // centripetal e_i = l θ̇_i² t_i of each link.
+    let q = |i: usize| {
+        let n = normal(i);
+        n * n.transpose() * (l * l * mobility[i].1)
+    };
+    let free = |i: usize| mobility[i].0 * force[i];
+    let spin = |i: usize| normal(i) * (l * mobility[i].1 * torque[i]);
+    let centripetal = |i: usize| Vector2::new(cos[i], sin[i]) * (l * theta_dot[i] * theta_dot[i]);
+    // Joint k's equation −P_k h_k + B_{k−1} h_{k−1} + B_k h_{k+1} = g_k, with
+    // g_k = (W_k f_k + s_k − e_k) − (W_{k+1} f_{k+1} − s_{k+1} + e_{k+1}); as P h − B h = −g.
+    let mut pivots_inv = [Matrix2::<T>::zeros(); J];
+    let mut couplings = [Matrix2::<T>::zeros(); J];
+    let mut z = [Vector2::<T>::zeros(); J];
+    let mut q_next = q(0);
+    for k in 0..J {
+        let q_k = q_next;
+        q_next = q(k + 1);
+        let diagonal = mobility[k].0 + mobility[k + 1].0 + q_k + q_next;
+        let rhs = -((free(k) + spin(k) - centripetal(k))
+            - (free(k + 1) - spin(k + 1) + centripetal(k + 1)));
+        let (pivot, reduced) = if k == 0 {
+            (diagonal, rhs)
+        } else {
+            let factor = couplings[k - 1] * pivots_inv[k - 1];
+            (
+                diagonal - factor * couplings[k - 1],
+                rhs + factor * z[k - 1],
+            )
+        };
+        pivots_inv[k] = pivot.try_inverse()?;
+        z[k] = reduced;
+        couplings[k] = mobility[k + 1].0 - q_next;
+    }
+    // Back substitution: h_k = P_k⁻¹ (z_k + B_k h_{k+1}).
+    let mut h = [Vector2::<T>::zeros(); J];
+    h[J - 1] = pivots_inv[J - 1] * z[J - 1];
+    for k in (0..J - 1).rev() {
+        h[k] = pivots_inv[k] * (z[k] + couplings[k] * h[k + 1]);
+    }
+    let ahead = |i: usize| if i < J { h[i] } else { Vector2::zeros() };
+    let behind = |i: usize| if i > 0 { h[i - 1] } else { Vector2::zeros() };
+    let theta_ddot = SVector::<T, N>::from_fn(|i, _| {
+        mobility[i].1 * (torque[i] + normal(i).dot(&(ahead(i) + behind(i))) * l)
+    });
+    let accelerations = core::array::from_fn(|i| mobility[i].0 * (force[i] + ahead(i) - behind(i)));
+    Some((theta_ddot, accelerations))
 }
 
 #[cfg(test)]

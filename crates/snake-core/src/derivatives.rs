@@ -11,7 +11,8 @@
 
 use crate::control::{ControlOutput, Controller, ControllerState};
 use crate::error::SnakeError;
-use crate::ground::{GroundLaw, LinkLaw};
+use crate::ground::{GroundLaw, LinkLaw, ViscousLaw};
+use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
 use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
@@ -65,20 +66,46 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         qd: &SVector<f64, D>,
         torques: &SVector<f64, J>,
     ) -> Result<DynamicsJacobians<J, D>, SnakeError> {
+        self.forward_dynamics_jacobians_in(&NoLoads, q, qd, torques)
+    }
+
+    /// [`Snake::forward_dynamics_in`] and its exact Jacobians, `world` differentiated with the
+    /// rest: a model generic over its scalar ([`LinkForceModel`] for `f64` and for [`Dual64`])
+    /// contributes the derivatives of its wrenches and added inertia, constant loads
+    /// ([`GivenLoads`](crate::GivenLoads)) none. A world may depend on where the robot is (an
+    /// obstacle), so the position's columns are evaluated too when it acts: `3N + 3` dual
+    /// evaluations then, `3N + 1` without. Each evaluation is `O(N)`, the whole Jacobian
+    /// `O(N²)`. Fails as [`Snake::forward_dynamics_in`] does.
+    pub fn forward_dynamics_jacobians_in<W>(
+        &self,
+        world: &W,
+        q: &SVector<f64, D>,
+        qd: &SVector<f64, D>,
+        torques: &SVector<f64, J>,
+    ) -> Result<DynamicsJacobians<J, D>, SnakeError>
+    where
+        W: LinkForceModel<N> + LinkForceModel<N, Dual64>,
+    {
         let dual = self.cast::<Dual64>();
         let direction = |dq: Option<usize>, dqd: Option<usize>, dtau: Option<usize>| {
-            dual.forward_dynamics(&seeded(q, dq), &seeded(qd, dqd), &seeded(torques, dtau))
-                .map(|qdd| derivative(&qdd))
+            dual.forward_dynamics_in(
+                world,
+                &seeded(q, dq),
+                &seeded(qd, dqd),
+                &seeded(torques, dtau),
+            )
+            .map(|qdd| derivative(&qdd))
         };
         let mut out = DynamicsJacobians {
-            qdd: self.forward_dynamics(q, qd, torques)?,
+            qdd: self.forward_dynamics_in(world, q, qd, torques)?,
             wrt_q: SMatrix::zeros(),
             wrt_qd: SMatrix::zeros(),
             wrt_torques: SMatrix::zeros(),
         };
-        // The position p does not enter the dynamics (translation invariance): its two columns
-        // of ∂q̈/∂q are zero, and not evaluated.
-        for k in 0..N {
+        // On its ground alone the robot is translation invariant: the position's two columns of
+        // ∂q̈/∂q are zero, and not evaluated.
+        let position_matters = LinkForceModel::<N>::acts(world);
+        for k in 0..if position_matters { D } else { N } {
             out.wrt_q.set_column(k, &direction(Some(k), None, None)?);
         }
         for k in 0..D {
@@ -119,10 +146,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
                 params,
                 Dual64::of(params.link_mass) + unit(0),
                 Dual64::of(params.link_inertia) + unit(1),
-                LinkLaw::Viscous {
+                LinkLaw::Viscous(ViscousLaw {
                     ct: Dual64::of(friction.ct) + unit(2),
                     cn: Dual64::of(friction.cn) + unit(3),
-                },
+                }),
             );
             let qdd = model.forward_dynamics(&q, &qd, &torques)?;
             out.set_column(k, &derivative(&qdd));

@@ -14,10 +14,12 @@ use crate::control::path::wrap_angle;
 use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
 use crate::error::SnakeError;
 use crate::integrate::{PlantState, rk4_step};
-use crate::model::{Snake, ensure_finite};
-use crate::params::{check_finite, check_non_negative, check_positive};
+use crate::loads::NoLoads;
+use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Scenario};
 use crate::simulate::{GaitMemo, LoopState, check_state, in_time, live_rate};
+use crate::validate::ensure_finite;
+use crate::validate::{check_finite, check_non_negative, check_positive};
 use core::f64::consts::{FRAC_PI_6, PI};
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
@@ -715,6 +717,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             Hold::Controller => {
                 let (rate, action) = live_rate(
                     &self.plant,
+                    &NoLoads,
                     &self.controller,
                     t,
                     s,
@@ -748,7 +751,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                     .track_joints_with(&reference, &offset, 0.0, q, qd, &motion)?;
                 let qdd = self
                     .plant
-                    .forward_dynamics_given(model, &motion, q, qd, &torques)?;
+                    .forward_dynamics_given(&NoLoads, model, &motion, q, qd, &torques)?;
                 (torques, qdd)
             }
         };

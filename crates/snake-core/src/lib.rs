@@ -57,6 +57,7 @@ pub mod environment;
 pub mod error;
 pub mod ground;
 pub mod integrate;
+pub mod loads;
 pub mod model;
 pub mod params;
 pub mod pfl;
@@ -68,6 +69,7 @@ pub mod simulate;
 #[cfg(feature = "serde")]
 mod spelling;
 pub mod summary;
+mod validate;
 
 pub use control::{
     Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig, ControllerState, Gait,
@@ -81,18 +83,19 @@ pub use environment::{
     RewardWeights, Termination, Transition,
 };
 pub use error::{FieldPath, SnakeError};
-pub use ground::{Coulomb, Directional, Ground, GroundChange, GroundChanges, GroundLaw};
+pub use ground::{Coulomb, Directional, Friction, Ground, GroundChange, GroundChanges, GroundLaw};
 pub use integrate::{
     AdaptiveStepper, OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step,
 };
+pub use loads::{AddedInertia, GivenLoads, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 pub use model::Snake;
-pub use params::{Friction, RobotParams};
+pub use params::RobotParams;
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use real::Real;
 pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
-    closed_loop_rk4_step, rollout, simulate, simulate_observed,
+    closed_loop_rk4_step, rollout, simulate, simulate_in, simulate_observed,
 };
 pub use summary::{Summary, SummaryBuilder};
 

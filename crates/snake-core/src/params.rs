@@ -1,52 +1,11 @@
 //! Physical parameters of the robot (docs/model.md §1, paper §II.A and §II.C).
 
 use crate::error::SnakeError;
+pub use crate::ground::Friction;
 use crate::ground::{Ground, GroundChanges, ROBOT_FIELDS};
+use crate::validate::check_positive;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
-
-/// Anisotropic viscous ground friction coefficients (paper eq. (13)), N s/m.
-///
-/// The friction force on link `i` in its own frame is `(-ct v_t, -cn v_n)`; lateral undulation
-/// propels the robot only when `cn > ct`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(default, deny_unknown_fields)
-)]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct Friction {
-    /// Tangential coefficient `c_t` (along the link), N s/m, `>= 0`. Default 1.
-    pub ct: f64,
-    /// Normal coefficient `c_n` (across the link), N s/m, `>= 0`. Default 10.
-    pub cn: f64,
-}
-
-impl Default for Friction {
-    /// The paper controller's nominal friction, [`Friction::paper_nominal`].
-    fn default() -> Self {
-        Self::paper_nominal()
-    }
-}
-
-impl Friction {
-    /// The friction the paper's controller assumes (§VI): `ĉ_t = 1`, `ĉ_n = 10` N s/m.
-    pub const fn paper_nominal() -> Self {
-        Self { ct: 1.0, cn: 10.0 }
-    }
-
-    /// Checks that both coefficients are finite and non-negative; `ct_field` and `cn_field` are
-    /// the names the error gives them (e.g. `"nominal_friction.ct"`).
-    pub fn validate(
-        &self,
-        ct_field: &'static str,
-        cn_field: &'static str,
-    ) -> Result<(), SnakeError> {
-        check_non_negative(ct_field, self.ct)?;
-        check_non_negative(cn_field, self.cn)
-    }
-}
 
 /// The robot: `n_links` identical rigid links (docs/model.md §1), and the ground it moves on.
 ///
@@ -229,45 +188,4 @@ impl RobotParams {
         }
         self.ground_changes.validate()
     }
-}
-
-/// `Ok` if `value` is finite and `> 0`.
-pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<(), SnakeError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SnakeError::invalid(field, value, "must be finite and > 0"))
-    }
-}
-
-/// `Ok` if `value` is finite and `>= 0`.
-pub(crate) fn check_non_negative(field: &'static str, value: f64) -> Result<(), SnakeError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(SnakeError::invalid(field, value, "must be finite and >= 0"))
-    }
-}
-
-/// `Ok` if `value` is finite.
-pub(crate) fn check_finite(field: &'static str, value: f64) -> Result<(), SnakeError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(SnakeError::invalid(field, value, "must be finite"))
-    }
-}
-
-/// Applies `check` to every entry of the list `field`; the error names the entry's index.
-pub(crate) fn check_each(
-    field: &'static str,
-    values: &[f64],
-    check: fn(&'static str, f64) -> Result<(), SnakeError>,
-) -> Result<(), SnakeError> {
-    for (i, &value) in values.iter().enumerate() {
-        if let Err(SnakeError::InvalidParameter { reason, .. }) = check(field, value) {
-            return Err(SnakeError::invalid_entry(field, i, value, reason));
-        }
-    }
-    Ok(())
 }

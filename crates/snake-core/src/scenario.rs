@@ -8,7 +8,8 @@
 
 use crate::control::{Compensator, ControllerConfig, Path, Switching, Waypoints};
 use crate::error::SnakeError;
-use crate::params::{RobotParams, check_each, check_finite, check_positive};
+use crate::params::RobotParams;
+use crate::validate::{check_each, check_finite, check_positive};
 use core::marker::PhantomData;
 use nalgebra::SVector;
 #[cfg(feature = "serde")]

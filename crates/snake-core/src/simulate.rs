@@ -8,6 +8,7 @@ use crate::control::{
 };
 use crate::error::SnakeError;
 use crate::integrate::{AdaptiveStepper, OdeState, PlantState, Tolerances, rk4_step};
+use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Limits, Scenario};
 use core::cell::Cell;
@@ -154,6 +155,19 @@ impl<const J: usize, const D: usize, F: FnMut(&Sample<J, D>)> Observer<J, D> for
 /// an adaptive step-size collapse or the step budget exhausted) the run stops with the error,
 /// which carries the time and the quantity; the samples delivered before it stand. To report
 /// progress or stop a run early, use [`simulate_observed`].
+///
+/// # Example
+/// ```
+/// use snake_core::{Scenario, simulate};
+///
+/// let mut scenario = Scenario::<4, 3, 6>::paper();
+/// scenario.simulation.duration = 10.0;
+/// let mut p_y = Vec::new(); // the paper's path is the x-axis; the robot starts 5 m below it
+/// let stats = simulate(&scenario, |s| p_y.push(s.state.plant.q[5])).unwrap();
+/// assert_eq!(stats.samples, 201); // every 0.05 s, both ends included
+/// // The guidance turns the robot towards its path.
+/// assert!(p_y[200] > p_y[0]);
+/// ```
 pub fn simulate<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
     mut observer: impl FnMut(&Sample<J, D>),
@@ -166,6 +180,36 @@ pub fn simulate<const N: usize, const J: usize, const D: usize>(
 /// [`SnakeError::Interrupted`]).
 pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
+    observer: &mut impl Observer<J, D>,
+) -> Result<RunStats, SnakeError> {
+    simulate_in(scenario, &NoLoads, observer)
+}
+
+/// [`simulate_observed`] with the wrenches and added inertia of `world` acting on the plant
+/// besides its ground (a fluid, contacts, a disturbance: any [`LinkForceModel`], asked at
+/// every evaluation of the plant's dynamics). The controller does not know of them: they are
+/// model error to it, as the ground's is. With [`NoLoads`] this is [`simulate_observed`], to
+/// the bit.
+///
+/// # Example
+/// The paper's scenario with a steady push on the head (the same door serves a fluid or
+/// contacts):
+/// ```
+/// use nalgebra::Vector2;
+/// use snake_core::{GivenLoads, LinkWrenches, Sample, Scenario, simulate_in};
+///
+/// let mut scenario = Scenario::<4, 3, 6>::paper();
+/// scenario.simulation.duration = 2.0;
+/// let mut wrenches = LinkWrenches::zeros();
+/// wrenches.add_at_centre(3, Vector2::new(0.0, 0.05));
+/// let push = GivenLoads { wrenches, added_inertia: None };
+/// let mut last = None;
+/// simulate_in(&scenario, &push, &mut |s: &Sample<3, 6>| last = Some(s.state.plant.q)).unwrap();
+/// assert!(last.unwrap().iter().all(|x| x.is_finite()));
+/// ```
+pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    world: &impl LinkForceModel<N>,
     observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
     scenario.validate()?;
@@ -279,10 +323,10 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
         // The closed-loop right-hand side: held or live control.
         let mut rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
             match held {
-                Some(output) => loop_rate(&plant, s, &output).map_err(|e| in_time(e, ts)),
+                Some(output) => loop_rate(&plant, world, s, &output).map_err(|e| in_time(e, ts)),
                 None => {
                     let (rate, action) =
-                        live_rate(&plant, &controller, ts, s, progress.get(), &gait)
+                        live_rate(&plant, world, &controller, ts, s, progress.get(), &gait)
                             .map_err(|e| in_time(e, ts))?;
                     interval.record(&action.torques, action.torque_limited);
                     Ok(rate)
@@ -362,11 +406,11 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
     dt: f64,
     mut record: impl FnMut(usize, &PlantState<D>) -> ControlFlow<()>,
 ) -> Result<(), SnakeError> {
-    crate::params::check_positive("dt", dt)?;
-    crate::model::ensure_finite("q", initial.q.as_slice())?;
-    crate::model::ensure_finite("qd", initial.qd.as_slice())?;
+    crate::validate::check_positive("dt", dt)?;
+    crate::validate::ensure_finite("q", initial.q.as_slice())?;
+    crate::validate::ensure_finite("qd", initial.qd.as_slice())?;
     for input in torques {
-        crate::model::ensure_finite("torques", input.as_slice())?;
+        crate::validate::ensure_finite("torques", input.as_slice())?;
     }
     let mut x = *initial;
     for k in 0..=torques.len() {
@@ -401,7 +445,16 @@ pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
     x: &LoopState<D>,
     progress: PathProgress,
 ) -> Result<LoopState<D>, SnakeError> {
-    live_rate(plant, controller, t, x, progress, &GaitMemo::default()).map(|(rate, _)| rate)
+    live_rate(
+        plant,
+        &NoLoads,
+        controller,
+        t,
+        x,
+        progress,
+        &GaitMemo::default(),
+    )
+    .map(|(rate, _)| rate)
 }
 
 /// One RK4 step of `h` seconds of the closed loop from `(t, x)` (continuous-time control, the
@@ -419,7 +472,7 @@ pub fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>(
     let gait = GaitMemo::default();
     let mut evaluations = Evaluations::default();
     let next = rk4_step(t, x, h, |ts, s| {
-        let (rate, action) = live_rate(plant, controller, ts, s, progress, &gait)?;
+        let (rate, action) = live_rate(plant, &NoLoads, controller, ts, s, progress, &gait)?;
         evaluations.record(&action.torques, action.torque_limited);
         Ok(rate)
     })?;
@@ -456,6 +509,7 @@ impl<const J: usize> GaitMemo<J> {
 /// velocities) are computed once for both.
 pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
+    world: &impl LinkForceModel<N>,
     controller: &Controller<N, J, D>,
     t: f64,
     x: &LoopState<D>,
@@ -467,6 +521,7 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     let motion = controller.nominal_model().link_motion(q, qd);
     let action = controller.act_with(t, &gait.at(controller, t), q, qd, &state, &motion)?;
     let qdd = plant.forward_dynamics_given(
+        world,
         controller.nominal_model(),
         &motion,
         q,
@@ -479,10 +534,11 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
 /// `ẋ` for a held control output.
 fn loop_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
+    world: &impl LinkForceModel<N>,
     x: &LoopState<D>,
     output: &ControlOutput<J>,
 ) -> Result<LoopState<D>, SnakeError> {
-    let qdd = plant.forward_dynamics(&x.plant.q, &x.plant.qd, &output.torques)?;
+    let qdd = plant.forward_dynamics_in(world, &x.plant.q, &x.plant.qd, &output.torques)?;
     Ok(rate_of(x, qdd, &output.action()))
 }
 

@@ -8,9 +8,12 @@ use super::law::ControlLaw;
 use super::path::{PathFrame, PathProgress, PreparedPath, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
-use crate::model::{LinkMotion, Snake, ensure_finite};
-use crate::params::{Friction, RobotParams, check_each, check_non_negative, check_positive};
+use crate::ground::Friction;
+use crate::model::{LinkMotion, Snake};
+use crate::params::RobotParams;
 use crate::real::Real;
+use crate::validate::ensure_finite;
+use crate::validate::{check_each, check_non_negative, check_positive};
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};

@@ -1,8 +1,8 @@
 //! Lateral undulation (paper eq. (37), (50)).
 
 use crate::error::SnakeError;
-use crate::params::{check_finite, check_positive};
 use crate::real::Real;
+use crate::validate::{check_finite, check_positive};
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};

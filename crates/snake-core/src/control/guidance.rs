@@ -3,8 +3,8 @@
 
 use super::path::{Path, PathFrame};
 use crate::error::SnakeError;
-use crate::params::{check_non_negative, check_positive};
 use crate::real::Real;
+use crate::validate::{check_non_negative, check_positive};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 

@@ -2,7 +2,7 @@
 //! sliding-mode controller, or one of two baselines that isolate what it adds (docs/model.md §8).
 
 use crate::error::SnakeError;
-use crate::params::{check_non_negative, check_positive};
+use crate::validate::{check_non_negative, check_positive};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 

@@ -12,8 +12,8 @@
 //! searches every piece for the nearest.
 
 use crate::error::SnakeError;
-use crate::params::{check_each, check_finite, check_non_negative, check_positive};
 use crate::real::Real;
+use crate::validate::{check_each, check_finite, check_non_negative, check_positive};
 use core::f64::consts::{FRAC_PI_2, PI};
 use nalgebra::{ComplexField, Vector2};
 #[cfg(feature = "serde")]
@@ -432,7 +432,10 @@ impl Path {
     /// `state.progress`).
     pub fn check_progress<T: Real>(&self, progress: &PathProgress<T>) -> Result<(), SnakeError> {
         let p = progress;
-        crate::model::ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track])?;
+        crate::validate::ensure_finite(
+            "progress",
+            &[p.piece_start, p.piece_course, p.along_track],
+        )?;
         if p.piece >= self.piece_count() {
             return Err(SnakeError::invalid(
                 "state.progress.piece",

@@ -1,8 +1,8 @@
 //! The switching function `σ` of the sliding-mode laws (eq. (46), Remark II).
 
 use crate::error::SnakeError;
-use crate::params::check_positive;
 use crate::real::Real;
+use crate::validate::check_positive;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 

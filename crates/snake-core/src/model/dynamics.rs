@@ -1,12 +1,13 @@
 //! Dynamics (paper §II.B–C, eq. (10)–(18)): the `O(N)` hot path. Bias forces, ground friction,
 //! forward and inverse dynamics, and the invariants (energy, momenta).
 
-use super::{LinkMotion, LinkState, Snake, cumsum, ensure_finite, generalized};
-use crate::chain::{Pair, apply_k, apply_v, solve_link_inertia};
+use super::{LinkMotion, LinkState, Snake, cumsum, generalized};
+use crate::chain::{LinkPairs, Pair, apply_k, apply_v, solve_chain, solve_link_inertia};
 use crate::error::SnakeError;
-use crate::ground::{CoulombLaw, LinkLaw};
+use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
-use nalgebra::{SMatrix, SVector, Vector2};
+use crate::validate::ensure_finite;
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// Coriolis and centrifugal generalised force `c_k = Σ_ij Γ_{ij,k} q̇^i q̇^j` (paper eq. (18)),
@@ -20,10 +21,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// Ground friction force on every link centre of mass in the global frame, N: row `i` is
     /// `(f_x, f_y)` of link `i + 1`, `f = −R(θ_i) diag(c_t, c_n) R(θ_i)ᵀ (ẋ_i, ẏ_i)` (eq. (13)–(14)).
     pub fn link_friction_forces(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SMatrix<T, N, 2> {
-        let ls = self.link_state(q, qd);
-        let (vx, vy) = self.link_velocity_components(&ls, qd);
-        let (fx, fy) = self.link_friction(&ls, &vx, &vy);
-        SMatrix::<T, N, 2>::from_columns(&[fx, fy])
+        let force = self.ground_wrenches(&self.link_motion(q, qd)).force;
+        SMatrix::<T, N, 2>::from_fn(|i, c| force[i][c])
     }
 
     /// The generalised dissipative force `F_diss = −Σ_i J_iᵀ f_i` (eq. (15)), length `N + 2`.
@@ -42,7 +41,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// Forward dynamics: `q̈ = G⁻¹(τ − c − F_diss)` with `τ = [ψ; 0, 0, 0]` (length `N + 2`) for
-    /// joint torques `ψ` (N m, length `N − 1`).
+    /// joint torques `ψ` (N m, length `N − 1`), on the model's ground and nothing else
+    /// ([`Snake::forward_dynamics_in`] with [`NoLoads`]).
     ///
     /// Solved in link space in `O(N)`: the joint torques act on the links as `τ_θ = T⁻ᵀτ` (joint
     /// `i` pushes `+ψ_i` on link `i` and `−ψ_i` on link `i + 1`), `M_θ θ̈ = τ_θ − c_θ − F_θ` by the
@@ -56,15 +56,35 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         qd: &SVector<T, D>,
         torques: &SVector<T, J>,
     ) -> Result<SVector<T, D>, SnakeError> {
-        self.forward_dynamics_with(&self.link_motion(q, qd), q, qd, torques)
+        self.forward_dynamics_in(&NoLoads, q, qd, torques)
     }
 
-    /// [`Snake::forward_dynamics`] given the state's [`LinkMotion`] as `source` computed it (a
-    /// closed loop's controller model): used as it is when `source` is the same body (the same
-    /// link mass and half-length; the ground and the link inertia may differ), computed afresh
-    /// otherwise.
+    /// Forward dynamics with the wrenches and the added inertia of `world` (a fluid, contacts,
+    /// a disturbance: any [`LinkForceModel`]) besides the model's ground: the generalised
+    /// equations `(G + G_a) q̈ = τ − c − F_diss + Σ_i J_iᵀ f_i + J_θᵀ τ_e − Σ_i J_iᵀ M_{a,i} J̇_i q̇`
+    /// (docs/model.md §10), `O(N)`. Without added inertia the isotropic solve of
+    /// [`Snake::forward_dynamics`] runs (the same arithmetic, to the bit, when `world` adds
+    /// nothing); with it, the general chain solve. Fails as [`Snake::forward_dynamics`] does,
+    /// and with [`SnakeError::InvalidParameter`] naming `added_inertia` for an added inertia that
+    /// is not symmetric positive semi-definite, or [`SnakeError::NonFiniteInput`] naming
+    /// `link wrenches` for non-finite wrenches.
+    pub fn forward_dynamics_in(
+        &self,
+        world: &impl LinkForceModel<N, T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        torques: &SVector<T, J>,
+    ) -> Result<SVector<T, D>, SnakeError> {
+        self.forward_dynamics_with(world, &self.link_motion(q, qd), q, qd, torques)
+    }
+
+    /// [`Snake::forward_dynamics_in`] given the state's [`LinkMotion`] as `source` computed it
+    /// (a closed loop's controller model): used as it is when `source` is the same body (the
+    /// same link mass and half-length; the ground and the link inertia may differ), computed
+    /// afresh otherwise.
     pub(crate) fn forward_dynamics_given(
         &self,
+        world: &impl LinkForceModel<N, T>,
         source: &Self,
         motion: &LinkMotion<N, T>,
         q: &SVector<T, D>,
@@ -72,50 +92,111 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         torques: &SVector<T, J>,
     ) -> Result<SVector<T, D>, SnakeError> {
         if self.shares_link_motion(source) {
-            self.forward_dynamics_with(motion, q, qd, torques)
+            self.forward_dynamics_with(world, motion, q, qd, torques)
         } else {
-            self.forward_dynamics(q, qd, torques)
+            self.forward_dynamics_in(world, q, qd, torques)
         }
     }
 
-    /// [`Snake::forward_dynamics`] from this model's [`LinkMotion`] of the state.
+    /// [`Snake::forward_dynamics_in`] from this model's [`LinkMotion`] of the state.
     fn forward_dynamics_with(
         &self,
+        world: &impl LinkForceModel<N, T>,
         motion: &LinkMotion<N, T>,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         torques: &SVector<T, J>,
     ) -> Result<SVector<T, D>, SnakeError> {
         let ls = &motion.links;
-        let (diss_theta, diss_p) = self.link_dissipation(motion);
-        let link_torques = SVector::<T, N>::from_fn(|i, _| {
+        let links = LinkKinematics::new(motion, self.half_length);
+        let mut wrenches = self.ground_wrenches(motion);
+        let mut link_torques = SVector::<T, N>::from_fn(|i, _| {
             let ahead = if i < J { torques[i] } else { T::zero() };
             let behind = if i > 0 { torques[i - 1] } else { T::zero() };
             ahead - behind
         });
-        let rhs = link_torques - motion.coriolis - diss_theta;
-        let theta_ddot =
-            solve_link_inertia::<T, N, J>(self.link_inertia, self.ml2(), &ls.sin, &ls.cos, &rhs)
-                .ok_or(SnakeError::NotPositiveDefinite)?;
         let mut qdd = SVector::<T, D>::zeros();
-        for i in 0..J {
-            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+        let (mut added, mut loads_finite) = (None, true);
+        if world.acts() {
+            world.add_wrenches(&links, &mut wrenches);
+            link_torques += wrenches.torque;
+            added = world.added_inertia(&links);
+            loads_finite = wrenches.is_finite();
         }
-        qdd[J] = theta_ddot[J];
-        qdd[N] = -diss_p[0] / self.total_mass();
-        qdd[N + 1] = -diss_p[1] / self.total_mass();
+        if let Some(added) = added {
+            let (theta_ddot, accelerations) =
+                self.solve_with_added_inertia(motion, &added, &wrenches.force, &link_torques)?;
+            for i in 0..J {
+                qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+            }
+            qdd[J] = theta_ddot[J];
+            let mean = accelerations
+                .iter()
+                .fold(Vector2::zeros(), |sum, a| sum + a)
+                / T::of(N as f64);
+            qdd[N] = mean.x;
+            qdd[N + 1] = mean.y;
+        } else {
+            let (diss_theta, diss_p) = self.wrench_dissipation(ls, &wrenches);
+            let rhs = link_torques - motion.coriolis - diss_theta;
+            let theta_ddot = solve_link_inertia::<T, N, J>(
+                self.link_inertia,
+                self.ml2(),
+                &ls.sin,
+                &ls.cos,
+                &rhs,
+            )
+            .ok_or(SnakeError::NotPositiveDefinite)?;
+            for i in 0..J {
+                qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+            }
+            qdd[J] = theta_ddot[J];
+            qdd[N] = -diss_p[0] / self.total_mass();
+            qdd[N + 1] = -diss_p[1] / self.total_mass();
+        }
         // Every input but the position `p` reaches q̈, so one check of the result (and of `p`,
         // added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite input; a
         // finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
         if !(qdd.sum() + T::zero() * q[N] + T::zero() * q[N + 1]).is_finite() {
-            ensure_finite("q", q.as_slice())?;
-            ensure_finite("qd", qd.as_slice())?;
-            ensure_finite("torques", torques.as_slice())?;
-            return Err(SnakeError::Overflow {
-                quantity: "forward dynamics (accelerations qdd)",
-            });
+            return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
         }
         Ok(qdd)
+    }
+
+    /// `(θ̈, link accelerations)` with each link's added inertia, by the general chain solve.
+    #[cold]
+    #[inline(never)]
+    fn solve_with_added_inertia(
+        &self,
+        motion: &LinkMotion<N, T>,
+        added: &[AddedInertia<T>; N],
+        force: &LinkPairs<N, T>,
+        torque: &SVector<T, N>,
+    ) -> Result<(SVector<T, N>, LinkPairs<N, T>), SnakeError> {
+        let ls = &motion.links;
+        let mut mobility = [(Matrix2::<T>::zeros(), T::zero()); N];
+        for (i, link) in added.iter().enumerate() {
+            if !link.is_valid() {
+                return Err(SnakeError::invalid(
+                    "added_inertia",
+                    f64::NAN,
+                    "each link's translational block must be symmetric positive semi-definite \
+                     and its rotational term >= 0, every entry finite",
+                ));
+            }
+            // (m I + R A Rᵀ)⁻¹ = R (m I + A)⁻¹ Rᵀ, with R the link's rotation.
+            let in_link_frame = (Matrix2::identity() * self.link_mass + link.translational)
+                .try_inverse()
+                .ok_or(SnakeError::NotPositiveDefinite)?;
+            let (s, c) = (ls.sin[i], ls.cos[i]);
+            let rotation = Matrix2::new(c, -s, s, c);
+            mobility[i] = (
+                rotation * in_link_frame * rotation.transpose(),
+                T::one() / (self.link_inertia + link.rotational),
+            );
+        }
+        solve_chain::<T, N, J>(self.half_length, ls, &mobility, force, torque)
+            .ok_or(SnakeError::NotPositiveDefinite)
     }
 
     /// Inverse dynamics: the generalised force `τ = G q̈ + c + F_diss` (length `N + 2`) that
@@ -168,69 +249,63 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
 
-    /// Global friction forces on the links, `(f_x, f_y)`, for link velocities `(vx, vy)`: the
-    /// ground's law in each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`. The law is chosen
-    /// once per call, not per link (the viscous loop is the paper's arithmetic, unbranched).
-    fn link_friction(
-        &self,
-        ls: &LinkState<N, T>,
-        vx: &SVector<T, N>,
-        vy: &SVector<T, N>,
-    ) -> (SVector<T, N>, SVector<T, N>) {
-        match self.law {
-            LinkLaw::Viscous { ct, cn } => {
-                in_link_frames(ls, vx, vy, |v_t, v_n| (-ct * v_t, -cn * v_n))
-            }
-            LinkLaw::Coulomb(law) => coulomb_in_link_frames(ls, vx, vy, law),
-        }
+    /// The ground's wrenches on the links at `motion` (forces only).
+    #[inline(always)]
+    pub(crate) fn ground_wrenches(&self, motion: &LinkMotion<N, T>) -> LinkWrenches<N, T> {
+        LinkWrenches::from_forces(
+            self.law
+                .link_forces(&LinkKinematics::new(motion, self.half_length)),
+        )
     }
 
-    /// `F_diss` split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its
-    /// position part `−(Σ f_x, Σ f_y)`.
+    /// The generalised force of the ground alone, `F_diss`, split into its link-angle part and
+    /// its position part (see [`Snake::wrench_dissipation`]).
     #[inline(always)]
     pub(crate) fn link_dissipation(
         &self,
         motion: &LinkMotion<N, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
-        let ls = &motion.links;
-        let (fx, fy) = self.link_friction(ls, &motion.vx, &motion.vy);
+        self.wrench_dissipation(&motion.links, &self.ground_wrenches(motion))
+    }
+
+    /// The negated generalised force of the link forces `f_i` (the friction's `F_diss = −Σ
+    /// J_iᵀ f_i`, eq. (15)), split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K
+    /// f_y)` and its position part `−(Σ f_x, Σ f_y)`. The wrenches' torques are not in it.
+    #[inline(always)]
+    fn wrench_dissipation(
+        &self,
+        ls: &LinkState<N, T>,
+        wrenches: &LinkWrenches<N, T>,
+    ) -> (SVector<T, N>, Vector2<T>) {
         let l = self.half_length;
-        let kf = apply_k::<T, N, J>(&core::array::from_fn(|i| Vector2::new(fx[i], fy[i])));
+        let kf = apply_k::<T, N, J>(&wrenches.force);
         let theta_part =
             SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l);
-        (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
+        (theta_part, -wrenches.total_force())
     }
 }
 
-/// [`in_link_frames`] for a Coulomb law, out of line: its `tanh` calls would otherwise grow the
-/// viscous hot path's callers past the inliner's budget.
+/// Why forward dynamics gave a non-finite result: the first non-finite input named (the
+/// external wrenches when `loads_finite` is false), else an overflow. Called on error paths
+/// only.
+#[cold]
 #[inline(never)]
-fn coulomb_in_link_frames<T: Real, const N: usize>(
-    ls: &LinkState<N, T>,
-    vx: &SVector<T, N>,
-    vy: &SVector<T, N>,
-    law: CoulombLaw<T>,
-) -> (SVector<T, N>, SVector<T, N>) {
-    in_link_frames(ls, vx, vy, |v_t, v_n| law.force(v_t, v_n))
-}
-
-/// The global forces `R(θ_i) law(R(θ_i)ᵀ v_i)` of a link-frame force law, for every link.
-#[inline(always)]
-fn in_link_frames<T: Real, const N: usize>(
-    ls: &LinkState<N, T>,
-    vx: &SVector<T, N>,
-    vy: &SVector<T, N>,
-    law: impl Fn(T, T) -> (T, T),
-) -> (SVector<T, N>, SVector<T, N>) {
-    let mut fx = SVector::<T, N>::zeros();
-    let mut fy = SVector::<T, N>::zeros();
-    for i in 0..N {
-        let (s, c) = (ls.sin[i], ls.cos[i]);
-        let v_t = c * vx[i] + s * vy[i];
-        let v_n = -s * vx[i] + c * vy[i];
-        let (f_t, f_n) = law(v_t, v_n);
-        fx[i] = f_t * c - f_n * s;
-        fy[i] = f_t * s + f_n * c;
+fn forward_dynamics_failure<T: Real, const J: usize, const D: usize>(
+    q: &SVector<T, D>,
+    qd: &SVector<T, D>,
+    torques: &SVector<T, J>,
+    loads_finite: bool,
+) -> SnakeError {
+    let named = ensure_finite("q", q.as_slice())
+        .and_then(|()| ensure_finite("qd", qd.as_slice()))
+        .and_then(|()| ensure_finite("torques", torques.as_slice()));
+    match named {
+        Err(error) => error,
+        Ok(()) if !loads_finite => SnakeError::NonFiniteInput {
+            argument: "link wrenches",
+        },
+        Ok(()) => SnakeError::Overflow {
+            quantity: "forward dynamics (accelerations qdd)",
+        },
     }
-    (fx, fy)
 }

@@ -65,6 +65,8 @@ pub(crate) struct LinkMotion<const N: usize, T = f64> {
     pub(crate) coriolis: SVector<T, N>,
     pub(crate) vx: SVector<T, N>,
     pub(crate) vy: SVector<T, N>,
+    /// The robot's centre of mass `p`, m.
+    pub(crate) centre: Vector2<T>,
 }
 
 impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
@@ -170,6 +172,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             links,
             vx,
             vy,
+            centre: Vector2::new(q[N], q[N + 1]),
         }
     }
 
@@ -199,21 +202,6 @@ pub(crate) fn generalized<T: Real, const N: usize, const D: usize>(
     out.fixed_rows_mut::<N>(0).copy_from(angular);
     out.fixed_rows_mut::<2>(N).copy_from(planar);
     out
-}
-
-/// `Err(NonFiniteInput)` naming `argument` if any value is NaN or infinite. Called on error
-/// paths only, so kept out of the hot functions.
-#[cold]
-#[inline(never)]
-pub(crate) fn ensure_finite<T: Real>(
-    argument: &'static str,
-    values: &[T],
-) -> Result<(), SnakeError> {
-    if values.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(SnakeError::NonFiniteInput { argument })
-    }
 }
 
 /// `Tᵀ v`: prefix sums, `(Tᵀv)_i = Σ_{k<=i} v_k`; maps link-space forces to `[φ; θ_N]` forces.

@@ -10,10 +10,26 @@
 //! Every law dissipates: `f · v <= 0` for each link. The controller's model stays viscous (the
 //! paper's); a ground of another kind is a model error of another kind, which is what the
 //! robustness claim is about.
+//!
+//! Each law has its file (`viscous`, `coulomb`): its document type and its force in the link
+//! frame. This module holds what they share: the [`Ground`] document, its validation, the
+//! changes of ground during a run, and the ground as a [`LinkForceModel`] of the dynamics.
 
+mod coulomb;
+mod viscous;
+
+pub(crate) use coulomb::CoulombLaw;
+pub use coulomb::{Coulomb, Directional};
+pub use viscous::Friction;
+pub(crate) use viscous::ViscousLaw;
+
+use crate::chain::LinkPairs;
 use crate::error::SnakeError;
-use crate::params::{Friction, check_non_negative, check_positive};
+use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
+use crate::model::LinkState;
 use crate::real::Real;
+use crate::validate::{check_non_negative, check_positive};
+use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -25,54 +41,6 @@ pub const DEFAULT_SMOOTHING: f64 = 0.01;
 
 /// Most ground changes a run may have (`robot.ground_changes`), stored inline.
 pub const MAX_GROUND_CHANGES: usize = 16;
-
-/// Coulomb friction `f = −m g (μ_t tanh(v_t/ε), μ_n tanh(v_n/ε))`, smoothed over speeds below
-/// about `ε`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
-)]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct Coulomb {
-    /// Tangential friction coefficient `μ_t` (along the link), dimensionless, `>= 0`. Required.
-    pub mu_t: f64,
-    /// Normal friction coefficient `μ_n` (across the link), dimensionless, `>= 0`. Required.
-    pub mu_n: f64,
-    /// Smoothing speed `ε`, m/s, `> 0`: the force reaches 76 % of `μ m g` at `|v| = ε`. Smaller
-    /// is closer to dry friction and stiffer to integrate (the law's slope at rest is
-    /// `μ m g/ε`). Default 0.01.
-    #[cfg_attr(feature = "serde", serde(default = "default_smoothing"))]
-    pub smoothing: f64,
-}
-
-/// Coulomb friction that differs forwards and backwards along the link (scales, or a directional
-/// skin): `μ_t = μ_f` when `v_t >= 0`, `μ_b` when `v_t < 0`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
-)]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct Directional {
-    /// Tangential coefficient `μ_f` while the link slides forwards (towards the head), `>= 0`.
-    /// Required.
-    pub mu_forward: f64,
-    /// Tangential coefficient `μ_b` while the link slides backwards, `>= 0`. Required.
-    pub mu_backward: f64,
-    /// Normal coefficient `μ_n`, `>= 0`. Required.
-    pub mu_normal: f64,
-    /// Smoothing speed `ε`, m/s, `> 0`. Default 0.01.
-    #[cfg_attr(feature = "serde", serde(default = "default_smoothing"))]
-    pub smoothing: f64,
-}
-
-#[cfg(feature = "serde")]
-const fn default_smoothing() -> f64 {
-    DEFAULT_SMOOTHING
-}
 
 #[cfg(feature = "serde")]
 const fn default_gravity() -> f64 {
@@ -147,10 +115,7 @@ impl Ground {
             })
         };
         match self.law {
-            GroundLaw::Viscous(f) => LinkLaw::Viscous {
-                ct: T::of(f.ct),
-                cn: T::of(f.cn),
-            },
+            GroundLaw::Viscous(f) => LinkLaw::Viscous(ViscousLaw::of(f)),
             GroundLaw::Coulomb(c) => coulomb(c.mu_t, c.mu_t, c.mu_n, c.smoothing),
             GroundLaw::Directional(d) => {
                 coulomb(d.mu_forward, d.mu_backward, d.mu_normal, d.smoothing)
@@ -163,36 +128,9 @@ impl Ground {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum LinkLaw<T> {
     /// `f = −(c_t v_t, c_n v_n)`, N s/m.
-    Viscous { ct: T, cn: T },
+    Viscous(ViscousLaw<T>),
     /// Both Coulomb laws.
     Coulomb(CoulombLaw<T>),
-}
-
-/// `f = −(F_t tanh(v_t/ε), F_n tanh(v_n/ε))` with `F_t = forward` (N) for `v_t >= 0` and
-/// `backward` otherwise, `F_n = normal`; `inverse_smoothing = 1/ε`, s/m.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct CoulombLaw<T> {
-    forward: T,
-    backward: T,
-    normal: T,
-    inverse_smoothing: T,
-}
-
-impl<T: Real> CoulombLaw<T> {
-    /// The friction force `(f_t, f_n)` (N, link frame) on a link whose centre of mass moves at
-    /// `(v_t, v_n)` (m/s, link frame).
-    #[inline]
-    pub(crate) fn force(&self, v_t: T, v_n: T) -> (T, T) {
-        let tangential = if v_t >= T::zero() {
-            self.forward
-        } else {
-            self.backward
-        };
-        (
-            -tangential * Real::tanh(v_t * self.inverse_smoothing),
-            -self.normal * Real::tanh(v_n * self.inverse_smoothing),
-        )
-    }
 }
 
 impl<T: Real> LinkLaw<T> {
@@ -200,13 +138,76 @@ impl<T: Real> LinkLaw<T> {
     /// `(F/ε)` for the Coulomb ones (the mean of the forward and backward slopes).
     pub(crate) fn slope_at_rest(&self) -> (T, T) {
         match *self {
-            Self::Viscous { ct, cn } => (ct, cn),
+            Self::Viscous(v) => (v.ct, v.cn),
             Self::Coulomb(c) => (
                 T::of(0.5) * (c.forward + c.backward) * c.inverse_smoothing,
                 c.normal * c.inverse_smoothing,
             ),
         }
     }
+}
+
+impl<T: Real> LinkLaw<T> {
+    /// The ground's friction force on every link's centre of mass (global frame, N): its law in
+    /// each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`. The law is chosen once per call,
+    /// not per link (the viscous loop is the paper's arithmetic, unbranched).
+    #[inline(always)]
+    pub(crate) fn link_forces<const N: usize>(
+        &self,
+        links: &LinkKinematics<'_, N, T>,
+    ) -> LinkPairs<N, T> {
+        let motion = links.motion;
+        match self {
+            Self::Viscous(law) => {
+                in_link_frames(&motion.links, &motion.vx, &motion.vy, |v_t, v_n| {
+                    law.force(v_t, v_n)
+                })
+            }
+            Self::Coulomb(law) => {
+                coulomb_in_link_frames(&motion.links, &motion.vx, &motion.vy, law)
+            }
+        }
+    }
+}
+
+/// The ground as one producer of link wrenches among others (forces only).
+impl<T: Real, const N: usize> LinkForceModel<N, T> for LinkLaw<T> {
+    fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
+        for (sum, force) in wrenches.force.iter_mut().zip(self.link_forces(links)) {
+            *sum += force;
+        }
+    }
+}
+
+/// [`in_link_frames`] for a Coulomb law, out of line: its `tanh` calls would otherwise grow the
+/// viscous hot path's callers past the inliner's budget.
+#[inline(never)]
+fn coulomb_in_link_frames<T: Real, const N: usize>(
+    links: &LinkState<N, T>,
+    vx: &SVector<T, N>,
+    vy: &SVector<T, N>,
+    law: &CoulombLaw<T>,
+) -> LinkPairs<N, T> {
+    in_link_frames(links, vx, vy, |v_t, v_n| law.force(v_t, v_n))
+}
+
+/// The global forces `R(θ_i) law(R(θ_i)ᵀ v_i)` of a link-frame force law on every link.
+#[inline(always)]
+fn in_link_frames<T: Real, const N: usize>(
+    links: &LinkState<N, T>,
+    vx: &SVector<T, N>,
+    vy: &SVector<T, N>,
+    law: impl Fn(T, T) -> (T, T),
+) -> LinkPairs<N, T> {
+    let mut forces = [Vector2::zeros(); N];
+    for (i, force) in forces.iter_mut().enumerate() {
+        let (s, c) = (links.sin[i], links.cos[i]);
+        let v_t = c * vx[i] + s * vy[i];
+        let v_n = -s * vx[i] + c * vy[i];
+        let (f_t, f_n) = law(v_t, v_n);
+        *force = Vector2::new(f_t * c - f_n * s, f_t * s + f_n * c);
+    }
+    forces
 }
 
 /// One entry of `robot.ground_changes`: from time `at` on, the ground is `ground`.
