@@ -1,7 +1,7 @@
 """Environment steps per second of snakepf_rs.gym, against the pure-Rust closed loop and
 Gymnasium's SyncVectorEnv, all measured in this process.
 
-    python benches/gym_throughput.py            # the README's table (about a minute)
+    python benches/gym_throughput.py            # the table of docs/performance.md (about a minute)
     python benches/gym_throughput.py --quick    # a smoke run (seconds)
 
 Every figure is the median of `--repeats` timed runs. The pure-Rust reference is

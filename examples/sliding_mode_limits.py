@@ -2,7 +2,7 @@
 
     python examples/sliding_mode_limits.py
 
-Reproduces the findings the README and the benchmark quote (about 30 s on 2 cores):
+Reproduces the findings docs/findings.md and the benchmark quote (about 30 s on 2 cores):
 
 1. Lighter ground than the model: the true viscous friction at 0.3×, 0.35× and 0.4× the
    model's (ĉ_t, ĉ_n = 1, 10), with `sign` and `saturation` switching, RK4 at 1 ms and 0.25 ms;

@@ -25,7 +25,7 @@ fi
 step "Rust tests (unit, integration, doc)"
 cargo test --workspace
 
-step "benchmarks, quick mode (so they never rot; numbers in README come from full runs)"
+step "benchmarks, quick mode (so they never rot; numbers in docs/performance.md come from full runs)"
 cargo bench -p snake-benches --bench step -- --quick --noplot
 
 step "Python package: build into .venv"
