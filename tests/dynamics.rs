@@ -4,28 +4,16 @@
 mod common;
 
 use common::reference::Reference;
-use common::{Rng, random_params, rel_err};
-use nalgebra::{DVector, SMatrix, SVector};
+use common::{Rng, random_params, random_state, rel_err, to_dyn};
+use nalgebra::{SMatrix, SVector};
 use snakepf::{Snake, snake};
 
 const STATES_PER_SIZE: usize = 20;
-
-fn to_dyn<const D: usize>(v: &SVector<f64, D>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
 
 fn min_eigenvalue<const D: usize>(m: &SMatrix<f64, D, D>) -> f64 {
     nalgebra::DMatrix::from_column_slice(D, D, m.as_slice())
         .symmetric_eigenvalues()
         .min()
-}
-
-/// A random state: joint angles in ±π (folded shapes included), any heading and position.
-fn random_state<const D: usize>(rng: &mut Rng) -> (SVector<f64, D>, SVector<f64, D>) {
-    let mut q = rng.vector::<D>(-core::f64::consts::PI, core::f64::consts::PI);
-    q[D - 2] = rng.uniform(-10.0, 10.0);
-    q[D - 1] = rng.uniform(-10.0, 10.0);
-    (q, rng.vector::<D>(-2.0, 2.0))
 }
 
 fn agrees_with_geometric_model<const N: usize, const J: usize, const D: usize>(seed: u64) {

@@ -5,23 +5,12 @@
 mod common;
 
 use common::reference::Reference;
-use common::{Rng, random_params, rel_err};
+use common::{Rng, random_params, random_state, rel_err, to_dyn};
 use nalgebra::{DVector, Matrix2, SVector, Vector2};
 use snakepf::{
     AddedInertia, GivenLoads, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads, RobotParams,
     Scenario, Snake, SnakeError, simulate, simulate_in,
 };
-
-fn to_dyn<const D: usize>(v: &SVector<f64, D>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-
-fn random_state<const D: usize>(rng: &mut Rng) -> (SVector<f64, D>, SVector<f64, D>) {
-    let mut q = rng.vector::<D>(-core::f64::consts::PI, core::f64::consts::PI);
-    q[D - 2] = rng.uniform(-10.0, 10.0);
-    q[D - 1] = rng.uniform(-10.0, 10.0);
-    (q, rng.vector::<D>(-2.0, 2.0))
-}
 
 fn random_wrenches<const N: usize>(rng: &mut Rng) -> LinkWrenches<N> {
     let mut w = LinkWrenches::zeros();

@@ -4,7 +4,7 @@
 
 pub mod reference;
 
-use nalgebra::SVector;
+use nalgebra::{DVector, SVector};
 use snakepf::RobotParams;
 
 /// The `robot` section of the paper's scenario as TOML (after a blank first line): with it
@@ -67,4 +67,17 @@ pub fn rel_err<'a>(
         scale = scale.max(y.abs());
     }
     diff / scale
+}
+
+/// A random state: joint angles in ±π (folded shapes included), any heading and position.
+pub fn random_state<const D: usize>(rng: &mut Rng) -> (SVector<f64, D>, SVector<f64, D>) {
+    let mut q = rng.vector::<D>(-core::f64::consts::PI, core::f64::consts::PI);
+    q[D - 2] = rng.uniform(-10.0, 10.0);
+    q[D - 1] = rng.uniform(-10.0, 10.0);
+    (q, rng.vector::<D>(-2.0, 2.0))
+}
+
+/// A fixed-size vector as a dynamic one, for the reference formulation.
+pub fn to_dyn<const D: usize>(v: &SVector<f64, D>) -> DVector<f64> {
+    DVector::from_column_slice(v.as_slice())
 }
