@@ -255,6 +255,7 @@ fn solve_link_inertia_once<T: Real, const N: usize, const J: usize>(
 /// `10⁻¹⁵ N/(J/(m l²))`, about `10⁻⁸` at `N = 20`, `J/(m l²) = 10⁻³`). Below [`Real::REFINE_BELOW`]
 /// one step of iterative refinement brings the residual back to rounding level; uniform rods
 /// (`J/(m l²) = 1/3`) do not need it and pay nothing. `None` for non-finite input.
+#[inline(always)]
 pub(crate) fn solve_link_inertia<T: Real, const N: usize, const J: usize>(
     inertia: T,
     ml2: T,

@@ -4,7 +4,7 @@
 
 use super::gait::{Gait, GaitReference, PhaseStep};
 use super::guidance::{Guidance, HeadingReference};
-use super::law::ControlLaw;
+use super::law::{Composition, ControlLaw, Feedback, pd};
 use super::path::{PathFrame, PathProgress, PreparedPath, wrap_angle};
 use super::switching::Switching;
 use crate::error::SnakeError;
@@ -575,20 +575,15 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
 
         // The joint offset: the compensator's state, or the PD law's proportional heading law
         // on the mean link angle.
-        let offset = match self.config.law {
-            ControlLaw::Pd { heading_gain, .. } => {
+        let composition = self.config.law.composition();
+        let offset = match composition {
+            Composition::ModelFree { heading_gain, .. } => {
                 let links = T::of(N as f64);
                 let mean_angle = self.nominal.link_angles(q).sum() / links;
                 let mean_rate = motion.links.theta_dot.sum() / links;
-                let heading_gain = T::of(heading_gain);
-                // A positive offset turns the robot clockwise (β < 0, eq. (27)): steer with
-                // the opposite sign of the heading error.
-                Compensator {
-                    phi_o: -heading_gain * wrap_angle(heading.theta - mean_angle),
-                    phi_o_dot: -heading_gain * (heading.theta_dot - mean_rate),
-                }
+                pd::offset(heading_gain, &heading, mean_angle, mean_rate)
             }
-            ControlLaw::SlidingMode | ControlLaw::Linear { .. } => *compensator,
+            Composition::ModelBased(_) => *compensator,
         };
 
         let JointTracking {
@@ -599,20 +594,22 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         } = self.joint_tracking(gait_ref, &offset, q, qd);
         let beta_sum = pfl.beta.sum();
 
-        let (mut torques, joint_acceleration_command, phi_o_ddot) = match self.config.law {
-            ControlLaw::Pd { kp, kd, .. } => (
-                joint_error * T::of(kp) + joint_error_rate * T::of(kd),
+        let (mut torques, joint_acceleration_command, phi_o_ddot) = match composition {
+            Composition::ModelFree { kp, kd, .. } => (
+                pd::torques(kp, kd, &joint_error, &joint_error_rate),
                 SVector::zeros(),
                 T::zero(),
             ),
-            ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
+            Composition::ModelBased(feedback) => {
                 // The feedback term γ_θσ(s_θ), or its linear replacement.
-                let head_feedback = match self.config.law {
-                    ControlLaw::Linear { head_gain, .. } => T::of(head_gain) * head_surface,
-                    _ => T::of(head_control.gamma_theta) * switching.apply(head_surface),
-                };
-                let acceleration_without_offset =
-                    self.acceleration_without_offset(gait_ref, &joint_error_rate, &joint_surface);
+                let head_feedback =
+                    feedback.head(head_control.gamma_theta, switching, head_surface);
+                let acceleration_without_offset = self.acceleration_without_offset(
+                    feedback,
+                    gait_ref,
+                    &joint_error_rate,
+                    &joint_surface,
+                );
 
                 // The dynamic compensator (eq. (57)). Below the bound, or NaN (incomparable).
                 if matches!(
@@ -709,13 +706,18 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         motion: &LinkMotion<N, T>,
     ) -> Result<SVector<T, J>, SnakeError> {
         let tracking = self.joint_tracking(gait, offset, q, qd);
-        let mut torques = match self.config.law {
-            ControlLaw::Pd { kp, kd, .. } => {
-                tracking.error * T::of(kp) + tracking.error_rate * T::of(kd)
+        let mut torques = match self.config.law.composition() {
+            Composition::ModelFree { kp, kd, .. } => {
+                pd::torques(kp, kd, &tracking.error, &tracking.error_rate)
             }
-            ControlLaw::SlidingMode | ControlLaw::Linear { .. } => {
+            Composition::ModelBased(feedback) => {
                 let command = self
-                    .acceleration_without_offset(gait, &tracking.error_rate, &tracking.surface)
+                    .acceleration_without_offset(
+                        feedback,
+                        gait,
+                        &tracking.error_rate,
+                        &tracking.surface,
+                    )
                     .add_scalar(offset_acceleration);
                 self.nominal
                     .partial_linearization_with(motion, q)
@@ -762,21 +764,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     }
 
     /// The commanded joint acceleration without `φ̈_o`: `S̈ + KΦ̇ + γσ(s)` (eq. (44)), or
-    /// `S̈ + KΦ̇ + k_s s` for the linear law.
+    /// `S̈ + KΦ̇ + k_s s` for the linear law: the model-based law's joint feedback.
     #[inline(always)]
     fn acceleration_without_offset(
         &self,
+        feedback: Feedback,
         gait: &GaitReference<J, T>,
         error_rate: &SVector<T, J>,
         surface: &SVector<T, J>,
     ) -> SVector<T, J> {
-        let ControllerConfig { switching, law, .. } = &self.config;
-        let feedback = match *law {
-            ControlLaw::Linear { joint_gain, .. } => surface * T::of(joint_gain),
-            _ => self
-                .joint_gamma
-                .component_mul(&surface.map(|s| switching.apply(s))),
-        };
+        let feedback = feedback.joint(&self.joint_gamma, &self.config.switching, surface);
         gait.s_ddot + self.joint_k.component_mul(error_rate) + feedback
     }
 

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 pub struct Gait {
     /// Amplitude `α` of the joint motion, rad, `> 0`. Default π/6.
     pub amplitude: f64,
-    /// Angular frequency `ω`, rad/s, `> 0`. Default 80π/180 (0.4π).
+    /// Angular frequency `ω`, rad/s, `> 0`. Default 80π/180 = 4π/9 ≈ 1.396 rad/s (80°/s).
     pub frequency: f64,
     /// Phase shift `δ` between consecutive joints, rad, finite. Default 2π/3.
     pub phase_shift: f64,
@@ -45,7 +45,7 @@ pub struct GaitReference<const J: usize, T = f64> {
 }
 
 impl Gait {
-    /// The paper's gait (§VI): `α = π/6`, `ω = 80π/180 rad/s`, `δ = 2π/3`.
+    /// The paper's gait (§VI): `α = π/6`, `ω = 80π/180 = 4π/9 rad/s`, `δ = 2π/3`.
     pub const fn paper() -> Self {
         Self {
             amplitude: core::f64::consts::FRAC_PI_6,

@@ -1,8 +1,22 @@
 //! Which control law turns the gait and the heading reference into joint torques: the paper's
 //! sliding-mode controller, or one of two baselines that isolate what it adds (docs/model.md §8).
+//!
+//! Each law's terms are in its file (`sliding_mode`, `linear`, `pd`); this module holds the
+//! document ([`ControlLaw`]) and how the controller composes a law ([`Composition`]): a
+//! model-based law (the partial feedback linearisation of a commanded joint acceleration and
+//! the head-angle compensator, with the law's joint and head feedback terms) or a model-free
+//! one. Every `match` on a law is exhaustive: a new law is a compile error at each place that
+//! must decide what it does.
 
+pub(crate) mod linear;
+pub(crate) mod pd;
+pub(crate) mod sliding_mode;
+
+use crate::control::switching::Switching;
 use crate::error::SnakeError;
+use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
+use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -124,6 +138,90 @@ impl ControlLaw {
                 check_non_negative("controller.law.pd.kd", kd)?;
                 check_non_negative("controller.law.pd.heading_gain", heading_gain)
             }
+        }
+    }
+}
+
+/// How the controller composes a law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Composition {
+    /// The paper's structure: the PFL of `ϑ = S̈ + KΦ̇ + (joint feedback) + φ̈_o` on the
+    /// nominal model, `φ̈_o` from the head-angle compensator (eq. (57)) with the head feedback.
+    ModelBased(Feedback),
+    /// PD joint control with the offset steered by the mean link angle ([`pd`]).
+    ModelFree {
+        /// `k_p`, N m/rad.
+        kp: f64,
+        /// `k_d`, N m s/rad.
+        kd: f64,
+        /// `k_φ`, rad/rad.
+        heading_gain: f64,
+    },
+}
+
+/// The feedback terms of a model-based law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Feedback {
+    /// [`sliding_mode`]: `γσ(s)` and `γ_θσ(s_θ)`.
+    SlidingMode,
+    /// [`linear`]: `k_s s` and `k_θ s_θ`.
+    Linear {
+        /// `k_s`, 1/s.
+        joint_gain: f64,
+        /// `k_θ`, 1/s.
+        head_gain: f64,
+    },
+}
+
+impl ControlLaw {
+    /// How the controller composes this law.
+    #[inline(always)]
+    pub(crate) const fn composition(&self) -> Composition {
+        match *self {
+            Self::SlidingMode => Composition::ModelBased(Feedback::SlidingMode),
+            Self::Linear {
+                joint_gain,
+                head_gain,
+            } => Composition::ModelBased(Feedback::Linear {
+                joint_gain,
+                head_gain,
+            }),
+            Self::Pd {
+                kp,
+                kd,
+                heading_gain,
+            } => Composition::ModelFree {
+                kp,
+                kd,
+                heading_gain,
+            },
+        }
+    }
+}
+
+impl Feedback {
+    /// The joint feedback term of `ϑ`: `gamma` the switching gains `γ_i`, `surface` the joint
+    /// sliding variables.
+    #[inline(always)]
+    pub(crate) fn joint<T: Real, const J: usize>(
+        &self,
+        gamma: &SVector<T, J>,
+        switching: &Switching,
+        surface: &SVector<T, J>,
+    ) -> SVector<T, J> {
+        match *self {
+            Self::SlidingMode => sliding_mode::joint_feedback(gamma, switching, surface),
+            Self::Linear { joint_gain, .. } => linear::joint_feedback(joint_gain, surface),
+        }
+    }
+
+    /// The head feedback term of the compensator: `gamma_theta` the switching gain `γ_θ`,
+    /// `surface` the head surface `s_θ`.
+    #[inline(always)]
+    pub(crate) fn head<T: Real>(&self, gamma_theta: f64, switching: &Switching, surface: T) -> T {
+        match *self {
+            Self::SlidingMode => sliding_mode::head_feedback(gamma_theta, switching, surface),
+            Self::Linear { head_gain, .. } => linear::head_feedback(head_gain, surface),
         }
     }
 }

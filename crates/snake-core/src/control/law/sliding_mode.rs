@@ -1,0 +1,24 @@
+//! The paper's sliding-mode terms (eq. (44) and (57)): the switching feedback that drives the
+//! joint surfaces `s` and the head surface `s_θ` to zero in finite time.
+
+use crate::control::switching::Switching;
+use crate::real::Real;
+use nalgebra::SVector;
+
+/// `γσ(s)`, joint by joint (eq. (44)): `gamma` the switching gains `γ_i` (rad/s²), `surface`
+/// the joints' sliding variables `s_i` (rad/s).
+#[inline(always)]
+pub(crate) fn joint_feedback<T: Real, const J: usize>(
+    gamma: &SVector<T, J>,
+    switching: &Switching,
+    surface: &SVector<T, J>,
+) -> SVector<T, J> {
+    gamma.component_mul(&surface.map(|s| switching.apply(s)))
+}
+
+/// `γ_θ σ(s_θ)` (eq. (57)): `gamma_theta` the head's switching gain (rad/s²), `surface` the
+/// head surface `s_θ` (rad/s).
+#[inline(always)]
+pub(crate) fn head_feedback<T: Real>(gamma_theta: f64, switching: &Switching, surface: T) -> T {
+    T::of(gamma_theta) * switching.apply(surface)
+}
