@@ -227,6 +227,14 @@ fn inverse_dynamics_inverts_forward_dynamics() {
         let tau = robot.inverse_dynamics(&q, &qd, &qdd);
         let expected = SVector::<f64, 7>::from_fn(|i, _| if i < 4 { torques[i] } else { 0.0 });
         assert!((tau - expected).amax() < 1e-10, "{tau} vs {expected}");
+        // The O(N) link-space form is the equations of motion with the dense mass matrix.
+        let arbitrary = rng.vector::<7>(-3.0, 3.0);
+        let dense = robot.mass_matrix(&q) * arbitrary + robot.bias_force(&q, &qd);
+        let fast = robot.inverse_dynamics(&q, &qd, &arbitrary);
+        assert!(
+            rel_err(fast.iter(), dense.iter()) < 1e-12,
+            "{fast} vs {dense}"
+        );
     }
 }
 

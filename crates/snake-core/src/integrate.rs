@@ -69,21 +69,6 @@ pub fn rk4_step<T: Real, S: OdeState<T>>(
         .add_scaled(&k4, sixth))
 }
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> crate::model::Snake<N, J, D, T> {
-    /// The plant's right-hand side `(q̇, q̈)` at state `x` under joint torques `ψ` (length
-    /// `N − 1`), for the integrators.
-    pub fn plant_rate(
-        &self,
-        x: &PlantState<D, T>,
-        torques: &SVector<T, J>,
-    ) -> Result<PlantState<D, T>, SnakeError> {
-        Ok(PlantState {
-            q: x.qd,
-            qd: self.forward_dynamics(&x.q, &x.qd, torques)?,
-        })
-    }
-}
-
 /// Error-control settings of the adaptive Dormand–Prince 5(4) integrator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {

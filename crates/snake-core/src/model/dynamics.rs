@@ -2,8 +2,11 @@
 //! forward and inverse dynamics, and the invariants (energy, momenta).
 
 use super::{LinkMotion, LinkState, Snake, cumsum, generalized};
-use crate::chain::{LinkPairs, Pair, apply_k, apply_v, solve_chain, solve_link_inertia};
+use crate::chain::{
+    LinkPairs, Pair, apply_k, apply_link_inertia, apply_v, solve_chain, solve_link_inertia,
+};
 use crate::error::SnakeError;
+use crate::integrate::PlantState;
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
 use crate::validate::ensure_finite;
@@ -21,7 +24,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// Ground friction force on every link centre of mass in the global frame, N: row `i` is
     /// `(f_x, f_y)` of link `i + 1`, `f = −R(θ_i) diag(c_t, c_n) R(θ_i)ᵀ (ẋ_i, ẏ_i)` (eq. (13)–(14)).
     pub fn link_friction_forces(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SMatrix<T, N, 2> {
-        let force = self.ground_wrenches(&self.link_motion(q, qd)).force;
+        let force = self.ground_forces(&self.link_motion(q, qd));
         SMatrix::<T, N, 2>::from_fn(|i, c| force[i][c])
     }
 
@@ -109,7 +112,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     ) -> Result<SVector<T, D>, SnakeError> {
         let ls = &motion.links;
         let links = LinkKinematics::new(motion, self.half_length);
-        let mut wrenches = self.ground_wrenches(motion);
+        let mut forces = self.ground_forces(motion);
         let mut link_torques = SVector::<T, N>::from_fn(|i, _| {
             let ahead = if i < J { torques[i] } else { T::zero() };
             let behind = if i > 0 { torques[i - 1] } else { T::zero() };
@@ -118,14 +121,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let mut qdd = SVector::<T, D>::zeros();
         let (mut added, mut loads_finite) = (None, true);
         if world.acts() {
+            let mut wrenches = LinkWrenches::from_forces(forces);
             world.add_wrenches(&links, &mut wrenches);
+            forces = wrenches.force;
             link_torques += wrenches.torque;
             added = world.added_inertia(&links);
             loads_finite = wrenches.is_finite();
         }
         if let Some(added) = added {
             let (theta_ddot, accelerations) =
-                self.solve_with_added_inertia(motion, &added, &wrenches.force, &link_torques)?;
+                self.solve_with_added_inertia(motion, &added, &forces, &link_torques)?;
             for i in 0..J {
                 qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
             }
@@ -137,7 +142,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             qdd[N] = mean.x;
             qdd[N + 1] = mean.y;
         } else {
-            let (diss_theta, diss_p) = self.wrench_dissipation(ls, &wrenches);
+            let (diss_theta, diss_p) = self.force_dissipation(ls, &forces);
             let rhs = link_torques - motion.coriolis - diss_theta;
             let theta_ddot = solve_link_inertia::<T, N, J>(
                 self.link_inertia,
@@ -201,14 +206,40 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
 
     /// Inverse dynamics: the generalised force `τ = G q̈ + c + F_diss` (length `N + 2`) that
     /// produces acceleration `q̈`. Its last three entries are zero exactly when `q̈` is reachable
-    /// with joint torques alone.
+    /// with joint torques alone. `O(N)`, in link space as forward dynamics: `G = blockdiag(Tᵀ
+    /// M_θ T, N m I)`, so `τ = [Tᵀ(M_θ θ̈ + c_θ + F_θ); N m p̈ + F_p]` with `θ̈ = T q̈` and `M_θ`
+    /// applied by the chain sweeps.
     pub fn inverse_dynamics(
         &self,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         qdd: &SVector<T, D>,
     ) -> SVector<T, D> {
-        self.mass_matrix(q) * qdd + self.bias_force(q, qd)
+        let motion = self.link_motion(q, qd);
+        let ls = &motion.links;
+        let (diss_theta, diss_p) = self.link_dissipation(&motion);
+        let inertial = apply_link_inertia::<T, N, J>(
+            self.link_inertia,
+            self.ml2(),
+            &ls.sin,
+            &ls.cos,
+            &self.link_angles(qdd),
+        );
+        let planar = Vector2::new(qdd[N], qdd[N + 1]) * self.total_mass() + diss_p;
+        generalized(&cumsum(&(inertial + motion.coriolis + diss_theta)), &planar)
+    }
+
+    /// The plant's right-hand side `(q̇, q̈)` at state `x` under joint torques `ψ` (length
+    /// `N − 1`), for the integrators.
+    pub fn plant_rate(
+        &self,
+        x: &PlantState<D, T>,
+        torques: &SVector<T, J>,
+    ) -> Result<PlantState<D, T>, SnakeError> {
+        Ok(PlantState {
+            q: x.qd,
+            qd: self.forward_dynamics(&x.q, &x.qd, torques)?,
+        })
     }
 
     /// Kinetic energy `K = Σ_i ½ m (ẋ_i² + ẏ_i²) + ½ J θ̇_i²` (eq. (4)–(5)), J.
@@ -249,39 +280,38 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
 
-    /// The ground's wrenches on the links at `motion` (forces only).
+    /// The ground's force on every link's centre of mass at `motion` (global frame, N).
     #[inline(always)]
-    pub(crate) fn ground_wrenches(&self, motion: &LinkMotion<N, T>) -> LinkWrenches<N, T> {
-        LinkWrenches::from_forces(
-            self.law
-                .link_forces(&LinkKinematics::new(motion, self.half_length)),
-        )
+    pub(crate) fn ground_forces(&self, motion: &LinkMotion<N, T>) -> LinkPairs<N, T> {
+        self.law
+            .link_forces(&LinkKinematics::new(motion, self.half_length))
     }
 
     /// The generalised force of the ground alone, `F_diss`, split into its link-angle part and
-    /// its position part (see [`Snake::wrench_dissipation`]).
+    /// its position part (see [`Snake::force_dissipation`]).
     #[inline(always)]
     pub(crate) fn link_dissipation(
         &self,
         motion: &LinkMotion<N, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
-        self.wrench_dissipation(&motion.links, &self.ground_wrenches(motion))
+        self.force_dissipation(&motion.links, &self.ground_forces(motion))
     }
 
     /// The negated generalised force of the link forces `f_i` (the friction's `F_diss = −Σ
     /// J_iᵀ f_i`, eq. (15)), split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K
-    /// f_y)` and its position part `−(Σ f_x, Σ f_y)`. The wrenches' torques are not in it.
+    /// f_y)` and its position part `−(Σ f_x, Σ f_y)`.
     #[inline(always)]
-    fn wrench_dissipation(
+    fn force_dissipation(
         &self,
         ls: &LinkState<N, T>,
-        wrenches: &LinkWrenches<N, T>,
+        forces: &LinkPairs<N, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
         let l = self.half_length;
-        let kf = apply_k::<T, N, J>(&wrenches.force);
+        let kf = apply_k::<T, N, J>(forces);
         let theta_part =
             SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l);
-        (theta_part, -wrenches.total_force())
+        let total = forces.iter().fold(Vector2::zeros(), |sum, f| sum + f);
+        (theta_part, -total)
     }
 }
 
