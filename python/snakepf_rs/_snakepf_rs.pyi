@@ -72,12 +72,36 @@ class Robot:
     def friction(self, q: _ArrayLike, qd: _ArrayLike) -> _FloatArray: ...
     def link_friction_forces(self, q: _ArrayLike, qd: _ArrayLike) -> _FloatArray: ...
     def damping_matrix(self, q: _ArrayLike) -> _FloatArray: ...
-    def forward_dynamics(self, q: _ArrayLike, qd: _ArrayLike, torques: _ArrayLike) -> _FloatArray: ...
+    def forward_dynamics(
+        self,
+        q: _ArrayLike,
+        qd: _ArrayLike,
+        torques: _ArrayLike,
+        *,
+        link_forces: Optional[_ArrayLike] = None,
+        link_torques: Optional[_ArrayLike] = None,
+        added_mass: Optional[_ArrayLike] = None,
+        added_rotational_inertia: Optional[Union[float, _ArrayLike]] = None,
+    ) -> _FloatArray:
+        """``qdd`` for joint torques ``(N-1,)``, shape ``(N+2,)``. Optional loads besides the
+        ground: ``link_forces`` ``(N, 2)`` (N, global frame, at each link's centre of mass),
+        ``link_torques`` ``(N,)`` (N m), ``added_mass`` ``(2, 2)`` or ``(N, 2, 2)`` (kg, link
+        frame, symmetric positive semi-definite), ``added_rotational_inertia`` a float or
+        ``(N,)`` (kg m², ``>= 0``)."""
     def forward_dynamics_jacobians(
-        self, q: _ArrayLike, qd: _ArrayLike, torques: _ArrayLike
+        self,
+        q: _ArrayLike,
+        qd: _ArrayLike,
+        torques: _ArrayLike,
+        *,
+        link_forces: Optional[_ArrayLike] = None,
+        link_torques: Optional[_ArrayLike] = None,
+        added_mass: Optional[_ArrayLike] = None,
+        added_rotational_inertia: Optional[Union[float, _ArrayLike]] = None,
     ) -> Tuple[_FloatArray, _FloatArray, _FloatArray]:
         """Exact ``(dqdd/dq, dqdd/dqd, dqdd/dtorques)``, shapes ``(N+2, N+2)``,
-        ``(N+2, N+2)``, ``(N+2, N-1)``; entry ``[i, k]`` is the derivative of ``qdd[i]``."""
+        ``(N+2, N+2)``, ``(N+2, N-1)``; entry ``[i, k]`` is the derivative of ``qdd[i]``.
+        Takes ``forward_dynamics``' optional loads, held constant."""
     def forward_dynamics_parameter_jacobian(
         self, q: _ArrayLike, qd: _ArrayLike, torques: _ArrayLike
     ) -> _FloatArray:

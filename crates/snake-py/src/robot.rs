@@ -5,16 +5,16 @@
 
 use crate::convert::{LinkCount, finite, finite_result, rows, to_array1, to_array2, vector};
 use crate::dispatch::{build_sized, sized_enum, with_sized};
-use crate::errors::{config_err, scenario_err, to_py_err};
+use crate::errors::{config_err, scenario_err, to_py_err, type_err};
 use crate::interrupt::Watch;
 use core::ops::ControlFlow;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use snakepf::io::ScenarioError;
-use snakepf::{Ground, PlantState, RobotParams, Snake};
+use snakepf::{AddedInertia, GivenLoads, Ground, LinkWrenches, PlantState, RobotParams, Snake};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
@@ -81,6 +81,101 @@ fn state_and_torques<const D: usize, const J: usize>(
         vector::<D>("qd", qd)?,
         vector::<J>("torques", torques)?,
     ))
+}
+
+/// The optional loads of `forward_dynamics` and its Jacobians: link forces `(N, 2)` (global
+/// frame, N, at the centres of mass), link torques `(N,)` (N m), added mass `(2, 2)` for every
+/// link or `(N, 2, 2)` per link (kg, link frame), rotational added inertia a number or `(N,)`
+/// (kg m²). `None` when none is given (the robot on its ground alone).
+fn given_loads<const N: usize>(
+    link_forces: Option<Arg<'_, '_>>,
+    link_torques: Option<Arg<'_, '_>>,
+    added_mass: Option<Arg<'_, '_>>,
+    added_rotational_inertia: Option<Arg<'_, '_>>,
+) -> PyResult<Option<GivenLoads<N>>> {
+    if link_forces.is_none()
+        && link_torques.is_none()
+        && added_mass.is_none()
+        && added_rotational_inertia.is_none()
+    {
+        return Ok(None);
+    }
+    let mut wrenches = LinkWrenches::<N>::zeros();
+    if let Some(forces) = link_forces {
+        let rows = rows::<2>("link_forces", forces)?;
+        if rows.len() != N {
+            return Err(config_err(
+                "link_forces",
+                format!(
+                    "`link_forces` must have shape ({N}, 2), one row per link, got {} rows",
+                    rows.len()
+                ),
+            ));
+        }
+        for (i, f) in rows.iter().enumerate() {
+            let force = Vector2::new(finite("link_forces", f[0])?, finite("link_forces", f[1])?);
+            wrenches.add_at_centre(i, force);
+        }
+    }
+    if let Some(torques) = link_torques {
+        wrenches.torque += vector::<N>("link_torques", torques)?;
+    }
+    let added_inertia = if added_mass.is_some() || added_rotational_inertia.is_some() {
+        let blocks = match added_mass {
+            None => [Matrix2::zeros(); N],
+            Some(mass) => per_link_blocks::<N>(mass)?,
+        };
+        let rotational = match added_rotational_inertia {
+            None => SVector::<f64, N>::zeros(),
+            Some(value) => match value.extract::<f64>() {
+                Ok(x) => SVector::<f64, N>::repeat(finite("added_rotational_inertia", x)?),
+                Err(_) => vector::<N>("added_rotational_inertia", value)?,
+            },
+        };
+        Some(core::array::from_fn(|i| AddedInertia {
+            translational: blocks[i],
+            rotational: rotational[i],
+        }))
+    } else {
+        None
+    };
+    Ok(Some(GivenLoads {
+        wrenches,
+        added_inertia,
+    }))
+}
+
+/// `added_mass` as one 2 × 2 block per link: a `(2, 2)` array for every link, or `(N, 2, 2)`.
+fn per_link_blocks<const N: usize>(mass: Arg<'_, '_>) -> PyResult<[Matrix2<f64>; N]> {
+    let array = mass
+        .extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>()
+        .map_err(|_| type_err("added_mass", "an array of floats", mass))?;
+    let view = array.as_array();
+    let shape = view.shape().to_vec();
+    let values: Vec<f64> = view.iter().copied().collect();
+    if let Some(bad) = values.iter().find(|x| !x.is_finite()) {
+        return Err(config_err(
+            "added_mass",
+            format!("`added_mass` contains a non-finite value ({bad})"),
+        ));
+    }
+    // Row-major (2, 2) blocks: [[a_tt, a_tn], [a_nt, a_nn]].
+    let block = |k: usize| {
+        Matrix2::new(
+            values[4 * k],
+            values[4 * k + 1],
+            values[4 * k + 2],
+            values[4 * k + 3],
+        )
+    };
+    match shape.as_slice() {
+        [2, 2] => Ok([block(0); N]),
+        [n, 2, 2] if *n == N => Ok(core::array::from_fn(block)),
+        _ => Err(config_err(
+            "added_mass",
+            format!("`added_mass` must have shape (2, 2) or ({N}, 2, 2), got {shape:?}"),
+        )),
+    }
 }
 
 /// `τ = G q̈ + c + F_diss` from Python arguments.
@@ -364,16 +459,34 @@ impl Robot {
     }
     /// Accelerations `q̈` for joint torques `ψ` (shape `(N-1,)`), shape `(N+2,)`. Raises
     /// `NumericalError` when finite but extreme input overflows.
+    ///
+    /// Optional loads besides the ground (the model hooks, docs/model.md §10): `link_forces`
+    /// `(N, 2)`, N, global frame, at each link's centre of mass; `link_torques` `(N,)`, N m;
+    /// `added_mass`, kg, in each link's frame (first axis along the link), `(2, 2)` for every
+    /// link or `(N, 2, 2)`, symmetric positive semi-definite; `added_rotational_inertia`, kg m²,
+    /// a number or `(N,)`, `>= 0`. An invalid added inertia raises `ConfigError` naming
+    /// `added_inertia`.
+    #[pyo3(signature = (q, qd, torques, *, link_forces=None, link_torques=None, added_mass=None, added_rotational_inertia=None))]
+    #[allow(clippy::too_many_arguments)]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
         torques: Arg<'_, 'py>,
+        link_forces: Option<Arg<'_, 'py>>,
+        link_torques: Option<Arg<'_, 'py>>,
+        added_mass: Option<Arg<'_, 'py>>,
+        added_rotational_inertia: Option<Arg<'_, 'py>>,
     ) -> Vector<'py> {
         with_sized!(&self.model, AnySnake, model => {
             let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-            let qdd = model.forward_dynamics(&q, &qd, &torques).map_err(to_py_err)?;
+            let loads = given_loads::<N>(link_forces, link_torques, added_mass, added_rotational_inertia)?;
+            let qdd = match loads {
+                None => model.forward_dynamics(&q, &qd, &torques),
+                Some(loads) => model.forward_dynamics_in(&loads, &q, &qd, &torques),
+            }
+            .map_err(to_py_err)?;
             Ok(to_array1(py, "forward_dynamics", &qdd)?)
         })
     }
@@ -381,19 +494,29 @@ impl Robot {
     /// differentiation (dual numbers; no step size): a tuple `(d_q, d_qd, d_torques)` of
     /// `∂q̈/∂q` `(N+2, N+2)`, `∂q̈/∂q̇` `(N+2, N+2)` and `∂q̈/∂ψ` `(N+2, N-1)`, entry `[i, k]`
     /// the derivative of `q̈[i]` by the `k`-th argument entry. Linearises the plant:
-    /// `δq̈ = d_q δq + d_qd δq̇ + d_torques δψ`. Raises as `forward_dynamics` does.
+    /// `δq̈ = d_q δq + d_qd δq̇ + d_torques δψ`. Raises as `forward_dynamics` does, and takes
+    /// its optional loads (held constant).
+    #[pyo3(signature = (q, qd, torques, *, link_forces=None, link_torques=None, added_mass=None, added_rotational_inertia=None))]
+    #[allow(clippy::too_many_arguments)]
     fn forward_dynamics_jacobians<'py>(
         &self,
         py: Python<'py>,
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
         torques: Arg<'_, 'py>,
+        link_forces: Option<Arg<'_, 'py>>,
+        link_torques: Option<Arg<'_, 'py>>,
+        added_mass: Option<Arg<'_, 'py>>,
+        added_rotational_inertia: Option<Arg<'_, 'py>>,
     ) -> PyResult<DynamicsJacobians<'py>> {
         with_sized!(&self.model, AnySnake, model => {
             let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-            let jac = model
-                .forward_dynamics_jacobians(&q, &qd, &torques)
-                .map_err(to_py_err)?;
+            let loads = given_loads::<N>(link_forces, link_torques, added_mass, added_rotational_inertia)?;
+            let jac = match loads {
+                None => model.forward_dynamics_jacobians(&q, &qd, &torques),
+                Some(loads) => model.forward_dynamics_jacobians_in(&loads, &q, &qd, &torques),
+            }
+            .map_err(to_py_err)?;
             Ok((
                 to_array2("forward_dynamics_jacobians", &jac.wrt_q)?.into_pyarray(py),
                 to_array2("forward_dynamics_jacobians", &jac.wrt_qd)?.into_pyarray(py),
