@@ -23,7 +23,6 @@ pub use coulomb::{Coulomb, Directional};
 pub use viscous::Friction;
 pub(crate) use viscous::ViscousLaw;
 
-use crate::chain::LinkPairs;
 use crate::error::SnakeError;
 use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::model::LinkState;
@@ -149,23 +148,18 @@ impl<T: Real> LinkLaw<T> {
 
 impl<T: Real> LinkLaw<T> {
     /// The ground's friction force on every link's centre of mass (global frame, N): its law in
-    /// each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`. The law is chosen once per call,
-    /// not per link (the viscous loop is the paper's arithmetic, unbranched).
-    #[inline(always)]
+    /// each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`, as the columns `(f_x, f_y)`. The law
+    /// is chosen once per call, not per link (the viscous loop is the paper's arithmetic,
+    /// unbranched).
     pub(crate) fn link_forces<const N: usize>(
         &self,
-        links: &LinkKinematics<'_, N, T>,
-    ) -> LinkPairs<N, T> {
-        let motion = links.motion;
+        links: &LinkState<N, T>,
+        vx: &SVector<T, N>,
+        vy: &SVector<T, N>,
+    ) -> (SVector<T, N>, SVector<T, N>) {
         match self {
-            Self::Viscous(law) => {
-                in_link_frames(&motion.links, &motion.vx, &motion.vy, |v_t, v_n| {
-                    law.force(v_t, v_n)
-                })
-            }
-            Self::Coulomb(law) => {
-                coulomb_in_link_frames(&motion.links, &motion.vx, &motion.vy, law)
-            }
+            Self::Viscous(law) => in_link_frames(links, vx, vy, |v_t, v_n| law.force(v_t, v_n)),
+            Self::Coulomb(law) => coulomb_in_link_frames(links, vx, vy, law),
         }
     }
 }
@@ -173,8 +167,10 @@ impl<T: Real> LinkLaw<T> {
 /// The ground as one producer of link wrenches among others (forces only).
 impl<T: Real, const N: usize> LinkForceModel<N, T> for LinkLaw<T> {
     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
-        for (sum, force) in wrenches.force.iter_mut().zip(self.link_forces(links)) {
-            *sum += force;
+        let motion = links.motion;
+        let (fx, fy) = self.link_forces(&motion.links, &motion.vx, &motion.vy);
+        for (i, sum) in wrenches.force.iter_mut().enumerate() {
+            *sum += Vector2::new(fx[i], fy[i]);
         }
     }
 }
@@ -187,7 +183,7 @@ fn coulomb_in_link_frames<T: Real, const N: usize>(
     vx: &SVector<T, N>,
     vy: &SVector<T, N>,
     law: &CoulombLaw<T>,
-) -> LinkPairs<N, T> {
+) -> (SVector<T, N>, SVector<T, N>) {
     in_link_frames(links, vx, vy, |v_t, v_n| law.force(v_t, v_n))
 }
 
@@ -198,16 +194,18 @@ fn in_link_frames<T: Real, const N: usize>(
     vx: &SVector<T, N>,
     vy: &SVector<T, N>,
     law: impl Fn(T, T) -> (T, T),
-) -> LinkPairs<N, T> {
-    let mut forces = [Vector2::zeros(); N];
-    for (i, force) in forces.iter_mut().enumerate() {
+) -> (SVector<T, N>, SVector<T, N>) {
+    let mut fx = SVector::<T, N>::zeros();
+    let mut fy = SVector::<T, N>::zeros();
+    for i in 0..N {
         let (s, c) = (links.sin[i], links.cos[i]);
         let v_t = c * vx[i] + s * vy[i];
         let v_n = -s * vx[i] + c * vy[i];
         let (f_t, f_n) = law(v_t, v_n);
-        *force = Vector2::new(f_t * c - f_n * s, f_t * s + f_n * c);
+        fx[i] = f_t * c - f_n * s;
+        fy[i] = f_t * s + f_n * c;
     }
-    forces
+    (fx, fy)
 }
 
 /// One entry of `robot.ground_changes`: from time `at` on, the ground is `ground`.

@@ -111,54 +111,45 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         torques: &SVector<T, J>,
     ) -> Result<SVector<T, D>, SnakeError> {
         let ls = &motion.links;
-        let links = LinkKinematics::new(motion, self.half_length);
-        let mut forces = self.ground_forces(motion);
         let mut link_torques = SVector::<T, N>::from_fn(|i, _| {
             let ahead = if i < J { torques[i] } else { T::zero() };
             let behind = if i > 0 { torques[i - 1] } else { T::zero() };
             ahead - behind
         });
         let mut qdd = SVector::<T, D>::zeros();
-        let (mut added, mut loads_finite) = (None, true);
-        if world.acts() {
-            let mut wrenches = LinkWrenches::from_forces(forces);
+        let mut loads_finite = true;
+        let (diss_theta, diss_p) = if world.acts() {
+            let links = LinkKinematics::new(motion, self.half_length);
+            let mut wrenches = LinkWrenches::from_forces(self.ground_forces(motion));
             world.add_wrenches(&links, &mut wrenches);
-            forces = wrenches.force;
             link_torques += wrenches.torque;
-            added = world.added_inertia(&links);
             loads_finite = wrenches.is_finite();
-        }
-        if let Some(added) = added {
-            let (theta_ddot, accelerations) =
-                self.solve_with_added_inertia(motion, &added, &forces, &link_torques)?;
-            for i in 0..J {
-                qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+            if let Some(added) = world.added_inertia(&links) {
+                return self.accelerations_with_added_inertia(
+                    motion,
+                    &added,
+                    &wrenches.force,
+                    &link_torques,
+                    (q, qd, torques, loads_finite),
+                );
             }
-            qdd[J] = theta_ddot[J];
-            let mean = accelerations
-                .iter()
-                .fold(Vector2::zeros(), |sum, a| sum + a)
-                / T::of(N as f64);
-            qdd[N] = mean.x;
-            qdd[N + 1] = mean.y;
-        } else {
-            let (diss_theta, diss_p) = self.force_dissipation(ls, &forces);
-            let rhs = link_torques - motion.coriolis - diss_theta;
-            let theta_ddot = solve_link_inertia::<T, N, J>(
-                self.link_inertia,
-                self.ml2(),
-                &ls.sin,
-                &ls.cos,
-                &rhs,
+            (
+                self.force_dissipation(ls, &wrenches.force),
+                -wrenches.total_force(),
             )
-            .ok_or(SnakeError::NotPositiveDefinite)?;
-            for i in 0..J {
-                qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
-            }
-            qdd[J] = theta_ddot[J];
-            qdd[N] = -diss_p[0] / self.total_mass();
-            qdd[N + 1] = -diss_p[1] / self.total_mass();
+        } else {
+            self.link_dissipation(motion)
+        };
+        let rhs = link_torques - motion.coriolis - diss_theta;
+        let theta_ddot =
+            solve_link_inertia::<T, N, J>(self.link_inertia, self.ml2(), &ls.sin, &ls.cos, &rhs)
+                .ok_or(SnakeError::NotPositiveDefinite)?;
+        for i in 0..J {
+            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
         }
+        qdd[J] = theta_ddot[J];
+        qdd[N] = -diss_p[0] / self.total_mass();
+        qdd[N + 1] = -diss_p[1] / self.total_mass();
         // Every input but the position `p` reaches q̈, so one check of the result (and of `p`,
         // added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite input; a
         // finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
@@ -168,16 +159,18 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         Ok(qdd)
     }
 
-    /// `(θ̈, link accelerations)` with each link's added inertia, by the general chain solve.
-    #[cold]
+    /// `q̈` with each link's added inertia, by the general chain solve (`inputs` are the
+    /// arguments of forward dynamics and whether the loads are finite, for the error). Out of
+    /// line, so that the isotropic path's code stays as small as it was before the hooks.
     #[inline(never)]
-    fn solve_with_added_inertia(
+    fn accelerations_with_added_inertia(
         &self,
         motion: &LinkMotion<N, T>,
         added: &[AddedInertia<T>; N],
         force: &LinkPairs<N, T>,
         torque: &SVector<T, N>,
-    ) -> Result<(SVector<T, N>, LinkPairs<N, T>), SnakeError> {
+        inputs: (&SVector<T, D>, &SVector<T, D>, &SVector<T, J>, bool),
+    ) -> Result<SVector<T, D>, SnakeError> {
         let ls = &motion.links;
         let mut mobility = [(Matrix2::<T>::zeros(), T::zero()); N];
         for (i, link) in added.iter().enumerate() {
@@ -200,8 +193,25 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
                 T::one() / (self.link_inertia + link.rotational),
             );
         }
-        solve_chain::<T, N, J>(self.half_length, ls, &mobility, force, torque)
-            .ok_or(SnakeError::NotPositiveDefinite)
+        let (theta_ddot, accelerations) =
+            solve_chain::<T, N, J>(self.half_length, ls, &mobility, force, torque)
+                .ok_or(SnakeError::NotPositiveDefinite)?;
+        let mut qdd = SVector::<T, D>::zeros();
+        for i in 0..J {
+            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+        }
+        qdd[J] = theta_ddot[J];
+        let mean = accelerations
+            .iter()
+            .fold(Vector2::zeros(), |sum, a| sum + a)
+            / T::of(N as f64);
+        qdd[N] = mean.x;
+        qdd[N + 1] = mean.y;
+        let (q, qd, torques, loads_finite) = inputs;
+        if !(qdd.sum() + T::zero() * q[N] + T::zero() * q[N + 1]).is_finite() {
+            return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
+        }
+        Ok(qdd)
     }
 
     /// Inverse dynamics: the generalised force `τ = G q̈ + c + F_diss` (length `N + 2`) that
@@ -283,35 +293,33 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// The ground's force on every link's centre of mass at `motion` (global frame, N).
     #[inline(always)]
     pub(crate) fn ground_forces(&self, motion: &LinkMotion<N, T>) -> LinkPairs<N, T> {
-        self.law
-            .link_forces(&LinkKinematics::new(motion, self.half_length))
+        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
+        core::array::from_fn(|i| Vector2::new(fx[i], fy[i]))
     }
 
-    /// The generalised force of the ground alone, `F_diss`, split into its link-angle part and
-    /// its position part (see [`Snake::force_dissipation`]).
+    /// The generalised force of the ground alone, `F_diss`, split into its link-angle part
+    /// `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its position part `−(Σ f_x, Σ f_y)`.
     #[inline(always)]
     pub(crate) fn link_dissipation(
         &self,
         motion: &LinkMotion<N, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
-        self.force_dissipation(&motion.links, &self.ground_forces(motion))
+        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
+        let theta_part = self.force_dissipation(
+            &motion.links,
+            &core::array::from_fn(|i| Vector2::new(fx[i], fy[i])),
+        );
+        (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
     }
 
-    /// The negated generalised force of the link forces `f_i` (the friction's `F_diss = −Σ
-    /// J_iᵀ f_i`, eq. (15)), split into its link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K
-    /// f_y)` and its position part `−(Σ f_x, Σ f_y)`.
+    /// The link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` of the negated generalised
+    /// force of the link forces `f_i` (the friction's `F_diss = −Σ J_iᵀ f_i`, eq. (15)); its
+    /// position part is `−Σ f_i`.
     #[inline(always)]
-    fn force_dissipation(
-        &self,
-        ls: &LinkState<N, T>,
-        forces: &LinkPairs<N, T>,
-    ) -> (SVector<T, N>, Vector2<T>) {
+    fn force_dissipation(&self, ls: &LinkState<N, T>, forces: &LinkPairs<N, T>) -> SVector<T, N> {
         let l = self.half_length;
         let kf = apply_k::<T, N, J>(forces);
-        let theta_part =
-            SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l);
-        let total = forces.iter().fold(Vector2::zeros(), |sum, f| sum + f);
-        (theta_part, -total)
+        SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
     }
 }
 

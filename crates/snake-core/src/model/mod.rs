@@ -89,7 +89,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// The model of validated parameters, converted to the scalar.
-    fn from_valid(params: RobotParams) -> Self {
+    pub(crate) fn from_valid(params: RobotParams) -> Self {
         let link_mass = T::of(params.link_mass);
         Self::with_scalars(
             params,
