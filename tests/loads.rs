@@ -380,8 +380,18 @@ fn the_closed_loop_takes_a_world() {
     scenario.simulation.duration = 20.0;
     let mut plain = Vec::new();
     simulate(&scenario, |s| plain.push(s.state.plant.q)).unwrap();
+    // The run takes a scenario checked once; an invalid one has no checked form.
+    let mut bad = scenario;
+    bad.simulation.duration = -1.0;
+    match bad.validated() {
+        Err(SnakeError::InvalidParameter { field, .. }) => {
+            assert_eq!(field, "simulation.duration");
+        }
+        other => panic!("expected an error naming simulation.duration, got {other:?}"),
+    }
+    let valid = scenario.validated().unwrap();
     let mut none = Vec::new();
-    simulate_in(&scenario, &NoLoads, &mut |s: &snakepf::Sample<3, 6>| {
+    simulate_in(&valid, &NoLoads, &mut |s: &snakepf::Sample<3, 6>| {
         none.push(s.state.plant.q)
     })
     .unwrap();
@@ -393,7 +403,7 @@ fn the_closed_loop_takes_a_world() {
     }
     let mut dragged = Vec::new();
     simulate_in(
-        &scenario,
+        &valid,
         &Drag { coefficient: 5.0 },
         &mut |s: &snakepf::Sample<3, 6>| dragged.push(s.state.plant.q),
     )

@@ -16,7 +16,7 @@ use crate::error::SnakeError;
 use crate::integrate::{PlantState, rk4_step};
 use crate::loads::NoLoads;
 use crate::model::Snake;
-use crate::scenario::{ControlMode, Integrator, Scenario};
+use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use crate::simulate::{GaitMemo, LoopState, check_state, in_time, live_rate};
 use crate::validate::ensure_finite;
 use crate::validate::{check_finite, check_non_negative, check_positive};
@@ -312,7 +312,7 @@ pub struct EnvironmentState<const D: usize> {
 /// [`Environment::step`] (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Environment<const N: usize, const J: usize, const D: usize> {
-    scenario: Scenario<N, J, D>,
+    scenario: ValidScenario<N, J, D>,
     config: EnvironmentConfig,
     controller: Controller<N, J, D>,
     /// The plant on the ground in force at the current time.
@@ -345,7 +345,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// limits and RK4 step; its `simulation.duration` and `output_interval` are unused), at the
     /// scenario's initial state. The scenario must use continuous control and RK4.
     pub fn new(scenario: Scenario<N, J, D>, config: EnvironmentConfig) -> Result<Self, SnakeError> {
-        scenario.validate()?;
+        let valid = scenario.validated()?;
         config.validate()?;
         let step = match scenario.simulation.integrator {
             Integrator::Rk4 { step } => step,
@@ -365,18 +365,14 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                  sampled part, at environment.control_period)",
             ));
         }
-        let controller = Controller::new(
-            scenario.robot,
-            scenario.controller,
-            scenario.initial.compensator,
-        )?;
-        let plant = Snake::new(scenario.robot)?;
+        let controller = valid.controller();
+        let plant = valid.plant();
         let initial = PlantState {
             q: scenario.initial.q,
             qd: scenario.initial.qd,
         };
         let mut environment = Self {
-            scenario,
+            scenario: valid,
             config,
             controller,
             plant,
@@ -401,7 +397,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
 
     /// The scenario.
     pub const fn scenario(&self) -> &Scenario<N, J, D> {
-        &self.scenario
+        self.scenario.scenario()
     }
 
     /// The configuration.
@@ -427,7 +423,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// The bounds `(low, high)` of action component `index` (see [`ActionMode`]), `None`
     /// beyond the action's dimension.
     pub fn action_bound(&self, index: usize) -> Option<(f64, f64)> {
-        let gait = &self.scenario.controller.gait;
+        let gait = &self.scenario.scenario().controller.gait;
         let offset = self.config.offset_bound.unwrap_or(2.0 * gait.amplitude);
         match (self.config.action, index) {
             (ActionMode::Offset | ActionMode::Gait, 0) => Some((-offset, offset)),
@@ -446,13 +442,18 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     pub fn torque_bound(&self) -> f64 {
         self.config
             .torque_bound
-            .or(self.scenario.controller.joint_control.torque_limit)
+            .or(self
+                .scenario
+                .scenario()
+                .controller
+                .joint_control
+                .torque_limit)
             .unwrap_or(1.0)
     }
 
     /// The bounds `(low, high)` observations are clipped to.
     pub fn observation_bounds(&self) -> (Observation<J>, Observation<J>) {
-        let rate = self.scenario.simulation.limits.max_rate;
+        let rate = self.scenario.scenario().simulation.limits.max_rate;
         let high = Observation {
             joint_angles: SVector::repeat(PI),
             joint_rates: SVector::repeat(rate),
@@ -493,7 +494,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     pub fn reset(&mut self, offset: f64, heading: f64) -> Result<Observation<J>, SnakeError> {
         ensure_finite("offset", &[offset])?;
         ensure_finite("heading", &[heading])?;
-        let path = &self.scenario.controller.guidance.path;
+        let path = &self.scenario.scenario().controller.guidance.path;
         let start = path.point_at(0.0);
         let (course, _) = path.course_ahead(&path.locate(&start), 0.0);
         let left = Vector2::new(-libm::sin(course), libm::cos(course));
@@ -511,8 +512,8 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// Starts an episode from the robot state `initial`, with the scenario's initial
     /// compensator, no integral LOS state and the gait of the scenario.
     pub fn reset_to(&mut self, initial: &PlantState<D>) -> Result<Observation<J>, SnakeError> {
-        let compensator = self.scenario.initial.compensator;
-        let guidance = &self.scenario.controller.guidance;
+        let compensator = self.scenario.scenario().initial.compensator;
+        let guidance = &self.scenario.scenario().controller.guidance;
         self.set_state(EnvironmentState {
             steps: 0,
             state: LoopState {
@@ -522,7 +523,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             },
             progress: guidance.path.locate(&position(initial)),
             offset: compensator.phi_o,
-            gait: self.scenario.controller.gait,
+            gait: self.scenario.scenario().controller.gait,
             phase: 0.0,
         })?;
         Ok(self.observation())
@@ -541,6 +542,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         )?;
         ensure_finite("offset", &[episode.offset, episode.phase])?;
         self.scenario
+            .scenario()
             .controller
             .guidance
             .path
@@ -550,7 +552,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         check_non_negative("gait.frequency", gait.frequency)?;
         check_finite("gait.phase_shift", gait.phase_shift)?;
         self.episode = episode;
-        self.plant = self.plant_at(self.time())?;
+        self.plant = self.plant_at(self.time());
         self.frame = self.frame_of(&self.episode.state.plant, &self.episode.progress);
         Ok(())
     }
@@ -580,7 +582,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             ActionMode::Offset => Hold::Joints {
                 from: episode.offset,
                 to: clipped(0),
-                gait: self.scenario.controller.gait,
+                gait: self.scenario.scenario().controller.gait,
                 phase: None,
             },
             ActionMode::Gait => Hold::Joints {
@@ -589,7 +591,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                 gait: Gait {
                     amplitude: clipped(1),
                     frequency: clipped(2),
-                    phase_shift: self.scenario.controller.gait.phase_shift,
+                    phase_shift: self.scenario.scenario().controller.gait.phase_shift,
                 },
                 phase: Some(episode.phase),
             },
@@ -607,9 +609,9 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         let gait = GaitMemo::default();
         'period: while end - t > tolerance {
             // Ground changes split the period; the plant changes at their times only.
-            let changes = &self.scenario.robot.ground_changes;
+            let changes = &self.scenario.scenario().robot.ground_changes;
             if changes.iter().any(|c| libm::fabs(c.at - t) <= tolerance) {
-                self.plant = self.plant_at(t)?;
+                self.plant = self.plant_at(t);
             }
             let next = changes
                 .iter()
@@ -688,7 +690,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             torques.get_or_insert(applied);
             Ok(rate)
         })?;
-        check_state(&next, t + h, &self.scenario.simulation.limits, 0)?;
+        check_state(&next, t + h, &self.scenario.scenario().simulation.limits, 0)?;
         let power = torques.map_or(0.0, |tau: SVector<f64, J>| {
             tau.zip_map(&x.plant.qd.fixed_rows::<J>(0), |a, b| libm::fabs(a * b))
                 .sum()
@@ -765,18 +767,19 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
 
     /// The plant on the ground in force at time `t` (s): the robot's ground, replaced by every
     /// `robot.ground_changes` entry at or before `t`.
-    fn plant_at(&self, t: f64) -> Result<Snake<N, J, D>, SnakeError> {
+    fn plant_at(&self, t: f64) -> Snake<N, J, D> {
         let tolerance = 1e-9 * self.config.control_period.min(self.step);
-        let robot = &self.scenario.robot;
-        let plant = Snake::new(*robot)?;
-        match robot
+        match self
+            .scenario
+            .scenario()
+            .robot
             .ground_changes
             .iter()
             .filter(|c| c.at <= t + tolerance)
             .last()
         {
-            Some(change) => plant.with_ground(change.ground),
-            None => Ok(plant),
+            Some(change) => self.scenario.plant_on(change.ground),
+            None => self.scenario.plant(),
         }
     }
 

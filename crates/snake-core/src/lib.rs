@@ -92,7 +92,9 @@ pub use model::Snake;
 pub use params::RobotParams;
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use real::Real;
-pub use scenario::{ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig};
+pub use scenario::{
+    ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig, ValidScenario,
+};
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
     closed_loop_rk4_step, rollout, simulate, simulate_in, simulate_observed,

@@ -6,8 +6,10 @@
 //! (`switching = "saturation"`). Validation runs here, once, and names every field by its
 //! dotted path from the document's root.
 
-use crate::control::{Compensator, ControllerConfig, Path, Switching, Waypoints};
+use crate::control::{Compensator, Controller, ControllerConfig, Path, Switching, Waypoints};
 use crate::error::SnakeError;
+use crate::ground::Ground;
+use crate::model::Snake;
 use crate::params::RobotParams;
 use crate::validate::{check_each, check_finite, check_positive};
 use core::marker::PhantomData;
@@ -483,5 +485,41 @@ fn check_multiple(
         Ok(())
     } else {
         Err(SnakeError::invalid(field, value, reason))
+    }
+}
+
+/// A scenario whose every field has been checked, once ([`Scenario::validated`]): the closed
+/// loop and the learning environment take it and build their models from it without checking
+/// again (parse, don't validate). It cannot be made otherwise, nor changed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValidScenario<const N: usize, const J: usize, const D: usize>(Scenario<N, J, D>);
+
+impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
+    /// The scenario, checked: every field valid ([`Scenario::validate`]'s errors).
+    pub fn validated(self) -> Result<ValidScenario<N, J, D>, SnakeError> {
+        self.validate()?;
+        Ok(ValidScenario(self))
+    }
+}
+
+impl<const N: usize, const J: usize, const D: usize> ValidScenario<N, J, D> {
+    /// The scenario.
+    pub const fn scenario(&self) -> &Scenario<N, J, D> {
+        &self.0
+    }
+
+    /// The plant on the robot's initial ground.
+    pub(crate) fn plant(&self) -> Snake<N, J, D> {
+        Snake::from_valid(self.0.robot)
+    }
+
+    /// The plant on `ground`, one of the scenario's (validated with it).
+    pub(crate) fn plant_on(&self, ground: Ground) -> Snake<N, J, D> {
+        Snake::from_valid(self.0.robot.with_ground(ground))
+    }
+
+    /// The scenario's controller at its initial compensator state.
+    pub(crate) fn controller(&self) -> Controller<N, J, D> {
+        Controller::from_valid(self.0.robot, self.0.controller, self.0.initial.compensator)
     }
 }

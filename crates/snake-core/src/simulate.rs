@@ -10,7 +10,7 @@ use crate::error::SnakeError;
 use crate::integrate::{AdaptiveStepper, OdeState, PlantState, Tolerances, rk4_step};
 use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
-use crate::scenario::{ControlMode, Integrator, Limits, Scenario};
+use crate::scenario::{ControlMode, Integrator, Limits, Scenario, ValidScenario};
 use core::cell::Cell;
 use core::ops::ControlFlow;
 use nalgebra::SVector;
@@ -182,14 +182,15 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
     observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
-    simulate_in(scenario, &NoLoads, observer)
+    simulate_in(&scenario.validated()?, &NoLoads, observer)
 }
 
 /// [`simulate_observed`] with the wrenches and added inertia of `world` acting on the plant
 /// besides its ground (a fluid, contacts, a disturbance: any [`LinkForceModel`], asked at
 /// every evaluation of the plant's dynamics). The controller does not know of them: they are
 /// model error to it, as the ground's is. With [`NoLoads`] this is [`simulate_observed`], to
-/// the bit.
+/// the bit. It takes the scenario checked once ([`Scenario::validated`]), so a study that runs
+/// one scenario in many worlds checks it once.
 ///
 /// # Example
 /// The paper's scenario with a steady push on the head (the same door serves a fluid or
@@ -204,24 +205,21 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
 /// wrenches.add_at_centre(3, Vector2::new(0.0, 0.05));
 /// let push = GivenLoads { wrenches, added_inertia: None };
 /// let mut last = None;
+/// let scenario = scenario.validated().unwrap();
 /// simulate_in(&scenario, &push, &mut |s: &Sample<3, 6>| last = Some(s.state.plant.q)).unwrap();
 /// assert!(last.unwrap().iter().all(|x| x.is_finite()));
 /// ```
 pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+    valid: &ValidScenario<N, J, D>,
     world: &impl LinkForceModel<N>,
     observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
-    scenario.validate()?;
+    let scenario = valid.scenario();
     // The plant on the ground in force; `robot.ground_changes` replace it at their times.
-    let mut plant = Snake::<N, J, D>::new(scenario.robot)?;
+    let mut plant = valid.plant();
     let ground_changes = &scenario.robot.ground_changes;
     let mut changes_done = 0;
-    let controller = Controller::<N, J, D>::new(
-        scenario.robot,
-        scenario.controller,
-        scenario.initial.compensator,
-    )?;
+    let controller = valid.controller();
     let sim = &scenario.simulation;
     let period = match sim.control {
         ControlMode::Continuous => None,
@@ -283,7 +281,7 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
         while let Some(change) = ground_changes.get(changes_done)
             && change.at <= t + tolerance
         {
-            plant = plant.with_ground(change.ground)?;
+            plant = valid.plant_on(change.ground);
             changes_done += 1;
         }
         let next_output = (outputs_done as f64 * sim.output_interval).min(sim.duration);

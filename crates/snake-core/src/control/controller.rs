@@ -382,6 +382,18 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         Ok(Self::from_parts(nominal, config, compensator.into()))
     }
 
+    /// [`Controller::new`] of arguments already checked (a [`ValidScenario`]'s).
+    ///
+    /// [`ValidScenario`]: crate::scenario::ValidScenario
+    pub(crate) fn from_valid(
+        robot: RobotParams,
+        config: ControllerConfig<J>,
+        compensator: Compensator<T>,
+    ) -> Self {
+        let nominal = Snake::from_valid(robot.with_friction(config.nominal_friction));
+        Self::from_parts(nominal, config, compensator.into())
+    }
+
     /// The controller of a (validated) nominal model and configuration, with the derived
     /// constants worked out in the scalar.
     fn from_parts(
