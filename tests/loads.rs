@@ -420,3 +420,59 @@ fn the_closed_loop_takes_a_world() {
         distance(&plain)
     );
 }
+
+/// The open-loop rollout takes a world too: with none it is `rollout` to the bit, with a
+/// constant push on every link the robot's centre of mass accelerates by the push over its
+/// mass (on top of what the ground does), checked against `forward_dynamics_in` stepped by
+/// hand.
+#[test]
+fn the_rollout_takes_a_world() {
+    let robot = <snakepf::snake!(4)>::new(RobotParams::paper()).unwrap();
+    let initial = snakepf::PlantState {
+        q: SVector::<f64, 6>::new(0.2, -0.1, 0.3, 0.5, 0.0, 0.0),
+        qd: SVector::<f64, 6>::zeros(),
+    };
+    let torques = vec![SVector::<f64, 3>::new(0.05, -0.02, 0.01); 50];
+    let collect = |world: Option<&GivenLoads<4>>| {
+        let mut states = Vec::new();
+        let record = |_, x: &snakepf::PlantState<6>| {
+            states.push(*x);
+            core::ops::ControlFlow::Continue(())
+        };
+        match world {
+            None => snakepf::rollout(&robot, &initial, &torques, 1e-3, record),
+            Some(w) => snakepf::rollout_in(&robot, w, &initial, &torques, 1e-3, record),
+        }
+        .unwrap();
+        states
+    };
+    let plain = collect(None);
+    let none = collect(Some(&GivenLoads {
+        wrenches: LinkWrenches::zeros(),
+        added_inertia: None,
+    }));
+    for (a, b) in plain.iter().zip(&none) {
+        assert_eq!(a, b);
+    }
+    let mut wrenches = LinkWrenches::zeros();
+    for i in 0..4 {
+        wrenches.add_at_centre(i, Vector2::new(0.5, 0.0));
+    }
+    let push = GivenLoads {
+        wrenches,
+        added_inertia: None,
+    };
+    let pushed = collect(Some(&push));
+    let mut x = initial;
+    for input in &torques {
+        x = snakepf::rk4_step(0.0, &x, 1e-3, |_, s: &snakepf::PlantState<6>| {
+            Ok(snakepf::PlantState {
+                q: s.qd,
+                qd: robot.forward_dynamics_in(&push, &s.q, &s.qd, input)?,
+            })
+        })
+        .unwrap();
+    }
+    assert_eq!(pushed.last().unwrap(), &x);
+    assert!(pushed.last().unwrap().q[4] > plain.last().unwrap().q[4]);
+}

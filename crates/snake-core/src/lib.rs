@@ -97,7 +97,7 @@ pub use scenario::{
 };
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
-    closed_loop_rk4_step, rollout, simulate, simulate_in, simulate_observed,
+    closed_loop_rk4_step, rollout, rollout_in, simulate, simulate_in, simulate_observed,
 };
 pub use summary::{Summary, SummaryBuilder};
 

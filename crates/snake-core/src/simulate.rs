@@ -402,6 +402,19 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
     initial: &PlantState<D>,
     torques: &[SVector<f64, J>],
     dt: f64,
+    record: impl FnMut(usize, &PlantState<D>) -> ControlFlow<()>,
+) -> Result<(), SnakeError> {
+    rollout_in(plant, &NoLoads, initial, torques, dt, record)
+}
+
+/// [`rollout`] with the wrenches and added inertia of `world` acting on the plant besides its
+/// ground, asked at every stage of every step (with [`NoLoads`], [`rollout`] to the bit).
+pub fn rollout_in<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    world: &impl LinkForceModel<N>,
+    initial: &PlantState<D>,
+    torques: &[SVector<f64, J>],
+    dt: f64,
     mut record: impl FnMut(usize, &PlantState<D>) -> ControlFlow<()>,
 ) -> Result<(), SnakeError> {
     crate::validate::check_positive("dt", dt)?;
@@ -418,7 +431,10 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
         }
         if let Some(input) = torques.get(k) {
             x = rk4_step(time, &x, dt, |ts, s| {
-                plant.plant_rate(s, input).map_err(|e| in_time(e, ts))
+                let qdd = plant
+                    .forward_dynamics_in(world, &s.q, &s.qd, input)
+                    .map_err(|e| in_time(e, ts))?;
+                Ok(PlantState { q: s.qd, qd: qdd })
             })?;
             if let Some(&value) = x.q.iter().chain(x.qd.iter()).find(|v| !v.is_finite()) {
                 return Err(SnakeError::Diverged {
