@@ -3,9 +3,9 @@
 //! Forward dynamics takes, beside the joint torques, a [`LinkForceModel`]: anything that puts a
 //! *wrench* on each link (a force and a torque, [`LinkWrenches`]) and, optionally, an *added
 //! inertia* on each link ([`AddedInertia`]: a force proportional to the link's acceleration,
-//! as a fluid's added mass is). The ground's friction is one such model (the `ground` module);
-//! fluids, contacts and a user's own disturbances are others, and several combine as a tuple
-//! `(a, b)`. Forces are handed in, as Pinocchio's `fext`, rather than switched on as modes: one
+//! as a fluid's added mass is). Fluids, contacts and a user's own disturbances are such models,
+//! and several combine as a tuple `(a, b)`; the robot's ground, the paper's friction, is
+//! evaluated by the model itself beside them (the `ground` module), at the paper's cost. Forces are handed in, as Pinocchio's `fext`, rather than switched on as modes: one
 //! algorithm serves every world.
 //!
 //! Conventions: forces are in the global frame, N, acting at each link's centre of mass
@@ -135,7 +135,7 @@ impl<T: Real> AddedInertia<T> {
 /// mass themselves.
 #[derive(Debug, Clone, Copy)]
 pub struct LinkKinematics<'a, const N: usize, T = f64> {
-    pub(crate) motion: &'a LinkMotion<N, T>,
+    motion: &'a LinkMotion<N, T>,
     half_length: T,
 }
 

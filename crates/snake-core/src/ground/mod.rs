@@ -13,7 +13,10 @@
 //!
 //! Each law has its file (`viscous`, `coulomb`): its document type and its force in the link
 //! frame. This module holds what they share: the [`Ground`] document, its validation, the
-//! changes of ground during a run, and the ground as a [`LinkForceModel`] of the dynamics.
+//! changes of ground during a run, and the sweep that turns a law into the forces on the links'
+//! centres of mass. The model evaluates its ground itself, in the form its `O(N)` sweeps read
+//! (the paper's arithmetic, at the paper's cost); every other source of force comes in as a
+//! [`LinkForceModel`](crate::LinkForceModel) beside it.
 
 mod coulomb;
 mod viscous;
@@ -24,11 +27,10 @@ pub use viscous::Friction;
 pub(crate) use viscous::ViscousLaw;
 
 use crate::error::SnakeError;
-use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::model::LinkState;
 use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
-use nalgebra::{SVector, Vector2};
+use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -160,17 +162,6 @@ impl<T: Real> LinkLaw<T> {
         match self {
             Self::Viscous(law) => in_link_frames(links, vx, vy, |v_t, v_n| law.force(v_t, v_n)),
             Self::Coulomb(law) => coulomb_in_link_frames(links, vx, vy, law),
-        }
-    }
-}
-
-/// The ground as one producer of link wrenches among others (forces only).
-impl<T: Real, const N: usize> LinkForceModel<N, T> for LinkLaw<T> {
-    fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
-        let motion = links.motion;
-        let (fx, fy) = self.link_forces(&motion.links, &motion.vx, &motion.vy);
-        for (i, sum) in wrenches.force.iter_mut().enumerate() {
-            *sum += Vector2::new(fx[i], fy[i]);
         }
     }
 }
