@@ -9,6 +9,7 @@
 //! `w_p Δs − w_e ∫e² dt − w_E ∫Σ|ψ_i φ̇_i| dt` ([`RewardWeights`]), minus `w_T` on the step that
 //! terminates the episode.
 
+use crate::closed_loop::{GaitMemo, GroundSchedule, LoopState, check_state, in_time, live_rate};
 use crate::control::Controller;
 use crate::control::path::wrap_angle;
 use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
@@ -17,7 +18,6 @@ use crate::integrate::{PlantState, rk4_step};
 use crate::loads::NoLoads;
 use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
-use crate::simulate::{GaitMemo, LoopState, check_state, in_time, live_rate};
 use crate::validate::ensure_finite;
 use crate::validate::{check_finite, check_non_negative, check_positive};
 use core::f64::consts::{FRAC_PI_6, PI};
@@ -613,10 +613,9 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             if changes.iter().any(|c| libm::fabs(c.at - t) <= tolerance) {
                 self.plant = self.plant_at(t);
             }
-            let next = changes
-                .iter()
-                .map(|c| c.at)
-                .find(|&at| at > t + tolerance)
+            let next = self
+                .grounds(tolerance)
+                .next_after(t)
                 .map_or(end, |at| at.min(end));
             let substeps = libm::round((next - t) / self.step).max(1.0) as u64;
             let h = (next - t) / substeps as f64;
@@ -769,18 +768,12 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// `robot.ground_changes` entry at or before `t`.
     fn plant_at(&self, t: f64) -> Snake<N, J, D> {
         let tolerance = 1e-9 * self.config.control_period.min(self.step);
-        match self
-            .scenario
-            .scenario()
-            .robot
-            .ground_changes
-            .iter()
-            .filter(|c| c.at <= t + tolerance)
-            .last()
-        {
-            Some(change) => self.scenario.plant_on(change.ground),
-            None => self.scenario.plant(),
-        }
+        self.grounds(tolerance).plant_at(&self.scenario, t)
+    }
+
+    /// The scenario's ground changes as events, times closer than `tolerance` (s) one.
+    fn grounds(&self, tolerance: f64) -> GroundSchedule<'_> {
+        GroundSchedule::new(&self.scenario.scenario().robot.ground_changes, tolerance)
     }
 
     fn frame_of(&self, x: &PlantState<D>, progress: &PathProgress) -> PathFrame {

@@ -50,6 +50,7 @@
 extern crate std;
 
 mod chain;
+mod closed_loop;
 pub mod control;
 #[cfg(feature = "autodiff")]
 pub mod derivatives;

@@ -2,15 +2,16 @@
 //! integrator, and samples delivered to an observer, with no allocation; and the open-loop
 //! rollout of the plant alone.
 
-use crate::control::{
-    Compensator, ControlAction, ControlOutput, Controller, ControllerState, GaitReference,
-    PathProgress,
+pub use crate::closed_loop::{Evaluations, LoopState, closed_loop_rate, closed_loop_rk4_step};
+use crate::closed_loop::{
+    GaitMemo, GroundSchedule, check_budget, check_state, in_time, live_rate, loop_rate,
 };
+use crate::control::ControlOutput;
 use crate::error::SnakeError;
-use crate::integrate::{AdaptiveStepper, OdeState, PlantState, Tolerances, rk4_step};
+use crate::integrate::{AdaptiveStepper, PlantState, Tolerances, rk4_step};
 use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
-use crate::scenario::{ControlMode, Integrator, Limits, Scenario, ValidScenario};
+use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use core::cell::Cell;
 use core::ops::ControlFlow;
 use nalgebra::SVector;
@@ -20,52 +21,6 @@ use serde::{Deserialize, Serialize};
 /// Integrator steps between two calls of [`Observer::progress`] (about a millisecond of wall
 /// time for a 4-link robot).
 pub const PROGRESS_STEPS: u64 = 1024;
-
-/// The integrated closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers), and `e_int`
-/// when the guidance has integral action (`2N + 7`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoopState<const D: usize> {
-    /// The robot's `(q, q̇)`.
-    pub plant: PlantState<D>,
-    /// The compensator's `(φ_o, φ̇_o)`.
-    pub compensator: Compensator,
-    /// The integral LOS state `e_int`, s; `None` without `controller.guidance.integral_gain`
-    /// (the paper's loop has no such state).
-    pub los_integral: Option<f64>,
-}
-
-impl<const D: usize> OdeState for LoopState<D> {
-    fn zip_map(&self, other: &Self, mut f: impl FnMut(f64, f64) -> f64) -> Self {
-        Self {
-            plant: self.plant.zip_map(&other.plant, &mut f),
-            compensator: Compensator {
-                phi_o: f(self.compensator.phi_o, other.compensator.phi_o),
-                phi_o_dot: f(self.compensator.phi_o_dot, other.compensator.phi_o_dot),
-            },
-            los_integral: self
-                .los_integral
-                .zip(other.los_integral)
-                .map(|(a, b)| f(a, b)),
-        }
-    }
-    fn fold(&self, init: f64, mut f: impl FnMut(f64, f64) -> f64) -> f64 {
-        let acc = self.plant.fold(init, &mut f);
-        let acc = f(acc, self.compensator.phi_o);
-        let acc = f(acc, self.compensator.phi_o_dot);
-        self.los_integral.into_iter().fold(acc, f)
-    }
-}
-
-impl<const D: usize> LoopState<D> {
-    /// The controller state at `x` with the projection `progress`.
-    pub fn controller_state(&self, progress: PathProgress) -> ControllerState {
-        ControllerState {
-            compensator: self.compensator,
-            los_integral: self.los_integral.unwrap_or(0.0),
-            progress: Some(progress),
-        }
-    }
-}
 
 /// One output sample: the time, the closed-loop state and the controller's output at it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,37 +34,6 @@ pub struct Sample<const J: usize, const D: usize> {
     pub output: ControlOutput<J>,
     /// The control evaluations since the previous sample, this sample's own included.
     pub evaluations: Evaluations,
-}
-
-/// Counts of control-law evaluations, and the largest torque among them.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
-pub struct Evaluations {
-    /// Evaluations of the control law (every integrator stage in continuous mode, every
-    /// control instant in sampled mode, and the output samples).
-    pub count: u64,
-    /// Evaluations whose torques `controller.joint_control.torque_limit` clipped.
-    pub clipped: u64,
-    /// Largest `|ψ_i|` over the evaluations, N m.
-    pub peak_torque: f64,
-}
-
-impl Evaluations {
-    /// Counts one evaluation that gave `torques` (clipped when `torque_limited`).
-    fn record<const J: usize>(&mut self, torques: &SVector<f64, J>, torque_limited: bool) {
-        self.count += 1;
-        self.clipped += u64::from(torque_limited);
-        self.peak_torque = self.peak_torque.max(torques.amax());
-    }
-
-    /// Both counts added, the larger peak.
-    pub fn merged(&self, other: &Self) -> Self {
-        Self {
-            count: self.count + other.count,
-            clipped: self.clipped + other.clipped,
-            peak_torque: self.peak_torque.max(other.peak_torque),
-        }
-    }
 }
 
 /// What a run did.
@@ -215,10 +139,6 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
     observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
     let scenario = valid.scenario();
-    // The plant on the ground in force; `robot.ground_changes` replace it at their times.
-    let mut plant = valid.plant();
-    let ground_changes = &scenario.robot.ground_changes;
-    let mut changes_done = 0;
     let controller = valid.controller();
     let sim = &scenario.simulation;
     let period = match sim.control {
@@ -230,6 +150,10 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
         * period
             .unwrap_or(sim.output_interval)
             .min(sim.output_interval);
+    // The plant on the ground in force; `robot.ground_changes` replace it at their times.
+    let grounds = GroundSchedule::new(&scenario.robot.ground_changes, tolerance);
+    let mut plant = valid.plant();
+    let mut changes_done = 0;
 
     let guidance = &scenario.controller.guidance;
     let mut x = LoopState {
@@ -278,11 +202,9 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
     };
 
     loop {
-        while let Some(change) = ground_changes.get(changes_done)
-            && change.at <= t + tolerance
-        {
-            plant = valid.plant_on(change.ground);
-            changes_done += 1;
+        if grounds.done_by(t) != changes_done {
+            plant = grounds.plant_at(valid, t);
+            changes_done = grounds.done_by(t);
         }
         let next_output = (outputs_done as f64 * sim.output_interval).min(sim.duration);
         if let Some(period) = period
@@ -314,8 +236,8 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
         if let Some(period) = period {
             next_event = next_event.min(controls_done as f64 * period);
         }
-        if let Some(change) = ground_changes.get(changes_done) {
-            next_event = next_event.min(change.at);
+        if let Some(change) = grounds.next_after(t) {
+            next_event = next_event.min(change);
         }
 
         // The closed-loop right-hand side: held or live control.
@@ -446,215 +368,4 @@ pub fn rollout_in<const N: usize, const J: usize, const D: usize>(
         }
     }
     Ok(())
-}
-
-/// The closed loop's right-hand side `ẋ` at `(t, x)` with the controller evaluated there (its
-/// projection on the path tracked from `progress`): the plant under the controller's torques,
-/// the compensator driven by its `φ̈_o` and the integral LOS state by its `ė_int`
-/// (continuous-time control, as in the paper).
-pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    controller: &Controller<N, J, D>,
-    t: f64,
-    x: &LoopState<D>,
-    progress: PathProgress,
-) -> Result<LoopState<D>, SnakeError> {
-    live_rate(
-        plant,
-        &NoLoads,
-        controller,
-        t,
-        x,
-        progress,
-        &GaitMemo::default(),
-    )
-    .map(|(rate, _)| rate)
-}
-
-/// One RK4 step of `h` seconds of the closed loop from `(t, x)` (continuous-time control, the
-/// projection on the path tracked from `progress` at every stage), and the control
-/// evaluations of its four stages: `rk4_step` of [`closed_loop_rate`], to the bit, with each
-/// gait reference computed once (the two middle stages share their time).
-pub fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    controller: &Controller<N, J, D>,
-    t: f64,
-    x: &LoopState<D>,
-    h: f64,
-    progress: PathProgress,
-) -> Result<(LoopState<D>, Evaluations), SnakeError> {
-    let gait = GaitMemo::default();
-    let mut evaluations = Evaluations::default();
-    let next = rk4_step(t, x, h, |ts, s| {
-        let (rate, action) = live_rate(plant, &NoLoads, controller, ts, s, progress, &gait)?;
-        evaluations.record(&action.torques, action.torque_limited);
-        Ok(rate)
-    })?;
-    Ok((next, evaluations))
-}
-
-/// The gait reference at the last time a closed loop asked for: integrator stages at the
-/// same time (RK4's two middle ones, a step's last and the next step's first) share it.
-#[derive(Default)]
-pub(crate) struct GaitMemo<const J: usize>(Cell<Option<(f64, GaitReference<J>)>>);
-
-impl<const J: usize> GaitMemo<J> {
-    /// The controller's gait reference at `t`, s: the remembered one if `t` is its time
-    /// exactly.
-    fn at<const N: usize, const D: usize>(
-        &self,
-        controller: &Controller<N, J, D>,
-        t: f64,
-    ) -> GaitReference<J> {
-        match self.0.get() {
-            Some((time, reference)) if time == t => reference,
-            _ => {
-                let reference = controller.gait_reference(t);
-                self.0.set(Some((t, reference)));
-                reference
-            }
-        }
-    }
-}
-
-/// `ẋ` with the control law evaluated at `(t, x)`, and what the evaluation applied. When the
-/// plant and the controller's nominal model are the same body (only the ground differs, as in
-/// every scenario), the ground-independent link terms (trigonometry, Coriolis force, link
-/// velocities) are computed once for both.
-pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<N>,
-    controller: &Controller<N, J, D>,
-    t: f64,
-    x: &LoopState<D>,
-    progress: PathProgress,
-    gait: &GaitMemo<J>,
-) -> Result<(LoopState<D>, ControlAction<J>), SnakeError> {
-    let (q, qd) = (&x.plant.q, &x.plant.qd);
-    let state = x.controller_state(progress);
-    let motion = controller.nominal_model().link_motion(q, qd);
-    let action = controller.act_with(t, &gait.at(controller, t), q, qd, &state, &motion)?;
-    let qdd = plant.forward_dynamics_given(
-        world,
-        controller.nominal_model(),
-        &motion,
-        q,
-        qd,
-        &action.torques,
-    )?;
-    Ok((rate_of(x, qdd, &action), action))
-}
-
-/// `ẋ` for a held control output.
-fn loop_rate<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<N>,
-    x: &LoopState<D>,
-    output: &ControlOutput<J>,
-) -> Result<LoopState<D>, SnakeError> {
-    let qdd = plant.forward_dynamics_in(world, &x.plant.q, &x.plant.qd, &output.torques)?;
-    Ok(rate_of(x, qdd, &output.action()))
-}
-
-/// `ẋ` from the plant's accelerations `q̈` and the control action.
-fn rate_of<const J: usize, const D: usize>(
-    x: &LoopState<D>,
-    qdd: SVector<f64, D>,
-    output: &ControlAction<J>,
-) -> LoopState<D> {
-    LoopState {
-        plant: PlantState {
-            q: x.plant.qd,
-            qd: qdd,
-        },
-        compensator: Compensator {
-            phi_o: x.compensator.phi_o_dot,
-            phi_o_dot: output.phi_o_ddot,
-        },
-        los_integral: x.los_integral.map(|_| output.integral_rate),
-    }
-}
-
-/// Attaches the simulation time to an error raised by a model or controller evaluation.
-pub(crate) fn in_time(error: SnakeError, time: f64) -> SnakeError {
-    match error {
-        SnakeError::NonFiniteInput { argument } => SnakeError::Diverged {
-            time,
-            quantity: argument,
-            value: f64::NAN,
-        },
-        SnakeError::NotPositiveDefinite => SnakeError::Diverged {
-            time,
-            quantity: "inertia matrix (not positive definite)",
-            value: f64::NAN,
-        },
-        SnakeError::Overflow { quantity } => SnakeError::Diverged {
-            time,
-            quantity,
-            value: f64::INFINITY,
-        },
-        other => other,
-    }
-}
-
-fn check_budget(time: f64, limits: &Limits, steps: u64) -> Result<(), SnakeError> {
-    if steps >= limits.max_steps {
-        Err(SnakeError::Diverged {
-            time,
-            quantity: "integrator steps (simulation.limits.max_steps)",
-            value: steps as f64,
-        })
-    } else {
-        Ok(())
-    }
-}
-
-/// Fails with the first quantity that is non-finite or out of its bound.
-pub(crate) fn check_state<const D: usize>(
-    x: &LoopState<D>,
-    time: f64,
-    limits: &Limits,
-    steps: u64,
-) -> Result<(), SnakeError> {
-    let diverged = |quantity, value| {
-        Err(SnakeError::Diverged {
-            time,
-            quantity,
-            value,
-        })
-    };
-    let phi_o = x.compensator.phi_o;
-    // One sum is finite when every term is (a sum of finite terms may also overflow: then the
-    // terms are looked at one by one and found finite), so a healthy step pays one pass.
-    let sum = x.plant.q.sum() + x.plant.qd.sum() + phi_o + x.compensator.phi_o_dot;
-    if !sum.is_finite() {
-        if let Some(&value) = x.plant.q.iter().find(|v| !v.is_finite()) {
-            return diverged("q", value);
-        }
-        if let Some(&value) = x.plant.qd.iter().find(|v| !v.is_finite()) {
-            return diverged("qd", value);
-        }
-        if !phi_o.is_finite() || !x.compensator.phi_o_dot.is_finite() {
-            return diverged("compensator (phi_o, phi_o_dot)", phi_o);
-        }
-    }
-    // |p| <= |p_x| + |p_y|: the distance is computed when that bound is not far inside the limit.
-    let (p_x, p_y) = (x.plant.q[D - 2], x.plant.q[D - 1]);
-    if libm::fabs(p_x) + libm::fabs(p_y) > 0.5 * limits.max_distance {
-        let distance = libm::hypot(p_x, p_y);
-        if distance > limits.max_distance {
-            return diverged("distance of the CM from the origin |p|", distance);
-        }
-    }
-    let rate = x.plant.qd.amax();
-    if rate > limits.max_rate {
-        return diverged("largest velocity |qd_i|", rate);
-    }
-    if let Some(value) = x.los_integral.filter(|v| !v.is_finite()) {
-        return diverged("integral LOS state e_int", value);
-    }
-    if libm::fabs(phi_o) > limits.max_offset {
-        return diverged("compensator offset |phi_o|", phi_o);
-    }
-    check_budget(time, limits, steps)
 }
