@@ -335,6 +335,13 @@ impl<'a> GroundSchedule<'a> {
             .count()
     }
 
+    /// `true` when a change falls at `t` (within the tolerance).
+    pub(crate) fn changes_at(&self, t: f64) -> bool {
+        self.changes
+            .iter()
+            .any(|c| libm::fabs(c.at - t) <= self.tolerance)
+    }
+
     /// The ground of the last change by `t`; `None` before the first (the robot's own).
     pub(crate) fn in_force(&self, t: f64) -> Option<Ground> {
         self.changes

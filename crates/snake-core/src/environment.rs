@@ -423,7 +423,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// The bounds `(low, high)` of action component `index` (see [`ActionMode`]), `None`
     /// beyond the action's dimension.
     pub fn action_bound(&self, index: usize) -> Option<(f64, f64)> {
-        let gait = &self.scenario.scenario().controller.gait;
+        let gait = &self.scenario().controller.gait;
         let offset = self.config.offset_bound.unwrap_or(2.0 * gait.amplitude);
         match (self.config.action, index) {
             (ActionMode::Offset | ActionMode::Gait, 0) => Some((-offset, offset)),
@@ -442,18 +442,13 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     pub fn torque_bound(&self) -> f64 {
         self.config
             .torque_bound
-            .or(self
-                .scenario
-                .scenario()
-                .controller
-                .joint_control
-                .torque_limit)
+            .or(self.scenario().controller.joint_control.torque_limit)
             .unwrap_or(1.0)
     }
 
     /// The bounds `(low, high)` observations are clipped to.
     pub fn observation_bounds(&self) -> (Observation<J>, Observation<J>) {
-        let rate = self.scenario.scenario().simulation.limits.max_rate;
+        let rate = self.scenario().simulation.limits.max_rate;
         let high = Observation {
             joint_angles: SVector::repeat(PI),
             joint_rates: SVector::repeat(rate),
@@ -494,7 +489,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     pub fn reset(&mut self, offset: f64, heading: f64) -> Result<Observation<J>, SnakeError> {
         ensure_finite("offset", &[offset])?;
         ensure_finite("heading", &[heading])?;
-        let path = &self.scenario.scenario().controller.guidance.path;
+        let path = &self.scenario().controller.guidance.path;
         let start = path.point_at(0.0);
         let (course, _) = path.course_ahead(&path.locate(&start), 0.0);
         let left = Vector2::new(-libm::sin(course), libm::cos(course));
@@ -512,8 +507,8 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// Starts an episode from the robot state `initial`, with the scenario's initial
     /// compensator, no integral LOS state and the gait of the scenario.
     pub fn reset_to(&mut self, initial: &PlantState<D>) -> Result<Observation<J>, SnakeError> {
-        let compensator = self.scenario.scenario().initial.compensator;
-        let guidance = &self.scenario.scenario().controller.guidance;
+        let compensator = self.scenario().initial.compensator;
+        let guidance = &self.scenario().controller.guidance;
         self.set_state(EnvironmentState {
             steps: 0,
             state: LoopState {
@@ -523,7 +518,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             },
             progress: guidance.path.locate(&position(initial)),
             offset: compensator.phi_o,
-            gait: self.scenario.scenario().controller.gait,
+            gait: self.scenario().controller.gait,
             phase: 0.0,
         })?;
         Ok(self.observation())
@@ -541,8 +536,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             &[c.phi_o, c.phi_o_dot, x.los_integral.unwrap_or(0.0)],
         )?;
         ensure_finite("offset", &[episode.offset, episode.phase])?;
-        self.scenario
-            .scenario()
+        self.scenario()
             .controller
             .guidance
             .path
@@ -582,7 +576,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             ActionMode::Offset => Hold::Joints {
                 from: episode.offset,
                 to: clipped(0),
-                gait: self.scenario.scenario().controller.gait,
+                gait: self.scenario().controller.gait,
                 phase: None,
             },
             ActionMode::Gait => Hold::Joints {
@@ -591,7 +585,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                 gait: Gait {
                     amplitude: clipped(1),
                     frequency: clipped(2),
-                    phase_shift: self.scenario.scenario().controller.gait.phase_shift,
+                    phase_shift: self.scenario().controller.gait.phase_shift,
                 },
                 phase: Some(episode.phase),
             },
@@ -609,14 +603,11 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         let gait = GaitMemo::default();
         'period: while end - t > tolerance {
             // Ground changes split the period; the plant changes at their times only.
-            let changes = &self.scenario.scenario().robot.ground_changes;
-            if changes.iter().any(|c| libm::fabs(c.at - t) <= tolerance) {
-                self.plant = self.plant_at(t);
+            let grounds = schedule(&self.scenario, tolerance);
+            if grounds.changes_at(t) {
+                self.plant = grounds.plant_at(&self.scenario, t);
             }
-            let next = self
-                .grounds(tolerance)
-                .next_after(t)
-                .map_or(end, |at| at.min(end));
+            let next = grounds.next_after(t).map_or(end, |at| at.min(end));
             let substeps = libm::round((next - t) / self.step).max(1.0) as u64;
             let h = (next - t) / substeps as f64;
             for i in 0..substeps {
@@ -689,7 +680,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             torques.get_or_insert(applied);
             Ok(rate)
         })?;
-        check_state(&next, t + h, &self.scenario.scenario().simulation.limits, 0)?;
+        check_state(&next, t + h, &self.scenario().simulation.limits, 0)?;
         let power = torques.map_or(0.0, |tau: SVector<f64, J>| {
             tau.zip_map(&x.plant.qd.fixed_rows::<J>(0), |a, b| libm::fabs(a * b))
                 .sum()
@@ -773,7 +764,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
 
     /// The scenario's ground changes as events, times closer than `tolerance` (s) one.
     fn grounds(&self, tolerance: f64) -> GroundSchedule<'_> {
-        GroundSchedule::new(&self.scenario.scenario().robot.ground_changes, tolerance)
+        GroundSchedule::new(&self.scenario().robot.ground_changes, tolerance)
     }
 
     fn frame_of(&self, x: &PlantState<D>, progress: &PathProgress) -> PathFrame {
@@ -784,6 +775,14 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             &Vector2::zeros(),
         )
     }
+}
+
+/// The ground changes of `scenario` as events, times closer than `tolerance` (s) one.
+fn schedule<const N: usize, const J: usize, const D: usize>(
+    scenario: &ValidScenario<N, J, D>,
+    tolerance: f64,
+) -> GroundSchedule<'_> {
+    GroundSchedule::new(&scenario.scenario().robot.ground_changes, tolerance)
 }
 
 /// The centre of mass `p` of a state.

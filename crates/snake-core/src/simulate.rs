@@ -202,9 +202,10 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
     };
 
     loop {
-        if grounds.done_by(t) != changes_done {
+        let done = grounds.done_by(t);
+        if done != changes_done {
             plant = grounds.plant_at(valid, t);
-            changes_done = grounds.done_by(t);
+            changes_done = done;
         }
         let next_output = (outputs_done as f64 * sim.output_interval).min(sim.duration);
         if let Some(period) = period

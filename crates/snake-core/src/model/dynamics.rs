@@ -116,7 +116,6 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             let behind = if i > 0 { torques[i - 1] } else { T::zero() };
             ahead - behind
         });
-        let mut qdd = SVector::<T, D>::zeros();
         let mut loads_finite = true;
         let (diss_theta, diss_p) = if world.acts() {
             let links = LinkKinematics::new(motion, self.half_length);
@@ -144,19 +143,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let theta_ddot =
             solve_link_inertia::<T, N, J>(self.link_inertia, self.ml2(), &ls.sin, &ls.cos, &rhs)
                 .ok_or(SnakeError::NotPositiveDefinite)?;
-        for i in 0..J {
-            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
-        }
-        qdd[J] = theta_ddot[J];
-        qdd[N] = -diss_p[0] / self.total_mass();
-        qdd[N + 1] = -diss_p[1] / self.total_mass();
-        // Every input but the position `p` reaches q̈, so one check of the result (and of `p`,
-        // added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite input; a
-        // finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
-        if !(qdd.sum() + T::zero() * q[N] + T::zero() * q[N + 1]).is_finite() {
-            return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
-        }
-        Ok(qdd)
+        let planar = Vector2::new(-diss_p[0], -diss_p[1]) / self.total_mass();
+        checked_accelerations(&theta_ddot, planar, (q, qd, torques, loads_finite))
     }
 
     /// `q̈` with each link's added inertia, by the general chain solve (`inputs` are the
@@ -169,7 +157,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         added: &[AddedInertia<T>; N],
         force: &LinkPairs<N, T>,
         torque: &SVector<T, N>,
-        inputs: (&SVector<T, D>, &SVector<T, D>, &SVector<T, J>, bool),
+        inputs: Inputs<'_, T, J, D>,
     ) -> Result<SVector<T, D>, SnakeError> {
         let ls = &motion.links;
         let mut mobility = [(Matrix2::<T>::zeros(), T::zero()); N];
@@ -196,22 +184,12 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let (theta_ddot, accelerations) =
             solve_chain::<T, N, J>(self.half_length, ls, &mobility, force, torque)
                 .ok_or(SnakeError::NotPositiveDefinite)?;
-        let mut qdd = SVector::<T, D>::zeros();
-        for i in 0..J {
-            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
-        }
-        qdd[J] = theta_ddot[J];
+        // p is the mean of the link centres, so p̈ is the mean of their accelerations.
         let mean = accelerations
             .iter()
             .fold(Vector2::zeros(), |sum, a| sum + a)
             / T::of(N as f64);
-        qdd[N] = mean.x;
-        qdd[N + 1] = mean.y;
-        let (q, qd, torques, loads_finite) = inputs;
-        if !(qdd.sum() + T::zero() * q[N] + T::zero() * q[N + 1]).is_finite() {
-            return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
-        }
-        Ok(qdd)
+        checked_accelerations(&theta_ddot, mean, inputs)
     }
 
     /// Inverse dynamics: the generalised force `τ = G q̈ + c + F_diss` (length `N + 2`) that
@@ -321,6 +299,39 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let kf = apply_k::<T, N, J>(forces);
         SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
     }
+}
+
+/// The arguments of forward dynamics (`q`, `q̇`, `ψ`) and whether the external loads were
+/// finite: what [`forward_dynamics_failure`] needs to name the cause of a non-finite result.
+type Inputs<'a, T, const J: usize, const D: usize> = (
+    &'a SVector<T, D>,
+    &'a SVector<T, D>,
+    &'a SVector<T, J>,
+    bool,
+);
+
+/// `q̈` from the link angles' accelerations `θ̈` (`q̈` of the joints is `T⁻¹θ̈`, differences)
+/// and `p̈`, checked finite. Every input but the position `p` reaches `q̈`, so one check of the
+/// result (and of `p`, added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite
+/// input; a finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
+#[inline(always)]
+fn checked_accelerations<T: Real, const N: usize, const J: usize, const D: usize>(
+    theta_ddot: &SVector<T, N>,
+    planar: Vector2<T>,
+    inputs: Inputs<'_, T, J, D>,
+) -> Result<SVector<T, D>, SnakeError> {
+    let mut qdd = SVector::<T, D>::zeros();
+    for i in 0..J {
+        qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+    }
+    qdd[J] = theta_ddot[J];
+    qdd[N] = planar.x;
+    qdd[N + 1] = planar.y;
+    let (q, qd, torques, loads_finite) = inputs;
+    if !(qdd.sum() + T::zero() * q[N] + T::zero() * q[N + 1]).is_finite() {
+        return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
+    }
+    Ok(qdd)
 }
 
 /// Why forward dynamics gave a non-finite result: the first non-finite input named (the
