@@ -39,6 +39,38 @@ fn validated<const N: usize, const J: usize, const D: usize>(
 }
 
 /// Parses and validates a scenario from TOML.
+///
+/// # Example
+/// Only `robot` is required (the other sections take the paper's values); a wrong field is
+/// named with its dotted path:
+/// ```
+/// use snakepf::io::{ScenarioError, scenario_from_toml, scenario_to_toml};
+/// use snakepf::Scenario;
+///
+/// let text = r#"
+/// [robot]
+/// n_links = 4
+/// link_mass = 0.5
+/// half_length = 0.1
+/// link_inertia = 0.0016
+/// ct = 2.0
+/// cn = 20.0
+///
+/// [simulation]
+/// duration = 30.0
+/// "#;
+/// let scenario: Scenario<4, 3, 6> = scenario_from_toml(text)?;
+/// assert_eq!(scenario.simulation.duration, 30.0);
+/// assert_eq!(scenario.controller, Scenario::<4, 3, 6>::paper().controller);
+/// // A complete document reads back to the same scenario.
+/// let again: Scenario<4, 3, 6> = scenario_from_toml(&scenario_to_toml(&scenario)?)?;
+/// assert_eq!(again, scenario);
+///
+/// let bad = text.replace("duration = 30.0", "duration = -1.0");
+/// let error = scenario_from_toml::<4, 3, 6>(&bad).unwrap_err();
+/// assert!(error.to_string().contains("simulation.duration"), "{error}");
+/// # Ok::<(), ScenarioError>(())
+/// ```
 pub fn scenario_from_toml<const N: usize, const J: usize, const D: usize>(
     text: &str,
 ) -> Result<Scenario<N, J, D>, ScenarioError> {

@@ -5,8 +5,8 @@
 
 use nalgebra::SVector;
 use snakepf::{
-    ActionMode, Environment, EnvironmentConfig, Friction, Ground, GroundChange, GroundChanges,
-    PlantState, Scenario, SnakeError, Termination, rollout, simulate,
+    ActionMode, AutoReset, AutoResetting, Environment, EnvironmentConfig, Friction, Ground,
+    GroundChange, GroundChanges, PlantState, Scenario, SnakeError, Termination, rollout, simulate,
 };
 use std::ops::ControlFlow;
 
@@ -368,4 +368,64 @@ fn bad_actions_and_configurations_are_named() {
             .reset(f64::NAN, 0.0)
             .is_err()
     );
+}
+
+/// An environment truncating after four steps, stepped as `mode` says, its next start 0.3 m
+/// off the path; and the same environment stepped by hand.
+fn truncating(mode: AutoReset) -> (AutoResetting<4, 3, 6>, Env4) {
+    let config = EnvironmentConfig {
+        time_limit: 0.2,
+        ..EnvironmentConfig::default()
+    };
+    let mut by_hand = Env4::new(Scenario::paper(), config).unwrap();
+    by_hand.reset(0.0, 0.0).unwrap();
+    let mut auto = AutoResetting::new(by_hand, mode);
+    auto.set_next_start(0.3, 0.1);
+    (auto, by_hand)
+}
+
+#[test]
+fn next_step_autoreset_resets_in_the_step_after_the_end_and_ignores_its_action() {
+    let (mut auto, mut by_hand) = truncating(AutoReset::NextStep);
+    for _ in 0..3 {
+        let step = auto.step(&[0.1]).unwrap();
+        assert_eq!(step.observation, by_hand.step(&[0.1]).unwrap().observation);
+        assert!(!step.reset && !step.truncated);
+    }
+    let last = auto.step(&[0.1]).unwrap();
+    assert_eq!(last.observation, by_hand.step(&[0.1]).unwrap().observation);
+    assert!(last.truncated && !last.reset && last.final_observation.is_none());
+    // The next step resets from the chosen start; its action is not applied.
+    let reset = auto.step(&[5.0]).unwrap();
+    let first = by_hand.reset(0.3, 0.1).unwrap();
+    assert!(reset.reset && !reset.truncated && reset.termination.is_none());
+    assert_eq!((reset.observation, reset.reward), (first, 0.0));
+    assert_eq!(auto.environment().state(), by_hand.state());
+    // And the episode goes on from there.
+    assert_eq!(
+        auto.step(&[0.1]).unwrap().observation,
+        by_hand.step(&[0.1]).unwrap().observation
+    );
+}
+
+#[test]
+fn same_step_autoreset_resets_in_the_ending_step_and_keeps_its_last_observation() {
+    let (mut auto, mut by_hand) = truncating(AutoReset::SameStep);
+    for _ in 0..3 {
+        auto.step(&[0.1]).unwrap();
+        by_hand.step(&[0.1]).unwrap();
+    }
+    let last = auto.step(&[0.1]).unwrap();
+    let ended = by_hand.step(&[0.1]).unwrap();
+    let first = by_hand.reset(0.3, 0.1).unwrap();
+    assert!(last.truncated && last.reset);
+    assert_eq!(last.final_observation, Some(ended.observation));
+    assert_eq!((last.observation, last.reward), (first, ended.reward));
+    assert_eq!(auto.environment().state(), by_hand.state());
+    // A reset by hand clears nothing it should not: the next step is an ordinary step.
+    assert_eq!(
+        auto.reset(0.0, 0.0).unwrap(),
+        by_hand.reset(0.0, 0.0).unwrap()
+    );
+    assert!(!auto.step(&[0.1]).unwrap().reset);
 }

@@ -66,6 +66,7 @@ pub mod real;
 pub mod scenario;
 #[cfg(feature = "schemars")]
 mod schema;
+pub mod series;
 pub mod simulate;
 #[cfg(feature = "serde")]
 mod spelling;
@@ -80,8 +81,8 @@ pub use control::{
 #[cfg(feature = "autodiff")]
 pub use derivatives::{ControlJacobians, Dual64, DynamicsJacobians};
 pub use environment::{
-    ActionMode, Environment, EnvironmentConfig, EnvironmentState, Observation, RewardTerms,
-    RewardWeights, Termination, Transition,
+    ActionMode, AutoReset, AutoResetting, AutoStep, Environment, EnvironmentConfig,
+    EnvironmentState, Observation, RewardTerms, RewardWeights, Termination, Transition,
 };
 pub use error::{FieldPath, SnakeError};
 pub use ground::{Coulomb, Directional, Friction, Ground, GroundChange, GroundChanges, GroundLaw};
@@ -94,8 +95,10 @@ pub use params::RobotParams;
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use real::Real;
 pub use scenario::{
-    ControlMode, InitialState, Integrator, Limits, Scenario, SimulationConfig, ValidScenario,
+    ControlMode, InitialState, Integrator, Limits, PRESETS, Scenario, SimulationConfig,
+    ValidScenario,
 };
+pub use series::{Series, SeriesShape};
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
     closed_loop_rk4_step, rollout, rollout_in, simulate, simulate_in, simulate_observed,

@@ -255,6 +255,21 @@ impl<const D: usize> Default for InitialState<D> {
 ///
 /// Only `robot` is required in a document; every other section takes the paper's values (the
 /// controller of §VI, the robot at rest 5 m off the x-axis, a 1000 s run).
+///
+/// # Example
+/// A scenario built in code, checked once, then run:
+/// ```
+/// use snake_core::{Friction, Ground, Scenario};
+///
+/// let mut scenario = Scenario::<4, 3, 6>::paper();
+/// scenario.robot = scenario.robot.with_ground(Ground::viscous(Friction { ct: 3.0, cn: 30.0 }));
+/// scenario.simulation.duration = 2.0;
+/// let valid = scenario.validated()?;
+/// let mut samples = 0;
+/// snake_core::simulate(valid.scenario(), |_| samples += 1)?;
+/// assert_eq!(samples, 41); // every 50 ms, both ends included
+/// # Ok::<(), snake_core::SnakeError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -348,6 +363,27 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         scenario
     }
 
+    /// The preset called `name` (one of [`PRESETS`]: [`Scenario::paper`], [`Scenario::circle`],
+    /// [`Scenario::circuit`]), or `None`.
+    ///
+    /// # Example
+    /// ```
+    /// use snake_core::{PRESETS, Scenario};
+    /// for name in PRESETS {
+    ///     let scenario = Scenario::<4, 3, 6>::preset(name).expect("a preset");
+    ///     assert!(scenario.validate().is_ok());
+    /// }
+    /// assert!(Scenario::<4, 3, 6>::preset("spiral").is_none());
+    /// ```
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(Self::paper()),
+            "circle" => Some(Self::circle()),
+            "circuit" => Some(Self::circuit()),
+            _ => None,
+        }
+    }
+
     /// The paper's scenario on another robot: every section but `robot` at its default.
     pub fn on_robot(robot: RobotParams) -> Self {
         Self::new(
@@ -396,6 +432,26 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
 }
 
 impl SimulationConfig {
+    /// The interval, s, at which a controller stepped on its own (`snakepf_rs.Controller.step`
+    /// without `dt`) advances: the sampled period, or with continuous control the integrator's
+    /// step (RK4's `step`, Dormand–Prince's `max_step`).
+    ///
+    /// # Example
+    /// ```
+    /// use snake_core::{ControlMode, SimulationConfig};
+    /// let continuous = SimulationConfig::default();
+    /// assert_eq!(continuous.control_period(), 1e-3);
+    /// let sampled = SimulationConfig { control: ControlMode::Sampled { period: 0.01 }, ..continuous };
+    /// assert_eq!(sampled.control_period(), 0.01);
+    /// ```
+    pub const fn control_period(&self) -> f64 {
+        match (self.control, self.integrator) {
+            (ControlMode::Sampled { period }, _) => period,
+            (ControlMode::Continuous, Integrator::Rk4 { step }) => step,
+            (ControlMode::Continuous, Integrator::DormandPrince { max_step, .. }) => max_step,
+        }
+    }
+
     /// Checks durations, steps, tolerances and limits (errors name `simulation.<field>`).
     pub fn validate(&self) -> Result<(), SnakeError> {
         check_positive("simulation.duration", self.duration)?;
@@ -487,6 +543,9 @@ fn check_multiple(
         Err(SnakeError::invalid(field, value, reason))
     }
 }
+
+/// The names of the preset scenarios ([`Scenario::preset`]).
+pub const PRESETS: [&str; 3] = ["paper", "circle", "circuit"];
 
 /// A scenario whose every field has been checked, once ([`Scenario::validated`]): the closed
 /// loop and the learning environment take it and build their models from it without checking

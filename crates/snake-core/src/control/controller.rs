@@ -351,6 +351,32 @@ pub(crate) struct ControlAction<const J: usize, T = f64> {
 /// integral LOS state are part of the integrated state). [`Controller::step`] is the digital
 /// controller: it evaluates the law with its own [`ControllerState`], and advances that state
 /// over the sampling interval with the output held (zero-order hold), as firmware would.
+///
+/// # Example
+/// The paper's controller run as firmware would, every 10 ms, on the robot it controls (RK4
+/// steps of 1 ms with the torques held between control instants):
+/// ```
+/// use snake_core::{Compensator, Controller, ControllerConfig, PlantState, RobotParams, Snake};
+/// use core::ops::ControlFlow;
+///
+/// let robot = RobotParams::paper();
+/// let plant = Snake::<4, 3, 6>::new(robot)?;
+/// let mut controller =
+///     Controller::<4, 3, 6>::new(robot, ControllerConfig::default(), Compensator::default())?;
+/// // At rest, straight, 5 m to the right of the path (the x-axis).
+/// let mut x = PlantState { q: [0.0, 0.0, 0.0, 0.0, 0.0, -5.0].into(), qd: Default::default() };
+/// for k in 0..100 {
+///     let output = controller.step(k as f64 * 0.01, &x.q, &x.qd, 0.01)?;
+///     let held = [output.torques; 10];
+///     snake_core::rollout(&plant, &x.clone(), &held, 1e-3, |_, state| {
+///         x = *state;
+///         ControlFlow::Continue(())
+///     })?;
+/// }
+/// // After a second the joints follow the gait and the head turns towards the path.
+/// assert!(x.q[3] > 0.0);
+/// # Ok::<(), snake_core::SnakeError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Controller<const N: usize, const J: usize, const D: usize, T = f64> {
     nominal: Snake<N, J, D, T>,

@@ -9,6 +9,10 @@
 //! `w_p Δs − w_e ∫e² dt − w_E ∫Σ|ψ_i φ̇_i| dt` ([`RewardWeights`]), minus `w_T` on the step that
 //! terminates the episode.
 
+mod autoreset;
+
+pub use autoreset::{AutoReset, AutoResetting, AutoStep};
+
 use crate::closed_loop::{GaitMemo, GroundSchedule, LoopState, check_state, in_time, live_rate};
 use crate::control::Controller;
 use crate::control::path::wrap_angle;
@@ -20,7 +24,7 @@ use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use crate::validate::ensure_finite;
 use crate::validate::{check_finite, check_non_negative, check_positive};
-use core::f64::consts::{FRAC_PI_6, PI};
+use core::f64::consts::PI;
 use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -142,7 +146,9 @@ impl Default for EnvironmentConfig {
             time_limit: 60.0,
             corridor: 2.0,
             initial_offset: [-0.5, 0.5],
-            initial_heading: [-FRAC_PI_6, FRAC_PI_6],
+            // π/6 as `PI / 6.0`, one ulp below `FRAC_PI_6`: the range the Gymnasium classes
+            // have always drawn headings from (`np.pi / 6`), so their episodes keep their bits.
+            initial_heading: [-PI / 6.0, PI / 6.0],
             offset_bound: None,
             torque_bound: None,
             reward: RewardWeights::default(),
@@ -273,6 +279,19 @@ pub enum Termination {
         /// The cross-track error, m.
         cross_track: f64,
     },
+}
+
+impl core::fmt::Display for Termination {
+    /// Why the episode ended, as a user reads it.
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Failed(error) => write!(f, "{error}"),
+            Self::LeftCorridor { cross_track } => write!(
+                f,
+                "left the corridor: cross-track error {cross_track} m is beyond environment.corridor"
+            ),
+        }
+    }
 }
 
 /// What one step returns.

@@ -1,0 +1,115 @@
+//! Gymnasium's autoreset, for environments stepped together as a vector: an episode that ends
+//! starts again from a start the caller chose beforehand ([`AutoResetting::set_next_start`]),
+//! either in the next step, whose action is then ignored ([`AutoReset::NextStep`], Gymnasium's
+//! default), or in the step that ends it, its last observation kept aside
+//! ([`AutoReset::SameStep`]).
+
+use super::{Environment, Observation, Termination};
+use crate::error::SnakeError;
+
+/// When an ended episode starts again.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AutoReset {
+    /// In the step after the one that ended it (its action ignored, reward 0).
+    #[default]
+    NextStep,
+    /// In the step that ends it: the step returns the new episode's first observation and the
+    /// ended one's last as [`AutoStep::final_observation`].
+    SameStep,
+}
+
+/// What one step of an [`AutoResetting`] environment returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoStep<const J: usize> {
+    /// The observation after the step (the new episode's first when it reset).
+    pub observation: Observation<J>,
+    /// The step's reward (0 for a next-step reset).
+    pub reward: f64,
+    /// `Some` when the episode terminated in this step, with the reason.
+    pub termination: Option<Termination>,
+    /// `true` when the episode reached `environment.time_limit` in this step.
+    pub truncated: bool,
+    /// `true` when the environment reset in this step.
+    pub reset: bool,
+    /// With [`AutoReset::SameStep`], the last observation of the episode that ended.
+    pub final_observation: Option<Observation<J>>,
+}
+
+/// An [`Environment`] that starts a new episode when one ends (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoResetting<const N: usize, const J: usize, const D: usize> {
+    environment: Environment<N, J, D>,
+    mode: AutoReset,
+    /// `true` when the episode ended in the last step and has not started again.
+    ended: bool,
+    /// The `(offset, heading)` the next automatic reset starts from (m, rad).
+    next_start: (f64, f64),
+}
+
+impl<const N: usize, const J: usize, const D: usize> AutoResetting<N, J, D> {
+    /// `environment`, resetting as `mode` says; the first automatic reset starts on the path's
+    /// start, on its course, unless [`Self::set_next_start`] says otherwise.
+    pub const fn new(environment: Environment<N, J, D>, mode: AutoReset) -> Self {
+        Self {
+            environment,
+            mode,
+            ended: false,
+            next_start: (0.0, 0.0),
+        }
+    }
+
+    /// The environment.
+    pub const fn environment(&self) -> &Environment<N, J, D> {
+        &self.environment
+    }
+
+    /// Starts an episode now ([`Environment::reset`]), whatever the last step did.
+    pub fn reset(&mut self, offset: f64, heading: f64) -> Result<Observation<J>, SnakeError> {
+        self.ended = false;
+        self.environment.reset(offset, heading)
+    }
+
+    /// Where the next automatic reset starts: `offset` m to the left of the path's start,
+    /// `heading` rad from its course.
+    pub const fn set_next_start(&mut self, offset: f64, heading: f64) {
+        self.next_start = (offset, heading);
+    }
+
+    /// One step under `action` ([`Environment::step`]), or the reset of an episode that ended
+    /// in the previous step ([`AutoReset::NextStep`]); with [`AutoReset::SameStep`] an episode
+    /// that ends in this step resets at once.
+    pub fn step(&mut self, action: &[f64]) -> Result<AutoStep<J>, SnakeError> {
+        let (offset, heading) = self.next_start;
+        if self.ended {
+            self.ended = false;
+            return Ok(AutoStep {
+                observation: self.environment.reset(offset, heading)?,
+                reward: 0.0,
+                termination: None,
+                truncated: false,
+                reset: true,
+                final_observation: None,
+            });
+        }
+        let step = self.environment.step(action)?;
+        let mut out = AutoStep {
+            observation: step.observation,
+            reward: step.reward,
+            termination: step.termination,
+            truncated: step.truncated,
+            reset: false,
+            final_observation: None,
+        };
+        if step.termination.is_some() || step.truncated {
+            match self.mode {
+                AutoReset::NextStep => self.ended = true,
+                AutoReset::SameStep => {
+                    out.final_observation = Some(step.observation);
+                    out.observation = self.environment.reset(offset, heading)?;
+                    out.reset = true;
+                }
+            }
+        }
+        Ok(out)
+    }
+}
