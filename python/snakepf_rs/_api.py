@@ -31,8 +31,8 @@ def paper_scenario(n_links: int = 4) -> Scenario:
     return json.loads(_rs.paper_scenario_json(n_links))
 
 
-#: The names :func:`preset_scenario` knows.
-PRESETS = ("paper", "circle", "circuit")
+#: The names :func:`preset_scenario` knows (the core's ``snakepf::PRESETS``).
+PRESETS = tuple(_rs.PRESETS)
 
 
 def preset_scenario(name: str, n_links: int = 4) -> Scenario:
@@ -99,30 +99,15 @@ def save_scenario(scenario: Scenario, path: Union[str, os.PathLike]) -> None:
         raise ConfigError(f"scenario file must end in .toml or .json, got {path.name!r}", "path")
 
 
-#: The per-sample arrays of a run, in :attr:`SimulationResult.series` order.
-SERIES = (
-    "t",
-    "q",
-    "qd",
-    "phi_o",
-    "phi_o_dot",
-    "phi_o_ddot",
-    "torques",
-    "joint_references",
-    "joint_errors",
-    "joint_surfaces",
-    "head_error",
-    "head_surface",
-    "theta_ref",
-    "cross_track",
-    "along_track",
-    "leg",
-    "los_integral",
-    "beta_sum",
-    "torque_limited",
-    "link_positions",
-)
+#: The per-sample arrays of a run, in :attr:`SimulationResult.series` order: the core's table
+#: (``snakepf::Series``), which also gives each one's shape and CSV columns.
+SERIES = tuple(name for name, _, _, _ in _rs.SERIES)
 
+#: The CSV column stem of each series that has columns (see :meth:`SimulationResult.columns`).
+_COLUMN_STEMS = {name: stem for name, _, stem, _ in _rs.SERIES if stem is not None}
+
+#: The shape of each series per sample: ``scalar``, ``coordinates``, ``joints``, ``link_points``.
+_SHAPES = {name: shape for name, shape, _, _ in _rs.SERIES}
 
 #: Series added after the first release: older ``.npz`` files load with them as zeros (their
 #: value then: a line has one leg, the paper's law no integral state).
@@ -226,24 +211,17 @@ class SimulationResult:
         n = self.n_links
         joints = [str(i) for i in range(1, n)]
         coordinates = [f"phi_{i}" for i in joints] + ["theta_N", "p_x", "p_y"]
-        per_joint = {
-            "torques": "torque",
-            "joint_references": "phi_ref",
-            "joint_errors": "joint_error",
-            "joint_surfaces": "joint_surface",
-        }
         names: Dict[str, List[str]] = {}
-        for name, array in self.series().items():
-            if name == "link_positions":
+        for name in SERIES:
+            if name not in _COLUMN_STEMS:
                 continue
-            if array.ndim == 1:
-                names[name] = [name]
-            elif name == "q":
-                names[name] = coordinates
-            elif name == "qd":
-                names[name] = [f"{c}_dot" for c in coordinates]
+            stem, shape = _COLUMN_STEMS[name], _SHAPES[name]
+            if shape == "scalar":
+                names[name] = [stem]
+            elif shape == "coordinates":
+                names[name] = [f"{c}{stem}" for c in coordinates]
             else:
-                names[name] = [f"{per_joint[name]}_{i}" for i in joints]
+                names[name] = [f"{stem}_{i}" for i in joints]
         return names
 
     def to_csv(self, path: Union[str, os.PathLike]) -> None:

@@ -6,8 +6,11 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "ENVIRONMENT_DEFAULTS",
     "MAX_LINKS",
     "MIN_LINKS",
+    "PRESETS",
+    "SERIES",
     "Controller",
     "Environment",
     "Robot",
@@ -29,6 +32,13 @@ __all__ = [
 __version__: str
 MIN_LINKS: int
 MAX_LINKS: int
+#: The names of the preset scenarios.
+PRESETS: List[str]
+#: The learning environment's configuration defaults, as JSON text.
+ENVIRONMENT_DEFAULTS: str
+#: The per-sample series of a run, in order: ``(name, shape, column_stem, step_key)``, shape one
+#: of ``"scalar"``, ``"coordinates"``, ``"joints"``, ``"link_points"``.
+SERIES: List[Tuple[str, str, Optional[str], Optional[str]]]
 
 _FloatArray = npt.NDArray[np.float64]
 _ArrayLike = Union[npt.ArrayLike, Sequence[float]]

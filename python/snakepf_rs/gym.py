@@ -77,11 +77,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from snakepf_rs._api import Scenario, paper_scenario, path_points
-from snakepf_rs._snakepf_rs import Environment, Robot, VectorEnvironment
+from snakepf_rs._snakepf_rs import ENVIRONMENT_DEFAULTS, Environment, Robot, VectorEnvironment
 
 __all__ = ["ENV_ID", "PathFollowingEnv", "PathFollowingVectorEnv"]
 
 ENV_ID = "snakepf/PathFollowing-v0"
+
+#: The configuration's defaults, the core's (``EnvironmentConfig::default``).
+_DEFAULTS: dict[str, Any] = json.loads(ENVIRONMENT_DEFAULTS)
 
 
 def _config(
@@ -145,12 +148,12 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self,
         scenario: Scenario | str | None = None,
         *,
-        action: str = "offset",
-        control_period: float = 0.05,
-        time_limit: float = 60.0,
-        corridor: float = 2.0,
-        initial_offset: Sequence[float] = (-0.5, 0.5),
-        initial_heading: Sequence[float] = (-np.pi / 6, np.pi / 6),
+        action: str = _DEFAULTS["action"],
+        control_period: float = _DEFAULTS["control_period"],
+        time_limit: float = _DEFAULTS["time_limit"],
+        corridor: float = _DEFAULTS["corridor"],
+        initial_offset: Sequence[float] = tuple(_DEFAULTS["initial_offset"]),
+        initial_heading: Sequence[float] = tuple(_DEFAULTS["initial_heading"]),
         offset_bound: float | None = None,
         torque_bound: float | None = None,
         reward: dict[str, float] | None = None,
@@ -214,22 +217,21 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
+        from snakepf_rs.plotting import link_segments, robot_of
+
         if self._robot is None:
-            params = {k: v for k, v in self.scenario["robot"].items() if k != "ground_changes"}
-            self._robot = Robot(**params)
+            self._robot = robot_of(self.scenario)
         q, _ = self.state
-        theta = self._robot.link_angles(q)
-        centres = self._robot.link_positions(q)
-        half = self._robot.half_length * np.stack([np.cos(theta), np.sin(theta)], axis=1)
+        segments = link_segments(self._robot, q)
         fig = Figure(figsize=(4, 4), dpi=100)
         canvas = FigureCanvasAgg(fig)
         ax = fig.add_axes((0, 0, 1, 1))
         along = self._env.along_track
         path = path_points(self.scenario, np.linspace(along - 3.0, along + 3.0, 200))
         ax.plot(path[:, 0], path[:, 1], "--", color="0.5", lw=1)
-        for k, (centre, tip) in enumerate(zip(centres, half)):
-            colour = "C3" if k == len(centres) - 1 else "C0"
-            ax.plot(*np.stack([centre - tip, centre + tip]).T, color=colour, lw=5, solid_capstyle="round")
+        for k, (tail, tip) in enumerate(segments):
+            colour = "C3" if k == len(segments) - 1 else "C0"
+            ax.plot(*np.stack([tail, tip]).T, color=colour, lw=5, solid_capstyle="round")
         ax.set_xlim(q[-2] - 1.0, q[-2] + 1.0)
         ax.set_ylim(q[-1] - 1.0, q[-1] + 1.0)
         ax.set_aspect("equal")

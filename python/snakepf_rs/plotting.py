@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -30,11 +30,25 @@ def _pyplot() -> Any:
     return plt
 
 
-def _robot(result: SimulationResult) -> Robot:
-    """The robot of the run on its initial ground (the figures need only its geometry)."""
-    robot = dict(result.scenario["robot"])
+def robot_of(scenario: Dict[str, Any]) -> Robot:
+    """The robot of a scenario on its initial ground (drawing needs only its geometry)."""
+    robot = dict(scenario["robot"])
     robot.pop("ground_changes", None)
     return Robot(**robot)
+
+
+def _robot(result: SimulationResult) -> Robot:
+    return robot_of(result.scenario)
+
+
+def link_segments(robot: Robot, q: npt.ArrayLike, centres: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
+    """The links of ``robot`` at ``q`` as segments, shape ``(N, 2, 2)``: ``[link, end, xy]``,
+    tail first (the head is the last link; ``[-1, 1]`` is the head's tip). ``centres``: the
+    link centres if already known (``(N, 2)``), else from :meth:`Robot.link_positions`."""
+    theta = robot.link_angles(q)
+    middle = robot.link_positions(q) if centres is None else np.asarray(centres, dtype=float)
+    direction = np.stack([np.cos(theta), np.sin(theta)], axis=1) * robot.half_length
+    return np.stack([middle - direction, middle + direction], axis=1)
 
 
 def link_angles(result: SimulationResult) -> npt.NDArray[np.float64]:
@@ -47,11 +61,8 @@ def link_angles(result: SimulationResult) -> npt.NDArray[np.float64]:
 def body_segments(result: SimulationResult, index: int) -> npt.NDArray[np.float64]:
     """The links at sample ``index`` as segments, shape ``(N, 2, 2)``: ``[link, end, xy]``,
     tail first (the head is the last link; ``[-1, 1]`` is the head's tip)."""
-    robot = _robot(result)
-    theta = robot.link_angles(result.q[index])
-    centres = result.link_positions[index]  # from the library's kinematics, with the run
-    direction = np.stack([np.cos(theta), np.sin(theta)], axis=1) * robot.half_length
-    return np.stack([centres - direction, centres + direction], axis=1)
+    # The centres were computed by the library's kinematics with the run.
+    return link_segments(_robot(result), result.q[index], result.link_positions[index])
 
 
 def _window(t: npt.NDArray[np.float64], paper_end: float, settled: Optional[float]) -> npt.NDArray[np.bool_]:

@@ -54,6 +54,18 @@ def test_make_by_id() -> None:
     assert set(info) >= {"time", "along_track", "cross_track", "progress", "squared_cross_track", "work"}
 
 
+def test_the_defaults_are_the_cores() -> None:
+    """With no keyword, the Gymnasium class's configuration is the core's default one (the
+    keyword defaults are read from it, not written twice)."""
+    import json
+
+    from snakepf_rs._snakepf_rs import Environment
+
+    core = json.loads(Environment(sp.paper_scenario()).config_json)
+    assert PathFollowingEnv().config == core
+    assert core["control_period"] == 0.05 and core["initial_heading"] == [-np.pi / 6, np.pi / 6]
+
+
 def test_spaces_follow_the_scenario() -> None:
     env = PathFollowingEnv(action="gait")
     alpha, omega = np.pi / 6, 80 * np.pi / 180

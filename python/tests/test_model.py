@@ -73,6 +73,13 @@ def test_shapes_and_properties() -> None:
         assert array.dtype == np.float64
 
 
+def test_the_default_robot_is_the_papers() -> None:
+    """`Robot()` is the robot of the paper's scenario (its defaults are the core's)."""
+    robot = sp.paper_scenario()["robot"]
+    assert sp.Robot().params() == {k: robot[k] for k in ("n_links", "link_mass", "half_length", "link_inertia", "ct", "cn")}
+    assert sp.Robot(n_links=7).params()["ct"] == robot["ct"]
+
+
 def test_christoffel_symbols_contract_to_the_coriolis_force() -> None:
     rng = np.random.default_rng(7)
     robot = sp.Robot(n_links=6)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import snakepf_rs as sp
+from snakepf_rs._api import SERIES
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -81,6 +82,29 @@ def test_python_controller_step_reproduces_the_sampled_simulation(short_paper) -
         for _ in range(10):
             q, qd = robot_step(robot, q, qd, torques)
     assert controller.compensator[0] == pytest.approx(result.phi_o[-1], abs=1e-12)
+
+
+def test_the_result_and_the_step_diagnostics_read_one_table_of_series(short_paper) -> None:
+    """The core's table names the result's fields, in order, and the key of each control
+    output in a step's diagnostics: at every control instant of a sampled run, the diagnostics
+    under that key are the result's series."""
+    import dataclasses
+
+    fields = [f.name for f in dataclasses.fields(sp.SimulationResult)]
+    assert tuple(fields[: len(SERIES)]) == SERIES
+    assert set(fields[len(SERIES):]) == {"scenario", "summary_json", "summary_table"}
+    scenario = short_paper
+    scenario["simulation"].update(duration=0.2, output_interval=0.01, control={"sampled": {"period": 0.01}})
+    scenario["controller"]["guidance"]["integral_gain"] = 0.05
+    result = sp.simulate(scenario)
+    controller = sp.Controller(scenario)
+    keyed = [(name, key) for name, _, _, key in sp._snakepf_rs.SERIES if key is not None]
+    assert len(keyed) == 16
+    for k, t in enumerate(result.t[:-1]):
+        diagnostics = controller.step_diagnostics(t, result.q[k], result.qd[k])
+        for name, key in keyed:
+            series = getattr(result, name)[k]
+            assert np.allclose(np.asarray(diagnostics[key], dtype=float), series, rtol=0, atol=1e-12), (name, t)
 
 
 def robot_step(robot, q, qd, torques):

@@ -1,7 +1,6 @@
 //! `snakepf_rs.Controller`: the digital path-following controller, one step per call.
 
 use crate::convert::{finite, to_array1, to_array2, vector};
-use crate::dispatch::{build_sized, sized_enum, with_sized};
 use crate::errors::{config_err, to_py_err};
 use crate::scenario::{links_of, parse, scenario_value};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -9,8 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
 use snakepf::{
-    Compensator, ControlMode, ControlOutput, Controller as CoreController, ControllerState,
-    Integrator, PathProgress,
+    Compensator, ControlOutput, Controller as CoreController, ControllerState, PathProgress,
 };
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -21,11 +19,6 @@ type TorqueJacobians<'py> = (
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray2<f64>>,
 );
-
-sized_enum! {
-    /// The controller of a robot of any supported size.
-    pub(crate) enum AnyController of CoreController
-}
 
 /// One sampled step of `controller` from Python arguments, validated.
 fn measured_step<const N: usize, const J: usize, const D: usize>(
@@ -109,12 +102,89 @@ fn progress_tuple(p: &PathProgress) -> Progress {
     (p.piece, p.piece_start, p.piece_course, p.along_track)
 }
 
-/// The controller, its default period, and the complete scenario (JSON text, for pickling).
-type Built<C> = (C, f64, String);
+/// What `snakepf_rs.Controller` asks of the core's controller, for any number of links: one
+/// object-safe trait implemented once for [`CoreController`] of every size, held by the Python
+/// class as a `Box<dyn ControllerModel>`. Each method is the Python method of the same name.
+trait ControllerModel: Send + Sync {
+    fn state(&self) -> ControllerState;
+    fn set_state(&mut self, state: ControllerState) -> PyResult<()>;
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>>;
+    fn step_diagnostics<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyDict>>;
+    fn torque_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+    ) -> PyResult<TorqueJacobians<'py>>;
+}
 
-fn build<const N: usize, const J: usize, const D: usize>(
-    value: Value,
-) -> PyResult<Built<CoreController<N, J, D>>> {
+impl<const N: usize, const J: usize, const D: usize> ControllerModel for CoreController<N, J, D> {
+    fn state(&self) -> ControllerState {
+        *CoreController::state(self)
+    }
+    fn set_state(&mut self, state: ControllerState) -> PyResult<()> {
+        CoreController::set_state(self, state).map_err(to_py_err)
+    }
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let torques = measured_step(self, t, q, qd, dt)?.torques;
+        to_array1(py, "torques", &torques)
+    }
+    fn step_diagnostics<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        output_dict(py, &measured_step(self, t, q, qd, dt)?)
+    }
+    fn torque_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+    ) -> PyResult<TorqueJacobians<'py>> {
+        finite("t", t)?;
+        let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
+        let jac = self
+            .control_jacobians(t, &q, &qd, CoreController::state(self))
+            .map_err(to_py_err)?;
+        Ok((
+            to_array1(py, "torques", &jac.torques)?,
+            to_array2("torque_jacobians", &jac.wrt_q)?.into_pyarray(py),
+            to_array2("torque_jacobians", &jac.wrt_qd)?.into_pyarray(py),
+        ))
+    }
+}
+
+/// The controller, its default period, and the complete scenario (JSON text, for pickling).
+type Built = (Box<dyn ControllerModel>, f64, String);
+
+fn build<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Built> {
     let scenario = parse::<N, J, D>(value)?;
     let controller = CoreController::<N, J, D>::new(
         scenario.robot,
@@ -122,13 +192,9 @@ fn build<const N: usize, const J: usize, const D: usize>(
         scenario.initial.compensator,
     )
     .map_err(to_py_err)?;
-    let period = match (scenario.simulation.control, scenario.simulation.integrator) {
-        (ControlMode::Sampled { period }, _) => period,
-        (ControlMode::Continuous, Integrator::Rk4 { step }) => step,
-        (ControlMode::Continuous, Integrator::DormandPrince { max_step, .. }) => max_step,
-    };
+    let period = scenario.simulation.control_period();
     let text = snakepf::io::scenario_to_json(&scenario).map_err(crate::errors::scenario_err)?;
-    Ok((controller, period, text))
+    Ok((Box::new(controller), period, text))
 }
 
 /// The path-following controller of a scenario (its `robot` geometry, `controller` gains and
@@ -138,16 +204,10 @@ fn build<const N: usize, const J: usize, const D: usize>(
 /// integrator step.
 #[pyclass(module = "snakepf_rs")]
 pub(crate) struct Controller {
-    inner: AnyController,
+    inner: Box<dyn ControllerModel>,
     period: f64,
     n_links: usize,
     scenario: String,
-}
-
-impl Controller {
-    fn state(&self) -> ControllerState {
-        with_sized!(&self.inner, AnyController, controller => *controller.state())
-    }
 }
 
 #[pymethods]
@@ -156,17 +216,7 @@ impl Controller {
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let value = scenario_value(scenario)?;
         let n_links = links_of(&value)?;
-        let (inner, period, scenario) =
-            build_sized!(n_links, AnyController, build(value), |wrap,
-                                                                (
-                controller,
-                period,
-                text,
-            )| (
-                wrap(controller),
-                period,
-                text
-            ))?;
+        let (inner, period, scenario) = crate::dispatch::dispatch!(n_links, build(value))?;
         Ok(Self {
             inner,
             period,
@@ -179,7 +229,7 @@ impl Controller {
     /// state, tracked projection on the path).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py, (String,), PickledState>> {
         let this = slf.borrow();
-        let state = this.state();
+        let state = this.inner.state();
         let c = state.compensator;
         Ok((
             slf.get_type().into_any(),
@@ -212,9 +262,7 @@ impl Controller {
                 }
             }),
         };
-        with_sized!(&mut self.inner, AnyController, controller => {
-            controller.set_state(state).map_err(to_py_err)
-        })
+        self.inner.set_state(state)
     }
 
     /// Number of links `N`.
@@ -230,14 +278,14 @@ impl Controller {
     /// The compensator state `(φ_o, φ̇_o)`.
     #[getter]
     fn compensator(&self) -> (f64, f64) {
-        let c = self.state().compensator;
+        let c = self.inner.state().compensator;
         (c.phi_o, c.phi_o_dot)
     }
 
     /// The integral LOS state `e_int`, s (0 without `controller.guidance.integral_gain`).
     #[getter]
     fn los_integral(&self) -> f64 {
-        self.state().los_integral
+        self.inner.state().los_integral
     }
 
     /// The tracked projection on the path, as a dict (`piece`, `leg`, `along_track`,
@@ -245,7 +293,8 @@ impl Controller {
     /// step searches the whole path for the nearest point).
     #[getter]
     fn progress<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.state()
+        self.inner
+            .state()
             .progress
             .map(|p| {
                 let d = PyDict::new(py);
@@ -268,9 +317,7 @@ impl Controller {
             los_integral,
             progress: None,
         };
-        with_sized!(&mut self.inner, AnyController, controller => {
-            controller.set_state(state).map_err(to_py_err)
-        })
+        self.inner.set_state(state)
     }
 
     /// One control step at time `t` from the measured `q`, `qd` (each `(N+2,)`): the joint
@@ -285,10 +332,7 @@ impl Controller {
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let dt = dt.unwrap_or(self.period);
-        with_sized!(&mut self.inner, AnyController, controller => {
-            let torques = measured_step(controller, t, q, qd, dt)?.torques;
-            Ok(to_array1(py, "torques", &torques)?)
-        })
+        self.inner.step(py, t, q, qd, dt)
     }
 
     /// The torques `step` would return at `(t, q, qd)` and their exact Jacobians, by
@@ -303,18 +347,7 @@ impl Controller {
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<TorqueJacobians<'py>> {
-        finite("t", t)?;
-        with_sized!(&self.inner, AnyController, controller => {
-            let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
-            let jac = controller
-                .control_jacobians(t, &q, &qd, controller.state())
-                .map_err(to_py_err)?;
-            Ok((
-                to_array1(py, "torques", &jac.torques)?,
-                to_array2("torque_jacobians", &jac.wrt_q)?.into_pyarray(py),
-                to_array2("torque_jacobians", &jac.wrt_qd)?.into_pyarray(py),
-            ))
-        })
+        self.inner.torque_jacobians(py, t, q, qd)
     }
 
     /// A step that does nothing: the same arguments as `step`, unread, and a new zero
@@ -345,9 +378,7 @@ impl Controller {
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let dt = dt.unwrap_or(self.period);
-        with_sized!(&mut self.inner, AnyController, controller => {
-            output_dict(py, &measured_step(controller, t, q, qd, dt)?)
-        })
+        self.inner.step_diagnostics(py, t, q, qd, dt)
     }
 
     fn __repr__(&self) -> String {

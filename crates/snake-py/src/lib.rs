@@ -15,6 +15,7 @@ mod robot;
 mod scenario;
 mod simulation;
 mod team;
+mod vector_environment;
 
 use pyo3::prelude::*;
 
@@ -23,7 +24,7 @@ mod _snakepf_rs {
     #[pymodule_export]
     use super::controller::Controller;
     #[pymodule_export]
-    use super::environment::{Environment, VectorEnvironment};
+    use super::environment::Environment;
     #[pymodule_export]
     use super::robot::{Robot, rollout, step};
     #[pymodule_export]
@@ -33,6 +34,8 @@ mod _snakepf_rs {
     };
     #[pymodule_export]
     use super::simulation::{simulate_batch_raw, simulate_raw};
+    #[pymodule_export]
+    use super::vector_environment::VectorEnvironment;
 
     use pyo3::prelude::*;
 
@@ -41,6 +44,19 @@ mod _snakepf_rs {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("MIN_LINKS", *super::dispatch::LINKS.start())?;
         m.add("MAX_LINKS", *super::dispatch::LINKS.end())?;
+        m.add("PRESETS", snakepf::PRESETS.to_vec())?;
+        // The per-sample series of a run, in order: `(name, shape, column stem, step key)`
+        // (`snakepf::Series`), read by the Python result and its writers.
+        let series: Vec<_> = snakepf::Series::ALL
+            .iter()
+            .map(|s| (s.name(), s.shape().name(), s.column_stem(), s.step_key()))
+            .collect();
+        m.add("SERIES", series)?;
+        // The learning environment's configuration defaults, as JSON text: the Gymnasium
+        // classes' keyword defaults read it.
+        let defaults = snakepf::io::environment_to_json(&snakepf::EnvironmentConfig::default())
+            .map_err(super::errors::scenario_err)?;
+        m.add("ENVIRONMENT_DEFAULTS", defaults)?;
         Ok(())
     }
 }

@@ -156,21 +156,16 @@ fn json_to_toml<const N: usize, const J: usize, const D: usize>(value: Value) ->
     scenario_to_toml(&parse::<N, J, D>(value)?).map_err(scenario_err)
 }
 
-/// The names of the preset scenarios.
-const PRESETS: [&str; 3] = ["paper", "circle", "circuit"];
-
 fn preset<const N: usize, const J: usize, const D: usize>(name: &str) -> PyResult<String> {
-    let scenario = match name {
-        "paper" => Scenario::<N, J, D>::paper(),
-        "circle" => Scenario::circle(),
-        "circuit" => Scenario::circuit(),
-        _ => {
-            return Err(config_err(
-                "name",
-                format!("unknown preset {name:?}: the presets are {PRESETS:?}"),
-            ));
-        }
-    };
+    let scenario = Scenario::<N, J, D>::preset(name).ok_or_else(|| {
+        config_err(
+            "name",
+            format!(
+                "unknown preset {name:?}: the presets are {:?}",
+                snakepf::PRESETS
+            ),
+        )
+    })?;
     scenario_to_json(&scenario).map_err(scenario_err)
 }
 
@@ -181,7 +176,7 @@ pub(crate) fn paper_scenario_json(n_links: LinkCount) -> PyResult<String> {
     dispatch!(n_links.0, preset("paper"))
 }
 
-/// A preset scenario (`"paper"`, `"circle"`, `"circuit"`) for `n_links` links, as JSON text.
+/// A preset scenario (one of `PRESETS`) for `n_links` links, as JSON text.
 #[pyfunction]
 #[pyo3(signature = (name, n_links = LinkCount(4)), text_signature = "(name, n_links=4)")]
 pub(crate) fn preset_scenario_json(name: &str, n_links: LinkCount) -> PyResult<String> {

@@ -5,14 +5,14 @@ use crate::errors::{ConfigError, config_err, to_py_err};
 use crate::interrupt::{POLL_INTERVAL, Watch};
 use crate::scenario::{parse, with_scenario};
 use numpy::IntoPyArray;
-use numpy::ndarray::{Array1, Array2, Array3, ArrayD};
+use numpy::ndarray::ArrayD;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::ThreadPoolBuilder;
 use rayon::prelude::*;
 use serde_json::Value;
-use snakepf::{Run, Sample, Scenario, Snake, SnakeError, run_observed};
+use snakepf::{Run, Sample, Scenario, SeriesShape, Snake, SnakeError, run_observed};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
@@ -21,25 +21,31 @@ use std::sync::mpsc;
 /// result attached.
 type RunOutput<'py> = (Bound<'py, PyDict>, String, String, String, Option<PyErr>);
 
-/// Builds a `(T, C)` array from one row per sample.
-fn rows<const J: usize, const D: usize, const C: usize>(
+/// The `(T, …)` array of `series` over `samples`: `(T,)` for a scalar, `(T, C)` for a vector,
+/// `(T, N, 2)` for link points.
+fn series_array<const N: usize, const J: usize, const D: usize>(
+    series: snakepf::Series,
+    plant: &Snake<N, J, D>,
     samples: &[Sample<J, D>],
-    row: impl Fn(&Sample<J, D>) -> [f64; C],
-) -> Array2<f64> {
-    let mut out = Array2::zeros((samples.len(), C));
-    for (i, s) in samples.iter().enumerate() {
-        for (j, v) in row(s).into_iter().enumerate() {
-            out[(i, j)] = v;
+) -> ArrayD<f64> {
+    let width = series.shape().len(N);
+    let shape = match series.shape() {
+        SeriesShape::Scalar => vec![samples.len()],
+        SeriesShape::Coordinates | SeriesShape::Joints => vec![samples.len(), width],
+        SeriesShape::LinkPoints => vec![samples.len(), N, 2],
+    };
+    let mut array = ArrayD::zeros(shape);
+    // Row-major: each sample's `width` numbers in turn.
+    let mut cells = array.iter_mut();
+    let mut row = vec![0.0; width];
+    for sample in samples {
+        series.write(plant, sample, &mut row);
+        // `row` first: `zip` stops on its end without taking a cell.
+        for (value, cell) in row.iter().zip(cells.by_ref()) {
+            *cell = *value;
         }
     }
-    out
-}
-
-fn column<const J: usize, const D: usize>(
-    samples: &[Sample<J, D>],
-    f: impl Fn(&Sample<J, D>) -> f64,
-) -> Array1<f64> {
-    samples.iter().map(f).collect()
+    array
 }
 
 /// Every per-sample series of a run, built without the GIL (on the worker thread): only the
@@ -57,75 +63,10 @@ fn series<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     result: &Run<J, D>,
 ) -> Series {
-    let s = &result.samples;
-    let vec_d = |v: &nalgebra::SVector<f64, D>| -> [f64; D] { core::array::from_fn(|i| v[i]) };
-    let vec_j = |v: &nalgebra::SVector<f64, J>| -> [f64; J] { core::array::from_fn(|i| v[i]) };
-    let mut links = Array3::zeros((s.len(), N, 2));
-    for (i, x) in s.iter().enumerate() {
-        let positions = plant.link_positions(&x.state.plant.q);
-        for k in 0..N {
-            links[(i, k, 0)] = positions[(k, 0)];
-            links[(i, k, 1)] = positions[(k, 1)];
-        }
-    }
-    let arrays = vec![
-        ("t", column(s, |x| x.t).into_dyn()),
-        ("q", rows(s, |x| vec_d(&x.state.plant.q)).into_dyn()),
-        ("qd", rows(s, |x| vec_d(&x.state.plant.qd)).into_dyn()),
-        (
-            "phi_o",
-            column(s, |x| x.output.compensator.phi_o).into_dyn(),
-        ),
-        (
-            "phi_o_dot",
-            column(s, |x| x.output.compensator.phi_o_dot).into_dyn(),
-        ),
-        ("phi_o_ddot", column(s, |x| x.output.phi_o_ddot).into_dyn()),
-        ("torques", rows(s, |x| vec_j(&x.output.torques)).into_dyn()),
-        (
-            "joint_references",
-            rows(s, |x| vec_j(&x.output.joint_reference)).into_dyn(),
-        ),
-        (
-            "joint_errors",
-            rows(s, |x| vec_j(&x.output.joint_error)).into_dyn(),
-        ),
-        (
-            "joint_surfaces",
-            rows(s, |x| vec_j(&x.output.joint_surface)).into_dyn(),
-        ),
-        ("head_error", column(s, |x| x.output.head_error).into_dyn()),
-        (
-            "head_surface",
-            column(s, |x| x.output.head_surface).into_dyn(),
-        ),
-        (
-            "theta_ref",
-            column(s, |x| x.output.heading.theta).into_dyn(),
-        ),
-        (
-            "cross_track",
-            column(s, |x| x.output.heading.frame.cross_track).into_dyn(),
-        ),
-        (
-            "along_track",
-            column(s, |x| x.output.heading.frame.along_track).into_dyn(),
-        ),
-        (
-            "leg",
-            column(s, |x| x.output.heading.frame.progress.leg() as f64).into_dyn(),
-        ),
-        (
-            "los_integral",
-            column(s, |x| x.state.los_integral.unwrap_or(0.0)).into_dyn(),
-        ),
-        ("beta_sum", column(s, |x| x.output.beta_sum).into_dyn()),
-        (
-            "torque_limited",
-            column(s, |x| f64::from(u8::from(x.evaluations.clipped > 0))).into_dyn(),
-        ),
-        ("link_positions", links.into_dyn()),
-    ];
+    let arrays = snakepf::Series::ALL
+        .iter()
+        .map(|&series| (series.name(), series_array(series, plant, &result.samples)))
+        .collect();
     let summary = result.summary();
     Series {
         arrays,

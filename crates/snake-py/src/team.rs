@@ -110,6 +110,11 @@ impl<T: Send + 'static> Team<T> {
         self.helpers.len() + 1
     }
 
+    /// The number of slots.
+    pub(crate) fn len(&self) -> usize {
+        self.shared.slots.len()
+    }
+
     /// Every slot in order (between runs).
     pub(crate) fn slots(&self) -> impl Iterator<Item = MutexGuard<'_, T>> {
         self.shared
