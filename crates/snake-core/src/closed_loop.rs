@@ -314,6 +314,15 @@ pub(crate) fn check_state<const D: usize>(
     check_budget(time, limits, steps)
 }
 
+/// The fixed steps that span `[t, next]` (s): about `step` long, a whole number of them (at least
+/// one), so that RK4 lands on every event (output, control instant, period end, ground change)
+/// exactly. Returns the count and the fitted step.
+pub(crate) fn fitted_steps(t: f64, next: f64, step: f64) -> (u64, f64) {
+    let span = next - t;
+    let substeps = libm::round(span / step).max(1.0) as u64;
+    (substeps, span / substeps as f64)
+}
+
 /// The ground changes of a run as events (`robot.ground_changes`): which ground is in force at
 /// a time, and when the next change comes. Two times closer than `tolerance` (s) are one.
 #[derive(Debug, Clone, Copy)]

@@ -4,7 +4,8 @@
 
 pub use crate::closed_loop::{Evaluations, LoopState, closed_loop_rate, closed_loop_rk4_step};
 use crate::closed_loop::{
-    GaitMemo, GroundSchedule, check_budget, check_state, in_time, live_rate, loop_rate,
+    GaitMemo, GroundSchedule, check_budget, check_state, fitted_steps, in_time, live_rate,
+    loop_rate,
 };
 use crate::control::ControlOutput;
 use crate::error::SnakeError;
@@ -257,9 +258,7 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
 
         match &mut stepping {
             Stepping::Fixed { step } => {
-                let span = next_event - t;
-                let substeps = libm::round(span / *step).max(1.0) as u64;
-                let h = span / substeps as f64;
+                let (substeps, h) = fitted_steps(t, next_event, *step);
                 for i in 0..substeps {
                     let ts = t + i as f64 * h;
                     x = rk4_step(ts, &x, h, &mut rhs)?;

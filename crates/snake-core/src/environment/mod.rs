@@ -13,7 +13,9 @@ mod autoreset;
 
 pub use autoreset::{AutoReset, AutoResetting, AutoStep};
 
-use crate::closed_loop::{GaitMemo, GroundSchedule, LoopState, check_state, in_time, live_rate};
+use crate::closed_loop::{
+    GaitMemo, GroundSchedule, LoopState, check_state, fitted_steps, in_time, live_rate,
+};
 use crate::control::Controller;
 use crate::control::path::wrap_angle;
 use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
@@ -627,8 +629,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                 self.plant = grounds.plant_at(&self.scenario, t);
             }
             let next = grounds.next_after(t).map_or(end, |at| at.min(end));
-            let substeps = libm::round((next - t) / self.step).max(1.0) as u64;
-            let h = (next - t) / substeps as f64;
+            let (substeps, h) = fitted_steps(t, next, self.step);
             for i in 0..substeps {
                 if let Err(error) =
                     self.substep(t + i as f64 * h, h, start, &hold, &gait, &mut terms)
