@@ -22,6 +22,10 @@ if cargo tree -p snake-core -F serde -e features,normal | grep 'feature "std"'; 
   exit 1
 fi
 
+step "API docs build without broken links"
+RUSTDOCFLAGS="-D warnings" cargo doc --quiet --no-deps -p snake-core --all-features
+RUSTDOCFLAGS="-D warnings" cargo doc --quiet --no-deps -p snakepf
+
 step "Rust tests (unit, integration, doc)"
 cargo test --workspace
 

@@ -76,7 +76,7 @@ impl<const J: usize, const D: usize, F: FnMut(&Sample<J, D>)> Observer<J, D> for
 
 /// Runs `scenario` and hands every output sample to `observer`, in time order.
 ///
-/// On divergence (a non-finite state, a bound of [`Limits`] crossed, a singular compensator,
+/// On divergence (a non-finite state, a bound of [`Limits`](crate::scenario::Limits) crossed, a singular compensator,
 /// an adaptive step-size collapse or the step budget exhausted) the run stops with the error,
 /// which carries the time and the quantity; the samples delivered before it stand. To report
 /// progress or stop a run early, use [`simulate_observed`].

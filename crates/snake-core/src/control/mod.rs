@@ -2,6 +2,7 @@
 //! sliding-mode head-angle compensator and line-of-sight guidance on a path, composed in
 //! [`Controller`].
 
+mod config;
 pub mod controller;
 pub mod gait;
 pub mod guidance;

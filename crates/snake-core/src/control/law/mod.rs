@@ -2,7 +2,7 @@
 //! sliding-mode controller, or one of two baselines that isolate what it adds (docs/model.md §8).
 //!
 //! Each law's terms are in its file (`sliding_mode`, `linear`, `pd`); this module holds the
-//! document ([`ControlLaw`]) and how the controller composes a law ([`Composition`]): a
+//! document ([`ControlLaw`]) and how the controller composes a law (`Composition`): a
 //! model-based law (the partial feedback linearisation of a commanded joint acceleration and
 //! the head-angle compensator, with the law's joint and head feedback terms) or a model-free
 //! one. Every `match` on a law is exhaustive: a new law is a compile error at each place that

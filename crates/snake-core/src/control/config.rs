@@ -1,0 +1,188 @@
+//! The controller's configuration document (`controller` in a scenario): the law, the gait,
+//! the joint-tracking and head-control gains, the switching function, the guidance and the
+//! nominal friction the model-based laws cancel; validated here once.
+
+use super::gait::Gait;
+use super::guidance::Guidance;
+use super::law::ControlLaw;
+use super::switching::Switching;
+use crate::error::SnakeError;
+use crate::ground::Friction;
+use crate::validate::{check_each, check_non_negative, check_positive};
+use nalgebra::SVector;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// Gains of the joint-tracking law `ϑ = q̈_ref + K Φ̇ + γ σ(s)`, `s = Φ̇ + K Φ` (eq. (40)–(46)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(default = "JointControl::<J>::default", deny_unknown_fields)
+)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
+pub struct JointControl<const J: usize> {
+    /// `K = diag(k_i)`, 1/s, `N − 1` values each `> 0`: the slope of the sliding surface; on it
+    /// the joint errors decay like `e^{−k_i t}`. Default 2 for every joint.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::joint_values")
+    )]
+    #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
+    pub k: SVector<f64, J>,
+    /// `γ = diag(γ_i)`, rad/s², `N − 1` values each `>= 0`: the robust gain, which must exceed
+    /// the bound on the model error `‖G_i‖` (eq. (48)). Default 15 for every joint.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::joint_values")
+    )]
+    #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
+    pub gamma: SVector<f64, J>,
+    /// Optional symmetric actuator limit: every torque is clamped to `±torque_limit`, N m,
+    /// `> 0`. With a limit the linearisation is no longer exact while it is active; runs count
+    /// the clipped evaluations. Default: none.
+    pub torque_limit: Option<f64>,
+}
+
+impl<const J: usize> Default for JointControl<J> {
+    /// The paper's gains: `K = 2I`, `γ = 15I`, no torque limit.
+    fn default() -> Self {
+        Self {
+            k: SVector::repeat(2.0),
+            gamma: SVector::repeat(15.0),
+            torque_limit: None,
+        }
+    }
+}
+
+/// Gains of the head-angle law `s_θ = θ̃̇ + Λθ̃` (eq. (52)) and its compensator (eq. (57)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
+pub struct HeadControl {
+    /// `Λ`, 1/s, `> 0`: on `s_θ = 0` the head error decays like `e^{−Λt}`. Default 4.
+    pub lambda: f64,
+    /// `γ_θ`, rad/s², `>= 0`: the robust gain of the head-angle law. Default 10.
+    pub gamma_theta: f64,
+    /// The compensator divides by `Σβ_i`; below this magnitude (`> 0`) the step fails with
+    /// [`SnakeError::SingularCompensator`] rather than produce a huge or infinite `φ̈_o`.
+    /// Default 1e-6.
+    pub min_beta_sum: f64,
+}
+
+impl Default for HeadControl {
+    /// The paper's gains: `Λ = 4`, `γ_θ = 10`; `|Σβ| >= 1e-6`.
+    fn default() -> Self {
+        Self {
+            lambda: 4.0,
+            gamma_theta: 10.0,
+            min_beta_sum: 1e-6,
+        }
+    }
+}
+
+/// Everything the controller needs besides the robot's geometry and inertia.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(Serialize, Deserialize),
+    serde(default = "ControllerConfig::<J>::default", deny_unknown_fields)
+)]
+#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
+pub struct ControllerConfig<const J: usize> {
+    /// The control law: `sliding_mode` (the paper's, the default), or the baselines `linear`
+    /// (the same structure with linear feedback) and `pd` (model-free PD joint control with a
+    /// proportional heading offset).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::bare_or_tagged")
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(schema_with = "crate::schema::bare_or_tagged::<ControlLaw>")
+    )]
+    pub law: ControlLaw,
+    /// The friction the controller believes in (the identified `ĉ_t, ĉ_n`). Default: the
+    /// paper's `ĉ_t = 1`, `ĉ_n = 10` (half the true friction of its scenario).
+    pub nominal_friction: Friction,
+    /// The gait the joints track. Default: the paper's.
+    pub gait: Gait,
+    /// Joint-tracking gains. Default: the paper's.
+    pub joint_control: JointControl<J>,
+    /// Head-angle gains. Default: the paper's.
+    pub head_control: HeadControl,
+    /// The switching function `σ` of both sliding-mode laws: `sign` (default), `saturation`
+    /// or `tanh`.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::spelling::bare_or_tagged")
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(schema_with = "crate::schema::bare_or_tagged::<Switching>")
+    )]
+    pub switching: Switching,
+    /// Line-of-sight guidance and the path. Default: `Δ = 3 m` along the x-axis.
+    pub guidance: Guidance,
+}
+
+impl<const J: usize> Default for ControllerConfig<J> {
+    /// The paper's controller, [`ControllerConfig::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl<const J: usize> ControllerConfig<J> {
+    /// The paper's controller (§VI): nominal `c_t = 1`, `c_n = 10`; `K = 2I`, `γ = 15I`,
+    /// `Λ = 4`, `γ_θ = 10`, `Δ = 3 m`, `sgn`, no torque limit, `|Σβ| >= 1e-6`.
+    pub fn paper() -> Self {
+        Self {
+            law: ControlLaw::SlidingMode,
+            nominal_friction: Friction::paper_nominal(),
+            gait: Gait::paper(),
+            joint_control: JointControl::default(),
+            head_control: HeadControl::default(),
+            switching: Switching::Sign,
+            guidance: Guidance::paper(),
+        }
+    }
+
+    /// Checks every field; the error names the first invalid one.
+    pub fn validate(&self) -> Result<(), SnakeError> {
+        self.law.validate()?;
+        self.nominal_friction.validate(
+            "controller.nominal_friction.ct",
+            "controller.nominal_friction.cn",
+        )?;
+        self.gait.validate()?;
+        check_each(
+            "controller.joint_control.k",
+            self.joint_control.k.as_slice(),
+            check_positive,
+        )?;
+        check_each(
+            "controller.joint_control.gamma",
+            self.joint_control.gamma.as_slice(),
+            check_non_negative,
+        )?;
+        if let Some(limit) = self.joint_control.torque_limit {
+            check_positive("controller.joint_control.torque_limit", limit)?;
+        }
+        check_positive("controller.head_control.lambda", self.head_control.lambda)?;
+        check_non_negative(
+            "controller.head_control.gamma_theta",
+            self.head_control.gamma_theta,
+        )?;
+        check_positive(
+            "controller.head_control.min_beta_sum",
+            self.head_control.min_beta_sum,
+        )?;
+        self.switching.validate()?;
+        self.guidance.validate()
+    }
+}
