@@ -1,12 +1,14 @@
 //! The learning environment (`snake_core::environment`): the `none` mode is `simulate` bit for
 //! bit (ground changes included), the `torque` mode is the open-loop rollout bit for bit, the
 //! `offset` and `gait` actions do what they say, the reward's terms are the quantities they
-//! name, and episodes end as documented.
+//! name, and episodes end as documented; in a world (`Environment::new_in`) the same holds
+//! against `simulate_in` and `rollout_in`; autoreset in both of Gymnasium's modes.
 
-use nalgebra::SVector;
+use nalgebra::{Matrix2, SVector, Vector2};
 use snakepf::{
-    ActionMode, AutoReset, AutoResetting, Environment, EnvironmentConfig, Friction, Ground,
-    GroundChange, GroundChanges, PlantState, Scenario, SnakeError, Termination, rollout, simulate,
+    ActionMode, AddedInertia, AutoReset, AutoResetting, Environment, EnvironmentConfig, Friction,
+    GivenLoads, Ground, GroundChange, GroundChanges, LinkWrenches, PlantState, Scenario,
+    SnakeError, Termination, rollout, rollout_in, simulate, simulate_in,
 };
 use std::ops::ControlFlow;
 
@@ -428,4 +430,62 @@ fn same_step_autoreset_resets_in_the_ending_step_and_keeps_its_last_observation(
         by_hand.reset(0.0, 0.0).unwrap()
     );
     assert!(!auto.step(&[0.1]).unwrap().reset);
+}
+
+/// A world for the environment tests: a steady push on every link and added mass normal to
+/// the links (a crude fluid), constant so that runs can be compared step by step.
+fn pushing_world() -> GivenLoads<4> {
+    let mut wrenches = LinkWrenches::<4>::zeros();
+    for i in 0..4 {
+        wrenches.add_at_centre(i, Vector2::new(0.05, -0.02 * i as f64));
+    }
+    let inertia = AddedInertia {
+        translational: Matrix2::new(0.0, 0.0, 0.0, 0.3),
+        rotational: 1e-4,
+    };
+    GivenLoads {
+        wrenches,
+        added_inertia: Some([inertia; 4]),
+    }
+}
+
+#[test]
+fn in_a_world_the_torque_mode_is_the_rollout_in_that_world_bit_for_bit() {
+    let scenario = Scenario::<4, 3, 6>::paper();
+    let world = pushing_world();
+    let mut env = Environment::new_in(scenario, config(ActionMode::Torque), world).unwrap();
+    let plant = snakepf::Snake::<4, 3, 6>::new(scenario.robot).unwrap();
+    let tau = SVector::from([0.1, -0.2, 0.05]);
+    let initial = env.state().state.plant;
+    let mut last = initial;
+    rollout_in(&plant, &world, &initial, &[tau; 100], 1e-3, |_, x| {
+        last = *x;
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    env.step(tau.as_slice()).unwrap();
+    env.step(tau.as_slice()).unwrap();
+    assert_eq!(env.state().state.plant, last);
+    // The world acts: without it the robot is elsewhere.
+    let mut bare = Env4::new(scenario, config(ActionMode::Torque)).unwrap();
+    bare.step(tau.as_slice()).unwrap();
+    bare.step(tau.as_slice()).unwrap();
+    assert!((bare.state().state.plant.q - last.q).norm() > 1e-4);
+}
+
+#[test]
+fn in_a_world_the_none_mode_is_simulate_in_that_world_bit_for_bit() {
+    let scenario = Scenario::<4, 3, 6>::paper();
+    let world = pushing_world();
+    let mut env = Environment::new_in(scenario, config(ActionMode::None), world).unwrap();
+    let mut sampled = scenario;
+    sampled.simulation.output_interval = 0.05;
+    sampled.simulation.duration = 0.5;
+    let mut expected = Vec::new();
+    let mut observer = |s: &snakepf::Sample<3, 6>| expected.push(s.state.plant);
+    simulate_in(&sampled.validated().unwrap(), &world, &mut observer).unwrap();
+    for want in &expected[1..] {
+        env.step(&[]).unwrap();
+        assert_eq!(env.state().state.plant, *want);
+    }
 }

@@ -6,6 +6,7 @@
 
 use super::{Environment, Observation, Termination};
 use crate::error::SnakeError;
+use crate::loads::{LinkForceModel, NoLoads};
 
 /// When an ended episode starts again.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -37,8 +38,8 @@ pub struct AutoStep<const J: usize> {
 
 /// An [`Environment`] that starts a new episode when one ends (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AutoResetting<const N: usize, const J: usize, const D: usize> {
-    environment: Environment<N, J, D>,
+pub struct AutoResetting<const N: usize, const J: usize, const D: usize, W = NoLoads> {
+    environment: Environment<N, J, D, W>,
     mode: AutoReset,
     /// `true` when the episode ended in the last step and has not started again.
     ended: bool,
@@ -46,10 +47,12 @@ pub struct AutoResetting<const N: usize, const J: usize, const D: usize> {
     next_start: (f64, f64),
 }
 
-impl<const N: usize, const J: usize, const D: usize> AutoResetting<N, J, D> {
+impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>>
+    AutoResetting<N, J, D, W>
+{
     /// `environment`, resetting as `mode` says; the first automatic reset starts on the path's
     /// start, on its course, unless [`Self::set_next_start`] says otherwise.
-    pub const fn new(environment: Environment<N, J, D>, mode: AutoReset) -> Self {
+    pub const fn new(environment: Environment<N, J, D, W>, mode: AutoReset) -> Self {
         Self {
             environment,
             mode,
@@ -59,7 +62,7 @@ impl<const N: usize, const J: usize, const D: usize> AutoResetting<N, J, D> {
     }
 
     /// The environment.
-    pub const fn environment(&self) -> &Environment<N, J, D> {
+    pub const fn environment(&self) -> &Environment<N, J, D, W> {
         &self.environment
     }
 

@@ -23,7 +23,7 @@ use crate::control::path::wrap_angle;
 use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
 use crate::error::SnakeError;
 use crate::integrate::{PlantState, rk4_step};
-use crate::loads::NoLoads;
+use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use crate::validate::ensure_finite;
@@ -167,10 +167,12 @@ pub struct EnvironmentState<const D: usize> {
 }
 
 /// A scenario's robot on its ground, following its path, one control period per
-/// [`Environment::step`] (see the module documentation).
+/// [`Environment::step`] (see the module documentation); `W` is the world's loads on the links
+/// beyond the ground ([`LinkForceModel`]: a fluid, contacts), none by default.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Environment<const N: usize, const J: usize, const D: usize> {
+pub struct Environment<const N: usize, const J: usize, const D: usize, W = NoLoads> {
     scenario: ValidScenario<N, J, D>,
+    world: W,
     config: EnvironmentConfig,
     controller: Controller<N, J, D>,
     /// The plant on the ground in force at the current time.
@@ -203,6 +205,18 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     /// limits and RK4 step; its `simulation.duration` and `output_interval` are unused), at the
     /// scenario's initial state. The scenario must use continuous control and RK4.
     pub fn new(scenario: Scenario<N, J, D>, config: EnvironmentConfig) -> Result<Self, SnakeError> {
+        Self::new_in(scenario, config, NoLoads)
+    }
+}
+
+impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Environment<N, J, D, W> {
+    /// [`Environment::new`] in a world: `world`'s wrenches and added inertia act on the links
+    /// besides the ground, in every mode (as in [`simulate_in`](crate::simulate_in)).
+    pub fn new_in(
+        scenario: Scenario<N, J, D>,
+        config: EnvironmentConfig,
+        world: W,
+    ) -> Result<Self, SnakeError> {
         let valid = scenario.validated()?;
         config.validate()?;
         let step = match scenario.simulation.integrator {
@@ -231,6 +245,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
         };
         let mut environment = Self {
             scenario: valid,
+            world,
             config,
             controller,
             plant,
@@ -566,7 +581,7 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
             Hold::Controller => {
                 let (rate, action) = live_rate(
                     &self.plant,
-                    &NoLoads,
+                    &self.world,
                     &self.controller,
                     t,
                     s,
@@ -575,7 +590,11 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                 )?;
                 return Ok((rate, action.torques));
             }
-            Hold::Torques(torques) => (torques, self.plant.forward_dynamics(q, qd, &torques)?),
+            Hold::Torques(torques) => (
+                torques,
+                self.plant
+                    .forward_dynamics_in(&self.world, q, qd, &torques)?,
+            ),
             Hold::Joints {
                 from,
                 to,
@@ -598,9 +617,14 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
                 let torques = self
                     .controller
                     .track_joints_with(&reference, &offset, 0.0, q, qd, &motion)?;
-                let qdd = self
-                    .plant
-                    .forward_dynamics_given(&NoLoads, model, &motion, q, qd, &torques)?;
+                let qdd = self.plant.forward_dynamics_given(
+                    &self.world,
+                    model,
+                    &motion,
+                    q,
+                    qd,
+                    &torques,
+                )?;
                 (torques, qdd)
             }
         };
