@@ -7,9 +7,10 @@
 #![allow(dead_code)]
 
 use nalgebra::SVector;
+use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
-    AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, GivenLoads,
-    LinkWrenches, LoopState, Path, PlantState, Real, RobotParams, Scenario, Snake,
+    AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, Friction, GivenLoads,
+    Ground, LinkWrenches, LoopState, Path, PlantState, Real, RobotParams, Scenario, Snake,
 };
 use std::hint::black_box;
 
@@ -89,6 +90,24 @@ pub(crate) fn forward_dynamics_wrenches<const N: usize, const J: usize, const D:
 
 pub(crate) fn forward_dynamics_added_inertia<const N: usize, const J: usize, const D: usize>() {
     forward_dynamics_loaded::<N, J, D>(Some(AddedInertia::normal(0.3958, 2.2988e-7)));
+}
+
+/// Forward dynamics of the robot swimming (no ground friction) in Kelasidi's water with a cross
+/// current: linear and quadratic drag, added mass and the fluid torque.
+pub(crate) fn forward_dynamics_water<const N: usize, const J: usize, const D: usize>() {
+    let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    let floating = Ground::viscous(Friction { ct: 0.0, cn: 0.0 });
+    let plant = plant.with_ground(floating).unwrap();
+    let mut water = Fluid::of_elliptic_links(&EllipticLinks::in_water(0.07, (0.03, 0.05))).unwrap();
+    water.current = [0.0, 0.05];
+    let torques = SVector::<f64, J>::repeat(0.1);
+    for _ in 0..REPEATS {
+        black_box(
+            plant
+                .forward_dynamics_in(black_box(&water), black_box(&q), black_box(&qd), &torques)
+                .unwrap(),
+        );
+    }
 }
 
 fn forward_dynamics_loaded<const N: usize, const J: usize, const D: usize>(

@@ -56,6 +56,7 @@ pub mod control;
 pub mod derivatives;
 pub mod environment;
 pub mod error;
+pub mod fluid;
 pub mod ground;
 pub mod integrate;
 pub mod loads;
@@ -85,6 +86,7 @@ pub use environment::{
     EnvironmentState, Observation, RewardTerms, RewardWeights, Termination, Transition,
 };
 pub use error::{FieldPath, SnakeError};
+pub use fluid::{Drag, DragCoefficients, EllipticLinks, Fluid, FluidTorque};
 pub use ground::{Coulomb, Directional, Friction, Ground, GroundChange, GroundChanges, GroundLaw};
 pub use integrate::{
     AdaptiveStepper, OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step,
