@@ -7,7 +7,7 @@
 >>> result = sp.simulate(sp.paper_scenario())     # doctest: +SKIP
 """
 
-from snakepf_rs._errors import ConfigError, NumericalError, SimulationError, SnakeError
+from snakepf_rs._errors import ConfigError, NumericalError, SimulationError, SimulationInterrupted, SnakeError
 from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, rollout, step
 from snakepf_rs._api import (
     PRESETS,
@@ -36,6 +36,7 @@ __all__ = [
     "Robot",
     "Scenario",
     "SimulationError",
+    "SimulationInterrupted",
     "SimulationResult",
     "SnakeError",
     "__version__",

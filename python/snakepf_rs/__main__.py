@@ -19,6 +19,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from snakepf_rs import (
     SimulationError,
+    SimulationInterrupted,
     SnakeError,
     PRESETS,
     load_scenario,
@@ -65,6 +66,9 @@ def _run(args: argparse.Namespace) -> int:
     except SimulationError as error:
         print(f"error: {error}", file=sys.stderr)
         result, status = error.result, 1
+    except SimulationInterrupted as error:
+        print(f"interrupted at t = {error.time:g} s: writing the samples recorded until then", file=sys.stderr)
+        result, status = error.result, 130
     finally:
         if bar is not None:
             bar.close()

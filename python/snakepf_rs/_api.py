@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from snakepf_rs import _snakepf_rs as _rs
-from snakepf_rs._errors import ConfigError, SimulationError
+from snakepf_rs._errors import ConfigError, SimulationError, SimulationInterrupted
 
 Scenario = Dict[str, Any]
 """A scenario: a plain, JSON/TOML-compatible dict (``robot``, ``controller``, ``initial``,
@@ -286,8 +286,10 @@ class ProgressBar:
 
 
 def simulate(scenario: Union[Scenario, str], progress: Progress = None) -> SimulationResult:
-    """Runs a scenario to its end in Rust (the GIL is released meanwhile; Ctrl-C stops the run
-    within a fraction of a second and raises ``KeyboardInterrupt``).
+    """Runs a scenario to its end in Rust (the GIL is released meanwhile). Ctrl-C stops the run
+    within a fraction of a second and raises :class:`SimulationInterrupted` (a
+    ``KeyboardInterrupt``) whose ``result`` holds the samples recorded until then and ``time``
+    how far the run got.
 
     ``progress``: ``True`` shows a progress bar, a callable is called as
     ``progress(t, duration)`` about every 100 ms of wall time.
@@ -316,8 +318,10 @@ def simulate_batch(
     chunk_size: Optional[int] = None,
 ) -> List[Union[SimulationResult, SimulationError]]:
     """Runs many scenarios in parallel in Rust (rayon, ``threads`` threads, default one per
-    core; the GIL is released; Ctrl-C stops every run and raises ``KeyboardInterrupt``) and
-    returns their results in order. Robot sizes may differ.
+    core; the GIL is released) and returns their results in order. Robot sizes may differ.
+    Ctrl-C stops every run and raises :class:`SimulationInterrupted`, whose ``result`` is the
+    list of every run's result in order: the finished ones, and the partial samples of the
+    interrupted ones (a run that had not started has its initial sample).
 
     Every scenario is validated before any runs (a bad one raises :class:`ConfigError` naming
     its index). ``errors="raise"`` raises the first :class:`SimulationError` once all have run;
@@ -330,11 +334,21 @@ def simulate_batch(
         raise ConfigError(f"errors must be 'raise' or 'return', got {errors!r}", "errors")
     scenarios = list(scenarios)
     results: List[Union[SimulationResult, SimulationError]] = []
-    for output in _rs.simulate_batch_raw(scenarios, threads, progress):
+    outputs, interrupt = _rs.simulate_batch_raw(scenarios, threads, progress)
+    stopped = 0
+    for output in outputs:
         try:
             results.append(_result(output))
         except SimulationError as error:
             results.append(error)
+        except SimulationInterrupted as error:
+            results.append(error.result)
+            stopped += 1
+    if interrupt is not None:
+        finished = len(results) - stopped
+        error = SimulationInterrupted(f"interrupted: {finished} of {len(results)} runs had finished; the others kept their samples so far")
+        error.result = results
+        raise error from interrupt
     if errors == "raise":
         for item in results:
             if isinstance(item, SimulationError):

@@ -57,3 +57,27 @@ def _rebuild_simulation_error(message: str, time: Optional[float], quantity: Opt
     error = SimulationError(message, time, quantity)
     error.result = result
     return error
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C (or by a ``KeyboardInterrupt`` its progress callback raised):
+    what was computed is kept. ``time`` (s) is how far the run got; ``result`` holds the
+    samples recorded until then: for :func:`snakepf_rs.simulate` the partial
+    :class:`SimulationResult`, for :func:`snakepf_rs.simulate_batch` the list of every run's
+    result in order (finished runs complete, interrupted ones partial), for
+    :func:`snakepf_rs.rollout` the ``(q, qd)`` arrays so far. A ``KeyboardInterrupt``, so that
+    ``except KeyboardInterrupt`` catches it as before."""
+
+    def __init__(self, message: str, time: Optional[float] = None) -> None:
+        super().__init__(message)
+        self.time = time
+        self.result: Any = None
+
+    def __reduce__(self) -> Any:
+        return (_rebuild_interrupted, (str(self), self.time, self.result))
+
+
+def _rebuild_interrupted(message: str, time: Optional[float], result: Any) -> SimulationInterrupted:
+    error = SimulationInterrupted(message, time)
+    error.result = result
+    return error

@@ -244,7 +244,7 @@ def simulate_batch_raw(
     scenarios: Sequence[_ScenarioLike],
     threads: Optional[int] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
-) -> List[_RunOutput]: ...
+) -> Tuple[List[_RunOutput], Optional[BaseException]]: ...
 def simulate_raw(
     scenario: _ScenarioLike,
     progress: Optional[Callable[[float, float], Any]] = None,

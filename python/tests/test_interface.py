@@ -266,8 +266,16 @@ LONG_RUN = textwrap.dedent(
             sp.simulate_batch([scenario, scenario], threads=2)
         else:
             sp.rollout(sp.Robot(), np.zeros(6), np.zeros(6), np.zeros((3_000_000, 3)), 1e-3)
-    except KeyboardInterrupt:
-        print("interrupted", time.perf_counter(), flush=True)
+    except KeyboardInterrupt as error:
+        stamp = time.perf_counter()
+        # What was computed is kept: the samples (per run for a batch) and how far it got.
+        if what == "simulate":
+            kept = len(error.result.t) > 1 and error.result.t[-1] <= error.time
+        elif what == "batch":
+            kept = len(error.result) == 2 and all(len(r.t) > 1 for r in error.result)
+        else:
+            kept = error.result[0].shape[0] > 1 and error.time > 0
+        print("interrupted", stamp, type(error).__name__, kept, flush=True)
         sys.exit(0)
     print("finished", flush=True)
     sys.exit(1)
@@ -289,10 +297,35 @@ def test_ctrl_c_stops_a_long_run_within_half_a_second(what: str) -> None:
         process.kill()
         raise
     assert process.returncode == 0, out
-    word, stamp = out.split()
+    word, stamp, kind, kept = out.split()
     assert word == "interrupted"
+    assert (kind, kept) == ("SimulationInterrupted", "True")
     # perf_counter is system-wide on Linux (CLOCK_MONOTONIC), so the two processes agree.
     assert float(stamp) - sent < 0.5
+
+
+def test_the_cli_writes_what_an_interrupted_run_computed(tmp_path) -> None:
+    scenario = sp.paper_scenario()
+    scenario["simulation"]["duration"] = 1e6
+    scenario["simulation"]["limits"]["max_steps"] = 10**12
+    path = tmp_path / "long.json"
+    sp.save_scenario(scenario, path)
+    script = (
+        "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "from snakepf_rs.__main__ import main; print('ready', flush=True); "
+        f"sys.exit(main(['run', {str(path)!r}, '--out', {str(tmp_path / 'out')!r}, '--no-figures', '--no-progress']))"
+    )
+    process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert process.stdout is not None
+    assert process.stdout.readline().strip() == "ready"
+    time.sleep(1.5)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "interrupted at t = " in err and "writing the samples" in err
+    result = sp.SimulationResult.load(tmp_path / "out" / "timeseries.npz")
+    assert len(result.t) > 10 and result.t[-1] < 1e6
+    assert (tmp_path / "out" / "summary.json").exists()
 
 
 def test_simulate_reports_progress() -> None:
@@ -311,6 +344,36 @@ def test_an_exception_in_the_progress_callback_stops_the_run() -> None:
 
     with pytest.raises(RuntimeError, match="stop at"):
         sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 1000.0}}, progress=stop)
+
+
+def test_an_interrupted_run_keeps_its_samples() -> None:
+    def interrupt(t: float, total: float) -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(sp.SimulationInterrupted) as caught:
+        sp.simulate({"robot": dict(ROBOT), "simulation": {"duration": 1000.0}}, progress=interrupt)
+    error = caught.value
+    assert isinstance(error, KeyboardInterrupt)
+    result = error.result
+    assert 0.0 < error.time < 1000.0 and 1 < len(result.t) and result.t[-1] <= error.time
+    assert result.summary()["final_time"] == result.t[-1]
+    restored = pickle.loads(pickle.dumps(error))
+    assert restored.time == error.time and np.array_equal(restored.result.q, result.q)
+
+
+def test_an_interrupted_batch_keeps_the_finished_runs_and_the_partial_ones() -> None:
+    def short(duration: float) -> dict:
+        return {"robot": dict(ROBOT), "simulation": {"duration": duration, "limits": {"max_steps": 10**12}}}
+
+    def interrupt(done: int, total: int) -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(sp.SimulationInterrupted, match="1 of 3 runs had finished") as caught:
+        sp.simulate_batch([short(1.0), short(1e6), short(1e6)], threads=2, progress=interrupt)
+    first, *others = caught.value.result
+    assert first.t[-1] == 1.0
+    for partial in others:
+        assert isinstance(partial, sp.SimulationResult) and partial.t[-1] < 1e6
 
 
 def test_simulate_progress_bar(capsys) -> None:

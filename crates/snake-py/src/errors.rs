@@ -13,10 +13,12 @@ use snakepf::io::ScenarioError;
 pyo3::import_exception!(snakepf_rs._errors, ConfigError);
 pyo3::import_exception!(snakepf_rs._errors, SimulationError);
 pyo3::import_exception!(snakepf_rs._errors, NumericalError);
+pyo3::import_exception!(snakepf_rs._errors, SimulationInterrupted);
 
 /// `ConfigError(message, field)` for bad input, `SimulationError(message, time, quantity)` for
 /// a run or control step that failed numerically, `NumericalError(message, quantity)` for a
-/// computation whose finite input overflowed, `KeyboardInterrupt` for a stopped run.
+/// computation whose finite input overflowed, `SimulationInterrupted(message, time)` (a
+/// `KeyboardInterrupt`) for a run stopped by Ctrl-C.
 pub(crate) fn to_py_err(error: SnakeError) -> PyErr {
     let message = error.to_string();
     if let Some(field) = error.field_path() {
@@ -34,7 +36,7 @@ pub(crate) fn to_py_err(error: SnakeError) -> PyErr {
         SnakeError::NotPositiveDefinite => {
             NumericalError::new_err((message, "inertia matrix (not positive definite)"))
         }
-        SnakeError::Interrupted { .. } => PyKeyboardInterrupt::new_err(message),
+        SnakeError::Interrupted { time } => SimulationInterrupted::new_err((message, time)),
         _ => NumericalError::new_err((message, None::<String>)),
     }
 }
@@ -70,4 +72,11 @@ pub(crate) fn type_err(argument: &str, expected: &str, found: &Bound<'_, PyAny>)
         .name()
         .map_or_else(|_| "?".to_owned(), |n| n.to_string());
     PyTypeError::new_err(format!("`{argument}` must be {expected}, got {found}"))
+}
+
+/// Whether `error` (what stopped a computation: Ctrl-C, or an exception of a progress
+/// callback) is a `KeyboardInterrupt`: the computation's partial result is then kept and handed
+/// over with a `SimulationInterrupted`, any other exception propagates as it is.
+pub(crate) fn is_interrupt(py: Python<'_>, error: &PyErr) -> bool {
+    error.is_instance_of::<PyKeyboardInterrupt>(py)
 }

@@ -1,7 +1,7 @@
 //! Whole closed-loop runs: the GIL is released while Rust integrates; the samples come back as
 //! NumPy arrays with time along axis 0.
 
-use crate::errors::{ConfigError, config_err, to_py_err};
+use crate::errors::{ConfigError, config_err, is_interrupt, to_py_err};
 use crate::interrupt::{POLL_INTERVAL, Watch};
 use crate::scenario::{parse, with_scenario};
 use numpy::IntoPyArray;
@@ -134,9 +134,10 @@ fn make_job(scenario: &Bound<'_, PyAny>) -> PyResult<Box<dyn Job>> {
 }
 
 /// Runs a scenario (dict or JSON text) to its end or to its failure, with the GIL released;
-/// `progress(t, duration)` is called about every 100 ms of wall time, and Ctrl-C stops the run
-/// (`KeyboardInterrupt`). Returns `(arrays, summary_json, summary_text, scenario_json, error)`;
-/// `snakepf_rs.simulate` wraps it.
+/// `progress(t, duration)` is called about every 100 ms of wall time, and Ctrl-C stops the run:
+/// its samples until then come back with a `SimulationInterrupted` as the error. Returns
+/// `(arrays, summary_json, summary_text, scenario_json, error)`; `snakepf_rs.simulate` wraps it.
+/// An exception the progress callback raises (other than `KeyboardInterrupt`) propagates.
 #[pyfunction]
 #[pyo3(signature = (scenario, progress = None))]
 pub(crate) fn simulate_raw<'py>(
@@ -147,16 +148,20 @@ pub(crate) fn simulate_raw<'py>(
     let job = make_job(scenario)?;
     let (series, interrupt) =
         py.detach(|| job.run(Watch::with_progress(progress.as_ref(), job.duration())));
-    if let Some(error) = interrupt {
-        return Err(error);
+    match interrupt {
+        // The run's outcome is `Interrupted { time }`: the partial result goes to Python.
+        Some(error) if !is_interrupt(py, &error) => Err(error),
+        _ => output(py, series),
     }
-    output(py, series)
 }
 
 /// Runs many scenarios in parallel on `threads` rayon threads (default: one per core), with
-/// the GIL released; returns their outputs in order. Every scenario is validated before any
-/// runs: a bad one raises `ConfigError` naming its index. `progress(done, total)` is called as
-/// each scenario finishes; Ctrl-C stops every run (`KeyboardInterrupt`).
+/// the GIL released; returns their outputs in order, and the `KeyboardInterrupt` that stopped
+/// them (Ctrl-C, or raised by `progress`), if one did: every run then stops where it is, and the
+/// outputs hold the finished runs and the partial ones (`SimulationInterrupted` as their error).
+/// Every scenario is validated before any runs: a bad one raises `ConfigError` naming its index.
+/// `progress(done, total)` is called as each scenario finishes; another exception it raises
+/// propagates.
 #[pyfunction]
 #[pyo3(signature = (scenarios, threads = None, progress = None))]
 pub(crate) fn simulate_batch_raw<'py>(
@@ -164,7 +169,7 @@ pub(crate) fn simulate_batch_raw<'py>(
     scenarios: Vec<Bound<'py, PyAny>>,
     threads: Option<&Bound<'py, PyAny>>,
     progress: Option<Py<PyAny>>,
-) -> PyResult<Vec<RunOutput<'py>>> {
+) -> PyResult<(Vec<RunOutput<'py>>, Option<PyErr>)> {
     let threads = match threads {
         Some(t) if !t.is_none() => match crate::convert::count("threads", t)? {
             0 => return Err(config_err("threads", "`threads` must be >= 1".to_owned())),
@@ -202,11 +207,16 @@ pub(crate) fn simulate_batch_raw<'py>(
             (workers.join(), stopped_by)
         })
     });
-    if let Some(error) = stopped_by {
-        return Err(error);
-    }
+    let interrupt = match stopped_by {
+        Some(error) if !is_interrupt(py, &error) => return Err(error),
+        other => other,
+    };
     let all = all.map_err(|_| PyRuntimeError::new_err("a simulation thread panicked"))?;
-    all.into_iter().map(|series| output(py, series)).collect()
+    let outputs = all
+        .into_iter()
+        .map(|series| output(py, series))
+        .collect::<PyResult<_>>()?;
+    Ok((outputs, interrupt))
 }
 
 /// On the calling (main) thread while the workers run: reports each finished scenario and

@@ -3,7 +3,7 @@
 //! its methods is one call through it.
 
 use crate::convert::{finite, finite_result, rows, to_array1, to_array2, vector};
-use crate::errors::{config_err, to_py_err, type_err};
+use crate::errors::{config_err, is_interrupt, to_py_err, type_err};
 use crate::interrupt::Watch;
 use core::ops::ControlFlow;
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
@@ -490,7 +490,12 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         match outcome {
             Ok(()) => Ok((qs.into_pyarray(py), qds.into_pyarray(py))),
             Err(error) => {
-                let error = watch.take_interrupt().unwrap_or_else(|| to_py_err(error));
+                // Ctrl-C: the core stopped with `Interrupted { time }`, a `SimulationInterrupted`
+                // with the states so far; another exception of the watch propagates as it is.
+                let error = match watch.take_interrupt() {
+                    Some(raised) if !is_interrupt(py, &raised) => raised,
+                    _ => to_py_err(error),
+                };
                 let kept = |a: Array2<f64>| {
                     Array2::from_shape_fn((recorded, D), |(k, i)| a[(k, i)]).into_pyarray(py)
                 };
