@@ -273,3 +273,81 @@ fn bad_fluids_are_named() {
     assert_eq!(named(water([0.1, f64::INFINITY])), "robot.fluid.current[1]");
     assert!(water([0.1, -0.2]).validate().is_ok());
 }
+
+#[test]
+fn a_robot_in_its_fluid_is_the_floating_robot_in_that_world_bit_for_bit() {
+    let fluid = water([0.02, -0.05]);
+    let swimming = <snakepf::snake!(4)>::new(RobotParams::paper().in_fluid(fluid)).unwrap();
+    let floating = <snakepf::snake!(4)>::new(floating(RobotParams::paper())).unwrap();
+    let mut rng = Rng::new(3);
+    for _ in 0..5 {
+        let (q, qd) = random_state::<6>(&mut rng);
+        let tau = rng.vector::<3>(-1.0, 1.0);
+        assert_eq!(
+            swimming.forward_dynamics(&q, &qd, &tau).unwrap(),
+            floating.forward_dynamics_in(&fluid, &q, &qd, &tau).unwrap()
+        );
+        assert_eq!(
+            swimming.forward_dynamics_jacobians(&q, &qd, &tau).unwrap(),
+            floating
+                .forward_dynamics_jacobians_in(&fluid, &q, &qd, &tau)
+                .unwrap()
+        );
+    }
+}
+
+#[test]
+fn robot_fluid_in_a_document_with_its_defaults_and_named_errors() {
+    use snakepf::io::scenario_from_json;
+    let robot = r#""n_links": 4, "link_mass": 0.6597, "half_length": 0.07, "link_inertia": 0.0016"#;
+    let text = format!(
+        r#"{{"robot": {{{robot}, "fluid": {{"drag": {{"linear": {{"ct": 0.2639, "cn": 8.4}}}}}}}}}}"#
+    );
+    let scenario = scenario_from_json::<4, 3, 6>(&text).unwrap();
+    let fluid = scenario.robot.fluid.unwrap();
+    assert_eq!(fluid.drag.linear.cn, 8.4);
+    assert_eq!(fluid.drag.quadratic, DragCoefficients::default());
+    assert_eq!((fluid.added_mass, fluid.current), (0.0, [0.0, 0.0]));
+    assert_eq!(fluid.torque, FluidTorque::default());
+    // Written back, the document keeps the fluid and no ground.
+    let written = snakepf::io::scenario_to_json(&scenario).unwrap();
+    assert!(written.contains("\"fluid\"") && !written.contains("\"ct\": 2"));
+    assert_eq!(scenario_from_json::<4, 3, 6>(&written).unwrap(), scenario);
+    let field = |text: String| match scenario_from_json::<4, 3, 6>(&text) {
+        Err(snakepf::io::ScenarioError::Invalid(error)) => error.field_path().unwrap().to_string(),
+        Err(snakepf::io::ScenarioError::Parse { path, .. }) => path,
+        Err(other) => panic!("{other:?}"),
+        Ok(_) => panic!("accepted: {text}"),
+    };
+    let both = text.replace("\"fluid\"", "\"ct\": 2.0, \"cn\": 20.0, \"fluid\"");
+    assert_eq!(field(both), "robot.fluid");
+    let negative = text.replace("8.4", "-8.4");
+    assert_eq!(field(negative), "robot.fluid.drag.linear.cn");
+    let current = text.replace("}}}}", "}}, \"current\": [0.1]}}");
+    assert_eq!(field(current), "robot.fluid.current");
+}
+
+#[test]
+fn the_papers_controller_swims_a_robot_in_still_water() {
+    let mut scenario = snakepf::Scenario::<10, 9, 12>::paper();
+    let kelasidi = RobotParams {
+        n_links: 10,
+        link_mass: 0.6597,
+        half_length: 0.07,
+        ..RobotParams::paper()
+    };
+    let fluid = Fluid::of_elliptic_links(&EllipticLinks::in_water(0.07, (0.03, 0.05))).unwrap();
+    scenario.robot = kelasidi.in_fluid(fluid);
+    scenario.simulation.duration = 20.0;
+    let mut last = None;
+    snakepf::simulate(&scenario, |s| last = Some(*s)).unwrap();
+    let last = last.unwrap();
+    // Forward along the path, and towards it from 5 m to its right.
+    let start = scenario.initial.q;
+    assert!(
+        last.state.plant.q[10] - start[10] > 0.05,
+        "{}",
+        last.state.plant.q
+    );
+    assert!(last.state.plant.q.iter().all(|x| x.is_finite()));
+}

@@ -8,7 +8,7 @@
 """
 
 from snakepf_rs._errors import ConfigError, NumericalError, SimulationError, SimulationInterrupted, SnakeError
-from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, rollout, step
+from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, fluid_coefficients, rollout, step
 from snakepf_rs._api import (
     PRESETS,
     Scenario,
@@ -40,6 +40,7 @@ __all__ = [
     "SimulationResult",
     "SnakeError",
     "__version__",
+    "fluid_coefficients",
     "identify_ground",
     "load_scenario",
     "paper_scenario",

@@ -16,6 +16,7 @@ __all__ = [
     "Robot",
     "VectorEnvironment",
     "__version__",
+    "fluid_coefficients",
     "paper_scenario_json",
     "path_points",
     "preset_scenario_json",
@@ -55,6 +56,7 @@ class Robot:
         ct: Optional[float] = None,
         cn: Optional[float] = None,
         ground: Optional[Dict[str, Any]] = None,
+        fluid: Optional[Dict[str, Any]] = None,
     ) -> Robot: ...
     @property
     def n_links(self) -> int: ...
@@ -71,7 +73,9 @@ class Robot:
     @property
     def cn(self) -> Optional[float]: ...
     @property
-    def ground(self) -> Dict[str, Any]: ...
+    def ground(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def fluid(self) -> Optional[Dict[str, Any]]: ...
     def params(self) -> Dict[str, Any]: ...
     def mass_matrix(self, q: _ArrayLike) -> _FloatArray: ...
     def christoffel(self, q: _ArrayLike, kind: int = 1) -> _FloatArray: ...
@@ -240,6 +244,15 @@ def scenario_schema_json() -> str: ...
 
 _RunOutput = Tuple[Dict[str, _FloatArray], str, str, str, Optional[BaseException]]
 
+def fluid_coefficients(
+    half_length: float,
+    semi_axes: Tuple[float, float],
+    density: float = 1000.0,
+    C_f: float = 0.03,
+    C_D: float = 2.0,
+    C_A: float = 1.0,
+    C_M: float = 1.0,
+) -> Dict[str, Any]: ...
 def simulate_batch_raw(
     scenarios: Sequence[_ScenarioLike],
     threads: Optional[int] = None,

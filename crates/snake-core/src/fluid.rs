@@ -35,8 +35,10 @@ use serde::{Deserialize, Serialize};
 #[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct DragCoefficients {
     /// Along the link, `>= 0`: N s/m for the linear drag, N s²/m² for the quadratic one.
+    /// Required in its table.
     pub ct: f64,
     /// Across the link, `>= 0`: N s/m for the linear drag, N s²/m² for the quadratic one.
+    /// Required in its table.
     pub cn: f64,
 }
 
@@ -82,7 +84,7 @@ pub struct FluidTorque {
 )]
 #[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct Fluid {
-    /// The drag on a link.
+    /// The drag on a link. Required.
     pub drag: Drag,
     /// `μ_n`, kg, `>= 0`: the added mass across a link. Default 0.
     #[cfg_attr(feature = "serde", serde(default))]

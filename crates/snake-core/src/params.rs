@@ -1,17 +1,19 @@
 //! Physical parameters of the robot (docs/model.md §1, paper §II.A and §II.C).
 
 use crate::error::SnakeError;
+use crate::fluid::Fluid;
 pub use crate::ground::Friction;
 use crate::ground::{Ground, GroundChanges, ROBOT_FIELDS};
 use crate::validate::check_positive;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-/// The robot: `n_links` identical rigid links (docs/model.md §1), and the ground it moves on.
+/// The robot: `n_links` identical rigid links (docs/model.md §1), and the medium it moves in.
 ///
 /// The ground is viscous with `ct`, `cn` (the paper's law), or any [`Ground`] given as
 /// `ground`, in which case `ct` and `cn` are absent: NaN in the struct, left out of a document
-/// ([`RobotParams::with_ground`] does both).
+/// ([`RobotParams::with_ground`] does both). A robot that swims has a `fluid` instead
+/// ([`RobotParams::in_fluid`]; docs/model.md §11), and neither a ground nor `ct`, `cn`.
 #[derive(Debug, Clone, Copy)]
 #[cfg_attr(
     feature = "serde",
@@ -30,14 +32,14 @@ pub struct RobotParams {
     /// Moment of inertia `J` of each link about its centre of mass, kg m², `> 0`. Required.
     pub link_inertia: f64,
     /// Tangential viscous friction coefficient `c_t` of the true ground, N s/m, `>= 0`.
-    /// Required unless `ground` is given (then it must be left out).
+    /// Required unless `ground` or `fluid` is given (then it must be left out).
     #[cfg_attr(
         feature = "serde",
         serde(default = "absent", skip_serializing_if = "is_absent")
     )]
     pub ct: f64,
     /// Normal viscous friction coefficient `c_n` of the true ground, N s/m, `>= 0`. Required
-    /// unless `ground` is given (then it must be left out).
+    /// unless `ground` or `fluid` is given (then it must be left out).
     #[cfg_attr(
         feature = "serde",
         serde(default = "absent", skip_serializing_if = "is_absent")
@@ -67,6 +69,13 @@ pub struct RobotParams {
         schemars(with = "std::vec::Vec<crate::ground::GroundChange>")
     )]
     pub ground_changes: GroundChanges,
+    /// The water the robot swims in, instead of a ground (docs/model.md §11): drag, added mass,
+    /// fluid torque and current. Default: none (the robot crawls on its ground).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub fluid: Option<Fluid>,
 }
 
 /// A friction coefficient a document left out (the ground is given as `ground`).
@@ -92,6 +101,7 @@ impl PartialEq for RobotParams {
             && same(self.cn, other.cn)
             && self.ground == other.ground
             && self.ground_changes == other.ground_changes
+            && self.fluid == other.fluid
     }
 }
 
@@ -108,6 +118,7 @@ impl RobotParams {
             cn: 20.0,
             ground: None,
             ground_changes: GroundChanges::new_empty(),
+            fluid: None,
         }
     }
 
@@ -119,33 +130,50 @@ impl RobotParams {
         }
     }
 
-    /// The ground at the start of a run: `ground`, or viscous with `ct`, `cn`.
+    /// The ground at the start of a run: `ground`, or viscous with `ct`, `cn`; in a fluid,
+    /// none (a viscous ground of zero friction: the fluid is the robot's only medium).
     pub const fn initial_ground(&self) -> Ground {
-        match self.ground {
-            Some(ground) => ground,
-            None => Ground::viscous(self.friction()),
+        match (self.ground, self.fluid) {
+            (Some(ground), _) => ground,
+            (None, Some(_)) => Ground::viscous(Friction { ct: 0.0, cn: 0.0 }),
+            (None, None) => Ground::viscous(self.friction()),
         }
     }
 
     /// The same robot on the viscous ground `friction` (e.g. the controller's nominal model),
-    /// with no ground changes.
+    /// with no ground changes and out of any fluid.
     pub const fn with_friction(self, friction: Friction) -> Self {
         Self {
             ct: friction.ct,
             cn: friction.cn,
             ground: None,
             ground_changes: GroundChanges::new_empty(),
+            fluid: None,
             ..self
         }
     }
 
-    /// The same robot on `ground` (`ct`, `cn` absent), with no ground changes.
+    /// The same robot on `ground` (`ct`, `cn` absent), with no ground changes and out of any
+    /// fluid.
     pub const fn with_ground(self, ground: Ground) -> Self {
         Self {
             ct: f64::NAN,
             cn: f64::NAN,
             ground: Some(ground),
             ground_changes: GroundChanges::new_empty(),
+            fluid: None,
+            ..self
+        }
+    }
+
+    /// The same robot swimming in `fluid` (no ground: `ct`, `cn` absent, no ground changes).
+    pub const fn in_fluid(self, fluid: Fluid) -> Self {
+        Self {
+            ct: f64::NAN,
+            cn: f64::NAN,
+            ground: None,
+            ground_changes: GroundChanges::new_empty(),
+            fluid: Some(fluid),
             ..self
         }
     }
@@ -162,6 +190,20 @@ impl RobotParams {
         check_positive("robot.link_mass", self.link_mass)?;
         check_positive("robot.half_length", self.half_length)?;
         check_positive("robot.link_inertia", self.link_inertia)?;
+        if let Some(fluid) = &self.fluid {
+            if self.ground.is_some()
+                || !(self.ct.is_nan() && self.cn.is_nan())
+                || !self.ground_changes.is_empty()
+            {
+                return Err(SnakeError::invalid(
+                    "robot.fluid",
+                    f64::NAN,
+                    "a robot swims in robot.fluid or moves on a ground (robot.ct and robot.cn, \
+                     robot.ground, robot.ground_changes), not both",
+                ));
+            }
+            return fluid.validate();
+        }
         match &self.ground {
             None if self.ct.is_nan() || self.cn.is_nan() => {
                 return Err(SnakeError::invalid(
@@ -172,7 +214,7 @@ impl RobotParams {
                     },
                     f64::NAN,
                     "required: give the ground's viscous coefficients robot.ct and robot.cn, \
-                     or a robot.ground",
+                     a robot.ground, or a robot.fluid to swim in",
                 ));
             }
             None => self.friction().validate("robot.ct", "robot.cn")?,

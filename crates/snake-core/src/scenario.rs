@@ -282,7 +282,8 @@ impl<const D: usize> Default for InitialState<D> {
     schemars(rename = "Scenario")
 )]
 pub struct Scenario<const N: usize, const J: usize, const D: usize> {
-    /// The true robot (the plant) and its ground: viscous `ct`, `cn`, or `ground`. Required.
+    /// The true robot (the plant) and its medium: a ground (viscous `ct`, `cn`, or `ground`), or
+    /// a `fluid` to swim in. Required.
     pub robot: RobotParams,
     /// The controller, with the friction it believes in. Default: the paper's.
     #[cfg_attr(feature = "serde", serde(default))]

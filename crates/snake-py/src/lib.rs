@@ -26,7 +26,7 @@ mod _snakepf_rs {
     #[pymodule_export]
     use super::environment::Environment;
     #[pymodule_export]
-    use super::robot::{Robot, rollout, step};
+    use super::robot::{Robot, fluid_coefficients, rollout, step};
     #[pymodule_export]
     use super::scenario::{
         paper_scenario_json, path_points, preset_scenario_json, scenario_schema_json,

@@ -13,13 +13,14 @@ use model::{
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use snakepf::RobotParams;
 use snakepf::io::ScenarioError;
-use snakepf::{Ground, RobotParams};
 
 /// The paper's robot: the defaults of `Robot(...)`.
 const PAPER: RobotParams = RobotParams::paper();
 
-/// `Robot(...)`'s arguments: `(n_links, link_mass, half_length, link_inertia, ct, cn, ground)`.
+/// `Robot(...)`'s arguments: `(n_links, link_mass, half_length, link_inertia, ct, cn, ground,
+/// fluid)`.
 type RobotArguments<'py> = (
     usize,
     f64,
@@ -27,6 +28,7 @@ type RobotArguments<'py> = (
     f64,
     Option<f64>,
     Option<f64>,
+    Option<Bound<'py, PyAny>>,
     Option<Bound<'py, PyAny>>,
 );
 
@@ -37,7 +39,11 @@ type RobotArguments<'py> = (
 /// given), or `ground`, a dict like a scenario's `robot.ground` (docs/model.md §7):
 /// `{"coulomb": {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.01}, "gravity": 9.81}`, or
 /// `"directional"` with `mu_forward`, `mu_backward`, `mu_normal`; `ct` and `cn` are then left
-/// out (and read `None`).
+/// out (and read `None`). A robot that swims has `fluid` instead, a dict like a scenario's
+/// `robot.fluid` (docs/model.md §11; `fluid_coefficients` computes one for elliptic links):
+/// `forward_dynamics`, its Jacobians, `step` and `rollout` then include the water's drag, added
+/// mass and torque; the rigid chain's terms (`mass_matrix`, `coriolis`, `dissipative_force`,
+/// `inverse_dynamics`, the energy) stay the chain's own, without the water.
 #[pyclass(module = "snakepf_rs", frozen)]
 pub(crate) struct Robot {
     model: Box<dyn RobotModel>,
@@ -48,25 +54,29 @@ impl Robot {
         *self.model.params()
     }
 
-    /// The viscous coefficients, if the ground is viscous.
+    /// The viscous coefficients, if the robot is on a viscous ground.
     fn viscous(&self) -> Option<snakepf::Friction> {
         match self.params_of().initial_ground().law {
+            _ if self.params_of().fluid.is_some() => None,
             snakepf::GroundLaw::Viscous(friction) => Some(friction),
             _ => None,
         }
     }
 }
 
-/// A `ground=` argument (a dict like a scenario's `robot.ground`) as a [`Ground`]; errors
-/// name the failing entry (`ground.coulomb.mu`).
-fn ground_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Ground> {
-    let value = crate::scenario::to_json(obj, "ground")?;
+/// A `ground=` or `fluid=` argument (a dict like a scenario's `robot.ground`, `robot.fluid`)
+/// as its document type; errors name the failing entry (`ground.coulomb.mu`).
+fn document_from_py<T: serde::de::DeserializeOwned>(
+    obj: &Bound<'_, PyAny>,
+    argument: &str,
+) -> PyResult<T> {
+    let value = crate::scenario::to_json(obj, argument)?;
     snakepf::io::from_json_value(value).map_err(|error| match error {
         ScenarioError::Parse { path, message } => {
             let field = if path == "." {
-                "ground".to_owned()
+                argument.to_owned()
             } else {
-                format!("ground.{path}")
+                format!("{argument}.{path}")
             };
             config_err(&field, format!("invalid `{field}`: {message}"))
         }
@@ -74,9 +84,18 @@ fn ground_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Ground> {
     })
 }
 
-/// A ground as the dict a scenario writes.
-fn ground_to_py<'py>(py: Python<'py>, ground: &Ground) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(ground).map_err(|e| config_err("ground", e.to_string()))?;
+/// A document (ground, fluid) as JSON text, for a repr.
+fn json_text(document: &impl serde::Serialize) -> String {
+    serde_json::to_string(document).unwrap_or_else(|e| e.to_string())
+}
+
+/// A document (ground, fluid) as the dict a scenario writes.
+fn document_to_py<'py>(
+    py: Python<'py>,
+    document: &impl serde::Serialize,
+    argument: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(document).map_err(|e| config_err(argument, e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
 }
 
@@ -84,10 +103,11 @@ fn ground_to_py<'py>(py: Python<'py>, ground: &Ground) -> PyResult<Bound<'py, Py
 impl Robot {
     #[new]
     // The defaults are the core's (`RobotParams::paper()`); the text signature shows them.
-    #[pyo3(signature = (n_links = LinkCount(PAPER.n_links), link_mass = PAPER.link_mass, half_length = PAPER.half_length, link_inertia = PAPER.link_inertia, ct = None, cn = None, ground = None))]
+    #[pyo3(signature = (n_links = LinkCount(PAPER.n_links), link_mass = PAPER.link_mass, half_length = PAPER.half_length, link_inertia = PAPER.link_inertia, ct = None, cn = None, ground = None, fluid = None))]
     #[pyo3(
-        text_signature = "(n_links=4, link_mass=0.5, half_length=0.1, link_inertia=0.0016, ct=None, cn=None, ground=None)"
+        text_signature = "(n_links=4, link_mass=0.5, half_length=0.1, link_inertia=0.0016, ct=None, cn=None, ground=None, fluid=None)"
     )]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         n_links: LinkCount,
         link_mass: f64,
@@ -96,6 +116,7 @@ impl Robot {
         ct: Option<f64>,
         cn: Option<f64>,
         ground: Option<&Bound<'_, PyAny>>,
+        fluid: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let viscous = RobotParams {
             n_links: n_links.0,
@@ -114,7 +135,19 @@ impl Robot {
                     "give the ground either as `ground` or as `ct` and `cn`, not both".to_owned(),
                 ));
             }
-            Some(ground) => viscous.with_ground(ground_from_py(ground)?),
+            Some(ground) => viscous.with_ground(document_from_py(ground, "ground")?),
+        };
+        let params = match fluid {
+            None => params,
+            Some(_) if ct.is_some() || cn.is_some() || ground.is_some() => {
+                return Err(config_err(
+                    "fluid",
+                    "a robot swims in `fluid` or moves on a ground (`ct` and `cn`, or `ground`), \
+                     not both"
+                        .to_owned(),
+                ));
+            }
+            Some(fluid) => params.in_fluid(document_from_py(fluid, "fluid")?),
         };
         Ok(Self {
             model: robot_model(params)?,
@@ -158,12 +191,24 @@ impl Robot {
         self.viscous().map(|f| f.cn)
     }
     /// The ground as a scenario's `robot.ground` dict: one law (`viscous`, `coulomb`,
-    /// `directional`) and `gravity`.
+    /// `directional`) and `gravity`; `None` for a robot that swims.
     #[getter]
     fn ground<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ground_to_py(py, &self.params_of().initial_ground())
+        match self.params_of().fluid {
+            Some(_) => Ok(py.None().into_bound(py)),
+            None => document_to_py(py, &self.params_of().initial_ground(), "ground"),
+        }
     }
-    /// The parameters as a dict (the `robot` table of a scenario): `ct` and `cn`, or `ground`.
+    /// The water as a scenario's `robot.fluid` dict, or `None` for a robot on a ground.
+    #[getter]
+    fn fluid<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.params_of()
+            .fluid
+            .map(|f| document_to_py(py, &f, "fluid"))
+            .transpose()
+    }
+    /// The parameters as a dict (the `robot` table of a scenario): `ct` and `cn`, `ground`, or
+    /// `fluid`.
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let p = self.params_of();
         let out = PyDict::new(py);
@@ -176,7 +221,12 @@ impl Robot {
                 out.set_item("ct", p.ct)?;
                 out.set_item("cn", p.cn)?;
             }
-            Some(ground) => out.set_item("ground", ground_to_py(py, ground)?)?,
+            Some(ground) => out.set_item("ground", document_to_py(py, ground, "ground")?)?,
+        }
+        if let Some(fluid) = &p.fluid {
+            out.del_item("ct")?;
+            out.del_item("cn")?;
+            out.set_item("fluid", document_to_py(py, fluid, "fluid")?)?;
         }
         Ok(out)
     }
@@ -186,7 +236,14 @@ impl Robot {
     ) -> PyResult<(Bound<'py, PyAny>, RobotArguments<'py>)> {
         let robot = slf.get();
         let p = robot.params_of();
-        let ground = p.ground.map(|g| ground_to_py(slf.py(), &g)).transpose()?;
+        let ground = p
+            .ground
+            .map(|g| document_to_py(slf.py(), &g, "ground"))
+            .transpose()?;
+        let fluid = p
+            .fluid
+            .map(|f| document_to_py(slf.py(), &f, "fluid"))
+            .transpose()?;
         let friction = robot.viscous().filter(|_| ground.is_none());
         let arguments = (
             p.n_links,
@@ -196,17 +253,16 @@ impl Robot {
             friction.map(|f| f.ct),
             friction.map(|f| f.cn),
             ground,
+            fluid,
         );
         Ok((slf.get_type().into_any(), arguments))
     }
     fn __repr__(&self) -> String {
         let p = self.params_of();
-        let ground = match &p.ground {
-            None => format!("ct={}, cn={}", p.ct, p.cn),
-            Some(ground) => format!(
-                "ground={}",
-                serde_json::to_string(ground).unwrap_or_else(|e| e.to_string())
-            ),
+        let ground = match (&p.ground, &p.fluid) {
+            (_, Some(fluid)) => format!("fluid={}", json_text(fluid)),
+            (Some(ground), None) => format!("ground={}", json_text(ground)),
+            (None, None) => format!("ct={}, cn={}", p.ct, p.cn),
         };
         format!(
             "Robot(n_links={}, link_mass={}, half_length={}, link_inertia={}, {ground})",
@@ -439,4 +495,35 @@ pub(crate) fn step<'py>(
     dt: f64,
 ) -> PyResult<StatePair<'py>> {
     robot.model.step(py, q, qd, torques, dt)
+}
+
+/// The coefficients of water on links of elliptic cross-section, as a `robot.fluid` dict (for
+/// `Robot(fluid=...)` or a scenario): the formulas of Kelasidi et al. (2016), docs/model.md §11,
+/// with `half_length` `l` (m), `semi_axes` `(a, b)` (m: `a` in the plane of motion), the water's
+/// `density` (kg/m³) and the skin-friction, drag, added-mass and rotational added-mass
+/// coefficients; the same `c_t`, `c_n` for the linear and the quadratic drag; still water.
+#[pyfunction]
+#[pyo3(signature = (half_length, semi_axes, density = 1000.0, C_f = 0.03, C_D = 2.0, C_A = 1.0, C_M = 1.0))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub(crate) fn fluid_coefficients<'py>(
+    py: Python<'py>,
+    half_length: f64,
+    semi_axes: (f64, f64),
+    density: f64,
+    C_f: f64,
+    C_D: f64,
+    C_A: f64,
+    C_M: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let links = snakepf::EllipticLinks {
+        half_length,
+        semi_axes,
+        density,
+        skin_friction: C_f,
+        drag: C_D,
+        added_mass: C_A,
+        rotational_added_mass: C_M,
+    };
+    let fluid = snakepf::Fluid::of_elliptic_links(&links).map_err(crate::errors::to_py_err)?;
+    document_to_py(py, &fluid, "fluid")
 }

@@ -6,6 +6,7 @@ use crate::chain::{
     LinkPairs, Pair, apply_k, apply_link_inertia, apply_v, solve_chain, solve_link_inertia,
 };
 use crate::error::SnakeError;
+use crate::fluid::Fluid;
 use crate::integrate::PlantState;
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
@@ -101,8 +102,41 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         }
     }
 
-    /// [`Snake::forward_dynamics_in`] from this model's [`LinkMotion`] of the state.
+    /// [`Snake::forward_dynamics_in`] from this model's [`LinkMotion`] of the state: in the
+    /// robot's fluid (`robot.fluid`, docs/model.md §11) and `world` if it swims, in `world`
+    /// alone if it crawls.
+    #[inline(always)]
     fn forward_dynamics_with(
+        &self,
+        world: &impl LinkForceModel<N, T>,
+        motion: &LinkMotion<N, T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        torques: &SVector<T, J>,
+    ) -> Result<SVector<T, D>, SnakeError> {
+        match &self.params().fluid {
+            None => self.dynamics_in_world(world, motion, q, qd, torques),
+            Some(fluid) => self.dynamics_in_water(fluid, world, motion, q, qd, torques),
+        }
+    }
+
+    /// Forward dynamics in the robot's fluid and `world`. Out of line: the crawling robot's
+    /// code stays what it was.
+    #[inline(never)]
+    fn dynamics_in_water(
+        &self,
+        fluid: &Fluid,
+        world: &impl LinkForceModel<N, T>,
+        motion: &LinkMotion<N, T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        torques: &SVector<T, J>,
+    ) -> Result<SVector<T, D>, SnakeError> {
+        self.dynamics_in_world(&(fluid, world), motion, q, qd, torques)
+    }
+
+    /// Forward dynamics on the model's ground with `world`'s loads.
+    fn dynamics_in_world(
         &self,
         world: &impl LinkForceModel<N, T>,
         motion: &LinkMotion<N, T>,
