@@ -79,3 +79,14 @@ def test_bad_water_is_named() -> None:
     with pytest.raises(sp.ConfigError) as error:
         sp.validate_scenario(scenario)
     assert error.value.field == "robot.fluid"
+
+
+def test_the_swimming_example_runs() -> None:
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "swimming.py"
+    out = subprocess.run([sys.executable, str(example), "--duration", "5"], check=True, capture_output=True, text=True).stdout
+    rows = [line for line in out.splitlines() if line.startswith("| (")]
+    assert len(rows) == 3, out
