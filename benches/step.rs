@@ -5,6 +5,7 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
+use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
     ActionMode, Compensator, Controller, ControllerConfig, ControllerState, Environment,
     EnvironmentConfig, LoopState, Path, PlantState, RobotParams, Scenario, Snake,
@@ -68,14 +69,19 @@ fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion
         b.iter(|| robot.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques)))
     });
     group.finish();
-    // The same call on the other grounds (the paper's viscous one is `model/forward_dynamics`).
+    // The same call on the other grounds (the paper's viscous one is `model/forward_dynamics`),
+    // and swimming in Kelasidi's water with a 0.05 m/s cross current (docs/model.md §11).
     let mut group = c.benchmark_group("forward_dynamics_by_ground");
-    for (name, ground) in grounds::other_grounds() {
-        let on_ground = robot.with_ground(ground).unwrap();
+    let mut water = Fluid::of_elliptic_links(&EllipticLinks::in_water(0.07, (0.03, 0.05))).unwrap();
+    water.current = [0.0, 0.05];
+    let swimming = Snake::<N, J, D>::new(robot.params().in_fluid(water)).unwrap();
+    let media = grounds::other_grounds()
+        .into_iter()
+        .map(|(name, ground)| (name, robot.with_ground(ground).unwrap()))
+        .chain([("water", swimming)]);
+    for (name, model) in media {
         group.bench_with_input(BenchmarkId::new(name, N), &N, |b, _| {
-            b.iter(|| {
-                on_ground.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques))
-            })
+            b.iter(|| model.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques)))
         });
     }
     group.finish();
