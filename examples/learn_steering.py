@@ -15,11 +15,22 @@ starts. One iteration is one call of `PathFollowingVectorEnv` per control period
 episodes. The baselines on the same 16 evaluation starts (seeds 1000–1015, never trained on):
 the paper's compensator and line-of-sight guidance (`action="none"`) and the zero offset (the
 gait alone, which never turns).
+
+The numbers are the same on any machine, with any number of threads and under any load: the
+simulation is Rust with its own transcendental functions, and the policy's arithmetic here never
+goes through numpy's BLAS, whose kernels (chosen for the CPU at run time) sum products in
+different orders, a last-bit difference that training amplifies into a different policy. Every
+dot product and mean below is `math.fsum` of IEEE products, correctly rounded whatever the
+order; the random perturbations are numpy's `Generator` stream, the same on every machine for one
+numpy version. Progress goes to stderr; `--policy-out` writes the learned policy exactly.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import sys
 import time
 
 import numpy as np
@@ -30,6 +41,42 @@ from snakepf_rs.gym import PathFollowingEnv, PathFollowingVectorEnv
 #: its rate, speed along the path (rad, rad/s, rad, m, m/s, m/s), so that every feature is O(1).
 SCALE = np.array([0.5, 0.5, 0.5, 1.0, 1.0, 1.0, 0.5, 0.5, 0.02, 0.02])
 EVALUATION_SEEDS = list(range(1000, 1016))
+
+
+def dot(weights: np.ndarray, features: np.ndarray) -> float:
+    """`weights · features`, correctly rounded (`math.fsum` of the IEEE products): the same bits
+    on any CPU, unlike BLAS's `@`."""
+    return math.fsum(float(w) * float(f) for w, f in zip(weights, features))
+
+
+def mean(values: np.ndarray) -> float:
+    """The mean, its sum correctly rounded."""
+    return math.fsum(float(v) for v in values) / len(values)
+
+
+def spread(values: np.ndarray) -> float:
+    """The population standard deviation, its sums correctly rounded."""
+    centre = mean(values)
+    return math.sqrt(math.fsum((float(v) - centre) ** 2 for v in values) / len(values))
+
+
+def policy_offsets(policies: np.ndarray, observations: np.ndarray) -> np.ndarray:
+    """The offset of environment `i`'s linear policy, `w_i · (o_i / scale) + b_i` (unclipped)."""
+    features = observations / SCALE
+    return np.array([dot(policy[:-1], feature) + float(policy[-1]) for policy, feature in zip(policies, features)])
+
+
+def ars_update(
+    theta: np.ndarray, deltas: np.ndarray, plus: np.ndarray, minus: np.ndarray, top: int, step_size: float
+) -> np.ndarray:
+    """One ARS step (Mania et al. 2018, V1-t): the `top` directions whose better side returned
+    most, `θ + step / (top σ) Σ_k (r⁺_k − r⁻_k) δ_k` with `σ` the spread of their returns. The
+    sort is stable, so that equal returns keep their order."""
+    best = np.argsort(-np.maximum(plus, minus), kind="stable")[:top]
+    sigma = spread(np.concatenate([plus[best], minus[best]])) + 1e-8
+    differences = plus[best] - minus[best]
+    step = np.array([dot(differences, deltas[best, k]) for k in range(theta.size)])
+    return theta + step_size / (top * sigma) * step
 
 
 def episode_returns(vec: PathFollowingVectorEnv, policies: np.ndarray, seeds: list[int]) -> np.ndarray:
@@ -44,23 +91,26 @@ def episode_returns(vec: PathFollowingVectorEnv, policies: np.ndarray, seeds: li
         if vec.single_action_space.shape == (0,):
             actions = np.zeros((vec.num_envs, 0))
         else:
-            features = obs / SCALE
-            offsets = np.einsum("ij,ij->i", policies[:, :-1], features) + policies[:, -1]
-            actions = np.clip(offsets, low, high)[:, None]
+            actions = np.clip(policy_offsets(policies, obs), low, high)[:, None]
         obs, rewards, terminated, truncated, _ = vec.step(actions)
         totals += np.where(done, 0.0, rewards)
         done |= terminated | truncated
     return totals
 
 
-def evaluate(action: str, policy: np.ndarray | None, offset_bound: float | None) -> dict[str, np.ndarray]:
+def environment_options(args: argparse.Namespace) -> dict:
+    """The environment's keyword arguments that the command line sets."""
+    return {"offset_bound": args.offset_bound, "time_limit": args.episode_length}
+
+
+def evaluate(action: str, policy: np.ndarray | None, options: dict) -> dict[str, np.ndarray]:
     """Per evaluation start, one episode of `PathFollowingEnv`: the return, the distance
     travelled along the path, the RMS and final cross-track error, the joint work, and how the
     offset moved: its dominant frequency (Hz), the fraction of steps at its bound, the largest
     joint angle (rad)."""
     rows = []
     for seed in EVALUATION_SEEDS:
-        env = PathFollowingEnv(action=action, offset_bound=offset_bound)
+        env = PathFollowingEnv(action=action, **options)
         obs, info = env.reset(seed=seed)
         start, total, work, squared, done = info["along_track"], 0.0, 0.0, 0.0, False
         offsets, peak_joint = [], 0.0
@@ -68,7 +118,8 @@ def evaluate(action: str, policy: np.ndarray | None, offset_bound: float | None)
             if policy is None:
                 act = np.zeros(0)
             else:
-                act = np.clip([policy[:-1] @ (obs / SCALE) + policy[-1]], env.action_space.low, env.action_space.high)
+                offset = policy_offsets(policy[None, :], obs[None, :])
+                act = np.clip(offset, env.action_space.low, env.action_space.high)
                 offsets.append(act[0])
             obs, reward, terminated, truncated, info = env.step(act)
             total, work, squared = total + reward, work + info["work"], squared + info["squared_cross_track"]
@@ -76,7 +127,7 @@ def evaluate(action: str, policy: np.ndarray | None, offset_bound: float | None)
             done = terminated or truncated
         offsets = np.array(offsets)
         if offsets.size:
-            spectrum = np.abs(np.fft.rfft(offsets - offsets.mean()))
+            spectrum = np.abs(np.fft.rfft(offsets - mean(offsets)))
             frequency = np.fft.rfftfreq(offsets.size, env.config["control_period"])[spectrum.argmax()]
             at_bound = np.mean(np.abs(offsets) >= env.action_space.high[0] * (1 - 1e-9))
         else:
@@ -89,40 +140,49 @@ def evaluate(action: str, policy: np.ndarray | None, offset_bound: float | None)
     return dict(zip(names, np.array(rows).T))
 
 
-def train(
-    iterations: int, directions: int, top: int, starts: int, step_size: float, noise: float, seed: int,
-    offset_bound: float | None,
-):
+def train(args: argparse.Namespace, log=sys.stderr):
     """ARS on the linear offset policy; returns the policy, the training curve and the
-    evaluation curve (iteration, mean return on the evaluation starts)."""
-    rng = np.random.default_rng(seed)
+    evaluation curve (iteration, mean return on the evaluation starts). Writes progress to
+    `log` at every evaluation."""
+    rng = np.random.default_rng(args.seed)
     size = SCALE.size + 1
     theta = np.zeros(size)
-    vec = PathFollowingVectorEnv(2 * directions * starts, offset_bound=offset_bound)
-    evaluation = PathFollowingVectorEnv(len(EVALUATION_SEEDS), offset_bound=offset_bound)
+    options = environment_options(args)
+    vec = PathFollowingVectorEnv(2 * args.directions * args.starts, threads=args.threads, **options)
+    evaluation = PathFollowingVectorEnv(len(EVALUATION_SEEDS), threads=args.threads, **options)
     curve, evaluations = [], []
-    for iteration in range(iterations):
-        if iteration % 5 == 0:
-            score = episode_returns(evaluation, np.tile(theta, (len(EVALUATION_SEEDS), 1)), EVALUATION_SEEDS)
-            evaluations.append((iteration, float(score.mean())))
-        deltas = rng.standard_normal((directions, size))
-        # Environments: direction k's +δ on every start, then its −δ on the same starts.
-        policies = np.concatenate(
-            [np.repeat(theta + noise * deltas, starts, axis=0), np.repeat(theta - noise * deltas, starts, axis=0)]
+    began = time.perf_counter()
+
+    def evaluate_policy(iteration: int) -> None:
+        score = episode_returns(evaluation, np.tile(theta, (len(EVALUATION_SEEDS), 1)), EVALUATION_SEEDS)
+        evaluations.append((iteration, mean(score)))
+        print(
+            f"iteration {iteration}/{args.iterations}: mean return {evaluations[-1][1]:.2f} on the evaluation starts "
+            f"({time.perf_counter() - began:.0f} s)",
+            file=log,
+            flush=True,
         )
-        episode_seeds = [int(s) for s in rng.integers(0, 2**31, size=starts)] * (2 * directions)
-        returns = episode_returns(vec, policies, episode_seeds).reshape(2, directions, starts).mean(axis=2)
-        plus, minus = returns
-        best = np.argsort(np.maximum(plus, minus))[::-1][:top]
-        spread = np.concatenate([plus[best], minus[best]]).std() + 1e-8
-        theta = theta + step_size / (top * spread) * ((plus[best] - minus[best]) @ deltas[best])
-        curve.append(float(returns.mean()))
-    score = episode_returns(evaluation, np.tile(theta, (len(EVALUATION_SEEDS), 1)), EVALUATION_SEEDS)
-    evaluations.append((iterations, float(score.mean())))
+
+    for iteration in range(args.iterations):
+        if iteration % 5 == 0:
+            evaluate_policy(iteration)
+        deltas = rng.standard_normal((args.directions, size))
+        # Environments: direction k's +δ on every start, then its −δ on the same starts.
+        policies = np.concatenate([
+            np.repeat(theta + args.noise * deltas, args.starts, axis=0),
+            np.repeat(theta - args.noise * deltas, args.starts, axis=0),
+        ])
+        episode_seeds = [int(s) for s in rng.integers(0, 2**31, size=args.starts)] * (2 * args.directions)
+        returns = episode_returns(vec, policies, episode_seeds).reshape(2, args.directions, args.starts)
+        plus, minus = (np.array([mean(starts) for starts in side]) for side in returns)
+        theta = ars_update(theta, deltas, plus, minus, args.top, args.step_size)
+        curve.append(mean(returns.ravel()))
+    evaluate_policy(args.iterations)
     return theta, curve, evaluations
 
 
-def main() -> None:
+def parse_arguments(argv: list[str] | None = None) -> argparse.Namespace:
+    """The command line's options (`argv`, default `sys.argv[1:]`)."""
     parser = argparse.ArgumentParser(description="Learn a steering policy by random search, compare with the paper's compensator.")
     parser.add_argument("--iterations", type=int, default=80)
     parser.add_argument("--directions", type=int, default=8)
@@ -132,25 +192,42 @@ def main() -> None:
     parser.add_argument("--noise", type=float, default=0.05)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--offset-bound", type=float, help="bound of the offset action, rad (default 2α = 1.047)")
+    parser.add_argument("--episode-length", type=float, default=60.0, help="robot time per episode, s (default 60)")
+    parser.add_argument("--threads", type=int, help="threads of the vector environments (default: one per core)")
     parser.add_argument("--figure", help="write the learning curve here (PNG)")
-    args = parser.parse_args()
+    parser.add_argument("--policy-out", help="write the learned policy here (JSON: weights and bias, exact)")
+    return parser.parse_args(argv)
+
+
+def main() -> None:
+    args = parse_arguments()
 
     began = time.perf_counter()
-    theta, curve, evaluations = train(
-        args.iterations, args.directions, args.top, args.starts, args.step_size, args.noise, args.seed,
-        args.offset_bound,
-    )
+    theta, curve, evaluations = train(args)
     elapsed = time.perf_counter() - began
     n = len(EVALUATION_SEEDS)
-    paper = episode_returns(PathFollowingVectorEnv(n, action="none"), np.zeros((n, 0)), EVALUATION_SEEDS)
+    options = environment_options(args)
+    paper = episode_returns(
+        PathFollowingVectorEnv(n, action="none", threads=args.threads, time_limit=args.episode_length),
+        np.zeros((n, 0)),
+        EVALUATION_SEEDS,
+    )
     zero_policy = np.zeros(SCALE.size + 1)
     zero = episode_returns(
-        PathFollowingVectorEnv(n, offset_bound=args.offset_bound), np.tile(zero_policy, (n, 1)), EVALUATION_SEEDS
+        PathFollowingVectorEnv(n, threads=args.threads, **options), np.tile(zero_policy, (n, 1)), EVALUATION_SEEDS
     )
 
     episodes = args.iterations * 2 * args.directions * args.starts
-    print(f"trained in {elapsed:.0f} s: {args.iterations} iterations, {episodes} episodes of 60 s ({episodes * 1200} environment steps)")
+    steps = episodes * round(args.episode_length / PathFollowingEnv().config["control_period"])
+    print(
+        f"trained in {elapsed:.0f} s: {args.iterations} iterations, {episodes} episodes of "
+        f"{args.episode_length:g} s ({steps} environment steps)"
+    )
     print(f"policy: w = {np.array2string(theta[:-1], precision=3)}, b = {theta[-1]:.3f}")
+    if args.policy_out:
+        with open(args.policy_out, "w") as file:
+            json.dump({"weights": theta[:-1].tolist(), "bias": float(theta[-1]), "scale": SCALE.tolist()}, file, indent=1)
+        print(f"wrote {args.policy_out}")
     print()
     print("| controller (16 evaluation starts, seeds 1000-1015) | mean return | worst return | distance along the path (m) | RMS cross-track (m) | final abs cross-track (m) | joint work (J) |")
     print("|---|---|---|---|---|---|---|")
@@ -160,20 +237,20 @@ def main() -> None:
         ("paper's compensator + LOS", "none", None),
         ("zero offset (gait only)", "offset", zero_policy),
     ):
-        m = rows[name] = evaluate(action, policy, args.offset_bound)
+        m = rows[name] = evaluate(action, policy, options if action == "offset" else {"time_limit": args.episode_length})
         print(
-            f"| {name} | {m['return'].mean():.2f} | {m['return'].min():.2f} | {m['distance'].mean():.2f} | "
-            f"{m['rms_cross_track'].mean():.3f} | {m['final_cross_track'].mean():.3f} | {m['work'].mean():.2f} |"
+            f"| {name} | {mean(m['return']):.2f} | {m['return'].min():.2f} | {mean(m['distance']):.2f} | "
+            f"{mean(m['rms_cross_track']):.3f} | {mean(m['final_cross_track']):.3f} | {mean(m['work']):.2f} |"
         )
     learned, paper_row = rows["learned linear offset policy"], rows["paper's compensator + LOS"]
     gait = PathFollowingEnv().scenario["controller"]["gait"]
     print()
     print(
         f"learned policy: offset's dominant frequency {np.median(learned['frequency']):.3f} Hz "
-        f"(the gait's {gait['frequency'] / (2 * np.pi):.3f} Hz), at its bound {learned['at_bound'].mean():.0%} of the steps, "
+        f"(the gait's {gait['frequency'] / (2 * np.pi):.3f} Hz), at its bound {mean(learned['at_bound']):.0%} of the steps, "
         f"joints up to {learned['peak_joint'].max():.2f} rad (paper: {paper_row['peak_joint'].max():.2f} rad); "
-        f"work per metre {learned['work'].sum() / learned['distance'].sum():.1f} J/m "
-        f"(paper: {paper_row['work'].sum() / paper_row['distance'].sum():.1f} J/m)"
+        f"work per metre {mean(learned['work']) / mean(learned['distance']):.1f} J/m "
+        f"(paper: {mean(paper_row['work']) / mean(paper_row['distance']):.1f} J/m)"
     )
 
     if args.figure:
@@ -186,11 +263,11 @@ def main() -> None:
         ax.plot(np.arange(1, len(curve) + 1), curve, color="0.6", lw=1, label="training (perturbed policies, their starts)")
         it, score = zip(*evaluations)
         ax.plot(it, score, "o-", color="C0", label="learned policy, evaluation starts")
-        ax.axhline(paper.mean(), color="C3", ls="--", label="paper's compensator, evaluation starts")
-        ax.axhline(zero.mean(), color="k", ls=":", label="zero offset, evaluation starts")
+        ax.axhline(mean(paper), color="C3", ls="--", label="paper's compensator, evaluation starts")
+        ax.axhline(mean(zero), color="k", ls=":", label="zero offset, evaluation starts")
         ax.set_xlabel("ARS iteration")
         ax.set_ylabel("mean episode return")
-        ax.set_title("Learning to steer (offset action, 60 s episodes)")
+        ax.set_title(f"Learning to steer (offset action, {args.episode_length:g} s episodes)")
         ax.legend(loc="lower right", fontsize=8)
         fig.savefig(args.figure, dpi=120)
         print(f"\nwrote {args.figure}")

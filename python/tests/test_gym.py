@@ -308,8 +308,8 @@ def test_throughput_benchmark_runs() -> None:
     assert done.value.code == 0
 
 
-def test_learning_example_runs() -> None:
-    """examples/learn_steering.py's pieces at a tiny size (the README's run is the full one)."""
+def learning_example():
+    """examples/learn_steering.py as a module."""
     import importlib.util
     import pathlib
 
@@ -317,14 +317,87 @@ def test_learning_example_runs() -> None:
     spec = importlib.util.spec_from_file_location("learn_steering", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    theta, curve, evaluations = module.train(
-        iterations=2, directions=2, top=1, starts=1, step_size=0.05, noise=0.05, seed=0, offset_bound=None
-    )
+    return path, module
+
+
+#: A tiny training run: enough directions that the update sums several products.
+TINY_TRAINING = ["--iterations", "4", "--directions", "3", "--top", "2", "--starts", "1", "--episode-length", "5"]
+
+
+def test_learning_example_runs() -> None:
+    """examples/learn_steering.py's pieces at a tiny size (the README's run is the full one)."""
+    import io
+
+    _, module = learning_example()
+    log = io.StringIO()
+    theta, curve, evaluations = module.train(module.parse_arguments(TINY_TRAINING), log=log)
     assert theta.shape == (11,) and np.isfinite(theta).all() and np.any(theta != 0)
-    assert len(curve) == 2 and [i for i, _ in evaluations] == [0, 2]
-    paper = module.evaluate("none", None, None)
+    assert len(curve) == 4 and [i for i, _ in evaluations] == [0, 4]
+    assert "iteration 4/4: mean return" in log.getvalue()
+    paper = module.evaluate("none", None, {"time_limit": 5.0})
     assert paper["return"].shape == (16,) and np.isfinite(paper["return"]).all()
     assert (paper["distance"] > 0).all()
+
+
+def test_learning_examples_policy_update_needs_no_blas() -> None:
+    """The update and the policy's offsets are correctly rounded sums of IEEE products: the
+    same bits as an element-by-element Python reference (BLAS's `@` sums in an order its
+    CPU-specific kernel chooses)."""
+    import math
+
+    _, module = learning_example()
+    rng = np.random.default_rng(7)
+    theta, deltas = rng.standard_normal(11), rng.standard_normal((5, 11))
+    plus, minus = rng.standard_normal(5) * 10, rng.standard_normal(5) * 10
+    best = sorted(range(5), key=lambda k: -max(plus[k], minus[k]))[:3]
+    returns = [float(plus[k]) for k in best] + [float(minus[k]) for k in best]
+    centre = math.fsum(returns) / 6
+    sigma = math.sqrt(math.fsum((r - centre) ** 2 for r in returns) / 6) + 1e-8
+    step = [math.fsum((float(plus[k]) - float(minus[k])) * float(deltas[k, i]) for k in best) for i in range(11)]
+    expected = [float(theta[i]) + 0.05 / (3 * sigma) * step[i] for i in range(11)]
+    assert module.ars_update(theta, deltas, plus, minus, 3, 0.05).tolist() == expected
+    policies, observations = rng.standard_normal((4, 11)), rng.standard_normal((4, 10))
+    offsets = [
+        math.fsum(float(p[i]) * float(o[i] / module.SCALE[i]) for i in range(10)) + float(p[10])
+        for p, o in zip(policies, observations)
+    ]
+    assert module.policy_offsets(policies, observations).tolist() == offsets
+
+
+def test_learning_example_is_the_same_on_any_blas_kernel_thread_count_and_load(tmp_path) -> None:
+    """The learning example run three times at once (each a load on the others, beside a busy
+    process): with OpenBLAS's SSE3 kernels, its AVX2 ones where the CPU has them and the
+    machine's own, on 1 and 2 threads; the same policy to the bit and the same table. Before,
+    OpenBLAS's Haswell and SkylakeX kernels gave the README's run mean returns 38.95 and 44.39."""
+    import os
+    import pathlib
+    import subprocess
+    import sys
+
+    path, _ = learning_example()
+    flags = pathlib.Path("/proc/cpuinfo").read_text() if pathlib.Path("/proc/cpuinfo").exists() else ""
+    kernels = [None, "Prescott"] + (["Haswell"] if " avx2" in flags else [])
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        runs = []
+        for index, kernel in enumerate(kernels):
+            env = dict(os.environ)
+            env.pop("OPENBLAS_CORETYPE", None)
+            if kernel is not None:
+                env["OPENBLAS_CORETYPE"] = kernel
+            policy = tmp_path / f"policy{index}.json"
+            threads = ["--threads", str(1 + index % 2)]
+            command = [sys.executable, str(path), *TINY_TRAINING, *threads, "--policy-out", str(policy)]
+            runs.append((policy, subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+        outputs = []
+        for policy, process in runs:
+            out, err = process.communicate(timeout=600)
+            assert process.returncode == 0, err
+            # The first line is the wall time; the rest is the policy and the table.
+            outputs.append((policy.read_text(), [line for line in out.splitlines()[1:] if not line.startswith("wrote")]))
+    finally:
+        busy.kill()
+    assert all(output == outputs[0] for output in outputs[1:]), outputs
 
 
 def test_rgb_array_rendering() -> None:
