@@ -23,16 +23,19 @@ pub struct Run<const J: usize, const D: usize> {
     /// One period of the scenario's gait `2π/ω`, s: how long before the end the summary
     /// requires a criterion to have held for it to count as settled.
     pub gait_period: f64,
+    /// The robot (for the summary's judgement of the peak torque).
+    pub robot: RobotParams,
 }
 
 impl<const J: usize, const D: usize> Run<J, D> {
     /// The paper-style summary of the recorded samples (0.01 rad for the angles, 5 cm for the
     /// path; a settling time counts if its criterion held for at least one gait period before
-    /// the end).
+    /// the end; the peak torque judged against the robot's holding torque).
     pub fn summary(&self) -> Summary {
         let mut builder = SummaryBuilder::new(0.01, 0.05)
             .confirming(self.gait_period)
-            .for_path(&self.path);
+            .for_path(&self.path)
+            .for_robot(&self.robot);
         self.samples.iter().for_each(|s| builder.observe(s));
         builder.finish()
     }
@@ -65,6 +68,7 @@ pub fn run_observed<const N: usize, const J: usize, const D: usize>(
         outcome,
         path: scenario.controller.guidance.path,
         gait_period: core::f64::consts::TAU / scenario.controller.gait.frequency,
+        robot: scenario.robot,
     }
 }
 

@@ -1,9 +1,9 @@
 """``python -m snakepf_rs``: run scenarios and print presets.
 
     python -m snakepf_rs run [SCENARIO|PRESET] --out DIR [--duration S] [--no-figures] [--gif] [--no-progress]
-    python -m snakepf_rs scenario paper|circle|circuit|swimming [--n-links N] [--format toml|json]
+    python -m snakepf_rs scenario paper|circle|circuit|swimming [--n-links N [--scaled]] [--format toml|json]
     python -m snakepf_rs scenario schema
-    python -m snakepf_rs compare [SCENARIO|PRESET] --out DIR [--duration S] [--threads K] [--grounds own,coulomb,...] [--no-figures]
+    python -m snakepf_rs compare [SCENARIO|PRESET] --out DIR [--duration S] [--threads K] [--grounds own,coulomb,...] [--tune] [--no-figures]
 
 PRESET is one of paper (the default), circle, circuit, swimming; SCENARIO a .toml or .json file.
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -86,7 +87,7 @@ def _scenario(args: argparse.Namespace) -> int:
     if args.name == "schema":
         print(json.dumps(scenario_schema(), indent=2))
         return 0
-    scenario = preset_scenario(args.name, args.n_links)
+    scenario = preset_scenario(args.name, args.n_links, scaled=args.scaled)
     print(scenario_to_toml(scenario) if args.format == "toml" else json.dumps(scenario, indent=2))
     return 0
 
@@ -113,19 +114,32 @@ def _compare(args: argparse.Namespace) -> int:
             print(f"error: --grounds takes a comma-separated list of: {', '.join(known)}", file=sys.stderr)
             return 2
         grounds = dict(known[g] for g in chosen)
-    cells = len(compare.LAWS) * len(grounds)
+    from tqdm.auto import tqdm
+
+    started = time.perf_counter()
+    laws = compare.default_laws(base)
+    if args.tune:
+        total = 1 + sum(math.prod(len(v) for v in grid.values()) for grid in compare.TUNING_GRIDS.values())
+        print(f"snakepf_rs: tuning the baselines on {name}'s own model of the medium ({total} runs of {duration:g} s)")
+        with tqdm(total=total, unit="run", desc="tuning", delay=PROGRESS_AFTER, disable=None) as bar:
+            laws = compare.tune_baselines(
+                base, duration, args.threads, progress=lambda done, total: bar.update(done - bar.n)
+            ).laws
+        for law_name, law in laws.items():
+            if isinstance(law, dict):
+                print(f"  {law_name}: {json.dumps(law)}")
+    cells = len(laws) * len(grounds)
     print(
-        f"snakepf_rs: {len(compare.LAWS)} control laws x {len(grounds)} grounds on {name} "
+        f"snakepf_rs: {len(laws)} control laws x {len(grounds)} grounds on {name} "
         f"({cells} runs of {duration:g} s)"
     )
-    started = time.perf_counter()
-    from tqdm.auto import tqdm
 
     with tqdm(total=cells, unit="run", desc="comparing", delay=PROGRESS_AFTER, disable=None) as bar:
         rows, results = compare.run_benchmark(
             duration=duration,
             threads=args.threads,
             base=base,
+            laws=laws,
             grounds=grounds,
             progress=lambda done, total: bar.update(done - bar.n),
         )
@@ -167,6 +181,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     preset.add_argument(
         "--n-links", type=int, default=None, help="links of the robot (default: the preset's, 10 for swimming, else 4)"
     )
+    preset.add_argument(
+        "--scaled",
+        action="store_true",
+        help="for another number of links: saturation switching in place of sign, whose chatter sets the torque of a long robot",
+    )
     preset.add_argument("--format", choices=["toml", "json"], default="toml")
     preset.set_defaults(handler=_scenario)
     bench = commands.add_parser(
@@ -185,6 +204,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         default=None,
         help="comma-separated grounds to compare on: own (the scenario's own ground or water) and any of the fixed ones "
         "(default: own, unless it is one of them, then the fixed ones)",
+    )
+    bench.add_argument(
+        "--tune",
+        action="store_true",
+        help="first retune both baselines' gains on this scenario (the rule of compare.tune_baselines), "
+        "in place of their defaults or the scenario's",
     )
     bench.add_argument("--no-figures", action="store_true", help="skip the figure")
     bench.set_defaults(handler=_compare)

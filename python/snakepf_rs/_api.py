@@ -35,9 +35,21 @@ def paper_scenario(n_links: int = 4) -> Scenario:
 PRESETS = tuple(_rs.PRESETS)
 
 
-def preset_scenario(name: str, n_links: Optional[int] = None) -> Scenario:
+def preset_scenario(name: str, n_links: Optional[int] = None, *, scaled: bool = False) -> Scenario:
     """A preset scenario, complete with every default, for ``n_links`` links (default: the
-    preset's own robot's, 10 for ``"swimming"``, 4 for the others):
+    preset's own robot's, 10 for ``"swimming"``, 4 for the others).
+
+    ``scaled=True`` makes the one change a robot of another size than the preset's own needs:
+    ``sign`` switching becomes ``saturation`` (boundary layer 0.05). The gait and the gains
+    stay (the law turns its gains, accelerations, into torques through the joint-space mass
+    matrix, which grows with the robot), but ``sign`` switching chatters through that matrix,
+    and on a long robot the chatter sets the torque: ``preset_scenario("paper", n_links=20)``
+    peaks at 129 N m, 2.6 times what holds half the robot out against gravity (the summary's
+    ``holding_torque``; its ``implausible_torque`` flags it), and its scaled preset at 23 N m
+    on the same path at the same speed. Without ``scaled`` a preset is the same for any
+    ``n_links`` as it always was.
+
+    The presets:
 
     - ``"paper"``: :func:`paper_scenario`;
     - ``"circle"``: the paper's robot at rest at the origin heading +x, 2 m outside the
@@ -53,7 +65,7 @@ def preset_scenario(name: str, n_links: Optional[int] = None) -> Scenario:
       guidance (``look_ahead = 1.5`` m, ``integral_gain = 0.1`` m/s), starting at rest 2 m to
       the right of the x-axis; 150 s (docs/model.md §11).
     """
-    return json.loads(_rs.preset_scenario_json(name, n_links))
+    return json.loads(_rs.preset_scenario_json(name, n_links, scaled))
 
 
 def path_points(scenario: Union[Scenario, str], along_track: npt.ArrayLike) -> FloatArray:
@@ -176,7 +188,10 @@ class SimulationResult:
         """The paper summary (the same numbers the Rust example prints): settling times of the
         joint and head errors (0.01 rad) and of the path (0.05 m), cross-track error at
         10/20/60/120/300 s and at the end, forward speed on the path, peak torque over every
-        control evaluation, how many evaluations the torque limit clipped
+        control evaluation judged against the robot's ``holding_torque`` (``N² m g l / 4``,
+        N m: what holds half the robot out against gravity, a scale of what its actuators can
+        plausibly give; ``implausible_torque`` is true when the peak exceeds it, and the
+        printed summary says so), how many evaluations the torque limit clipped
         (``clipped_evaluations`` of ``control_evaluations``), range of ``phi_o``; for any path,
         the first time within the band (``path_entry_time``) and the RMS cross-track error
         from then on, the mean speed along the path over the run; the time the last waypoint

@@ -17,15 +17,16 @@ from __future__ import annotations
 
 import copy
 import csv
+import itertools
 import math
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from snakepf_rs._api import Scenario, SimulationResult, paper_scenario, simulate_batch, validate_scenario
 from snakepf_rs._errors import SimulationError
-from snakepf_rs.plotting import link_angles
+from snakepf_rs.plotting import gait_period, link_angles
 
 #: The control laws compared, by the name the table gives them: ``controller.law`` values.
 LAWS: Dict[str, Any] = {
@@ -89,6 +90,120 @@ Laws = Dict[str, Any]
 Grounds = Dict[str, Optional[Tuple[Dict[str, Any], List[Dict[str, Any]]]]]
 
 
+def default_laws(base: Scenario) -> Laws:
+    """The laws a benchmark on ``base`` compares: :data:`LAWS`, except that a base whose
+    ``controller.law`` is a baseline with its own gains (``{"pd": {...}}`` or ``{"linear":
+    {...}}``) compares that baseline with those gains."""
+    laws = dict(LAWS)
+    own = validate_scenario(base)["controller"]["law"]
+    for name, law in LAWS.items():
+        if isinstance(own, dict) and law in own:
+            laws[name] = own
+    return laws
+
+
+#: The gains :func:`tune_baselines` tries for each baseline, every combination.
+TUNING_GRIDS: Dict[str, Dict[str, List[float]]] = {
+    "linear": {"joint_gain": [5, 10, 20, 50, 100, 200], "head_gain": [1, 2, 5, 10, 20, 50]},
+    "pd": {"kp": [0.5, 1.0, 2.0, 5.0, 10.0], "kd": [0.0, 0.01, 0.05], "heading_gain": [0.05, 0.1, 0.2]},
+}
+
+
+def nominal_scenario(base: Scenario) -> Scenario:
+    """``base`` with the robot in the controller's own model of its medium: the viscous
+    ground ``controller.nominal_friction`` (no ground changes), or for a robot that swims the
+    water ``controller.nominal_fluid`` (no current); the sliding-mode law."""
+    scenario = validate_scenario(base)
+    robot, controller = scenario["robot"], scenario["controller"]
+    for key in ("ct", "cn", "ground", "ground_changes", "fluid"):
+        robot.pop(key, None)
+    if controller.get("nominal_fluid") is not None:
+        robot["fluid"] = copy.deepcopy(controller["nominal_fluid"])
+    else:
+        robot["ct"], robot["cn"] = controller["nominal_friction"]["ct"], controller["nominal_friction"]["cn"]
+    controller["law"] = "sliding_mode"
+    return scenario
+
+
+def tune_baselines(
+    base: Scenario,
+    duration: Optional[float] = None,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], None]] = None,
+) -> "Tuning":
+    """Tunes both baselines on ``base`` by the rule that chose their defaults: on the
+    controller's own model of the medium (:func:`nominal_scenario`), every gain combination of
+    :data:`TUNING_GRIDS` is run; those whose peak torque (over every control evaluation) is at
+    most the sliding mode's there are kept; among them, the ones that first come within
+    :data:`PATH_BAND` of the path win (times within one gait period of the best are ties),
+    ties broken by the smaller RMS joint error over the last :data:`STEADY_FRACTION` of the run
+    (to 4 decimals), then by the larger gains. (On its own model the linear law tracks exactly,
+    so the torque budget alone picks its gains.) Returns a :class:`Tuning`. One :func:`~snakepf_rs.simulate_batch` of every run,
+    ``progress(done, total)`` as it goes; ``duration`` defaults to the base's."""
+    nominal = nominal_scenario(base)
+    if duration is not None:
+        nominal["simulation"]["duration"] = duration
+    nominal["simulation"]["output_interval"] = 0.02
+    cases: List[Tuple[str, Dict[str, float]]] = [("sliding_mode", {})]
+    for law, grid in TUNING_GRIDS.items():
+        names = list(grid)
+        cases += [(law, dict(zip(names, combo))) for combo in itertools.product(*grid.values())]
+    runs = []
+    for law, gains in cases:
+        scenario = copy.deepcopy(nominal)
+        scenario["controller"]["law"] = {law: gains} if gains else law
+        runs.append(scenario)
+    outputs = simulate_batch(runs, threads=threads, errors="return", progress=progress)
+    reference = outputs[0]
+    if isinstance(reference, SimulationError):
+        raise reference
+    budget = reference.summary()["peak_torque"]
+    period = gait_period(nominal)
+    grids: Dict[str, List[Tuple[Dict[str, float], Optional[Row]]]] = {law: [] for law in TUNING_GRIDS}
+    for (law, gains), output in zip(cases[1:], outputs[1:]):
+        row: Optional[Row] = None
+        if not isinstance(output, SimulationError):
+            row = dict(metrics(output), peak_torque=output.summary()["peak_torque"])
+        grids[law].append((gains, row))
+    laws = dict(LAWS)
+    for name, law in LAWS.items():
+        if law in grids:
+            laws[name] = {law: _choose(law, grids[law], budget, period)}
+    return Tuning(laws, grids, budget)
+
+
+class Tuning(NamedTuple):
+    """What :func:`tune_baselines` found."""
+
+    #: :data:`LAWS` with the chosen gains of each baseline.
+    laws: Laws
+    #: Each baseline's grid, ``(gains, metrics)``: the metrics of :func:`metrics` with
+    #: ``peak_torque``, or ``None`` for a run that diverged.
+    grids: Dict[str, List[Tuple[Dict[str, float], Optional[Row]]]]
+    #: The sliding mode's peak torque on the controller's model, N m: the budget.
+    budget: float
+
+
+def _choose(
+    law: str, grid: List[Tuple[Dict[str, float], Optional[Row]]], budget: float, period: float
+) -> Dict[str, float]:
+    """:func:`tune_baselines`'s rule on one law's grid."""
+    feasible = [(gains, row) for gains, row in grid if row is not None and row["peak_torque"] <= budget]
+    if not feasible:
+        raise ValueError(
+            f"no gains of TUNING_GRIDS[{law!r}] keep the peak torque within the sliding mode's "
+            f"({budget:.4g} N m) on the controller's model of the medium"
+        )
+
+    def reached(row: Row) -> float:
+        return math.inf if row["path_reached"] is None else row["path_reached"]
+
+    best = min(reached(row) for _, row in feasible)
+    candidates = [(gains, row) for gains, row in feasible if reached(row) <= best + period]
+    gains, _ = min(candidates, key=lambda c: (round(c[1]["rms_joint_error"], 4), [-g for g in c[0].values()]))
+    return gains
+
+
 def own_ground(base: Scenario) -> Optional[Tuple[Dict[str, Any], List[Dict[str, Any]]]]:
     """The base scenario's ground as ``(robot.ground, robot.ground_changes)`` (a viscous
     ``ct``, ``cn`` as its tagged form), or ``None`` for a robot that swims."""
@@ -120,12 +235,12 @@ def scenarios(
     """``(law, ground, scenario)`` for every cell of the table, laws outermost. ``laws`` maps a
     name to a ``controller.law`` value, ``grounds`` a name to ``(robot.ground,
     robot.ground_changes)``, or to ``None`` for the base's own ground (or water); by default
-    :data:`LAWS` and :func:`default_grounds`. Every cell is ``base`` (default: the paper's
+    :func:`default_laws` and :func:`default_grounds`. Every cell is ``base`` (default: the paper's
     scenario; any robot, path and controller gains) with its ground (a swimming robot's water
     too) and law replaced, run for ``duration`` seconds (default: the base's own) and sampled
     every ``output_interval`` seconds."""
-    laws = LAWS if laws is None else laws
     base = paper_scenario() if base is None else validate_scenario(base)
+    laws = default_laws(base) if laws is None else laws
     grounds = default_grounds(base) if grounds is None else grounds
     if duration is not None:
         base["simulation"]["duration"] = duration
@@ -156,11 +271,6 @@ def _settling_time(t: np.ndarray, violation: np.ndarray, window: float) -> Optio
     bad = np.flatnonzero(violation)
     settled = float(t[0]) if len(bad) == 0 else float(t[bad[-1] + 1])
     return settled if float(t[-1]) - settled >= window else None
-
-
-def gait_period(scenario: Scenario) -> float:
-    """One period of the scenario's gait, ``2π/ω``, s."""
-    return 2.0 * math.pi / float(scenario["controller"]["gait"]["frequency"])
 
 
 def heading_error(result: SimulationResult) -> np.ndarray:
@@ -234,7 +344,7 @@ def run_benchmark(
     base: Optional[Scenario] = None,
     progress: Optional[Callable[[int, int], None]] = None,
 ) -> Tuple[List[Row], Dict[Tuple[str, str], Union[SimulationResult, SimulationError]]]:
-    """Runs every law on every ground (``laws`` × ``grounds``, by default :data:`LAWS` ×
+    """Runs every law on every ground (``laws`` × ``grounds``, by default :func:`default_laws` ×
     :func:`default_grounds`, on ``base``, as in :func:`scenarios`) in one
     :func:`~snakepf_rs.simulate_batch` (``progress(done, total)`` as it goes) and returns the
     table's rows (``law``, ``ground``, the :data:`COLUMNS` metrics, and ``status``: ``"ok"`` or

@@ -1,7 +1,9 @@
 """Figures of a run, after the paper's figures 2–5, plus body snapshots and an animation.
 
-Needs matplotlib (``pip install 'snakepf-rs[plot]'``). Every function writes files and returns
-their paths; nothing is shown on screen (the Agg backend is used).
+Needs matplotlib (``pip install 'snakepf-rs[plot]'``). Each figure function writes its figure
+to the path it is given and returns the path, or, given none, returns the matplotlib Figure
+(for a notebook, or to draw more on it); ``fig=`` (and ``ax=`` for the one-panel figures) draws
+on one's own. Nothing is shown on screen by the library (the Agg backend is used).
 """
 
 from __future__ import annotations
@@ -108,18 +110,44 @@ def _finish(fig: Any, path: Optional[PathLike], created: bool) -> Drawn:
     return Path(path)
 
 
+#: The gait periods that :func:`compensator_figure`'s zoom shows.
+ZOOM_PERIODS = 3
+#: A run longer than this many gait periods gets the zoom beside the whole run.
+ZOOM_AFTER_PERIODS = 10
+
+
+def gait_period(scenario: Dict[str, Any]) -> float:
+    """One period of the scenario's gait, ``2π/ω``, s."""
+    return 2.0 * np.pi / float(scenario["controller"]["gait"]["frequency"])
+
+
 def compensator_figure(result: SimulationResult, path: Optional[PathLike] = None, *, fig: Any = None) -> Drawn:
-    """Figure 2: the compensator states ``φ_o`` and ``φ̇_o``. Written to ``path`` (its path
-    returned), or returned as a Figure when no path is given; ``fig``: draw on this figure."""
-    fig, axes, created = _axes(fig, None, 2, (7, 5), sharex=True)
-    axes[0].plot(result.t, result.phi_o, lw=0.8)
-    axes[0].set_ylabel(r"$\phi_o$ [rad]")
-    axes[1].plot(result.t, result.phi_o_dot, lw=0.8, color="tab:orange")
-    axes[1].set_ylabel(r"$\dot\phi_o$ [rad/s]")
-    axes[1].set_xlabel("Time [s]")
-    axes[0].set_title("Dynamic compensator states (paper fig. 2)")
-    for ax in axes:
-        ax.grid(alpha=0.3)
+    """Figure 2: the compensator states ``φ_o`` and ``φ̇_o``. A run longer than
+    :data:`ZOOM_AFTER_PERIODS` gait periods shows, beside the whole run, its last
+    :data:`ZOOM_PERIODS` periods, where the gait is seen (over a long run the lines of the
+    oscillation merge into a band). Written to ``path`` (its path returned), or returned as a
+    Figure when no path is given; ``fig``: draw on this figure."""
+    period = gait_period(result.scenario)
+    t = result.t
+    zoom = len(t) > 1 and float(t[-1] - t[0]) > ZOOM_AFTER_PERIODS * period
+    created = fig is None
+    if created:
+        fig = _pyplot().figure(figsize=(11, 5) if zoom else (7, 5))
+    grid = fig.subplots(2, 2 if zoom else 1, sharex="col", squeeze=False, gridspec_kw={"width_ratios": [2, 1]} if zoom else None)
+    columns = [(grid[:, 0], np.ones(len(t), dtype=bool))]
+    if zoom:
+        columns.append((grid[:, 1], t >= float(t[-1]) - ZOOM_PERIODS * period))
+    for (top, bottom), shown in columns:
+        top.plot(t[shown], result.phi_o[shown], lw=0.8)
+        top.set_ylabel(r"$\phi_o$ [rad]")
+        bottom.plot(t[shown], result.phi_o_dot[shown], lw=0.8, color="tab:orange")
+        bottom.set_ylabel(r"$\dot\phi_o$ [rad/s]")
+        bottom.set_xlabel("Time [s]")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    grid[0, 0].set_title("Dynamic compensator states (paper fig. 2)")
+    if zoom:
+        grid[0, 1].set_title(f"the last {ZOOM_PERIODS} gait periods ({ZOOM_PERIODS * period:.1f} s)")
     return _finish(fig, path, created)
 
 
@@ -232,39 +260,82 @@ def paper_figures(result: SimulationResult, outdir: PathLike) -> List[Path]:
     ]
 
 
+#: The fraction of a gait period the body advances from one animation frame to the next.
+PHASE_PER_FRAME = 1.0 / 8.0
+
+
+def animation_times(result: SimulationResult, frames: int, window: Optional[Sequence[float]] = None) -> npt.NDArray[np.float64]:
+    """The times :func:`animate` draws: ``frames`` instants from the start of ``window`` (default
+    the whole run), spaced by a whole number of gait periods plus :data:`PHASE_PER_FRAME` of
+    one, the largest such spacing that fits the window (or the even spacing, when that is
+    shorter than an eighth of a period). Frames an arbitrary interval apart would alias the
+    gait (at a whole number of periods the body would look frozen, just short of one it would
+    undulate backwards); these advance the gait an eighth per frame, so the body is seen
+    undulating as it does, while the frames still cover the run."""
+    t0, t1 = (float(result.t[0]), float(result.t[-1])) if window is None else (float(window[0]), float(window[1]))
+    if frames < 2:
+        return np.array([t0])
+    even = (t1 - t0) / (frames - 1)
+    period = gait_period(result.scenario)
+    step = PHASE_PER_FRAME * period
+    if even > step:
+        step += np.floor((even - step) / period) * period
+    else:
+        step = even
+    return t0 + step * np.arange(frames)
+
+
+def follow_view(result: SimulationResult, index: int) -> Tuple[Tuple[float, float], Tuple[float, float]]:
+    """The ``(x, y)`` limits of :func:`animate`'s view at sample ``index``: a square of four
+    body lengths (at least 1 m) centred on the robot's centre of mass."""
+    robot = result.scenario["robot"]
+    half = max(4.0 * robot["n_links"] * robot["half_length"], 0.5)
+    x, y = float(result.q[index, -2]), float(result.q[index, -1])
+    return (x - half, x + half), (y - half, y + half)
+
+
 def animate(
     result: SimulationResult,
     path: PathLike,
     frames: int = 120,
     fps: int = 15,
     window: Optional[Sequence[float]] = None,
+    follow: bool = True,
 ) -> Path:
-    """An animated GIF of the body moving along the path (``frames`` frames spread over the
-    run, or over ``window = (t0, t1)`` seconds). Uses matplotlib's Pillow writer."""
+    """An animated GIF of the body moving along the path: ``frames`` frames over the run, or
+    over ``window = (t0, t1)`` seconds, at the times of :func:`animation_times` (which never
+    alias the gait). ``follow``: the view follows the robot (:func:`follow_view`); otherwise it
+    shows the whole run. Uses matplotlib's Pillow writer."""
     plt = _pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    t0, t1 = (float(result.t[0]), float(result.t[-1])) if window is None else (float(window[0]), float(window[1]))
-    indices = np.searchsorted(result.t, np.linspace(t0, t1, frames)).clip(0, len(result.t) - 1)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    times = animation_times(result, frames, window)
+    indices = np.searchsorted(result.t, times - 1e-9).clip(0, len(result.t) - 1)
+    fig, ax = plt.subplots(figsize=(6, 6) if follow else (8, 4))
     _desired_path(result, ax)
     ax.plot(result.q[:, -2], result.q[:, -1], lw=0.6, color="0.6")
     (body,) = ax.plot([], [], "o-", color="tab:green", lw=3, ms=3)
     (head,) = ax.plot([], [], "o", color="tab:red", ms=6, label="head")
     label = ax.text(0.02, 0.92, "", transform=ax.transAxes)
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box" if follow else "datalim")
     ax.set_xlabel(r"$x$ [m]")
     ax.set_ylabel(r"$y$ [m]")
 
     def draw(frame: int) -> Any:
-        segments = body_segments(result, int(indices[frame]))
+        index = int(indices[frame])
+        segments = body_segments(result, index)
         points = np.vstack([segments[:, 0, :], segments[-1:, 1, :]])
         body.set_data(points[:, 0], points[:, 1])
         head.set_data([points[-1, 0]], [points[-1, 1]])
-        label.set_text(f"t = {result.t[indices[frame]]:.1f} s")
+        label.set_text(f"t = {result.t[index]:.1f} s")
+        if follow:
+            xlim, ylim = follow_view(result, index)
+            ax.set_xlim(*xlim)
+            ax.set_ylim(*ylim)
         return body, head, label
 
-    animation = FuncAnimation(fig, draw, frames=frames, blit=True)
+    # A view that moves redraws the axes: no blitting then.
+    animation = FuncAnimation(fig, draw, frames=len(indices), blit=not follow)
     target = Path(path)
     animation.save(target, writer=PillowWriter(fps=fps))
     plt.close(fig)

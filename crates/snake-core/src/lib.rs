@@ -93,7 +93,7 @@ pub use integrate::{
 };
 pub use loads::{AddedInertia, GivenLoads, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 pub use model::Snake;
-pub use params::RobotParams;
+pub use params::{RobotParams, STANDARD_GRAVITY};
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use real::Real;
 pub use scenario::{

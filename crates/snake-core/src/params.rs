@@ -8,6 +8,10 @@ use crate::validate::check_positive;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
+/// Standard gravity, m/s² (for [`RobotParams::holding_torque`]; the planar model itself has
+/// no gravity).
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
 /// The robot: `n_links` identical rigid links (docs/model.md §1), and the medium it moves in.
 ///
 /// The ground is viscous with `ct`, `cn` (the paper's law), or any [`Ground`] given as
@@ -120,6 +124,18 @@ impl RobotParams {
             ground_changes: GroundChanges::new_empty(),
             fluid: None,
         }
+    }
+
+    /// The torque that holds half the robot out straight and horizontal against gravity at its
+    /// middle joint, `(N m / 2) g (N l / 2) = N² m g l / 4` (N m, `g` =
+    /// [`STANDARD_GRAVITY`]): the classic sizing of a snake robot's joint actuators, and so a
+    /// scale of the torques a robot of this size can plausibly produce. The planar model has no
+    /// gravity; a run whose peak joint torque exceeds this asks for actuators its links could
+    /// not carry (the summary says so: [`crate::Summary::implausible_torque`]). 1.96 N m for
+    /// the paper's robot, 49 N m for 20 of its links.
+    pub fn holding_torque(&self) -> f64 {
+        let n = self.n_links as f64;
+        n * n * self.link_mass * STANDARD_GRAVITY * self.half_length / 4.0
     }
 
     /// The viscous coefficients `ct`, `cn` as one value (NaN when the ground is `ground`).

@@ -443,6 +443,30 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         }
     }
 
+    /// The preset called `name` for a robot of `N` links, with the one change a robot of
+    /// another size than the preset's own ([`preset_link_count`]) needs: `sign` switching
+    /// becomes `saturation` with its default boundary layer (`ε = 0.05`). The gait and the
+    /// gains stay: the gains are accelerations, which the law turns into torques through the
+    /// joint-space mass matrix `M̄`, whose entries grow about as `N³` (the inertia of the body
+    /// on either side of a joint), so a longer robot needs no new gains; but `sign` switching
+    /// makes `M̄ γ` chatter at every step, and on a long robot that chatter, not the gait, sets
+    /// the torque: at `N = 20` the paper's preset peaks at 129 N m (2.6 times the robot's
+    /// [`holding_torque`](RobotParams::holding_torque)), the boundary layer at 23 N m, with the
+    /// same speed and path (the guide's "Robots of another length";
+    /// `examples/long_robots.py`). The preset's own `N` (and a preset that switches otherwise)
+    /// is [`Scenario::preset`] unchanged.
+    pub fn scaled_preset(name: &str) -> Option<Self> {
+        let mut scenario = Self::preset(name)?;
+        if preset_link_count(name) != Some(N)
+            && matches!(scenario.controller.switching, Switching::Sign)
+        {
+            scenario.controller.switching = Switching::Saturation {
+                boundary_layer: Switching::default_boundary_layer(),
+            };
+        }
+        Some(scenario)
+    }
+
     /// The paper's scenario on another robot: every section but `robot` at its default.
     pub fn on_robot(robot: RobotParams) -> Self {
         Self::new(

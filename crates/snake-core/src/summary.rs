@@ -53,6 +53,13 @@ pub struct Summary {
     /// Largest `|ψ_i|` over every control evaluation of the run (not only the output
     /// samples), N m.
     pub peak_torque: f64,
+    /// The robot's [`RobotParams::holding_torque`](crate::RobotParams::holding_torque), N m:
+    /// the scale against which `peak_torque` is judged plausible; `None` for a
+    /// [`SummaryBuilder`] not told the robot ([`SummaryBuilder::for_robot`]).
+    pub holding_torque: Option<f64>,
+    /// `peak_torque` exceeds `holding_torque`: the run asks for more torque than a robot of
+    /// its links' mass and length plausibly has (the printed summary says so).
+    pub implausible_torque: bool,
     /// Control evaluations whose torques the torque limit clipped (0 without a limit).
     pub clipped_evaluations: u64,
     /// Every control evaluation of the run.
@@ -105,6 +112,8 @@ impl SummaryBuilder {
                 final_cross_track: f64::NAN,
                 forward_speed: None,
                 peak_torque: 0.0,
+                holding_torque: None,
+                implausible_torque: false,
                 clipped_evaluations: 0,
                 control_evaluations: 0,
                 phi_o_range: (f64::NAN, f64::NAN),
@@ -136,6 +145,13 @@ impl SummaryBuilder {
     pub fn for_path(mut self, path: &Path) -> Self {
         self.summary.route_length = path.route_end();
         self.summary.lap_length = path.lap_length();
+        self
+    }
+
+    /// Also judges the peak torque against `robot`'s
+    /// [`holding_torque`](crate::RobotParams::holding_torque).
+    pub fn for_robot(mut self, robot: &crate::RobotParams) -> Self {
+        self.summary.holding_torque = Some(robot.holding_torque());
         self
     }
 
@@ -213,6 +229,9 @@ impl SummaryBuilder {
         s.laps = s
             .lap_length
             .map(|lap| libm::floor(travelled.max(0.0) / lap) as u64);
+        s.implausible_torque = s
+            .holding_torque
+            .is_some_and(|holding| s.peak_torque > holding);
         s
     }
 }
@@ -331,11 +350,23 @@ impl core::fmt::Display for Summary {
         if let Some(laps) = self.laps {
             row(f, "laps completed", format_args!("{laps}"))?;
         }
-        row(
-            f,
-            "peak joint torque",
-            format_args!("{:.4} N m", self.peak_torque),
-        )?;
+        match self.holding_torque {
+            Some(holding) if self.implausible_torque => row(
+                f,
+                "peak joint torque",
+                format_args!(
+                    "{:.4} N m: {:.1}x the {holding:.4} N m that holds half the robot out \
+                     against gravity, implausible for its actuators",
+                    self.peak_torque,
+                    self.peak_torque / holding
+                ),
+            )?,
+            _ => row(
+                f,
+                "peak joint torque",
+                format_args!("{:.4} N m", self.peak_torque),
+            )?,
+        }
         if self.clipped_evaluations > 0 {
             row(
                 f,

@@ -156,8 +156,16 @@ fn json_to_toml<const N: usize, const J: usize, const D: usize>(value: Value) ->
     scenario_to_toml(&parse::<N, J, D>(value)?).map_err(scenario_err)
 }
 
-fn preset<const N: usize, const J: usize, const D: usize>(name: &str) -> PyResult<String> {
-    let scenario = Scenario::<N, J, D>::preset(name).ok_or_else(|| {
+fn preset<const N: usize, const J: usize, const D: usize>(
+    name: &str,
+    scaled: bool,
+) -> PyResult<String> {
+    let scenario = if scaled {
+        Scenario::<N, J, D>::scaled_preset(name)
+    } else {
+        Scenario::<N, J, D>::preset(name)
+    };
+    let scenario = scenario.ok_or_else(|| {
         config_err(
             "name",
             format!(
@@ -173,19 +181,26 @@ fn preset<const N: usize, const J: usize, const D: usize>(name: &str) -> PyResul
 #[pyfunction]
 #[pyo3(signature = (n_links = LinkCount(4)), text_signature = "(n_links=4)")]
 pub(crate) fn paper_scenario_json(n_links: LinkCount) -> PyResult<String> {
-    dispatch!(n_links.0, preset("paper"))
+    dispatch!(n_links.0, preset("paper", false))
 }
 
 /// A preset scenario (one of `PRESETS`) for `n_links` links (default: the preset's own robot's,
-/// 10 for `swimming`, 4 for the others), as JSON text.
+/// 10 for `swimming`, 4 for the others), as JSON text; `scaled`: `Scenario::scaled_preset`.
 #[pyfunction]
-#[pyo3(signature = (name, n_links = None), text_signature = "(name, n_links=None)")]
-pub(crate) fn preset_scenario_json(name: &str, n_links: Option<LinkCount>) -> PyResult<String> {
+#[pyo3(
+    signature = (name, n_links = None, scaled = false),
+    text_signature = "(name, n_links=None, scaled=False)"
+)]
+pub(crate) fn preset_scenario_json(
+    name: &str,
+    n_links: Option<LinkCount>,
+    scaled: bool,
+) -> PyResult<String> {
     let links = match n_links {
         Some(LinkCount(n)) => n,
         None => snakepf::preset_link_count(name).unwrap_or(4),
     };
-    dispatch!(links, preset(name))
+    dispatch!(links, preset(name, scaled))
 }
 
 fn sample_path<const N: usize, const J: usize, const D: usize>(
