@@ -145,6 +145,13 @@ class SimulationResult:
     without ``integral_gain``);
     ``torque_limited (T,)`` (1.0 where ``torque_limit`` clipped a control evaluation since the
     previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first).
+
+    One convention: what the run stored is an attribute (the arrays above, ``scenario``,
+    ``summary_json`` and ``summary_table``, the texts the core wrote, and ``n_links``); what is
+    computed from them on each call is a method, and returns a new object the caller may change:
+    :meth:`summary` (the summary as a dict), :meth:`series` (the arrays by name), :meth:`columns`
+    (the CSV column names for this ``N``): ``result.columns()["q"][:5]``. ``repr`` is one line;
+    ``print(result.summary_table)`` shows the summary.
     """
 
     t: FloatArray
