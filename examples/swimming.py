@@ -187,7 +187,13 @@ def main() -> None:
         gains()
         return
     cases: List[Tuple[float, bool]] = [(v, integral) for v in CURRENTS for integral in (False, True)]
-    results = sp.simulate_batch([case(v, integral, args.duration) for v, integral in cases])
+    # One sweep: every current, plain LOS (no integral gain) then the preset's integral LOS.
+    base = case(0.0, True, args.duration)
+    gain = base["controller"]["guidance"]["integral_gain"]
+    study = sp.sweep(
+        base, {"robot.fluid.current[1]": CURRENTS, "controller.guidance.integral_gain": [0.0, gain]}, progress=False
+    )
+    results = [study.result(i) for i in range(len(study))]
     look_ahead = sp.preset_scenario("swimming")["controller"]["guidance"]["look_ahead"]
     still = {integral: settled(r)[1] for (v, integral), r in zip(cases, results) if v == 0.0}
     print(f"swimming speed in still water: {still[True]:.3f} m/s (plain LOS {still[False]:.3f} m/s)")

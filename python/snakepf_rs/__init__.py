@@ -25,6 +25,7 @@ from snakepf_rs._api import (
     validate_scenario,
 )
 from snakepf_rs.identify import identify_ground
+from snakepf_rs.studies import SweepResult, sweep
 
 __all__ = [
     "MAX_LINKS",
@@ -39,6 +40,7 @@ __all__ = [
     "SimulationInterrupted",
     "SimulationResult",
     "SnakeError",
+    "SweepResult",
     "__version__",
     "fluid_coefficients",
     "identify_ground",
@@ -53,5 +55,6 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "step",
+    "sweep",
     "validate_scenario",
 ]

@@ -3,7 +3,8 @@
     python -m snakepf_rs run [SCENARIO|PRESET] --out DIR [--duration S] [--no-figures] [--gif] [--no-progress]
     python -m snakepf_rs scenario paper|circle|circuit|swimming [--n-links N [--scaled]] [--format toml|json]
     python -m snakepf_rs scenario schema
-    python -m snakepf_rs compare [SCENARIO|PRESET] --out DIR [--duration S] [--threads K] [--grounds own,coulomb,...] [--tune] [--no-figures]
+    python -m snakepf_rs sweep [SCENARIO|PRESET] --over PATH=v1,v2,... [--over ...] [--zip | --samples N --seed S] [--store DIR] [--workers K | --dask ADDRESS | --ray ADDRESS]
+    python -m snakepf_rs compare [SCENARIO|PRESET] --out DIR [--duration S] [--threads K] [--grounds own,coulomb,...] [--tune] [--store DIR] [--no-figures]
 
 PRESET is one of paper (the default), circle, circuit, swimming; SCENARIO a .toml or .json file.
 """
@@ -142,6 +143,7 @@ def _compare(args: argparse.Namespace) -> int:
             laws=laws,
             grounds=grounds,
             progress=lambda done, total: bar.update(done - bar.n),
+            store=args.store,
         )
     elapsed = time.perf_counter() - started
     table = compare.markdown_table(rows)
@@ -158,6 +160,75 @@ def _compare(args: argparse.Namespace) -> int:
         except ImportError as error:  # pragma: no cover - depends on the environment
             print(f"warning: no figure ({error})", file=sys.stderr)
     print(f"wrote {len(written)} files to {out}: " + ", ".join(p.name for p in written))
+    return 0
+
+
+def _swept(text: str) -> Tuple[str, Any]:
+    """``PATH=v1,v2,…`` (each value JSON, else a string) or ``PATH=uniform:lo,hi`` (also
+    ``log_uniform``, ``normal:mean,sd``)."""
+    path, equals, values = text.partition("=")
+    if not equals or not path or not values:
+        raise argparse.ArgumentTypeError(f"--over takes PATH=v1,v2,... or PATH=uniform:lo,hi, got {text!r}")
+    kind, colon, parameters = values.partition(":")
+    if colon and kind in ("uniform", "log_uniform", "normal"):
+        try:
+            return path, {kind: [float(p) for p in parameters.split(",")]}
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: {kind} takes two numbers, e.g. {kind}:1,4") from None
+
+    def value(item: str) -> Any:
+        try:
+            return json.loads(item)
+        except ValueError:
+            return item
+
+    return path, [value(item) for item in values.split(",")]
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from snakepf_rs.studies import sweep
+
+    base, name = _load(args.scenario)
+    if args.duration is not None:
+        base["simulation"]["duration"] = args.duration
+    over = dict(args.over)
+    executor: Any = None
+    client: Any = None
+    if args.workers is not None:
+        import concurrent.futures
+
+        executor = concurrent.futures.ProcessPoolExecutor(args.workers)
+    elif args.dask is not None:
+        from dask.distributed import Client
+
+        client = Client(args.dask)
+        executor = client.get_executor()
+    elif args.ray is not None:
+        import ray
+
+        ray.init(address=args.ray)
+        executor = "ray"
+    print(f"snakepf_rs: sweeping {name} over {', '.join(over)}", flush=True)
+    started = time.perf_counter()
+    try:
+        study = sweep(
+            base, over, mode="zip" if args.zip else "grid", samples=args.samples, seed=args.seed,
+            store=args.store, executor=executor,
+        )
+    finally:
+        if client is not None:
+            client.close()
+        elif executor is not None and executor != "ray":
+            executor.shutdown()
+    columns = [*over, "status", "final_cross_track", "path_entry_time", "peak_torque", "wall_time"]
+    print(study.table[[c for c in columns if c in study.table]].to_string(index=False))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    study.to_csv(out / "sweep.csv")
+    print(
+        f"{len(study)} cases ({study.ran} run now, {len(study) - study.ran} from the store) in "
+        f"{time.perf_counter() - started:.1f} s; wrote {out / 'sweep.csv'}"
+    )
     return 0
 
 
@@ -205,6 +276,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         help="comma-separated grounds to compare on: own (the scenario's own ground or water) and any of the fixed ones "
         "(default: own, unless it is one of them, then the fixed ones)",
     )
+    bench.add_argument("--store", default=None, help="keep each run here; a second call runs only the missing ones")
     bench.add_argument(
         "--tune",
         action="store_true",
@@ -213,6 +285,24 @@ def main(argv: Optional[List[str]] = None) -> int:
     )
     bench.add_argument("--no-figures", action="store_true", help="skip the figure")
     bench.set_defaults(handler=_compare)
+    study = commands.add_parser("sweep", help="a parameter study: every case of the swept fields, resumable with --store")
+    study.add_argument("scenario", nargs="?", help="a .toml or .json scenario, or a preset (default: paper)")
+    study.add_argument(
+        "--over", type=_swept, action="append", required=True,
+        help="PATH=v1,v2,... (a dotted scenario path and its values) or PATH=uniform:lo,hi "
+        "(log_uniform:lo,hi, normal:mean,sd, with --samples); repeat for more paths",
+    )
+    study.add_argument("--zip", action="store_true", help="pair the lists instead of taking every combination")
+    study.add_argument("--samples", type=int, default=None, help="draw this many cases from the distributions")
+    study.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
+    study.add_argument("--store", default=None, help="directory that keeps each case; a second call runs only the missing ones")
+    study.add_argument("--duration", type=float, default=None, help="robot time per case, s (default: the scenario's)")
+    study.add_argument("--out", default="out/sweep", help="where the table goes (default: out/sweep)")
+    where = study.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="a process pool of this many workers")
+    where.add_argument("--dask", default=None, metavar="ADDRESS", help="a Dask scheduler (tcp://host:8786)")
+    where.add_argument("--ray", default=None, metavar="ADDRESS", help="a Ray cluster (auto, or ray://host:10001)")
+    study.set_defaults(handler=_sweep)
     args = parser.parse_args(argv)
     try:
         return int(args.handler(args))

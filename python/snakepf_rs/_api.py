@@ -147,7 +147,7 @@ class SimulationResult:
     previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first).
 
     One convention: what the run stored is an attribute (the arrays above, ``scenario``,
-    ``summary_json`` and ``summary_table``, the texts the core wrote, and ``n_links``); what is
+    ``summary_json`` and ``summary_table``, the texts the core wrote, ``wall_time``, ``n_links``); what is
     computed from them on each call is a method, and returns a new object the caller may change:
     :meth:`summary` (the summary as a dict), :meth:`series` (the arrays by name), :meth:`columns`
     (the CSV column names for this ``N``): ``result.columns()["q"][:5]``. ``repr`` is one line;
@@ -178,6 +178,9 @@ class SimulationResult:
     """The scenario of the run, complete with every default."""
     summary_json: str = field(repr=False)
     summary_table: str = field(repr=False)
+    wall_time: Optional[float] = field(default=None, repr=False)
+    """The seconds the run took (on its thread, collecting the arrays excluded); ``None`` for a
+    result loaded from a file written before it was recorded."""
 
     @property
     def n_links(self) -> int:
@@ -217,11 +220,13 @@ class SimulationResult:
     def to_npz(self, path: Union[str, os.PathLike]) -> None:
         """Writes every array to a compressed ``.npz``, with the scenario and the summary as
         JSON text; :meth:`load` reads it back."""
+        extra = {} if self.wall_time is None else {"wall_time": np.array(self.wall_time)}
         np.savez_compressed(
             path,
             scenario=np.array(json.dumps(self.scenario)),
             summary_json=np.array(self.summary_json),
             summary_table=np.array(self.summary_table),
+            **extra,
             **self.series(),
         )
 
@@ -243,6 +248,7 @@ class SimulationResult:
                 scenario=json.loads(str(data["scenario"])),
                 summary_json=summary_json,
                 summary_table=summary_table,
+                wall_time=float(data["wall_time"]) if "wall_time" in data else None,
             )
 
     def columns(self) -> Dict[str, List[str]]:
@@ -277,10 +283,12 @@ class SimulationResult:
             writer.writerows(table.tolist())
 
 
-def _result(output: Tuple[Any, str, str, str, Optional[BaseException]]) -> SimulationResult:
-    arrays, summary_json, summary_table, scenario_json, error = output
+def _result(output: Tuple[Any, str, str, str, Optional[BaseException], float]) -> SimulationResult:
+    arrays, summary_json, summary_table, scenario_json, error, wall_time = output
     complete = json.loads(scenario_json)
-    result = SimulationResult(**arrays, scenario=complete, summary_json=summary_json, summary_table=summary_table)
+    result = SimulationResult(
+        **arrays, scenario=complete, summary_json=summary_json, summary_table=summary_table, wall_time=wall_time
+    )
     if error is not None:
         error.result = result  # type: ignore[attr-defined]
         raise error

@@ -5,7 +5,7 @@ ground is not the one its model assumes. :func:`run_benchmark` tests that claim 
 two baselines of ``controller.law`` (``linear``: the paper's structure with linear feedback in
 place of both sliding-mode terms; ``pd``: model-free PD joint control with a proportional
 heading offset) on grounds of the model's kind and of other kinds, all in one
-:func:`~snakepf_rs.simulate_batch` call. ``python -m snakepf_rs compare`` runs it and writes
+:func:`~snakepf_rs.sweep` (which can store and resume it, and run it on a cluster). ``python -m snakepf_rs compare`` runs it and writes
 ``compare.csv``, ``compare.md`` and ``compare.png``.
 
 Every run is the paper's scenario (the robot at rest 5 m off the x-axis, line-of-sight
@@ -24,7 +24,7 @@ from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tu
 
 import numpy as np
 
-from snakepf_rs._api import Scenario, SimulationResult, paper_scenario, simulate_batch, validate_scenario
+from snakepf_rs._api import Scenario, SimulationResult, paper_scenario, validate_scenario
 from snakepf_rs._errors import SimulationError
 from snakepf_rs.plotting import gait_period, link_angles
 
@@ -138,7 +138,7 @@ def tune_baselines(
     :data:`PATH_BAND` of the path win (times within one gait period of the best are ties),
     ties broken by the smaller RMS joint error over the last :data:`STEADY_FRACTION` of the run
     (to 4 decimals), then by the larger gains. (On its own model the linear law tracks exactly,
-    so the torque budget alone picks its gains.) Returns a :class:`Tuning`. One :func:`~snakepf_rs.simulate_batch` of every run,
+    so the torque budget alone picks its gains.) Returns a :class:`Tuning`. One :func:`~snakepf_rs.sweep` of every run,
     ``progress(done, total)`` as it goes; ``duration`` defaults to the base's."""
     nominal = nominal_scenario(base)
     if duration is not None:
@@ -148,12 +148,11 @@ def tune_baselines(
     for law, grid in TUNING_GRIDS.items():
         names = list(grid)
         cases += [(law, dict(zip(names, combo))) for combo in itertools.product(*grid.values())]
-    runs = []
-    for law, gains in cases:
-        scenario = copy.deepcopy(nominal)
-        scenario["controller"]["law"] = {law: gains} if gains else law
-        runs.append(scenario)
-    outputs = simulate_batch(runs, threads=threads, errors="return", progress=progress)
+    from snakepf_rs.studies import sweep
+
+    over = {"controller.law": [{law: gains} if gains else law for law, gains in cases]}
+    study = sweep(nominal, over, mode="zip", threads=threads, progress=progress or False)
+    outputs = [study.outcome(i) for i in range(len(cases))]
     reference = outputs[0]
     if isinstance(reference, SimulationError):
         raise reference
@@ -343,18 +342,25 @@ def run_benchmark(
     grounds: Optional[Grounds] = None,
     base: Optional[Scenario] = None,
     progress: Optional[Callable[[int, int], None]] = None,
+    store: Union[None, str, Path] = None,
+    executor: Any = None,
 ) -> Tuple[List[Row], Dict[Tuple[str, str], Union[SimulationResult, SimulationError]]]:
     """Runs every law on every ground (``laws`` × ``grounds``, by default :func:`default_laws` ×
-    :func:`default_grounds`, on ``base``, as in :func:`scenarios`) in one
-    :func:`~snakepf_rs.simulate_batch` (``progress(done, total)`` as it goes) and returns the
-    table's rows (``law``, ``ground``, the :data:`COLUMNS` metrics, and ``status``: ``"ok"`` or
-    the divergence) and the results by ``(law, ground)``. A run that diverges keeps its samples
-    up to the failure; its metrics are then ``None``."""
+    :func:`default_grounds`, on ``base``, as in :func:`scenarios`) as one
+    :func:`~snakepf_rs.sweep` (``progress(done, total)`` as it goes; ``store`` and ``executor``
+    as there: a stored benchmark resumes, and it runs on any executor) and returns the table's
+    rows (``law``, ``ground``, the :data:`COLUMNS` metrics, and ``status``: ``"ok"`` or the
+    divergence) and the results by ``(law, ground)``. A run that diverges keeps its samples up to
+    the failure; its metrics are then ``None``."""
+    from snakepf_rs.studies import sweep
+
     cells = scenarios(duration, output_interval, laws, grounds, base)
-    outputs = simulate_batch([s for _, _, s in cells], threads=threads, errors="return", progress=progress)
+    over = {"controller.law": [s["controller"]["law"] for _, _, s in cells], "robot": [s["robot"] for _, _, s in cells]}
+    study = sweep(cells[0][2], over, mode="zip", store=store, executor=executor, threads=threads, progress=progress or False)
     rows: List[Row] = []
     results: Dict[Tuple[str, str], Union[SimulationResult, SimulationError]] = {}
-    for (law, ground, _), output in zip(cells, outputs):
+    for number, (law, ground, _) in enumerate(cells):
+        output = study.outcome(number)
         results[(law, ground)] = output
         row: Row = {"law": law, "ground": ground}
         if isinstance(output, SimulationError):

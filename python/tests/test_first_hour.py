@@ -244,11 +244,19 @@ def _law_defaults(law: str) -> dict:
     raise KeyError(law)
 
 
-def test_the_tuning_rule_chose_the_baselines_defaults() -> None:
-    """compare.tune_baselines on the paper's scenario (82 runs of 1000 s) gives the gains the
-    core compiles as the baselines' defaults: one rule, in one place."""
+def test_the_tuning_rule_chose_the_baselines_defaults(monkeypatch) -> None:
+    """compare.tune_baselines on the paper's scenario gives the gains the core compiles as the
+    baselines' defaults: one rule, in one place. On the part of the grids round the defaults
+    (each gain and its neighbours, 17 runs of 1000 s; the whole grids, 82 runs, are
+    examples/tune_baselines.py's)."""
     from snakepf_rs import compare
 
+    monkeypatch.setattr(
+        compare,
+        "TUNING_GRIDS",
+        {"linear": {"joint_gain": [20, 50, 100], "head_gain": [5, 10, 20]},
+         "pd": {"kp": [0.5, 1.0], "kd": [0.01, 0.05], "heading_gain": [0.1, 0.2]}},
+    )
     laws = compare.tune_baselines(sp.paper_scenario()).laws
     assert laws["linear (PFL)"] == {"linear": _law_defaults("linear")}
     assert laws["PD"] == {"pd": _law_defaults("pd")}

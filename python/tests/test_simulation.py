@@ -92,7 +92,7 @@ def test_the_result_and_the_step_diagnostics_read_one_table_of_series(short_pape
 
     fields = [f.name for f in dataclasses.fields(sp.SimulationResult)]
     assert tuple(fields[: len(SERIES)]) == SERIES
-    assert set(fields[len(SERIES):]) == {"scenario", "summary_json", "summary_table"}
+    assert set(fields[len(SERIES):]) == {"scenario", "summary_json", "summary_table", "wall_time"}
     scenario = short_paper
     scenario["simulation"].update(duration=0.2, output_interval=0.01, control={"sampled": {"period": 0.01}})
     scenario["controller"]["guidance"]["integral_gain"] = 0.05

@@ -69,10 +69,12 @@ def test_batch_validates_everything_first() -> None:
 
 
 def test_friction_sweep_example_runs() -> None:
-    sweep = load_example("friction_sweep")
-    scenarios = sweep.sweep_scenarios([0.5, 2.0], [1.0, 4.0], duration=10.0)
-    assert [(s["robot"]["ct"], s["robot"]["cn"]) for s in scenarios] == [(0.5, 10.0), (0.5, 40.0), (2.0, 10.0), (2.0, 40.0)]
-    rows = sweep.summary_rows(sp.simulate_batch(scenarios, errors="return"))
+    example = load_example("friction_sweep")
+    over = example.friction_grid([0.5, 2.0], [1.0, 4.0])
+    assert over == {"robot.ct": [0.5, 2.0], "robot.cn": [10.0, 40.0]}
+    study = sp.sweep(example.base(10.0), over, progress=False)
+    assert [(c["robot.ct"], c["robot.cn"]) for c in study.cases] == [(0.5, 10.0), (0.5, 40.0), (2.0, 10.0), (2.0, 40.0)]
+    rows = example.summary_rows(study)
     assert len(rows) == 4 and all(row["error"] is None for row in rows)
     # Near the nominal friction the head angle settles within 5 s (and stays so for the gait
     # period a settling time needs before the end); in 10 s no robot has gone far from its
@@ -81,16 +83,10 @@ def test_friction_sweep_example_runs() -> None:
     assert all(abs(row["final_cross_track"] + 5.0) < 0.25 for row in rows)
 
 
-def test_friction_sweep_on_a_dask_local_cluster() -> None:
-    distributed = pytest.importorskip("dask.distributed")
-    dask_example = load_example("friction_sweep_dask")
-    sweep = load_example("friction_sweep")
-    scenarios = sweep.sweep_scenarios([0.5, 2.0], [1.0, 2.0], duration=5.0)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        with distributed.Client(cluster) as client:
-            results = dask_example.run_on_cluster(client, scenarios)
-    local = sp.simulate_batch(scenarios)
-    assert len(results) == 4
-    for remote, here in zip(results, local):
-        assert np.array_equal(remote.q, here.q)
-        assert remote.summary() == here.summary()
+def test_friction_sweep_example_on_a_dask_local_cluster(capsys) -> None:
+    pytest.importorskip("dask.distributed")
+    example = load_example("friction_sweep")
+    assert example.main(["--grid", "2", "--duration", "5", "--dask"]) == 0
+    on_dask = capsys.readouterr().out
+    assert example.main(["--grid", "2", "--duration", "5"]) == 0
+    assert capsys.readouterr().out == on_dask and on_dask.count("\n") == 5

@@ -16,10 +16,17 @@ use snakepf::{Run, Sample, Scenario, SeriesShape, Snake, SnakeError, run_observe
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
-/// `(arrays, summary_json, summary_text, scenario_json, error)`: the scenario complete with
-/// every default; `error` is `None` or the exception the Python layer raises with the partial
-/// result attached.
-type RunOutput<'py> = (Bound<'py, PyDict>, String, String, String, Option<PyErr>);
+/// `(arrays, summary_json, summary_text, scenario_json, error, wall_time)`: the scenario
+/// complete with every default; `error` is `None` or the exception the Python layer raises with
+/// the partial result attached; `wall_time` the seconds the run took on its thread.
+type RunOutput<'py> = (
+    Bound<'py, PyDict>,
+    String,
+    String,
+    String,
+    Option<PyErr>,
+    f64,
+);
 
 /// The `(T, …)` array of `series` over `samples`: `(T,)` for a scalar, `(T, C)` for a vector,
 /// `(T, N, 2)` for link points.
@@ -56,12 +63,15 @@ struct Series {
     summary_text: String,
     scenario_json: String,
     error: Option<SnakeError>,
+    /// The run's wall time on its thread, s (collecting the series excluded).
+    wall_time: f64,
 }
 
 fn series<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
     plant: &Snake<N, J, D>,
     result: &Run<J, D>,
+    wall_time: f64,
 ) -> Series {
     let arrays = snakepf::Series::ALL
         .iter()
@@ -75,22 +85,25 @@ fn series<const N: usize, const J: usize, const D: usize>(
         // A validated scenario of finite floats always serialises.
         scenario_json: snakepf::io::scenario_to_json(scenario).unwrap_or_default(),
         error: result.outcome.err(),
+        wall_time,
     }
 }
 
 /// The summary as JSON, with how the run ended: `status` (`"completed"`, `"diverged"`,
-/// `"interrupted"` or `"failed"`), `stopped_at` (the time it stopped, s, or null) and `error`
-/// (the message, or null).
+/// `"interrupted"` or `"failed"`), `stopped_at` (the time it stopped, s, or null), `error`
+/// (the message, or null) and `diverged_quantity` (what diverged, or null).
 fn summary_json(
     summary: &snakepf::Summary,
     outcome: &Result<snakepf::RunStats, snakepf::SnakeError>,
 ) -> String {
     use snakepf::SnakeError;
-    let (status, stopped_at) = match outcome {
-        Ok(_) => ("completed", None),
-        Err(SnakeError::Diverged { time, .. }) => ("diverged", Some(*time)),
-        Err(SnakeError::Interrupted { time }) => ("interrupted", Some(*time)),
-        Err(_) => ("failed", Some(summary.final_time)),
+    let (status, stopped_at, quantity) = match outcome {
+        Ok(_) => ("completed", None, None),
+        Err(SnakeError::Diverged { time, quantity, .. }) => {
+            ("diverged", Some(*time), Some(*quantity))
+        }
+        Err(SnakeError::Interrupted { time }) => ("interrupted", Some(*time), None),
+        Err(_) => ("failed", Some(summary.final_time), None),
     };
     // A summary of finite floats and options always serialises to an object.
     let mut value = serde_json::to_value(summary).unwrap_or_default();
@@ -99,6 +112,7 @@ fn summary_json(
         fields.insert("stopped_at".into(), stopped_at.into());
         let error = outcome.as_ref().err().map(ToString::to_string);
         fields.insert("error".into(), error.into());
+        fields.insert("diverged_quantity".into(), quantity.into());
     }
     value.to_string()
 }
@@ -120,9 +134,11 @@ struct TypedJob<const N: usize, const J: usize, const D: usize> {
 
 impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
     fn run(&self, mut watch: Watch<'_>) -> (Series, Option<PyErr>) {
+        let started = std::time::Instant::now();
         let run = run_observed(&self.scenario, |time| watch.poll_at(time));
+        let wall_time = started.elapsed().as_secs_f64();
         (
-            series(&self.scenario, &self.plant, &run),
+            series(&self.scenario, &self.plant, &run, wall_time),
             watch.take_interrupt(),
         )
     }
@@ -131,7 +147,8 @@ impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
     }
 }
 
-/// The hand-over to Python: `(arrays, summary_json, summary_text, scenario_json, error)`.
+/// The hand-over to Python: `(arrays, summary_json, summary_text, scenario_json, error,
+/// wall_time)`.
 fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
     let arrays = PyDict::new(py);
     for (name, array) in series.arrays {
@@ -143,6 +160,7 @@ fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
         series.summary_text,
         series.scenario_json,
         series.error.map(to_py_err),
+        series.wall_time,
     ))
 }
 
@@ -160,7 +178,8 @@ fn make_job(scenario: &Bound<'_, PyAny>) -> PyResult<Box<dyn Job>> {
 /// Runs a scenario (dict or JSON text) to its end or to its failure, with the GIL released;
 /// `progress(t, duration)` is called about every 100 ms of wall time, and Ctrl-C stops the run:
 /// its samples until then come back with a `SimulationInterrupted` as the error. Returns
-/// `(arrays, summary_json, summary_text, scenario_json, error)`; `snakepf_rs.simulate` wraps it.
+/// `(arrays, summary_json, summary_text, scenario_json, error, wall_time)`;
+/// `snakepf_rs.simulate` wraps it.
 /// An exception the progress callback raises (other than `KeyboardInterrupt`) propagates.
 #[pyfunction]
 #[pyo3(signature = (scenario, progress = None))]
