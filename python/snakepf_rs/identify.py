@@ -14,8 +14,12 @@ every sample at once (by instrumental variables, which measurement noise does no
 
 The logged torques must be the torques that acted over each sample interval: a sliding-mode
 torque with the discontinuous ``sign`` switching chatters at the integrator's rate, and its
-value at the sample instants is not its mean over the interval. Log such a run with a
-continuous switching function (``saturation``, ``tanh``) or with interval-averaged torques.
+value at the sample instants is not its mean over the interval. For such a log, fit on the
+rows that carry no torque (``rows="unactuated"``: the head angle's and the position's, three
+equations a sample). Those need no torque, and their accelerations, central differences of the
+logged ``q̇``, are the interval means that the chatter averages out of. On the paper's own run
+(``sign``, 50 ms samples) they give ``c_t, c_n = 2.007, 20.19`` against the true ``2, 20``,
+where every row gives ``3.29, 32.8``.
 """
 
 from __future__ import annotations
@@ -78,6 +82,7 @@ def identify_ground(
     smoothing: float = 0.01,
     gravity: float = 9.81,
     method: str = "instrumental",
+    rows: str = "all",
 ) -> Dict[str, float]:
     """Fits the coefficients of a ground of ``kind`` to a logged run of ``robot``.
 
@@ -95,6 +100,9 @@ def identify_ground(
     of the neighbouring samples' ``q̇`` as instruments: their noise is independent of the
     regressors' and uncorrelated with the central difference ``q̈_k``, so white noise leaves
     the fit unbiased. On noise-free logs both agree.
+    ``rows``: ``"all"`` (the default: every equation of motion) or ``"unactuated"`` (the head
+    angle's and the position's only, which carry no torque: for logs whose torques chatter,
+    like the paper's ``sign`` switching; see the module's documentation).
 
     Returns the coefficients by name and ``"residual"``, the relative residual
     ``‖b − A c‖/‖b‖`` of the fit (near 0 when the law explains the log, larger for noise or
@@ -106,6 +114,8 @@ def identify_ground(
         raise ConfigError(f"kind must be one of {', '.join(COEFFICIENTS)}, got {kind!r}", "kind")
     if method not in ("instrumental", "least_squares"):
         raise ConfigError(f"method must be 'instrumental' or 'least_squares', got {method!r}", "method")
+    if rows not in ("all", "unactuated"):
+        raise ConfigError(f"rows must be 'all' or 'unactuated', got {rows!r}", "rows")
     for name, value in (("smoothing", smoothing), ("gravity", gravity)):
         if not (np.isfinite(value) and value > 0):
             raise ConfigError(f"{name} must be finite and > 0, got {value!r}", name)
@@ -133,9 +143,10 @@ def identify_ground(
         for j, unit in enumerate(units):
             regressors[row, :, j] = unit.dissipative_force(q[k], qd[k])
             instruments[row, :, j] = unit.dissipative_force(q[k], neighbours)
-    a = regressors.reshape(-1, len(units))
-    z = instruments.reshape(-1, len(units))
-    b = rhs.reshape(-1)
+    first = 0 if rows == "all" else n - 1  # the joints' rows come first
+    a = regressors[:, first:].reshape(-1, len(units))
+    z = instruments[:, first:].reshape(-1, len(units))
+    b = rhs[:, first:].reshape(-1)
     if np.linalg.matrix_rank(a) < len(units):
         raise ConfigError(
             f"the log cannot tell the {kind} coefficients apart (the links barely move, or move "

@@ -175,6 +175,28 @@ def test_identification_recovers_the_true_ground(smooth_log) -> None:
     assert sp.identify_ground(robot, smooth_log, kind="coulomb")["residual"] > 0.3
 
 
+def test_identification_of_the_papers_own_chattering_run_from_the_rows_without_torque() -> None:
+    """The paper's run (sign switching, 50 ms samples): its sampled torques are not their
+    interval means, and a fit of every row is far off; the head-angle and position rows carry no
+    torque and recover the true ground within 1 %."""
+    result = sp.simulate(sp.paper_scenario())
+    robot = sp.Robot(**BODY)
+    every_row = sp.identify_ground(robot, result)
+    assert every_row["cn"] > 1.5 * 20.0
+    fit = sp.identify_ground(robot, result, rows="unactuated")
+    assert fit["ct"] == pytest.approx(2.0, rel=0.01) and fit["cn"] == pytest.approx(20.0, rel=0.01)
+    # On a smooth log the two agree.
+    smooth = sp.paper_scenario()
+    smooth["controller"]["switching"] = "saturation"
+    smooth["simulation"]["duration"] = 60.0
+    smooth["simulation"]["output_interval"] = 0.01
+    log = sp.simulate(smooth)
+    assert sp.identify_ground(robot, log, rows="unactuated")["cn"] == pytest.approx(20.0, rel=2e-3)
+    with pytest.raises(sp.ConfigError) as error:
+        sp.identify_ground(robot, log, rows="joints")
+    assert error.value.field == "rows"
+
+
 def test_identification_of_a_coulomb_ground() -> None:
     scenario = on_ground({"coulomb": {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.05}}, duration=40.0)
     scenario["controller"]["switching"] = "saturation"
