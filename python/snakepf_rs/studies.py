@@ -313,7 +313,7 @@ class _Store:
     def write_specification(self, specification: Dict[str, Any]) -> None:
         handle, temporary = tempfile.mkstemp(dir=self.root, suffix=".tmp")
         with os.fdopen(handle, "w", encoding="utf-8") as file:
-            json.dump(specification, file, indent=1)
+            json.dump(specification, file, indent=1, default=_json_default)
         os.replace(temporary, self.root / "sweep.json")
 
 
@@ -455,9 +455,16 @@ def sweep(
     chunk_size: Optional[int] = None,
 ) -> SweepResult:
     """Runs ``base`` over every case of ``over`` and returns a :class:`SweepResult`
-    (:mod:`snakepf_rs.studies` documents the cases, the executors, the store and the errors). ``progress``: a
-    progress bar over the cases (tqdm, on stderr); ``threads``: the in-process batch's threads
-    (default one per core)."""
+    (:mod:`snakepf_rs.studies` documents the cases, the executors, the store and the errors).
+
+    ``over``: dotted scenario paths and their values (lists; distributions with ``samples``);
+    ``mode``: ``"grid"`` or ``"zip"``; ``samples``, ``seed``: draw that many cases;
+    ``store``: a directory that keeps each case and resumes; ``executor``: ``None`` (this
+    process), a ``concurrent.futures.Executor`` or ``"ray"``; ``progress``: a progress bar over
+    the cases (tqdm, on stderr), or a callable called as ``progress(done, total)``;
+    ``errors``: ``"record"`` (a diverged case is a row) or ``"raise"``; ``threads``: the
+    in-process batch's threads (default one per core); ``chunk_size``: cases per batch or task.
+    """
     if errors not in ("record", "raise"):
         raise ConfigError(f"`errors` must be 'record' or 'raise', got {errors!r}", "errors")
     if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1):
@@ -477,7 +484,7 @@ def sweep(
     archive = None if store is None else _Store(store)
     if archive is not None:
         archive.write_specification(
-            {"version": __version__, "base": complete_base, "over": _jsonable(over), "mode": mode,
+            {"version": __version__, "base": complete_base, "over": dict(over), "mode": mode,
              "samples": samples, "seed": seed, "keys": keys}
         )
         records = [archive.record(key) for key in keys]
@@ -525,8 +532,10 @@ def _describe(case: Mapping[str, Any]) -> str:
     return ", ".join(f"{path} = {value!r}" for path, value in case.items())
 
 
-def _jsonable(over: Over) -> Dict[str, Any]:
-    return {path: (_plain(v) if isinstance(v, (np.ndarray, np.generic)) else (list(map(_plain, v)) if isinstance(v, (list, tuple)) else v)) for path, v in over.items()}
+def _json_default(value: Any) -> Any:
+    """A NumPy value as JSON can hold it; anything else by its ``repr`` (the specification
+    file is a record, never read back as input)."""
+    return _plain(value) if isinstance(value, (np.ndarray, np.generic)) else repr(value)
 
 
 class _Reporter:

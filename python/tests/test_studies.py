@@ -223,3 +223,10 @@ def test_the_cli_sweeps_and_resumes(tmp_path) -> None:
     assert "4 cases (0 run now, 4 from the store)" in second.stdout, second.stdout
     bad = subprocess.run([*command[:4], "--over", "robot.ct"], capture_output=True, text=True)
     assert bad.returncode == 2 and "PATH=v1,v2" in bad.stderr
+
+
+def test_numpy_values_sweep_and_are_recorded(tmp_path) -> None:
+    study = sp.sweep(short(1.0), {"robot.ct": np.array([1.0, 2.0]), "robot.n_links": np.arange(3, 5)}, store=tmp_path, progress=False)
+    assert study.table["robot.n_links"].tolist() == [3, 4, 3, 4]
+    recorded = json.loads((tmp_path / "sweep.json").read_text())
+    assert recorded["over"] == {"robot.ct": [1.0, 2.0], "robot.n_links": [3, 4]} and len(recorded["keys"]) == 4
