@@ -162,12 +162,13 @@ def test_the_store_resumes_reruns_a_truncated_case_and_never_reuses_a_stale_one(
     assert not list((tmp_path / "cases").glob("*.tmp"))
 
 
+#: 12 cases of about 0.2 s each, stored one by one: a signal after the second lands mid-sweep.
 SCRIPT = """
 import sys, snakepf_rs as sp
 scenario = sp.paper_scenario()
-scenario["simulation"]["duration"] = 40.0
+scenario["simulation"]["duration"] = 200.0
 sp.sweep(scenario, {"robot.ct": [1.0, 1.5, 2.0, 3.0], "robot.cn": [10.0, 20.0, 30.0]}, store=sys.argv[1],
-         threads=1, progress=False)
+         threads=1, chunk_size=1, progress=False)
 """
 
 
@@ -186,7 +187,7 @@ def test_an_interrupted_or_killed_sweep_continues_where_it_stopped(how, tmp_path
     stored = len(list((store / "cases").glob("*.npz")))
     assert 2 <= stored < 12
     scenario = sp.paper_scenario()
-    scenario["simulation"]["duration"] = 40.0
+    scenario["simulation"]["duration"] = 200.0
     over = {"robot.ct": [1.0, 1.5, 2.0, 3.0], "robot.cn": [10.0, 20.0, 30.0]}
     resumed = sp.sweep(scenario, over, store=store, progress=False)
     assert resumed.ran == 12 - stored
