@@ -163,8 +163,11 @@ def test_the_store_resumes_reruns_a_truncated_case_and_never_reuses_a_stale_one(
 
 
 #: 12 cases of about 0.2 s each, stored one by one: a signal after the second lands mid-sweep.
+#: A process started in the background may inherit SIGINT ignored: the script restores Python's
+#: handler, as an interactive shell gives it.
 SCRIPT = """
-import sys, snakepf_rs as sp
+import signal, sys, snakepf_rs as sp
+signal.signal(signal.SIGINT, signal.default_int_handler)
 scenario = sp.paper_scenario()
 scenario["simulation"]["duration"] = 200.0
 sp.sweep(scenario, {"robot.ct": [1.0, 1.5, 2.0, 3.0], "robot.cn": [10.0, 20.0, 30.0]}, store=sys.argv[1],
