@@ -53,7 +53,8 @@ scripts/setup-python.sh
 
 step "Python tests (pytest, stubtest)"
 cargo build --quiet --release --example paper
-SNAKEPF_PAPER_EXAMPLE="$PWD/target/release/examples/paper" .venv/bin/python -m pytest -q python/tests
+# Two workers (pytest-xdist): most tests are single-threaded, so the second core would idle.
+SNAKEPF_PAPER_EXAMPLE="$PWD/target/release/examples/paper" .venv/bin/python -m pytest -q -n 2 python/tests
 
 finish_step
 printf '\nall tests passed in %d s:\n' $((SECONDS - started))
