@@ -46,6 +46,13 @@ sweep (Ctrl-C, SIGKILL, a lost worker) continues where it stopped, a truncated o
 file is rerun, and a changed base scenario (or another version) changes every key, so nothing
 stale is reused.
 
+With an executor, the results come back to the calling process, which writes them. For a large
+study that is the bottleneck (a 1000 s paper run is a 6 MB case at the default output interval):
+``workers_write=True`` has each worker write its cases to the store itself and send back only
+their summaries. The store must then be a directory that every worker and the calling process
+share (a shared filesystem); a case the calling process cannot find after its worker wrote it
+raises :class:`~snakepf_rs.ConfigError` naming the store.
+
 **Errors.** A case that diverges is a row with its status (``"diverged"``, ``stopped_at``, the
 message in ``error``), kept in the store like any other (``errors="record"``, the default);
 ``errors="raise"`` raises its :class:`~snakepf_rs.SimulationError` once every case has run.
@@ -254,20 +261,34 @@ def case_key(scenario: Scenario) -> str:
 # Running the chunks.
 
 
-def run_chunk(scenarios: Sequence[Scenario]) -> List[SimulationResult]:
+def run_chunk(
+    scenarios: Sequence[Scenario], store: Optional[str] = None, keys: Optional[Sequence[str]] = None
+) -> Union[List[SimulationResult], List[Record]]:
     """Runs ``scenarios`` as one single-threaded batch (what each worker does with a chunk) and
-    returns every result: a diverged run's partial one, its status in its summary."""
-    results = simulate_batch(scenarios, threads=1, errors="return")
-    return [item.result if isinstance(item, SimulationError) else item for item in results]
+    returns every result: a diverged run's partial one, its status in its summary. With
+    ``store`` (and each scenario's key), the worker writes the cases there itself and returns
+    only their records (summary, wall time)."""
+    items = simulate_batch(scenarios, threads=1, errors="return")
+    results = [item.result if isinstance(item, SimulationError) else item for item in items]
+    if store is None or keys is None:
+        return results
+    archive = _Store(store)
+    for key, result in zip(keys, results):
+        archive.save(key, result)
+    return [(result.summary(), result.wall_time) for result in results]
 
 
-def _ray_submit() -> Callable[[Sequence[Scenario]], "concurrent.futures.Future[List[SimulationResult]]"]:
+#: What :func:`_run_there` submits: a chunk's scenarios and their keys.
+Submit = Callable[[Sequence[Scenario], Sequence[str]], "concurrent.futures.Future[Any]"]
+
+
+def _ray_submit(store: Optional[str]) -> Submit:
     import ray  # an optional extra: imported only when asked for
 
     if not ray.is_initialized():
         ray.init()
     remote = ray.remote(run_chunk)
-    return lambda chunk: remote.remote(list(chunk)).future()
+    return lambda chunk, keys: remote.remote(list(chunk), store, list(keys)).future()
 
 
 class _Store:
@@ -453,6 +474,7 @@ def sweep(
     errors: str = "record",
     threads: Optional[int] = None,
     chunk_size: Optional[int] = None,
+    workers_write: bool = False,
 ) -> SweepResult:
     """Runs ``base`` over every case of ``over`` and returns a :class:`SweepResult`
     (:mod:`snakepf_rs.studies` documents the cases, the executors, the store and the errors).
@@ -463,12 +485,17 @@ def sweep(
     process), a ``concurrent.futures.Executor`` or ``"ray"``; ``progress``: a progress bar over
     the cases (tqdm, on stderr), or a callable called as ``progress(done, total)``;
     ``errors``: ``"record"`` (a diverged case is a row) or ``"raise"``; ``threads``: the
-    in-process batch's threads (default one per core); ``chunk_size``: cases per batch or task.
+    in-process batch's threads (default one per core); ``chunk_size``: cases per batch or task;
+    ``workers_write``: with a store and an executor, each worker writes its cases to the store
+    itself and sends back only their summaries, so that the results do not all pass through
+    this process (the store must be a directory every worker and this process share).
     """
     if errors not in ("record", "raise"):
         raise ConfigError(f"`errors` must be 'record' or 'raise', got {errors!r}", "errors")
     if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1):
         raise ConfigError(f"`chunk_size` must be a positive integer, got {chunk_size!r}", "chunk_size")
+    if workers_write and store is None:
+        raise ConfigError("workers_write=True needs a store for the workers to write to", "workers_write")
     complete_base = validate_scenario(base)
     specification = cases(over, mode, samples, seed)
     scenarios: List[Scenario] = []
@@ -490,13 +517,25 @@ def sweep(
         records = [archive.record(key) for key in keys]
     missing = [i for i, r in enumerate(records) if r is None]
 
-    def finished(indices: Sequence[int], chunk_results: Sequence[SimulationResult]) -> None:
-        for index, result in zip(indices, chunk_results):
-            records[index] = (result.summary(), result.wall_time)
-            if archive is not None:
-                archive.save(keys[index], result)
-            else:
-                kept[index] = result
+    def finished(indices: Sequence[int], chunk_results: Sequence[Any]) -> None:
+        for index, item in zip(indices, chunk_results):
+            if isinstance(item, SimulationResult):
+                records[index] = (item.summary(), item.wall_time)
+                if archive is not None:
+                    archive.save(keys[index], item)
+                else:
+                    kept[index] = item
+                continue
+            # Written by the worker: the file must be here too.
+            assert archive is not None
+            if archive.record(keys[index]) is None:
+                raise ConfigError(
+                    f"case {index} ({_describe(specification[index])}): its worker wrote it to {archive.root}, "
+                    "which this process cannot read: workers_write needs a store every worker and this "
+                    "process share (a shared filesystem)",
+                    "store",
+                )
+            records[index] = item
 
     def load(index: int) -> SimulationResult:
         return kept[index] if archive is None else archive.load(keys[index])
@@ -507,9 +546,10 @@ def sweep(
             width = threads or os.cpu_count() or 1
             _run_here(scenarios, missing, threads, chunk_size or 8 * width, finished, bar)
         else:
-            submit = _ray_submit() if executor == "ray" else _submitter(executor)
+            remote_store = str(archive.root.resolve()) if archive is not None and workers_write else None
+            submit = _ray_submit(remote_store) if executor == "ray" else _submitter(executor, remote_store)
             size = chunk_size or max(1, min(16, math.ceil(len(missing) / 32)))
-            _run_there(scenarios, missing, size, submit, finished, bar)
+            _run_there(scenarios, keys, missing, size, submit, finished, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -562,12 +602,12 @@ def _bar(total: int, initial: int, progress: Union[bool, Callable[[int, int], An
     return tqdm(total=total, initial=initial, unit="case", desc="sweeping", delay=1.0)
 
 
-def _submitter(executor: Any) -> Callable[[Sequence[Scenario]], "concurrent.futures.Future[List[SimulationResult]]"]:
+def _submitter(executor: Any, store: Optional[str]) -> Submit:
     if not hasattr(executor, "submit"):
         raise ConfigError(
             f"`executor` must be None, 'ray' or a concurrent.futures.Executor, got {type(executor).__name__}", "executor"
         )
-    return lambda chunk: executor.submit(run_chunk, list(chunk))
+    return lambda chunk, keys: executor.submit(run_chunk, list(chunk), store, list(keys))
 
 
 def _run_here(
@@ -599,10 +639,11 @@ def _run_here(
 
 def _run_there(
     scenarios: Sequence[Scenario],
+    keys: Sequence[str],
     missing: Sequence[int],
     size: int,
-    submit: Callable[[Sequence[Scenario]], "concurrent.futures.Future[List[SimulationResult]]"],
-    finished: Callable[[Sequence[int], Sequence[SimulationResult]], None],
+    submit: Submit,
+    finished: Callable[[Sequence[int], Sequence[Any]], None],
     bar: Any,
 ) -> None:
     """The missing cases as chunks on an executor, each stored as it comes back; Ctrl-C
@@ -610,7 +651,7 @@ def _run_there(
     pending: Dict[concurrent.futures.Future, List[int]] = {}
     try:
         for indices in _chunks(missing, size):
-            pending[submit([scenarios[i] for i in indices])] = indices
+            pending[submit([scenarios[i] for i in indices], [keys[i] for i in indices])] = indices
         for future in concurrent.futures.as_completed(list(pending)):
             indices = pending.pop(future)
             finished(indices, future.result())

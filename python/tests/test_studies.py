@@ -234,3 +234,28 @@ def test_numpy_values_sweep_and_are_recorded(tmp_path) -> None:
     assert study.table["robot.n_links"].tolist() == [3, 4, 3, 4]
     recorded = json.loads((tmp_path / "sweep.json").read_text())
     assert recorded["over"] == {"robot.ct": [1.0, 2.0], "robot.n_links": [3, 4]} and len(recorded["keys"]) == 4
+
+
+class _Elsewhere(concurrent.futures.ThreadPoolExecutor):
+    """Workers whose filesystem is not the caller's: they write the store somewhere else."""
+
+    def __init__(self, elsewhere: Path) -> None:
+        super().__init__(1)
+        self.elsewhere = elsewhere
+
+    def submit(self, fn, chunk, store=None, keys=None):  # type: ignore[override]
+        return super().submit(fn, chunk, None if store is None else str(self.elsewhere), keys)
+
+
+def test_workers_can_write_the_store_themselves(tmp_path) -> None:
+    here = sp.sweep(short(), FRICTION, progress=False)
+    with concurrent.futures.ProcessPoolExecutor(2) as pool:
+        written = sp.sweep(short(), FRICTION, executor=pool, store=tmp_path / "s", workers_write=True, progress=False)
+    assert written.ran == 9 and len(list((tmp_path / "s" / "cases").glob("*.npz"))) == 9
+    assert_same_results(here, written)
+    with pytest.raises(sp.ConfigError) as info:
+        sp.sweep(short(), FRICTION, executor=_Elsewhere(tmp_path / "other"), store=tmp_path / "t", workers_write=True, progress=False)
+    assert info.value.field == "store" and "cannot read" in str(info.value)
+    with pytest.raises(sp.ConfigError) as info:
+        sp.sweep(short(), FRICTION, workers_write=True, progress=False)
+    assert info.value.field == "workers_write"
