@@ -7,9 +7,9 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
-    ActionMode, Compensator, Controller, ControllerConfig, ControllerState, Environment,
-    EnvironmentConfig, LoopState, Path, PlantState, RobotParams, Scenario, Snake,
-    closed_loop_rk4_step, simulate,
+    ActionMode, Compensator, ContactParams, Contacts, Controller, ControllerConfig,
+    ControllerState, Environment, EnvironmentConfig, LoopState, Obstacle, Path, PlantState,
+    RobotParams, Scenario, Snake, closed_loop_rk4_step, closed_loop_rk4_step_in, simulate,
 };
 use std::hint::black_box;
 
@@ -128,6 +128,71 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
     group.bench_with_input(BenchmarkId::new("closed_loop_rk4_step", N), &N, |b, _| {
         b.iter(|| closed_loop_rk4_step(&plant, &controller, 1.5, black_box(&x), h, progress))
     });
+    group.finish();
+    if N == 4 {
+        closed_loop_among_obstacles(&plant, &controller, &x, progress);
+    }
+}
+
+/// One closed-loop RK4 step (N = 4) among 0, 10 and 1,000 pegs none of which the robot
+/// touches (the cost of culling), and with 10 pegs two of which press into it (the cost of
+/// contact): docs/model.md §12.
+fn closed_loop_among_obstacles<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    controller: &Controller<N, J, D>,
+    x: &LoopState<D>,
+    progress: snakepf::PathProgress,
+) {
+    let mut c = Criterion::default().configure_from_args();
+    let mut group = c.benchmark_group("contact");
+    let centre = plant.link_positions(&x.plant.q);
+    let (cx, cy) = (centre[(0, 0)], centre[(0, 1)]);
+    // A grid of pegs 0.5 m apart, starting 3 m to the right of the robot.
+    let far = |count: usize| -> Vec<Obstacle> {
+        (0..count)
+            .map(|k| Obstacle::Circle {
+                center: [
+                    cx + 3.0 + 0.5 * (k % 40) as f64,
+                    cy + 0.5 * (k / 40) as f64 - 5.0,
+                ],
+                radius: 0.05,
+            })
+            .collect()
+    };
+    let mut touching = far(8);
+    for (link, side) in [(0, 1.0), (N - 1, -1.0)] {
+        let p = centre.row(link);
+        touching.push(Obstacle::Circle {
+            center: [p[0], p[1] + side * 0.078],
+            radius: 0.05,
+        });
+    }
+    let h = 1e-3;
+    for (name, mut obstacles) in [
+        ("none", Vec::new()),
+        ("10_far", far(10)),
+        ("1000_far", far(1000)),
+        ("10_two_touching", touching),
+    ] {
+        let contacts = Contacts::new(&mut obstacles, ContactParams::default()).unwrap();
+        let touches = plant.with_link_kinematics(&x.plant.q, &x.plant.qd, |links| {
+            contacts.report(links).contacts
+        });
+        assert_eq!(touches > 0, name.contains("touching"), "{name}");
+        group.bench_function(BenchmarkId::new("closed_loop_rk4_step", name), |b| {
+            b.iter(|| {
+                closed_loop_rk4_step_in(
+                    plant,
+                    &contacts,
+                    controller,
+                    1.5,
+                    black_box(x),
+                    h,
+                    progress,
+                )
+            })
+        });
+    }
     group.finish();
 }
 

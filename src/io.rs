@@ -1,6 +1,6 @@
 //! Scenarios as TOML and JSON documents, the same schema as the serde types of `snake-core`.
 
-use crate::{EnvironmentConfig, Scenario, SnakeError};
+use crate::{EnvironmentConfig, Scenario, SnakeError, World};
 use serde::de::DeserializeOwned;
 
 /// Why a scenario document was rejected.
@@ -143,6 +143,108 @@ pub fn scenario_from_json_value<const N: usize, const J: usize, const D: usize>(
     validated(from_json_value(value)?)
 }
 
+/// A scenario and the world it runs in from a JSON value: the document's optional top-level
+/// `world` section (obstacles and contact law, docs/model.md §12) is read as a [`World`] (the
+/// empty plane without it), the rest as the scenario. Errors name the field from the
+/// document's root (`world.obstacles[2].circle.radius`).
+///
+/// # Example
+/// ```
+/// use snakepf::io::scenario_in_world_from_json_value;
+/// let document = serde_json::json!({
+///     "robot": {"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016,
+///               "ct": 2.0, "cn": 20.0},
+///     "world": {"obstacles": [{"circle": {"center": [1.0, 0.2], "radius": 0.05}}]},
+/// });
+/// let (scenario, world) = scenario_in_world_from_json_value::<4, 3, 6>(document.clone())?;
+/// assert_eq!(world.obstacles.len(), 1);
+/// assert_eq!(world.contact, snakepf::ContactParams::default());
+///
+/// let mut bad = document;
+/// bad["world"]["obstacles"][0]["circle"]["radius"] = (-1.0).into();
+/// let error = scenario_in_world_from_json_value::<4, 3, 6>(bad).unwrap_err();
+/// assert!(error.to_string().contains("world.obstacles[0].circle.radius"), "{error}");
+/// # Ok::<(), snakepf::io::ScenarioError>(())
+/// ```
+pub fn scenario_in_world_from_json_value<const N: usize, const J: usize, const D: usize>(
+    mut value: serde_json::Value,
+) -> Result<(Scenario<N, J, D>, World), ScenarioError> {
+    let world = value
+        .as_object_mut()
+        .and_then(|document| document.remove("world"));
+    let scenario = scenario_from_json_value(value)?;
+    let world = match world {
+        Some(world) => world_from_json_value(world)?,
+        None => World::default(),
+    };
+    Ok((scenario, world))
+}
+
+/// [`scenario_in_world_from_json_value`] from TOML text (a `[world]` table, `[[world.obstacles]]`
+/// entries); a document without a world keeps the line and column in its errors.
+pub fn scenario_in_world_from_toml<const N: usize, const J: usize, const D: usize>(
+    text: &str,
+) -> Result<(Scenario<N, J, D>, World), ScenarioError> {
+    let value: serde_json::Value = from_toml(text)?;
+    if value.get("world").is_none() {
+        return Ok((scenario_from_toml(text)?, World::default()));
+    }
+    scenario_in_world_from_json_value(value)
+}
+
+/// A world from a JSON value (the scenario's `world` section), validated; errors name
+/// `world.<field>`.
+pub fn world_from_json_value(value: serde_json::Value) -> Result<World, ScenarioError> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Document {
+        world: World,
+    }
+    let document: Document = from_json_value(serde_json::json!({ "world": value }))?;
+    document.world.validate()?;
+    Ok(document.world)
+}
+
+/// A scenario and its world as one JSON value: the scenario's document with a `world` section
+/// when the world is not the default one (so that a scenario without a world reads back as it
+/// was written).
+pub fn scenario_in_world_to_json_value<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    world: &World,
+) -> Result<serde_json::Value, ScenarioError> {
+    let to_value = |e: serde_json::Error| parse_error(String::new(), e.to_string());
+    let mut value = serde_json::to_value(scenario).map_err(to_value)?;
+    if *world != World::default()
+        && let Some(document) = value.as_object_mut()
+    {
+        document.insert(
+            "world".into(),
+            serde_json::to_value(world).map_err(to_value)?,
+        );
+    }
+    Ok(value)
+}
+
+/// A scenario and its world as TOML: the scenario's document, then a `[world]` table when the
+/// world is not the default one.
+pub fn scenario_in_world_to_toml<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    world: &World,
+) -> Result<String, ScenarioError> {
+    let mut text = scenario_to_toml(scenario)?;
+    if *world != World::default() {
+        #[derive(serde::Serialize)]
+        struct Document<'a> {
+            world: &'a World,
+        }
+        let section = toml::to_string(&Document { world })
+            .map_err(|e| parse_error(String::new(), e.to_string()))?;
+        text.push('\n');
+        text.push_str(&section);
+    }
+    Ok(text)
+}
+
 /// A learning environment's configuration from a JSON value (the fields of
 /// [`EnvironmentConfig`], each optional), validated; errors name `environment.<field>`.
 pub fn environment_from_json_value(
@@ -182,6 +284,25 @@ pub fn from_json<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
 /// number of links `N` say so in their description.
 pub fn scenario_schema() -> serde_json::Value {
     let mut schema = schemars::schema_for!(Scenario<4, 3, 6>).to_value();
+    // The `world` section is read beside the scenario (`scenario_in_world_from_json_value`).
+    let mut world = schemars::schema_for!(World).to_value();
+    if let (Some(defs), Some(world_defs)) = (
+        schema.get_mut("$defs").and_then(|d| d.as_object_mut()),
+        world.as_object_mut().and_then(|w| w.remove("$defs")),
+    ) && let Some(world_defs) = world_defs.as_object()
+    {
+        defs.extend(world_defs.clone());
+    }
+    if let Some(world) = world.as_object_mut() {
+        world.remove("$schema");
+        world.insert(
+            "description".into(),
+            "The obstacles the robot moves among (pegs and walls) and the contact law between \
+             them and the links. Optional: the default is the empty plane."
+                .into(),
+        );
+    }
+    schema["properties"]["world"] = world;
     schema["title"] = "snakepf scenario".into();
     schema["description"] = "A closed-loop run of a planar snake robot under sliding-mode \
         path-following control: the robot, the controller, the initial state and the \

@@ -7,6 +7,12 @@
 pub use snake_core::*;
 
 pub mod io;
+mod world;
+
+pub use world::{
+    ContactRecord, PEG_SPACING, WORLD_PRESETS, World, pegs, preset_in_world,
+    world_preset_link_count,
+};
 
 use core::ops::ControlFlow;
 
@@ -25,6 +31,8 @@ pub struct Run<const J: usize, const D: usize> {
     pub gait_period: f64,
     /// The robot (for the summary's judgement of the peak torque).
     pub robot: RobotParams,
+    /// The contact with obstacles at each sample; `None` for a run without obstacles.
+    pub contact: Option<ContactRecord>,
 }
 
 impl<const J: usize, const D: usize> Run<J, D> {
@@ -36,7 +44,12 @@ impl<const J: usize, const D: usize> Run<J, D> {
             .confirming(self.gait_period)
             .for_path(&self.path)
             .for_robot(&self.robot);
-        self.samples.iter().for_each(|s| builder.observe(s));
+        for (k, sample) in self.samples.iter().enumerate() {
+            builder.observe(sample);
+            if let Some(contact) = &self.contact {
+                builder.observe_contact(contact.max_depth[k], contact.link_forces(k));
+            }
+        }
         builder.finish()
     }
 }
@@ -55,6 +68,18 @@ pub fn run_observed<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
     progress: impl FnMut(f64) -> ControlFlow<()>,
 ) -> Run<J, D> {
+    run_in_world(scenario, &World::default(), progress)
+}
+
+/// [`run_observed`] among the obstacles of `world`, with their contact forces on the links
+/// (docs/model.md §12); the run records the contact at every sample ([`Run::contact`]). In a
+/// world without obstacles, the run without a world to the bit. An invalid world ends the run
+/// before it starts, with the error naming the field.
+pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    world: &World,
+    progress: impl FnMut(f64) -> ControlFlow<()>,
+) -> Run<J, D> {
     let capacity = (scenario.simulation.duration / scenario.simulation.output_interval)
         .clamp(0.0, 1e7) as usize
         + 2;
@@ -62,13 +87,25 @@ pub fn run_observed<const N: usize, const J: usize, const D: usize>(
         samples: Vec::with_capacity(capacity),
         progress,
     };
-    let outcome = simulate_observed(scenario, &mut collector);
+    let (outcome, contact) = if world.obstacles.is_empty() {
+        (simulate_observed(scenario, &mut collector), None)
+    } else {
+        let outcome = scenario.validated().and_then(|valid| {
+            world.with_contacts(|contacts| simulate_in(&valid, contacts, &mut collector))?
+        });
+        // The robot is valid once the run has started; before, there is nothing to record.
+        let contact = Snake::<N, J, D>::new(scenario.robot)
+            .and_then(|plant| world.record(&plant, &collector.samples))
+            .ok();
+        (outcome, contact)
+    };
     Run {
         samples: collector.samples,
         outcome,
         path: scenario.controller.guidance.path,
         gait_period: core::f64::consts::TAU / scenario.controller.gait.frequency,
         robot: scenario.robot,
+        contact,
     }
 }
 

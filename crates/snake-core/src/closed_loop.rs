@@ -137,10 +137,24 @@ pub fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>(
     h: f64,
     progress: PathProgress,
 ) -> Result<(LoopState<D>, Evaluations), SnakeError> {
+    closed_loop_rk4_step_in(plant, &NoLoads, controller, t, x, h, progress)
+}
+
+/// [`closed_loop_rk4_step`] with the wrenches and added inertia of `world` (obstacles, a
+/// fluid, a disturbance) acting on the plant besides its ground.
+pub fn closed_loop_rk4_step_in<const N: usize, const J: usize, const D: usize>(
+    plant: &Snake<N, J, D>,
+    world: &impl LinkForceModel<N>,
+    controller: &Controller<N, J, D>,
+    t: f64,
+    x: &LoopState<D>,
+    h: f64,
+    progress: PathProgress,
+) -> Result<(LoopState<D>, Evaluations), SnakeError> {
     let gait = GaitMemo::default();
     let mut evaluations = Evaluations::default();
     let next = rk4_step(t, x, h, |ts, s| {
-        let (rate, action) = live_rate(plant, &NoLoads, controller, ts, s, progress, &gait)?;
+        let (rate, action) = live_rate(plant, world, controller, ts, s, progress, &gait)?;
         evaluations.record(&action.torques, action.torque_limited);
         Ok(rate)
     })?;

@@ -51,6 +51,7 @@ extern crate std;
 
 mod chain;
 mod closed_loop;
+pub mod contact;
 pub mod control;
 #[cfg(feature = "autodiff")]
 pub mod derivatives;
@@ -74,6 +75,7 @@ mod spelling;
 pub mod summary;
 mod validate;
 
+pub use contact::{Contact, ContactParams, ContactReport, Contacts, Obstacle};
 pub use control::{
     Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig, ControllerState,
     Envelope, Gait, Guidance, HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path,
@@ -103,7 +105,8 @@ pub use scenario::{
 pub use series::{Series, SeriesShape};
 pub use simulate::{
     Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
-    closed_loop_rk4_step, rollout, rollout_in, simulate, simulate_in, simulate_observed,
+    closed_loop_rk4_step, closed_loop_rk4_step_in, rollout, rollout_in, simulate, simulate_in,
+    simulate_observed,
 };
 pub use summary::{Summary, SummaryBuilder};
 

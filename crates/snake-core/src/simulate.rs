@@ -2,7 +2,9 @@
 //! integrator, and samples delivered to an observer, with no allocation; and the open-loop
 //! rollout of the plant alone.
 
-pub use crate::closed_loop::{Evaluations, LoopState, closed_loop_rate, closed_loop_rk4_step};
+pub use crate::closed_loop::{
+    Evaluations, LoopState, closed_loop_rate, closed_loop_rk4_step, closed_loop_rk4_step_in,
+};
 use crate::closed_loop::{
     GaitMemo, GroundSchedule, check_budget, check_state, fitted_steps, in_time, live_rate,
     loop_rate,

@@ -60,6 +60,15 @@ pub struct Summary {
     /// `peak_torque` exceeds `holding_torque`: the run asks for more torque than a robot of
     /// its links' mass and length plausibly has (the printed summary says so).
     pub implausible_torque: bool,
+    /// The deepest penetration of a link into an obstacle at the output samples, m; `None` for
+    /// a run without obstacles (a [`SummaryBuilder`] never given a contact,
+    /// [`SummaryBuilder::observe_contact`]).
+    pub max_penetration: Option<f64>,
+    /// The output samples at which some link touched an obstacle; `None` without obstacles.
+    pub samples_in_contact: Option<u64>,
+    /// The largest normal force on one link (summed over its contacts) at the output samples,
+    /// N; `None` without obstacles.
+    pub peak_contact_force: Option<f64>,
     /// Control evaluations whose torques the torque limit clipped (0 without a limit).
     pub clipped_evaluations: u64,
     /// Every control evaluation of the run.
@@ -114,6 +123,9 @@ impl SummaryBuilder {
                 peak_torque: 0.0,
                 holding_torque: None,
                 implausible_torque: false,
+                max_penetration: None,
+                samples_in_contact: None,
+                peak_contact_force: None,
                 clipped_evaluations: 0,
                 control_evaluations: 0,
                 phi_o_range: (f64::NAN, f64::NAN),
@@ -211,6 +223,18 @@ impl SummaryBuilder {
         s.joint_settling_time = settled(self.last_joint_violation);
         s.head_settling_time = settled(self.last_head_violation);
         s.path_settling_time = settled(self.last_path_violation);
+    }
+
+    /// Takes the contact with obstacles at the sample just observed: the deepest penetration
+    /// `max_depth` (m, 0 without contact) and the normal force on each link `link_forces` (N).
+    /// Call it for every sample of a run in a world of obstacles, for none otherwise.
+    pub fn observe_contact(&mut self, max_depth: f64, link_forces: &[f64]) {
+        let s = &mut self.summary;
+        s.max_penetration = Some(s.max_penetration.unwrap_or(0.0).max(max_depth));
+        let touching = u64::from(max_depth > 0.0);
+        s.samples_in_contact = Some(s.samples_in_contact.unwrap_or(0) + touching);
+        let peak = link_forces.iter().fold(0.0, |a: f64, &b| a.max(b));
+        s.peak_contact_force = Some(s.peak_contact_force.unwrap_or(0.0).max(peak));
     }
 
     /// The summary of the samples seen so far.
@@ -366,6 +390,21 @@ impl core::fmt::Display for Summary {
                 "peak joint torque",
                 format_args!("{:.4} N m", self.peak_torque),
             )?,
+        }
+        if let (Some(depth), Some(touching), Some(force)) = (
+            self.max_penetration,
+            self.samples_in_contact,
+            self.peak_contact_force,
+        ) {
+            row(
+                f,
+                "contact with obstacles",
+                format_args!(
+                    "in {touching} of {} samples, deepest {:.2} mm, peak {force:.2} N on a link",
+                    self.samples,
+                    1000.0 * depth
+                ),
+            )?;
         }
         if self.clipped_evaluations > 0 {
             row(

@@ -82,6 +82,49 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         self.forward_dynamics_with(world, &self.link_motion(q, qd), q, qd, torques)
     }
 
+    /// The wrench `world` alone puts on each link at the state `(q, q̇)` (the model's ground and
+    /// fluid excluded): what forward dynamics would add for it. Its added inertia, if any, is
+    /// not a wrench and is left out.
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::{SVector, Vector2};
+    /// use snake_core::{GivenLoads, LinkWrenches, RobotParams, snake};
+    ///
+    /// let robot = <snake!(4)>::new(RobotParams::paper())?;
+    /// let push = GivenLoads {
+    ///     wrenches: LinkWrenches::from_forces([Vector2::new(1.0, 0.0); 4]),
+    ///     added_inertia: None,
+    /// };
+    /// let (q, qd) = (SVector::<f64, 6>::zeros(), SVector::<f64, 6>::zeros());
+    /// assert_eq!(robot.link_wrenches(&push, &q, &qd).total_force(), Vector2::new(4.0, 0.0));
+    /// # Ok::<(), snake_core::SnakeError>(())
+    /// ```
+    pub fn link_wrenches(
+        &self,
+        world: &impl LinkForceModel<N, T>,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> LinkWrenches<N, T> {
+        self.with_link_kinematics(q, qd, |links| {
+            let mut wrenches = LinkWrenches::zeros();
+            world.add_wrenches(links, &mut wrenches);
+            wrenches
+        })
+    }
+
+    /// `look(links)` with the [`LinkKinematics`] of the state `(q, q̇)`, as a
+    /// [`LinkForceModel`] sees it: for reports on a model's forces outside forward dynamics.
+    pub fn with_link_kinematics<R>(
+        &self,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        look: impl FnOnce(&LinkKinematics<'_, N, T>) -> R,
+    ) -> R {
+        let motion = self.link_motion(q, qd);
+        look(&LinkKinematics::new(&motion, self.half_length))
+    }
+
     /// [`Snake::forward_dynamics_in`] given the state's [`LinkMotion`] as `source` computed it
     /// (a closed loop's controller model): used as it is when `source` is the same body (the
     /// same link mass and half-length; the ground and the link inertia may differ), computed
