@@ -90,9 +90,9 @@ pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
     let (outcome, contact) = if world.obstacles.is_empty() {
         (simulate_observed(scenario, &mut collector), None)
     } else {
-        let outcome = scenario.validated().and_then(|valid| {
-            world.with_contacts(|contacts| simulate_in(&valid, contacts, &mut collector))?
-        });
+        let outcome = scenario
+            .validated()
+            .and_then(|valid| simulate_in(&valid, &world.contacts()?, &mut collector));
         // The robot is valid once the run has started; before, there is nothing to record.
         let contact = Snake::<N, J, D>::new(scenario.robot)
             .and_then(|plant| world.record(&plant, &collector.samples))

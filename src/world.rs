@@ -36,15 +36,11 @@ impl World {
         Ok(())
     }
 
-    /// `use_contacts(contacts)` with this world's [`Contacts`] (its obstacles copied and sorted
-    /// for culling); fails as [`World::validate`] does.
-    pub fn with_contacts<R>(
-        &self,
-        use_contacts: impl FnOnce(&Contacts<'_>) -> R,
-    ) -> Result<R, SnakeError> {
-        let mut sorted = self.obstacles.clone();
-        let contacts = Contacts::new(&mut sorted, self.contact)?;
-        Ok(use_contacts(&contacts))
+    /// This world's [`Contacts`] (its obstacles copied and sorted for culling), the
+    /// [`LinkForceModel`](crate::LinkForceModel) of its contact forces; fails as
+    /// [`World::validate`] does.
+    pub fn contacts(&self) -> Result<Contacts<Vec<Obstacle>>, SnakeError> {
+        Contacts::new(self.obstacles.clone(), self.contact)
     }
 
     /// The contact at every sample of a run of `plant` in this world (at the output samples,
@@ -54,21 +50,20 @@ impl World {
         plant: &Snake<N, J, D>,
         samples: &[Sample<J, D>],
     ) -> Result<ContactRecord, SnakeError> {
-        self.with_contacts(|contacts| {
-            let mut record = ContactRecord {
-                links: N,
-                max_depth: Vec::with_capacity(samples.len()),
-                normal_force: Vec::with_capacity(samples.len() * N),
-            };
-            for sample in samples {
-                let state = &sample.state.plant;
-                let report: ContactReport<N> =
-                    plant.with_link_kinematics(&state.q, &state.qd, |links| contacts.report(links));
-                record.max_depth.push(report.max_depth);
-                record.normal_force.extend_from_slice(&report.normal_force);
-            }
-            record
-        })
+        let contacts = self.contacts()?;
+        let mut record = ContactRecord {
+            links: N,
+            max_depth: Vec::with_capacity(samples.len()),
+            normal_force: Vec::with_capacity(samples.len() * N),
+        };
+        for sample in samples {
+            let state = &sample.state.plant;
+            let report: ContactReport<N> =
+                plant.with_link_kinematics(&state.q, &state.qd, |links| contacts.report(links));
+            record.max_depth.push(report.max_depth);
+            record.normal_force.extend_from_slice(&report.normal_force);
+        }
+        Ok(record)
     }
 }
 

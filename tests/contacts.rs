@@ -291,7 +291,7 @@ fn a_constant_load_sinks_each_contact_by_the_static_penetration() {
 fn energy(
     robot: &Snake<4, 3, 6>,
     reference: &Reference,
-    contacts: &Contacts<'_>,
+    contacts: &Contacts<&mut [Obstacle; 3]>,
     q: &SVector<f64, 6>,
     qd: &SVector<f64, 6>,
 ) -> f64 {

@@ -8,7 +8,7 @@
 """
 
 from snakepf_rs._errors import ConfigError, NumericalError, SimulationError, SimulationInterrupted, SnakeError
-from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, __version__, fluid_coefficients, rollout, step
+from snakepf_rs._snakepf_rs import MAX_LINKS, MIN_LINKS, Controller, Robot, World, __version__, fluid_coefficients, rollout, step
 from snakepf_rs._api import (
     PRESETS,
     Scenario,
@@ -35,6 +35,7 @@ __all__ = [
     "NumericalError",
     "Controller",
     "Robot",
+    "World",
     "Scenario",
     "SimulationError",
     "SimulationInterrupted",

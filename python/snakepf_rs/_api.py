@@ -31,13 +31,14 @@ def paper_scenario(n_links: int = 4) -> Scenario:
     return json.loads(_rs.paper_scenario_json(n_links))
 
 
-#: The names :func:`preset_scenario` knows (the core's ``snakepf::PRESETS``).
+#: The names :func:`preset_scenario` knows (the core's ``snakepf::PRESETS``, then the presets
+#: with a world, ``snakepf::WORLD_PRESETS``).
 PRESETS = tuple(_rs.PRESETS)
 
 
 def preset_scenario(name: str, n_links: Optional[int] = None, *, scaled: bool = False) -> Scenario:
     """A preset scenario, complete with every default, for ``n_links`` links (default: the
-    preset's own robot's, 10 for ``"swimming"``, 4 for the others).
+    preset's own robot's, 10 for ``"swimming"``, 8 for ``"pegs"``, 4 for the others).
 
     ``scaled=True`` makes the one change a robot of another size than the preset's own needs:
     ``sign`` switching becomes ``saturation`` (boundary layer 0.05). The gait and the gains
@@ -63,7 +64,14 @@ def preset_scenario(name: str, n_links: Optional[int] = None, *, scaled: bool = 
       paper's sliding mode with the water as its model (``controller.nominal_fluid``), the
       eel-like gait (``envelope = "eel"``, 30°, 150°/s, 40°) and integral line-of-sight
       guidance (``look_ahead = 1.5`` m, ``integral_gain = 0.1`` m/s), starting at rest 2 m to
-      the right of the x-axis; 150 s (docs/model.md §11).
+      the right of the x-axis; 150 s (docs/model.md §11);
+    - ``"pegs"``: obstacle-aided locomotion (8 links; a ``world`` of pegs): the paper's links
+      on an isotropic floor (``ct = cn = 3``), where no gait moves the centre of mass, between
+      two staggered rows of pegs (radius 0.04 m, 0.18 m either side of the x-axis, 0.25 m
+      apart); the gait alone (``pd`` joint control, no heading feedback; 0.6 rad, phase shift
+      -0.6 rad), starting straight at the origin; 60 s (docs/model.md §12);
+    - ``"channel"``: the paper's robot and controller following the x-axis from a start on it,
+      between two walls 0.07 m either side; 60 s.
     """
     return json.loads(_rs.preset_scenario_json(name, n_links, scaled))
 
@@ -130,7 +138,7 @@ _SHAPES = {name: shape for name, shape, _, _ in _rs.SERIES}
 
 #: Series added after the first release: older ``.npz`` files load with them as zeros (their
 #: value then: a line has one leg, the paper's law no integral state).
-_ADDED_SERIES = ("leg", "los_integral")
+_ADDED_SERIES = ("leg", "los_integral", "contact_force")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -144,7 +152,9 @@ class SimulationResult:
     0 for a line or a circle); ``los_integral (T,)`` (the integral LOS state ``e_int``, s; 0
     without ``integral_gain``);
     ``torque_limited (T,)`` (1.0 where ``torque_limit`` clipped a control evaluation since the
-    previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first).
+    previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first);
+    ``contact_force (T, N)`` (the normal force of the scenario's ``world`` obstacles on each
+    link, summed over its contacts, N; zeros without obstacles).
 
     One convention: what the run stored is an attribute (the arrays above, ``scenario``,
     ``summary_json`` and ``summary_table``, the texts the core wrote, ``wall_time``, ``n_links``); what is
@@ -174,6 +184,7 @@ class SimulationResult:
     beta_sum: FloatArray
     torque_limited: FloatArray
     link_positions: FloatArray
+    contact_force: FloatArray
     scenario: Scenario = field(repr=False)
     """The scenario of the run, complete with every default."""
     summary_json: str = field(repr=False)
@@ -239,13 +250,15 @@ class SimulationResult:
                 raise ConfigError(f"{path}: not a snakepf_rs result (missing {', '.join(missing)})", "path")
             arrays = {name: np.array(data[name]) for name in SERIES if name in data}
             # Results saved before a series existed: its value then (zeros).
+            scenario = json.loads(str(data["scenario"]))
             for name in _ADDED_SERIES:
-                arrays.setdefault(name, np.zeros_like(arrays["t"]))
+                width = (int(scenario["robot"]["n_links"]),) if _SHAPES[name] == "links" else ()
+                arrays.setdefault(name, np.zeros((len(arrays["t"]), *width)))
             summary_json = str(data["summary_json"]) if "summary_json" in data else "{}"
             summary_table = str(data["summary_table"]) if "summary_table" in data else ""
             return cls(
                 **arrays,
-                scenario=json.loads(str(data["scenario"])),
+                scenario=scenario,
                 summary_json=summary_json,
                 summary_table=summary_table,
                 wall_time=float(data["wall_time"]) if "wall_time" in data else None,
@@ -266,6 +279,8 @@ class SimulationResult:
                 names[name] = [stem]
             elif shape == "coordinates":
                 names[name] = [f"{c}{stem}" for c in coordinates]
+            elif shape == "links":
+                names[name] = [f"{stem}_{i}" for i in range(1, n + 1)]
             else:
                 names[name] = [f"{stem}_{i}" for i in joints]
         return names

@@ -1,6 +1,6 @@
 """Type stubs of the compiled module (kept by hand; checked with ``mypy.stubtest``)."""
 
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,7 @@ __all__ = [
     "Environment",
     "Robot",
     "VectorEnvironment",
+    "World",
     "__version__",
     "fluid_coefficients",
     "paper_scenario_json",
@@ -96,12 +97,14 @@ class Robot:
         link_torques: Optional[_ArrayLike] = None,
         added_mass: Optional[_ArrayLike] = None,
         added_rotational_inertia: Optional[Union[float, _ArrayLike]] = None,
+        world: Optional["World"] = None,
     ) -> _FloatArray:
         """``qdd`` for joint torques ``(N-1,)``, shape ``(N+2,)``. Optional loads besides the
         ground: ``link_forces`` ``(N, 2)`` (N, global frame, at each link's centre of mass),
         ``link_torques`` ``(N,)`` (N m), ``added_mass`` ``(2, 2)`` or ``(N, 2, 2)`` (kg, link
         frame, symmetric positive semi-definite), ``added_rotational_inertia`` a float or
-        ``(N,)`` (kg m², ``>= 0``)."""
+        ``(N,)`` (kg m², ``>= 0``); ``world``: a :class:`World` whose obstacles' contact forces
+        act too."""
     def forward_dynamics_jacobians(
         self,
         q: _ArrayLike,
@@ -112,6 +115,7 @@ class Robot:
         link_torques: Optional[_ArrayLike] = None,
         added_mass: Optional[_ArrayLike] = None,
         added_rotational_inertia: Optional[Union[float, _ArrayLike]] = None,
+        world: Optional["World"] = None,
     ) -> Tuple[_FloatArray, _FloatArray, _FloatArray]:
         """Exact ``(dqdd/dq, dqdd/dqd, dqdd/dtorques)``, shapes ``(N+2, N+2)``,
         ``(N+2, N+2)``, ``(N+2, N-1)``; entry ``[i, k]`` is the derivative of ``qdd[i]``.
@@ -133,6 +137,23 @@ class Robot:
     def beta(self, q: _ArrayLike) -> _FloatArray: ...
     def partial_linearization(self, q: _ArrayLike, qd: _ArrayLike) -> Dict[str, _FloatArray]: ...
     def __reduce__(self) -> Tuple[Any, Tuple[int, float, float, float, float, float]]: ...
+
+@final
+class World:
+    """Fixed obstacles (pegs ``{"circle": {"center": [x, y], "radius": R}}``, walls
+    ``{"segment": {"from": [x, y], "to": [x, y]}}``) and the contact law between them and the
+    links (``contact``: ``stiffness``, ``exponent``, ``dissipation``, ``friction``,
+    ``smoothing``, ``link_radius``, ``points_per_link``, each optional). A scenario's
+    ``"world"`` entry."""
+
+    def __new__(
+        cls, obstacles: Optional[Sequence[Mapping[str, Any]]] = None, contact: Optional[Mapping[str, Any]] = None
+    ) -> World: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def __len__(self) -> int: ...
+    def link_wrenches(self, robot: Robot, q: _ArrayLike, qd: _ArrayLike) -> Tuple[_FloatArray, _FloatArray]:
+        """The contact forces ``(N, 2)`` (N, global frame, at each link's centre of mass) and
+        torques ``(N,)`` (N m) on ``robot``'s links at ``(q, qd)``."""
 
 @final
 class Controller:

@@ -113,8 +113,15 @@ def _config(
     return config
 
 
-def _scenario(scenario: Scenario | str | None) -> Scenario | str:
-    return paper_scenario() if scenario is None else scenario
+def _scenario(scenario: Scenario | str | None, world: Any = None) -> Scenario | str:
+    """The scenario (the paper's by default), with ``world`` (a :class:`snakepf_rs.World` or
+    its dict) as its ``world`` section when given."""
+    base = paper_scenario() if scenario is None else scenario
+    if world is None:
+        return base
+    base = json.loads(base) if isinstance(base, str) else dict(base)
+    base["world"] = world
+    return base
 
 
 def _spaces(env: Environment) -> tuple[spaces.Box, spaces.Box]:
@@ -138,7 +145,9 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     """The path-following task of a scenario (the paper's by default); see the module docstring.
 
     Parameters are keyword-only after ``scenario`` (a dict or JSON text, as for
-    :func:`snakepf_rs.simulate`; it must use RK4 and continuous control). Invalid values raise
+    :func:`snakepf_rs.simulate`; it must use RK4 and continuous control). ``world``: a
+    :class:`snakepf_rs.World` (or its dict) of obstacles whose contact forces act on the robot,
+    in place of the scenario's own ``world`` section (docs/model.md §12). Invalid values raise
     :class:`snakepf_rs.ConfigError` naming the field (``environment.corridor``, …).
     """
 
@@ -158,6 +167,7 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         torque_bound: float | None = None,
         reward: dict[str, float] | None = None,
         render_mode: str | None = None,
+        world: Any = None,
     ) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r}: the render modes are None and 'rgb_array'")
@@ -166,7 +176,7 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             action, control_period, time_limit, corridor, initial_offset, initial_heading,
             offset_bound, torque_bound, reward,
         )
-        self._env = Environment(_scenario(scenario), config)
+        self._env = Environment(_scenario(scenario, world), config)
         #: The complete configuration, every default filled in.
         self.config: dict[str, Any] = json.loads(self._env.config_json)
         #: The complete scenario.
@@ -210,14 +220,14 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
     def render(self) -> np.ndarray | None:
         """With ``render_mode="rgb_array"``: a 400 × 400 RGB picture (uint8) of the robot seen
-        from above, 2 m across around its centre of mass, the head red, the path dashed
-        (matplotlib). ``None`` without a render mode."""
+        from above, 2 m across around its centre of mass, the head red, the path dashed, the
+        scenario's obstacles grey (matplotlib). ``None`` without a render mode."""
         if self.render_mode is None:
             return None
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        from snakepf_rs.plotting import link_segments, robot_of
+        from snakepf_rs.plotting import draw_obstacles, link_segments, robot_of
 
         if self._robot is None:
             self._robot = robot_of(self.scenario)
@@ -229,6 +239,7 @@ class PathFollowingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         along = self._env.along_track
         path = path_points(self.scenario, np.linspace(along - 3.0, along + 3.0, 200))
         ax.plot(path[:, 0], path[:, 1], "--", color="0.5", lw=1)
+        draw_obstacles(self.scenario, ax)
         for k, (tail, tip) in enumerate(segments):
             colour = "C3" if k == len(segments) - 1 else "C0"
             ax.plot(*np.stack([tail, tip]).T, color=colour, lw=5, solid_capstyle="round")

@@ -211,6 +211,24 @@ def _desired_path(result: SimulationResult, ax: Any) -> None:
         ax.plot(waypoints[:, 0], waypoints[:, 1], "s", color="0.4", ms=4, label="waypoints")
 
 
+def draw_obstacles(scenario: Dict[str, Any], ax: Any, **style: Any) -> int:
+    """Draws the obstacles of ``scenario``'s ``world`` section on ``ax``: pegs as grey discs,
+    walls as thick grey lines (``style`` overrides the colour, ``color=...``). Returns how many
+    it drew (0 for a scenario without a world)."""
+    plt = _pyplot()
+    colour = style.pop("color", "0.6")
+    obstacles = (scenario.get("world") or {}).get("obstacles", [])
+    for number, obstacle in enumerate(obstacles):
+        label = "obstacles" if number == 0 else None
+        if "circle" in obstacle:
+            centre, radius = obstacle["circle"]["center"], obstacle["circle"]["radius"]
+            ax.add_patch(plt.Circle(centre, radius, color=colour, zorder=0, label=label, **style))
+        else:
+            ends = np.array([obstacle["segment"]["from"], obstacle["segment"]["to"]], dtype=float)
+            ax.plot(ends[:, 0], ends[:, 1], color=colour, lw=3, zorder=0, label=label, **style)
+    return len(obstacles)
+
+
 def path_figure(
     result: SimulationResult, path: Optional[PathLike] = None, snapshots: int = 0, *, fig: Any = None, ax: Any = None
 ) -> Drawn:
@@ -220,6 +238,14 @@ def path_figure(
     plt = _pyplot()
     fig, (ax,), created = _axes(fig, ax, 1, (9, 4.5))
     _desired_path(result, ax)
+    among_obstacles = draw_obstacles(result.scenario, ax) > 0
+    if among_obstacles:
+        # Walls and rows of pegs reach far beyond the run: the view is the robot's, with two
+        # link lengths around it (and the axes box takes the view's proportions).
+        points = result.link_positions.reshape(-1, 2)
+        margin = 4.0 * float(result.scenario["robot"]["half_length"])
+        ax.set_xlim(points[:, 0].min() - margin, points[:, 0].max() + margin)
+        ax.set_ylim(points[:, 1].min() - margin, points[:, 1].max() + margin)
     ax.plot(result.q[:, -2], result.q[:, -1], lw=1, label="centre of mass")
     if snapshots > 0:
         # On a closed path, the first lap (later laps would draw over it).
@@ -239,7 +265,7 @@ def path_figure(
             ax.annotate(f"{result.t[index]:.0f} s", head, fontsize=7)
     ax.set_xlabel(r"$p_x$ [m]")
     ax.set_ylabel(r"$p_y$ [m]")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box" if among_obstacles else "datalim")
     ax.legend(loc="lower right")
     title = "Robot body along its path" if snapshots else "Centre of mass and desired path (paper fig. 5)"
     ax.set_title(title)
@@ -313,6 +339,7 @@ def animate(
     indices = np.searchsorted(result.t, times - 1e-9).clip(0, len(result.t) - 1)
     fig, ax = plt.subplots(figsize=(6, 6) if follow else (8, 4))
     _desired_path(result, ax)
+    draw_obstacles(result.scenario, ax)
     ax.plot(result.q[:, -2], result.q[:, -1], lw=0.6, color="0.6")
     (body,) = ax.plot([], [], "o-", color="tab:green", lw=3, ms=3)
     (head,) = ax.plot([], [], "o", color="tab:red", ms=6, label="head")

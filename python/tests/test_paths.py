@@ -23,7 +23,7 @@ def short(name: str, duration: float) -> dict:
 
 
 def test_presets_are_complete_valid_scenarios() -> None:
-    assert sp.PRESETS == ("paper", "circle", "circuit", "swimming")
+    assert sp.PRESETS == ("paper", "circle", "circuit", "swimming", "pegs", "channel")
     assert sp.preset_scenario("paper") == sp.paper_scenario()
     circle = sp.preset_scenario("circle")
     assert circle == sp.validate_scenario(circle)

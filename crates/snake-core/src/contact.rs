@@ -56,6 +56,20 @@ pub enum Obstacle {
 /// An axis-aligned box `[min_x, min_y, max_x, max_y]`, m.
 type Bounds = [f64; 4];
 
+/// Numbers compared in turn by `f64::total_cmp`.
+struct SortKey([f64; 9]);
+
+impl SortKey {
+    fn cmp_total(&self, other: &Self) -> core::cmp::Ordering {
+        self.0
+            .iter()
+            .zip(&other.0)
+            .map(|(a, b)| a.total_cmp(b))
+            .find(|order| order.is_ne())
+            .unwrap_or(core::cmp::Ordering::Equal)
+    }
+}
+
 fn overlap(a: &Bounds, b: &Bounds) -> bool {
     a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
 }
@@ -95,6 +109,20 @@ impl Obstacle {
             }
         }
         Ok(())
+    }
+
+    /// The order [`Contacts::new`] sorts by: the left edge of the bounding box first (what
+    /// culling needs), then every coordinate, so that the order is total and sorting a sorted
+    /// list changes nothing (the sum of the contact forces keeps its order).
+    fn sort_key(&self) -> SortKey {
+        let bounds = self.bounds();
+        let raw = match *self {
+            Self::Circle { center, radius } => [0.0, center[0], center[1], radius, 0.0],
+            Self::Segment { from, to } => [1.0, from[0], from[1], to[0], to[1]],
+        };
+        SortKey([
+            bounds[0], bounds[1], bounds[2], bounds[3], raw[0], raw[1], raw[2], raw[3], raw[4],
+        ])
     }
 
     /// The obstacle's bounding box, m.
@@ -270,8 +298,10 @@ pub struct ContactReport<const N: usize> {
     pub contacts: usize,
 }
 
-/// A world of obstacles with its contact law, borrowed: the [`LinkForceModel`] of contact.
-/// Build it with [`Contacts::new`], which validates and sorts the obstacles in place.
+/// A world of obstacles with its contact law: the [`LinkForceModel`] of contact. `S` holds the
+/// obstacles: a mutable slice or array borrowed (no allocation, for embedded use) or, with an
+/// allocator, a `Vec<Obstacle>` owned. Build it with [`Contacts::new`], which validates the
+/// obstacles and sorts them in place.
 ///
 /// # Example
 /// A straight robot lying across a peg is pushed off it:
@@ -279,7 +309,7 @@ pub struct ContactReport<const N: usize> {
 /// use nalgebra::SVector;
 /// use snake_core::{ContactParams, Contacts, Obstacle, RobotParams, snake};
 ///
-/// let mut pegs = [Obstacle::Circle { center: [0.0, -0.04], radius: 0.02 }];
+/// let mut pegs = [Obstacle::Circle { center: [0.0, -0.048], radius: 0.02 }];
 /// let contacts = Contacts::new(&mut pegs, ContactParams::default())?;
 /// let robot = <snake!(4)>::new(RobotParams::paper())?;
 /// let (q, qd) = (SVector::<f64, 6>::zeros(), SVector::<f64, 6>::zeros());
@@ -288,24 +318,27 @@ pub struct ContactReport<const N: usize> {
 /// # Ok::<(), snake_core::SnakeError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Contacts<'a> {
+pub struct Contacts<S> {
     /// Sorted by the left edge of their bounding boxes.
-    obstacles: &'a [Obstacle],
+    obstacles: S,
     /// The widest bounding box, m: how far left of the robot an obstacle may start and reach it.
     widest: f64,
     params: ContactParams,
 }
 
-impl<'a> Contacts<'a> {
+impl<S: AsRef<[Obstacle]> + AsMut<[Obstacle]>> Contacts<S> {
     /// Validates `obstacles` (errors name `world.obstacles[i]` in the order given) and
     /// `params`, then sorts `obstacles` in place by the left edge of their bounding boxes.
-    pub fn new(obstacles: &'a mut [Obstacle], params: ContactParams) -> Result<Self, SnakeError> {
+    pub fn new(mut obstacles: S, params: ContactParams) -> Result<Self, SnakeError> {
         params.validate()?;
-        for (i, obstacle) in obstacles.iter().enumerate() {
+        for (i, obstacle) in obstacles.as_ref().iter().enumerate() {
             obstacle.validate(i)?;
         }
-        obstacles.sort_unstable_by(|a, b| a.bounds()[0].total_cmp(&b.bounds()[0]));
+        obstacles
+            .as_mut()
+            .sort_unstable_by(|a, b| a.sort_key().cmp_total(&b.sort_key()));
         let widest = obstacles
+            .as_ref()
             .iter()
             .map(|o| {
                 let b = o.bounds();
@@ -318,10 +351,12 @@ impl<'a> Contacts<'a> {
             params,
         })
     }
+}
 
+impl<S: AsRef<[Obstacle]>> Contacts<S> {
     /// The obstacles, sorted by the left edge of their bounding boxes.
-    pub const fn obstacles(&self) -> &'a [Obstacle] {
-        self.obstacles
+    pub fn obstacles(&self) -> &[Obstacle] {
+        self.obstacles.as_ref()
     }
 
     /// The contact law.
@@ -335,7 +370,8 @@ impl<'a> Contacts<'a> {
         links: &LinkKinematics<'_, N, T>,
         mut visit: impl FnMut(Contact<T>),
     ) {
-        if self.obstacles.is_empty() {
+        let obstacles = self.obstacles();
+        if obstacles.is_empty() {
             return;
         }
         let p = &self.params;
@@ -372,16 +408,12 @@ impl<'a> Contacts<'a> {
         );
         // Only obstacles whose left edge lies in [robot's left − widest, robot's right] can
         // reach the robot's box.
-        let first = self
-            .obstacles
-            .partition_point(|o| o.bounds()[0] < robot[0] - self.widest);
-        let last = self
-            .obstacles
-            .partition_point(|o| o.bounds()[0] <= robot[2]);
+        let first = obstacles.partition_point(|o| o.bounds()[0] < robot[0] - self.widest);
+        let last = obstacles.partition_point(|o| o.bounds()[0] <= robot[2]);
         let k = p.points_per_link;
         let radius = T::of(r);
         let spacing = T::of(2.0 / (k - 1) as f64) * l;
-        for (index, obstacle) in self.obstacles[first..last].iter().enumerate() {
+        for (index, obstacle) in obstacles[first..last].iter().enumerate() {
             let bounds = obstacle.bounds();
             if !overlap(&bounds, &robot) {
                 continue;
@@ -433,7 +465,7 @@ impl<'a> Contacts<'a> {
     }
 }
 
-impl<T: Real, const N: usize> LinkForceModel<N, T> for Contacts<'_> {
+impl<T: Real, const N: usize, S: AsRef<[Obstacle]>> LinkForceModel<N, T> for Contacts<S> {
     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
         self.for_each_contact(links, |c| {
             wrenches.add_at_point(c.link, c.arm, c.normal * c.normal_force + c.friction);
@@ -442,6 +474,6 @@ impl<T: Real, const N: usize> LinkForceModel<N, T> for Contacts<'_> {
 
     #[inline]
     fn acts(&self) -> bool {
-        !self.obstacles.is_empty()
+        !self.obstacles().is_empty()
     }
 }

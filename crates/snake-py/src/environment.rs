@@ -7,15 +7,18 @@ use crate::controller::Reduced;
 use crate::convert::{finite, vector};
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, scenario_err, to_py_err, type_err};
-use crate::scenario::{json_text, links_of, parse, scenario_value, to_json};
+use crate::scenario::{
+    in_world_json, json_text, links_of, parse_in_world, scenario_value, to_json,
+};
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt, PyString};
 use serde_json::Value;
 use snakepf::{
-    ActionMode, Compensator, Environment as CoreEnvironment, EnvironmentConfig, EnvironmentState,
-    Gait, LoopState, Observation, PathProgress, PlantState, Transition,
+    ActionMode, Compensator, Contacts, Environment as CoreEnvironment, EnvironmentConfig,
+    EnvironmentState, Gait, LoopState, Observation, Obstacle, PathProgress, PlantState, Transition,
+    World,
 };
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -32,11 +35,18 @@ pub(crate) fn config_of(config: Option<Arg<'_, '_>>) -> PyResult<EnvironmentConf
     snakepf::io::environment_from_json_value(value).map_err(scenario_err)
 }
 
+/// The core environment among a scenario's obstacles (none: the empty plane, whose contacts
+/// never act).
+pub(crate) type WorldEnvironment<const N: usize, const J: usize, const D: usize> =
+    CoreEnvironment<N, J, D, Contacts<Vec<Obstacle>>>;
+
 pub(crate) fn build<const N: usize, const J: usize, const D: usize>(
     value: Value,
     config: EnvironmentConfig,
-) -> PyResult<CoreEnvironment<N, J, D>> {
-    CoreEnvironment::new(parse::<N, J, D>(value)?, config).map_err(to_py_err)
+) -> PyResult<WorldEnvironment<N, J, D>> {
+    let (scenario, world) = parse_in_world::<N, J, D>(value)?;
+    let contacts = world.contacts().map_err(to_py_err)?;
+    CoreEnvironment::new_in(scenario, config, contacts).map_err(to_py_err)
 }
 
 fn boxed<const N: usize, const J: usize, const D: usize>(
@@ -77,7 +87,9 @@ trait EnvironmentModel: Send + Sync {
     fn step<'py>(&mut self, py: Python<'py>, action: Arg<'_, 'py>) -> PyResult<StepTuple<'py>>;
 }
 
-impl<const N: usize, const J: usize, const D: usize> EnvironmentModel for CoreEnvironment<N, J, D> {
+impl<const N: usize, const J: usize, const D: usize> EnvironmentModel
+    for WorldEnvironment<N, J, D>
+{
     fn describe(&self) -> PyResult<Description> {
         describe(self)
     }
@@ -155,14 +167,18 @@ pub(crate) struct Description {
 }
 
 pub(crate) fn describe<const N: usize, const J: usize, const D: usize>(
-    environment: &CoreEnvironment<N, J, D>,
+    environment: &WorldEnvironment<N, J, D>,
 ) -> PyResult<Description> {
+    let contacts = environment.world();
+    let world = World {
+        obstacles: contacts.obstacles().to_vec(),
+        contact: *contacts.params(),
+    };
     Ok(Description {
         n_links: N,
         action: environment.config().action,
         action_dimension: environment.config().action.dimension(J),
-        scenario_json: snakepf::io::scenario_to_json(environment.scenario())
-            .map_err(scenario_err)?,
+        scenario_json: in_world_json(environment.scenario(), &world)?,
         config_json: snakepf::io::environment_to_json(environment.config())
             .map_err(scenario_err)?,
     })
@@ -288,7 +304,7 @@ fn unpickled<const D: usize>(state: PickledEpisode, gait: Gait) -> PyResult<Envi
 /// info)`.
 fn transition_tuple<'py, const N: usize, const J: usize, const D: usize>(
     py: Python<'py>,
-    environment: &CoreEnvironment<N, J, D>,
+    environment: &WorldEnvironment<N, J, D>,
     step: &Transition<J>,
 ) -> PyResult<StepTuple<'py>> {
     let info = info_dict(py, environment)?;
@@ -318,7 +334,7 @@ type StepTuple<'py> = (
 /// The info of the current state: `time`, `along_track`, `cross_track`.
 fn info_dict<'py, const N: usize, const J: usize, const D: usize>(
     py: Python<'py>,
-    environment: &CoreEnvironment<N, J, D>,
+    environment: &WorldEnvironment<N, J, D>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let info = PyDict::new(py);
     info.set_item("time", environment.time())?;

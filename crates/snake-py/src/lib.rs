@@ -16,6 +16,7 @@ mod scenario;
 mod simulation;
 mod team;
 mod vector_environment;
+mod world;
 
 use pyo3::prelude::*;
 
@@ -36,6 +37,8 @@ mod _snakepf_rs {
     use super::simulation::{simulate_batch_raw, simulate_raw};
     #[pymodule_export]
     use super::vector_environment::VectorEnvironment;
+    #[pymodule_export]
+    use super::world::World;
 
     use pyo3::prelude::*;
 
@@ -44,13 +47,20 @@ mod _snakepf_rs {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("MIN_LINKS", *super::dispatch::LINKS.start())?;
         m.add("MAX_LINKS", *super::dispatch::LINKS.end())?;
-        m.add("PRESETS", snakepf::PRESETS.to_vec())?;
+        let presets: Vec<_> = snakepf::PRESETS
+            .iter()
+            .chain(&snakepf::WORLD_PRESETS)
+            .collect();
+        m.add("PRESETS", presets)?;
         // The per-sample series of a run, in order: `(name, shape, column stem, step key)`
         // (`snakepf::Series`), read by the Python result and its writers.
-        let series: Vec<_> = snakepf::Series::ALL
+        // Then the normal contact force on each link (`(T, N)`, zeros without obstacles),
+        // computed from the run's world rather than from a sample alone.
+        let mut series: Vec<_> = snakepf::Series::ALL
             .iter()
             .map(|s| (s.name(), s.shape().name(), s.column_stem(), s.step_key()))
             .collect();
+        series.push(("contact_force", "links", Some("contact_force"), None));
         m.add("SERIES", series)?;
         // The learning environment's configuration defaults, as JSON text: the Gymnasium
         // classes' keyword defaults read it.

@@ -7,6 +7,8 @@ mod model;
 
 use crate::convert::LinkCount;
 use crate::errors::{config_err, scenario_err};
+use crate::world::World;
+pub(crate) use model::Wrenches;
 use model::{
     Arg, DynamicsJacobians, LoadArguments, Matrix, RobotModel, StatePair, Tensor, Trajectory,
     Vector, robot_model,
@@ -47,6 +49,13 @@ type RobotArguments<'py> = (
 #[pyclass(module = "snakepf_rs", frozen)]
 pub(crate) struct Robot {
     model: Box<dyn RobotModel>,
+}
+
+impl Robot {
+    /// The model behind the class.
+    pub(crate) fn model(&self) -> &dyn RobotModel {
+        self.model.as_ref()
+    }
 }
 
 impl Robot {
@@ -326,8 +335,9 @@ impl Robot {
     /// `added_mass`, kg, in each link's frame (first axis along the link), `(2, 2)` for every
     /// link or `(N, 2, 2)`, symmetric positive semi-definite; `added_rotational_inertia`, kg m²,
     /// a number or `(N,)`, `>= 0`. An invalid added inertia raises `ConfigError` naming
-    /// `added_inertia`.
-    #[pyo3(signature = (q, qd, torques, *, link_forces=None, link_torques=None, added_mass=None, added_rotational_inertia=None))]
+    /// `added_inertia`. `world`: a `World` whose obstacles' contact forces act too
+    /// (docs/model.md §12; `world.link_wrenches(robot, q, qd)` gives them).
+    #[pyo3(signature = (q, qd, torques, *, link_forces=None, link_torques=None, added_mass=None, added_rotational_inertia=None, world=None))]
     #[allow(clippy::too_many_arguments)]
     fn forward_dynamics<'py>(
         &self,
@@ -339,12 +349,14 @@ impl Robot {
         link_torques: Option<Arg<'_, 'py>>,
         added_mass: Option<Arg<'_, 'py>>,
         added_rotational_inertia: Option<Arg<'_, 'py>>,
+        world: Option<PyRef<'_, World>>,
     ) -> Vector<'py> {
         let loads = LoadArguments {
             link_forces,
             link_torques,
             added_mass,
             added_rotational_inertia,
+            world: world.as_ref().map(|w| &w.world),
         };
         self.model.forward_dynamics(py, q, qd, torques, loads)
     }
@@ -354,7 +366,7 @@ impl Robot {
     /// the derivative of `q̈[i]` by the `k`-th argument entry. Linearises the plant:
     /// `δq̈ = d_q δq + d_qd δq̇ + d_torques δψ`. Raises as `forward_dynamics` does, and takes
     /// its optional loads (held constant).
-    #[pyo3(signature = (q, qd, torques, *, link_forces=None, link_torques=None, added_mass=None, added_rotational_inertia=None))]
+    #[pyo3(signature = (q, qd, torques, *, link_forces=None, link_torques=None, added_mass=None, added_rotational_inertia=None, world=None))]
     #[allow(clippy::too_many_arguments)]
     fn forward_dynamics_jacobians<'py>(
         &self,
@@ -366,12 +378,14 @@ impl Robot {
         link_torques: Option<Arg<'_, 'py>>,
         added_mass: Option<Arg<'_, 'py>>,
         added_rotational_inertia: Option<Arg<'_, 'py>>,
+        world: Option<PyRef<'_, World>>,
     ) -> PyResult<DynamicsJacobians<'py>> {
         let loads = LoadArguments {
             link_forces,
             link_torques,
             added_mass,
             added_rotational_inertia,
+            world: world.as_ref().map(|w| &w.world),
         };
         self.model
             .forward_dynamics_jacobians(py, q, qd, torques, loads)

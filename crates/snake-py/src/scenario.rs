@@ -9,8 +9,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PySequence, PyString};
 use serde_json::Value;
 use snakepf::Scenario;
+use snakepf::World;
 use snakepf::io::{
-    scenario_from_json_value, scenario_from_toml, scenario_to_json, scenario_to_toml,
+    scenario_in_world_from_json_value, scenario_in_world_from_toml,
+    scenario_in_world_to_json_value, scenario_in_world_to_toml, scenario_to_json,
 };
 
 /// A scenario argument (a dict, or JSON text the user wrote) as a JSON value.
@@ -46,6 +48,9 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     }
     if let Ok(text) = obj.cast::<PyString>() {
         return Ok(Value::String(text.to_string()));
+    }
+    if let Ok(world) = obj.cast::<crate::world::World>() {
+        return Ok(world.get().json());
     }
     if let Ok(dict) = obj.cast::<PyDict>() {
         let mut map = serde_json::Map::new();
@@ -122,11 +127,33 @@ pub(crate) fn links_of(value: &Value) -> PyResult<usize> {
         })
 }
 
-/// Parses and validates a scenario value for `N` links.
+/// Parses and validates a scenario value for `N` links, for a use that has no obstacles to
+/// mind (a controller, the path): its `world` section, if any, is validated and left out.
 pub(crate) fn parse<const N: usize, const J: usize, const D: usize>(
     value: Value,
 ) -> PyResult<Scenario<N, J, D>> {
-    scenario_from_json_value(value).map_err(scenario_err)
+    Ok(parse_in_world(value)?.0)
+}
+
+/// Parses and validates a scenario value for `N` links and its optional `world` section.
+pub(crate) fn parse_in_world<const N: usize, const J: usize, const D: usize>(
+    value: Value,
+) -> PyResult<(Scenario<N, J, D>, World)> {
+    scenario_in_world_from_json_value(value).map_err(scenario_err)
+}
+
+/// A scenario and its world as JSON text (the world only when it is not the empty default).
+pub(crate) fn in_world_json<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    world: &World,
+) -> PyResult<String> {
+    if *world == World::default() {
+        // The text of a scenario without a world, exactly as before worlds existed.
+        return scenario_to_json(scenario).map_err(scenario_err);
+    }
+    let value = scenario_in_world_to_json_value(scenario, world).map_err(scenario_err)?;
+    // A value of finite floats always serialises.
+    Ok(serde_json::to_string_pretty(&value).unwrap_or_default())
 }
 
 /// A scenario argument converted once, for whatever `N` its `robot.n_links` says:
@@ -144,22 +171,27 @@ pub(crate) use with_scenario;
 fn normalized_json<const N: usize, const J: usize, const D: usize>(
     value: Value,
 ) -> PyResult<String> {
-    scenario_to_json(&parse::<N, J, D>(value)?).map_err(scenario_err)
+    let (scenario, world) = parse_in_world::<N, J, D>(value)?;
+    in_world_json(&scenario, &world)
 }
 
 fn toml_to_json<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<String> {
-    let scenario: Scenario<N, J, D> = scenario_from_toml(text).map_err(scenario_err)?;
-    scenario_to_json(&scenario).map_err(scenario_err)
+    let (scenario, world) = scenario_in_world_from_toml::<N, J, D>(text).map_err(scenario_err)?;
+    in_world_json(&scenario, &world)
 }
 
 fn json_to_toml<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<String> {
-    scenario_to_toml(&parse::<N, J, D>(value)?).map_err(scenario_err)
+    let (scenario, world) = parse_in_world::<N, J, D>(value)?;
+    scenario_in_world_to_toml(&scenario, &world).map_err(scenario_err)
 }
 
 fn preset<const N: usize, const J: usize, const D: usize>(
     name: &str,
     scaled: bool,
 ) -> PyResult<String> {
+    if let Some((scenario, world)) = snakepf::preset_in_world::<N, J, D>(name) {
+        return in_world_json(&scenario, &world);
+    }
     let scenario = if scaled {
         Scenario::<N, J, D>::scaled_preset(name)
     } else {
@@ -171,6 +203,9 @@ fn preset<const N: usize, const J: usize, const D: usize>(
             format!(
                 "unknown preset {name:?}: the presets are {:?}",
                 snakepf::PRESETS
+                    .iter()
+                    .chain(&snakepf::WORLD_PRESETS)
+                    .collect::<Vec<_>>()
             ),
         )
     })?;
@@ -198,7 +233,9 @@ pub(crate) fn preset_scenario_json(
 ) -> PyResult<String> {
     let links = match n_links {
         Some(LinkCount(n)) => n,
-        None => snakepf::preset_link_count(name).unwrap_or(4),
+        None => snakepf::preset_link_count(name)
+            .or(snakepf::world_preset_link_count(name))
+            .unwrap_or(4),
     };
     dispatch!(links, preset(name, scaled))
 }

@@ -3,7 +3,7 @@
 
 use crate::errors::{ConfigError, config_err, is_interrupt, to_py_err};
 use crate::interrupt::{POLL_INTERVAL, Watch};
-use crate::scenario::{parse, with_scenario};
+use crate::scenario::{in_world_json, parse_in_world, with_scenario};
 use numpy::IntoPyArray;
 use numpy::ndarray::ArrayD;
 use pyo3::exceptions::PyRuntimeError;
@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 use rayon::ThreadPoolBuilder;
 use rayon::prelude::*;
 use serde_json::Value;
-use snakepf::{Run, Sample, Scenario, SeriesShape, Snake, SnakeError, run_observed};
+use snakepf::{Run, Sample, Scenario, SeriesShape, Snake, SnakeError, World, run_in_world};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
@@ -67,23 +67,39 @@ struct Series {
     wall_time: f64,
 }
 
+/// The `(T, N)` normal contact force on each link (zeros without obstacles).
+fn contact_force_array<const N: usize, const J: usize, const D: usize>(
+    result: &Run<J, D>,
+) -> ArrayD<f64> {
+    let samples = result.samples.len();
+    match &result.contact {
+        Some(record) if record.normal_force.len() == samples * N => {
+            ArrayD::from_shape_vec(vec![samples, N], record.normal_force.clone())
+                .unwrap_or_else(|_| ArrayD::zeros(vec![samples, N]))
+        }
+        _ => ArrayD::zeros(vec![samples, N]),
+    }
+}
+
 fn series<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
+    world: &World,
     plant: &Snake<N, J, D>,
     result: &Run<J, D>,
     wall_time: f64,
 ) -> Series {
-    let arrays = snakepf::Series::ALL
+    let mut arrays: Vec<_> = snakepf::Series::ALL
         .iter()
         .map(|&series| (series.name(), series_array(series, plant, &result.samples)))
         .collect();
+    arrays.push(("contact_force", contact_force_array::<N, J, D>(result)));
     let summary = result.summary();
     Series {
         arrays,
         summary_json: summary_json(&summary, &result.outcome),
         summary_text: summary.to_string(),
         // A validated scenario of finite floats always serialises.
-        scenario_json: snakepf::io::scenario_to_json(scenario).unwrap_or_default(),
+        scenario_json: in_world_json(scenario, world).unwrap_or_default(),
         error: result.outcome.err(),
         wall_time,
     }
@@ -129,16 +145,17 @@ trait Job: Send + Sync {
 
 struct TypedJob<const N: usize, const J: usize, const D: usize> {
     scenario: Scenario<N, J, D>,
+    world: World,
     plant: Snake<N, J, D>,
 }
 
 impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
     fn run(&self, mut watch: Watch<'_>) -> (Series, Option<PyErr>) {
         let started = std::time::Instant::now();
-        let run = run_observed(&self.scenario, |time| watch.poll_at(time));
+        let run = run_in_world(&self.scenario, &self.world, |time| watch.poll_at(time));
         let wall_time = started.elapsed().as_secs_f64();
         (
-            series(&self.scenario, &self.plant, &run, wall_time),
+            series(&self.scenario, &self.world, &self.plant, &run, wall_time),
             watch.take_interrupt(),
         )
     }
@@ -165,9 +182,13 @@ fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
 }
 
 fn job<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Box<dyn Job>> {
-    let scenario = parse::<N, J, D>(value)?;
+    let (scenario, world) = parse_in_world::<N, J, D>(value)?;
     let plant = Snake::<N, J, D>::new(scenario.robot).map_err(to_py_err)?;
-    Ok(Box::new(TypedJob { scenario, plant }))
+    Ok(Box::new(TypedJob {
+        scenario,
+        world,
+        plant,
+    }))
 }
 
 /// Parses and validates a scenario (dict or JSON text) into a job.

@@ -23,7 +23,7 @@ type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 /// One environment of a vector and its part of a step: the action it takes and what the step
 /// gave.
 struct Slot<const N: usize, const J: usize, const D: usize> {
-    episodes: AutoResetting<N, J, D>,
+    episodes: AutoResetting<N, J, D, snakepf::Contacts<Vec<snakepf::Obstacle>>>,
     action: Vec<f64>,
     outcome: Option<Result<AutoStep<J>, SnakeError>>,
 }
@@ -199,7 +199,7 @@ fn members<const N: usize, const J: usize, const D: usize>(
     let dimension = config.action.dimension(J);
     let slots = (0..num_envs)
         .map(|_| Slot {
-            episodes,
+            episodes: episodes.clone(),
             action: vec![0.0; dimension],
             outcome: None,
         })

@@ -276,6 +276,11 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Envir
         &self.config
     }
 
+    /// The world's loads on the links (obstacles, a disturbance; [`NoLoads`] for none).
+    pub const fn world(&self) -> &W {
+        &self.world
+    }
+
     /// The episode's state.
     pub const fn state(&self) -> &EnvironmentState<D> {
         &self.episode

@@ -23,6 +23,8 @@ pub(crate) type Trajectory<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray
 
 pub(crate) type Vector<'py> = PyResult<Bound<'py, PyArray1<f64>>>;
 pub(crate) type Matrix<'py> = PyResult<Bound<'py, PyArray2<f64>>>;
+/// Forces `(N, 2)` and torques `(N,)` on the links.
+pub(crate) type Wrenches<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 pub(crate) type Tensor<'py> = PyResult<Bound<'py, PyArray3<f64>>>;
 
 /// `(∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂ψ)`: `(N+2, N+2)`, `(N+2, N+2)`, `(N+2, N-1)`.
@@ -42,6 +44,37 @@ pub(crate) struct LoadArguments<'a, 'py> {
     pub(crate) link_torques: Option<Arg<'a, 'py>>,
     pub(crate) added_mass: Option<Arg<'a, 'py>>,
     pub(crate) added_rotational_inertia: Option<Arg<'a, 'py>>,
+    /// The obstacles whose contact forces act too (`world=`).
+    pub(crate) world: Option<&'a snakepf::World>,
+}
+
+/// `in_loads!(loads, N, |world| expression)` evaluates `expression` with `world` bound to the
+/// loads of `loads` (given forces and added inertia, a world's contacts, both as a pair, or
+/// `NoLoads`), each its own type: one expression serves them all.
+macro_rules! in_loads {
+    ($loads:expr, $n:ident, |$world:ident| $body:expr) => {{
+        let world = $loads.world;
+        match (given_loads::<$n>($loads)?, world) {
+            (None, None) => {
+                let $world = &snakepf::NoLoads;
+                $body
+            }
+            (Some(given), None) => {
+                let $world = &given;
+                $body
+            }
+            (None, Some(obstacles)) => {
+                let contacts = obstacles.contacts().map_err(to_py_err)?;
+                let $world = &contacts;
+                $body
+            }
+            (Some(given), Some(obstacles)) => {
+                let contacts = obstacles.contacts().map_err(to_py_err)?;
+                let $world = &(&contacts, &given);
+                $body
+            }
+        }
+    }};
 }
 
 /// The robot's model behind `snakepf_rs.Robot`, for any number of links: array arguments are
@@ -68,6 +101,14 @@ pub(crate) trait RobotModel: Send + Sync {
         qd: Arg<'_, 'py>,
     ) -> Matrix<'py>;
     fn damping_matrix<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Matrix<'py>;
+    /// `world`'s contact wrenches on the links: forces `(N, 2)` and torques `(N,)`.
+    fn contact_wrenches<'py>(
+        &self,
+        py: Python<'py>,
+        world: &snakepf::World,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+    ) -> PyResult<Wrenches<'py>>;
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -201,6 +242,7 @@ fn given_loads<const N: usize>(loads: LoadArguments<'_, '_>) -> PyResult<Option<
         link_torques,
         added_mass,
         added_rotational_inertia,
+        world: _,
     } = loads;
     if link_forces.is_none()
         && link_torques.is_none()
@@ -341,6 +383,22 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         let d = Snake::damping_matrix(self, &vector::<D>("q", q)?);
         Ok(to_array2("damping_matrix", &d)?.into_pyarray(py))
     }
+    fn contact_wrenches<'py>(
+        &self,
+        py: Python<'py>,
+        world: &snakepf::World,
+        q: Arg<'_, 'py>,
+        qd: Arg<'_, 'py>,
+    ) -> PyResult<Wrenches<'py>> {
+        let x = state::<D>(q, qd)?;
+        let contacts = world.contacts().map_err(to_py_err)?;
+        let wrenches = self.link_wrenches(&contacts, &x.q, &x.qd);
+        let forces = SMatrix::<f64, N, 2>::from_fn(|i, k| wrenches.force[i][k]);
+        Ok((
+            to_array2("link_wrenches", &forces)?.into_pyarray(py),
+            to_array1(py, "link_wrenches", &wrenches.torque)?,
+        ))
+    }
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -350,10 +408,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         loads: LoadArguments<'_, 'py>,
     ) -> Vector<'py> {
         let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-        let qdd = match given_loads::<N>(loads)? {
-            None => Snake::forward_dynamics(self, &q, &qd, &torques),
-            Some(loads) => self.forward_dynamics_in(&loads, &q, &qd, &torques),
-        }
+        let qdd = in_loads!(loads, N, |world| self
+            .forward_dynamics_in(world, &q, &qd, &torques))
         .map_err(to_py_err)?;
         to_array1(py, "forward_dynamics", &qdd)
     }
@@ -366,10 +422,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         loads: LoadArguments<'_, 'py>,
     ) -> PyResult<DynamicsJacobians<'py>> {
         let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-        let jac = match given_loads::<N>(loads)? {
-            None => Snake::forward_dynamics_jacobians(self, &q, &qd, &torques),
-            Some(loads) => self.forward_dynamics_jacobians_in(&loads, &q, &qd, &torques),
-        }
+        let jac = in_loads!(loads, N, |world| self
+            .forward_dynamics_jacobians_in(world, &q, &qd, &torques))
         .map_err(to_py_err)?;
         Ok((
             to_array2("forward_dynamics_jacobians", &jac.wrt_q)?.into_pyarray(py),
