@@ -10,7 +10,7 @@ pub mod io;
 mod world;
 
 pub use world::{
-    ContactRecord, PEG_SPACING, WORLD_PRESETS, World, pegs, preset_in_world,
+    ContactRecord, PEG_SPACING, WORLD_PRESETS, World, pegs_scenario, preset_in_world,
     world_preset_link_count,
 };
 

@@ -117,7 +117,7 @@ pub fn preset_in_world<const N: usize, const J: usize, const D: usize>(
     name: &str,
 ) -> Option<(Scenario<N, J, D>, World)> {
     match name {
-        "pegs" => Some(pegs(PEG_SPACING)),
+        "pegs" => Some(pegs_scenario(PEG_SPACING)),
         "channel" => Some(channel()),
         _ => None,
     }
@@ -134,7 +134,7 @@ pub const fn world_preset_link_count(name: &str) -> Option<usize> {
 
 /// The `pegs` preset with the pegs `spacing` m apart along each row (the rows staggered by half
 /// of it), from 10 m behind the robot to 30 m ahead.
-pub fn pegs<const N: usize, const J: usize, const D: usize>(
+pub fn pegs_scenario<const N: usize, const J: usize, const D: usize>(
     spacing: f64,
 ) -> (Scenario<N, J, D>, World) {
     let mut scenario = Scenario::<N, J, D>::paper();
