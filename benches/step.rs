@@ -130,7 +130,7 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
     });
     group.finish();
     if N == 4 {
-        closed_loop_among_obstacles(&plant, &controller, &x, progress);
+        closed_loop_among_obstacles(c, &plant, &controller, &x, progress);
     }
 }
 
@@ -138,12 +138,12 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
 /// touches (the cost of culling), and with 10 pegs two of which press into it (the cost of
 /// contact): docs/model.md §12.
 fn closed_loop_among_obstacles<const N: usize, const J: usize, const D: usize>(
+    c: &mut Criterion,
     plant: &Snake<N, J, D>,
     controller: &Controller<N, J, D>,
     x: &LoopState<D>,
     progress: snakepf::PathProgress,
 ) {
-    let mut c = Criterion::default().configure_from_args();
     let mut group = c.benchmark_group("contact");
     let centre = plant.link_positions(&x.plant.q);
     let (cx, cy) = (centre[(0, 0)], centre[(0, 1)]);

@@ -195,14 +195,9 @@ pub fn scenario_in_world_from_toml<const N: usize, const J: usize, const D: usiz
 /// A world from a JSON value (the scenario's `world` section), validated; errors name
 /// `world.<field>`.
 pub fn world_from_json_value(value: serde_json::Value) -> Result<World, ScenarioError> {
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Document {
-        world: World,
-    }
-    let document: Document = from_json_value(serde_json::json!({ "world": value }))?;
-    document.world.validate()?;
-    Ok(document.world)
+    let world: World = section_from_json_value("world", value)?;
+    world.validate()?;
+    Ok(world)
 }
 
 /// A scenario and its world as one JSON value: the scenario's document with a `world` section
@@ -223,6 +218,19 @@ pub fn scenario_in_world_to_json_value<const N: usize, const J: usize, const D: 
         );
     }
     Ok(value)
+}
+
+/// A scenario and its world as pretty JSON: without a world section when the world is the
+/// default one (the text [`scenario_to_json`] writes, field for field in the same order).
+pub fn scenario_in_world_to_json<const N: usize, const J: usize, const D: usize>(
+    scenario: &Scenario<N, J, D>,
+    world: &World,
+) -> Result<String, ScenarioError> {
+    if *world == World::default() {
+        return scenario_to_json(scenario);
+    }
+    let value = scenario_in_world_to_json_value(scenario, world)?;
+    serde_json::to_string_pretty(&value).map_err(|e| parse_error(String::new(), e.to_string()))
 }
 
 /// A scenario and its world as TOML: the scenario's document, then a `[world]` table when the
@@ -250,14 +258,23 @@ pub fn scenario_in_world_to_toml<const N: usize, const J: usize, const D: usize>
 pub fn environment_from_json_value(
     value: serde_json::Value,
 ) -> Result<EnvironmentConfig, ScenarioError> {
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Document {
-        environment: EnvironmentConfig,
-    }
-    let document: Document = from_json_value(serde_json::json!({ "environment": value }))?;
-    document.environment.validate()?;
-    Ok(document.environment)
+    let config: EnvironmentConfig = section_from_json_value("environment", value)?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// The section `name` of a document from its JSON value alone: errors name its fields from the
+/// document's root (`name.<field>`), as if the whole document had been read.
+fn section_from_json_value<T: DeserializeOwned>(
+    name: &str,
+    value: serde_json::Value,
+) -> Result<T, ScenarioError> {
+    let mut document: std::collections::BTreeMap<String, T> =
+        from_json_value(serde_json::json!({ name: value }))?;
+    // The map has the one key just put in.
+    document
+        .remove(name)
+        .ok_or_else(|| parse_error(name.to_owned(), "missing".to_owned()))
 }
 
 /// A learning environment's configuration as JSON, every field present.

@@ -73,8 +73,9 @@ pub fn run_observed<const N: usize, const J: usize, const D: usize>(
 
 /// [`run_observed`] among the obstacles of `world`, with their contact forces on the links
 /// (docs/model.md §12); the run records the contact at every sample ([`Run::contact`]). In a
-/// world without obstacles, the run without a world to the bit. An invalid world ends the run
-/// before it starts, with the error naming the field.
+/// world without obstacles, the run without a world to the bit. An invalid world (its contact
+/// law included, with or without obstacles) ends the run before it starts, with the error
+/// naming the field.
 pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
     world: &World,
@@ -87,18 +88,17 @@ pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
         samples: Vec::with_capacity(capacity),
         progress,
     };
-    let (outcome, contact) = if world.obstacles.is_empty() {
-        (simulate_observed(scenario, &mut collector), None)
-    } else {
-        let outcome = scenario
-            .validated()
-            .and_then(|valid| simulate_in(&valid, &world.contacts()?, &mut collector));
-        // The robot is valid once the run has started; before, there is nothing to record.
-        let contact = Snake::<N, J, D>::new(scenario.robot)
-            .and_then(|plant| world.record(&plant, &collector.samples))
-            .ok();
-        (outcome, contact)
-    };
+    // One mechanism for every world: contacts without obstacles never act, so a run in the
+    // empty plane is the run without a world, to the bit.
+    let mut contact = None;
+    let outcome = scenario.validated().and_then(|valid| {
+        let contacts = world.contacts()?;
+        let outcome = simulate_in(&valid, &contacts, &mut collector);
+        if !world.obstacles.is_empty() {
+            contact = Some(world::record(&contacts, &valid.plant(), &collector.samples));
+        }
+        outcome
+    });
     Run {
         samples: collector.samples,
         outcome,

@@ -3,7 +3,7 @@
 
 use crate::{
     ContactParams, ContactReport, Contacts, ControlLaw, InitialState, Obstacle, Sample, Scenario,
-    Snake, SnakeError,
+    Snake, SnakeError, contact,
 };
 use nalgebra::SVector;
 
@@ -26,14 +26,10 @@ pub struct World {
 }
 
 impl World {
-    /// Checks the contact law and every obstacle; errors name `world.contact.<field>` or
-    /// `world.obstacles[i]…`.
+    /// Checks the contact law and every obstacle ([`contact::validate`]); errors name
+    /// `world.contact.<field>` or `world.obstacles[i]…`.
     pub fn validate(&self) -> Result<(), SnakeError> {
-        self.contact.validate()?;
-        for (i, obstacle) in self.obstacles.iter().enumerate() {
-            obstacle.validate(i)?;
-        }
-        Ok(())
+        contact::validate(&self.obstacles, &self.contact)
     }
 
     /// This world's [`Contacts`] (its obstacles copied and sorted for culling), the
@@ -42,29 +38,28 @@ impl World {
     pub fn contacts(&self) -> Result<Contacts<Vec<Obstacle>>, SnakeError> {
         Contacts::new(self.obstacles.clone(), self.contact)
     }
+}
 
-    /// The contact at every sample of a run of `plant` in this world (at the output samples,
-    /// not between them).
-    pub fn record<const N: usize, const J: usize, const D: usize>(
-        &self,
-        plant: &Snake<N, J, D>,
-        samples: &[Sample<J, D>],
-    ) -> Result<ContactRecord, SnakeError> {
-        let contacts = self.contacts()?;
-        let mut record = ContactRecord {
-            links: N,
-            max_depth: Vec::with_capacity(samples.len()),
-            normal_force: Vec::with_capacity(samples.len() * N),
-        };
-        for sample in samples {
-            let state = &sample.state.plant;
-            let report: ContactReport<N> =
-                plant.with_link_kinematics(&state.q, &state.qd, |links| contacts.report(links));
-            record.max_depth.push(report.max_depth);
-            record.normal_force.extend_from_slice(&report.normal_force);
-        }
-        Ok(record)
+/// The contact of `contacts` at every sample of a run of `plant` (at the output samples, not
+/// between them).
+pub(crate) fn record<const N: usize, const J: usize, const D: usize>(
+    contacts: &Contacts<Vec<Obstacle>>,
+    plant: &Snake<N, J, D>,
+    samples: &[Sample<J, D>],
+) -> ContactRecord {
+    let mut record = ContactRecord {
+        links: N,
+        max_depth: Vec::with_capacity(samples.len()),
+        normal_force: Vec::with_capacity(samples.len() * N),
+    };
+    for sample in samples {
+        let state = &sample.state.plant;
+        let report: ContactReport<N> =
+            plant.with_link_kinematics(&state.q, &state.qd, |links| contacts.report(links));
+        record.max_depth.push(report.max_depth);
+        record.normal_force.extend_from_slice(&report.normal_force);
     }
+    record
 }
 
 /// The contact with obstacles at each output sample of a run.

@@ -163,3 +163,19 @@ def test_figures_draw_the_obstacles(tmp_path) -> None:
     assert len(walls) == 2
     gif = plotting.animate(result, tmp_path / "channel.gif", frames=3)
     assert gif.stat().st_size > 1000
+
+
+def test_the_obstacles_example_prints_its_tables() -> None:
+    """examples/obstacles.py (the README's pegs and channel numbers) on short runs, so it never
+    rots."""
+    import pathlib
+    import subprocess
+    import sys
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "examples" / "obstacles.py"
+    printed = subprocess.run(
+        [sys.executable, str(script), "--duration", "2"], capture_output=True, text=True, check=True
+    ).stdout
+    for row in ("pegs 0.25 m apart (preset)", "no pegs", "c = 1", "channel without walls"):
+        assert row in printed, printed
+    assert "no pegs                                0.000 m" in printed

@@ -57,7 +57,7 @@ pub enum Obstacle {
 type Bounds = [f64; 4];
 
 /// Numbers compared in turn by `f64::total_cmp`.
-struct SortKey([f64; 9]);
+struct SortKey([f64; 6]);
 
 impl SortKey {
     fn cmp_total(&self, other: &Self) -> core::cmp::Ordering {
@@ -112,17 +112,14 @@ impl Obstacle {
     }
 
     /// The order [`Contacts::new`] sorts by: the left edge of the bounding box first (what
-    /// culling needs), then every coordinate, so that the order is total and sorting a sorted
-    /// list changes nothing (the sum of the contact forces keeps its order).
+    /// culling needs), then the kind and every coordinate, so that the order is total and
+    /// sorting a sorted list changes nothing (the sum of the contact forces keeps its order).
     fn sort_key(&self) -> SortKey {
-        let bounds = self.bounds();
-        let raw = match *self {
-            Self::Circle { center, radius } => [0.0, center[0], center[1], radius, 0.0],
-            Self::Segment { from, to } => [1.0, from[0], from[1], to[0], to[1]],
-        };
-        SortKey([
-            bounds[0], bounds[1], bounds[2], bounds[3], raw[0], raw[1], raw[2], raw[3], raw[4],
-        ])
+        let left = self.bounds()[0];
+        SortKey(match *self {
+            Self::Circle { center, radius } => [left, 0.0, center[0], center[1], radius, 0.0],
+            Self::Segment { from, to } => [left, 1.0, from[0], from[1], to[0], to[1]],
+        })
     }
 
     /// The obstacle's bounding box, m.
@@ -147,17 +144,18 @@ impl Obstacle {
     /// and the unit normal `n` from the obstacle towards `c`, when `δ > 0`. A centre exactly on
     /// a wall takes the wall's left normal; exactly on a peg's centre, `+x`.
     pub fn penetration<T: Real>(&self, c: Vector2<T>, r: T) -> Option<(T, Vector2<T>)> {
-        let (closest, reach, fallback) = match *self {
+        // The closest point, the reach, and a wall's direction (for a centre on the wall).
+        let (closest, reach, wall) = match *self {
             Self::Circle { center, radius } => (
                 Vector2::new(T::of(center[0]), T::of(center[1])),
                 r + T::of(radius),
-                Vector2::new(T::one(), T::zero()),
+                None,
             ),
             Self::Segment { from, to } => {
                 let a = Vector2::new(T::of(from[0]), T::of(from[1]));
                 let u = Vector2::new(T::of(to[0] - from[0]), T::of(to[1] - from[1]));
                 let along = ((c - a).dot(&u) / u.norm_squared()).clamp(T::zero(), T::one());
-                (a + u * along, r, Vector2::new(-u.y, u.x) / u.norm())
+                (a + u * along, r, Some(u))
             }
         };
         let offset = c - closest;
@@ -166,10 +164,10 @@ impl Obstacle {
         if depth <= T::zero() {
             return None;
         }
-        let normal = if distance > T::zero() {
-            offset / distance
-        } else {
-            fallback
+        let normal = match wall {
+            _ if distance > T::zero() => offset / distance,
+            Some(u) => Vector2::new(-u.y, u.x) / u.norm(),
+            None => Vector2::new(T::one(), T::zero()),
         };
         Some((depth, normal))
     }
@@ -268,13 +266,21 @@ impl ContactParams {
     }
 }
 
+/// Checks a world: the contact law `params` and every obstacle; errors name
+/// `world.contact.<field>` or `world.obstacles[i]…` (in the order given).
+pub fn validate(obstacles: &[Obstacle], params: &ContactParams) -> Result<(), SnakeError> {
+    params.validate()?;
+    for (i, obstacle) in obstacles.iter().enumerate() {
+        obstacle.validate(i)?;
+    }
+    Ok(())
+}
+
 /// One active contact, as [`Contacts::for_each_contact`] reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact<T = f64> {
     /// The link touching (0-based, tail first).
     pub link: usize,
-    /// The index of the obstacle in [`Contacts::obstacles`] (sorted order).
-    pub obstacle: usize,
     /// The contact point `x` relative to the link's centre of mass, m, global frame.
     pub arm: Vector2<T>,
     /// Unit normal `n`, from the obstacle towards the link.
@@ -330,10 +336,7 @@ impl<S: AsRef<[Obstacle]> + AsMut<[Obstacle]>> Contacts<S> {
     /// Validates `obstacles` (errors name `world.obstacles[i]` in the order given) and
     /// `params`, then sorts `obstacles` in place by the left edge of their bounding boxes.
     pub fn new(mut obstacles: S, params: ContactParams) -> Result<Self, SnakeError> {
-        params.validate()?;
-        for (i, obstacle) in obstacles.as_ref().iter().enumerate() {
-            obstacle.validate(i)?;
-        }
+        validate(obstacles.as_ref(), &params)?;
         obstacles
             .as_mut()
             .sort_unstable_by(|a, b| a.sort_key().cmp_total(&b.sort_key()));
@@ -413,7 +416,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
         let k = p.points_per_link;
         let radius = T::of(r);
         let spacing = T::of(2.0 / (k - 1) as f64) * l;
-        for (index, obstacle) in obstacles[first..last].iter().enumerate() {
+        for obstacle in &obstacles[first..last] {
             let bounds = obstacle.bounds();
             if !overlap(&bounds, &robot) {
                 continue;
@@ -436,7 +439,6 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
                     let slip = velocity - normal * normal_speed;
                     visit(Contact {
                         link,
-                        obstacle: first + index,
                         arm,
                         normal,
                         depth,

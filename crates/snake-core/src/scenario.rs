@@ -660,8 +660,8 @@ impl<const N: usize, const J: usize, const D: usize> ValidScenario<N, J, D> {
         &self.0
     }
 
-    /// The plant on the robot's initial ground.
-    pub(crate) fn plant(&self) -> Snake<N, J, D> {
+    /// The plant on the robot's initial ground (no check: the robot is valid).
+    pub fn plant(&self) -> Snake<N, J, D> {
         Snake::from_valid(self.0.robot)
     }
 

@@ -11,8 +11,8 @@ use serde_json::Value;
 use snakepf::Scenario;
 use snakepf::World;
 use snakepf::io::{
-    scenario_in_world_from_json_value, scenario_in_world_from_toml,
-    scenario_in_world_to_json_value, scenario_in_world_to_toml, scenario_to_json,
+    scenario_in_world_from_json_value, scenario_in_world_from_toml, scenario_in_world_to_json,
+    scenario_in_world_to_toml, scenario_to_json,
 };
 
 /// A scenario argument (a dict, or JSON text the user wrote) as a JSON value.
@@ -147,13 +147,7 @@ pub(crate) fn in_world_json<const N: usize, const J: usize, const D: usize>(
     scenario: &Scenario<N, J, D>,
     world: &World,
 ) -> PyResult<String> {
-    if *world == World::default() {
-        // The text of a scenario without a world, exactly as before worlds existed.
-        return scenario_to_json(scenario).map_err(scenario_err);
-    }
-    let value = scenario_in_world_to_json_value(scenario, world).map_err(scenario_err)?;
-    // A value of finite floats always serialises.
-    Ok(serde_json::to_string_pretty(&value).unwrap_or_default())
+    scenario_in_world_to_json(scenario, world).map_err(scenario_err)
 }
 
 /// A scenario argument converted once, for whatever `N` its `robot.n_links` says:

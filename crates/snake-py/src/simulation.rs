@@ -71,13 +71,12 @@ struct Series {
 fn contact_force_array<const N: usize, const J: usize, const D: usize>(
     result: &Run<J, D>,
 ) -> ArrayD<f64> {
-    let samples = result.samples.len();
+    let shape = vec![result.samples.len(), N];
     match &result.contact {
-        Some(record) if record.normal_force.len() == samples * N => {
-            ArrayD::from_shape_vec(vec![samples, N], record.normal_force.clone())
-                .unwrap_or_else(|_| ArrayD::zeros(vec![samples, N]))
-        }
-        _ => ArrayD::zeros(vec![samples, N]),
+        // The record holds N forces a sample, so the shape always fits.
+        Some(record) => ArrayD::from_shape_vec(shape.clone(), record.normal_force.clone())
+            .unwrap_or_else(|_| ArrayD::zeros(shape)),
+        None => ArrayD::zeros(shape),
     }
 }
 
