@@ -51,6 +51,9 @@ cargo bench -p snake-benches --bench step -- --quick --noplot
 step "Python package: build into .venv"
 scripts/setup-python.sh
 
+step "a browser for the viewer's tests"
+scripts/setup-browser.sh
+
 step "Python tests (pytest, stubtest)"
 cargo build --quiet --release --example paper
 # Two workers (pytest-xdist): most tests are single-threaded, so the second core would idle.

@@ -81,6 +81,10 @@ def _run(args: argparse.Namespace) -> int:
     print(f"simulated {result.t[-1] if len(result.t) else 0:.0f} s of robot time in {elapsed:.2f} s")
     written = _write_outputs(result, Path(args.out), figures=not args.no_figures, gif=args.gif)
     print(f"wrote {len(written)} files to {args.out}: " + ", ".join(p.name for p in written))
+    if args.html is not None:
+        from snakepf_rs.viewer import to_html
+
+        print(f"wrote the viewer to {to_html(result, args.html, labels=[name])} (open it in a browser)")
     return status
 
 
@@ -160,6 +164,14 @@ def _compare(args: argparse.Namespace) -> int:
         except ImportError as error:  # pragma: no cover - depends on the environment
             print(f"warning: no figure ({error})", file=sys.stderr)
     print(f"wrote {len(written)} files to {out}: " + ", ".join(p.name for p in written))
+    if args.html is not None:
+        from snakepf_rs.viewer import to_html
+
+        # Every cell overlaid; a diverged run shows the samples it recorded.
+        runs = {f"{law} on {ground}": getattr(output, "result", output) for (law, ground), output in results.items()}
+        shown = [(label, run) for label, run in runs.items() if run is not None and len(run.t)]
+        first, *others = [run for _, run in shown]
+        print(f"wrote the viewer to {to_html(first, args.html, others=others, labels=[label for label, _ in shown])}")
     return 0
 
 
@@ -246,6 +258,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     run.add_argument("--no-figures", action="store_true", help="skip the figures")
     run.add_argument("--gif", action="store_true", help="also write an animation (snake.gif)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar on long runs")
+    run.add_argument("--html", default=None, metavar="FILE", help="also write the run's viewer, one HTML file (needs bokeh)")
     run.set_defaults(handler=_run)
     preset = commands.add_parser("scenario", help="print a preset scenario, or the scenario's JSON Schema")
     preset.add_argument("name", choices=[*PRESETS, "schema"])
@@ -284,6 +297,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         "in place of their defaults or the scenario's",
     )
     bench.add_argument("--no-figures", action="store_true", help="skip the figure")
+    bench.add_argument("--html", default=None, metavar="FILE", help="also write every run overlaid in one HTML viewer (needs bokeh)")
     bench.set_defaults(handler=_compare)
     study = commands.add_parser("sweep", help="a parameter study: every case of the swept fields, resumable with --store")
     study.add_argument("scenario", nargs="?", help="a .toml or .json scenario, or a preset (default: paper)")

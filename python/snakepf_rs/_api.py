@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import html
 import json
 import os
 from dataclasses import dataclass, field
@@ -223,6 +224,31 @@ class SimulationResult:
         message, or ``None``); ``settling_window``: how long before the end a criterion must have
         held for its settling time to count (one gait period), s."""
         return json.loads(self.summary_json)
+
+    def to_html(
+        self,
+        path: Union[str, os.PathLike, None] = None,
+        *,
+        others: Sequence["SimulationResult"] = (),
+        every: Optional[int] = None,
+        **options: Any,
+    ) -> Union[Path, str]:
+        """The run's viewer, one self-contained HTML file (:func:`snakepf_rs.viewer.to_html`,
+        where ``options`` are described): written to ``path``, or returned as text. Needs
+        bokeh (``pip install 'snakepf-rs[view]'``)."""
+        from snakepf_rs.viewer import to_html
+
+        return to_html(self, path, others=others, every=every, **options)
+
+    def _repr_html_(self) -> str:
+        """In a notebook, the run's viewer (at most ``viewer.INLINE_MAX_FRAMES`` frames); the
+        one-line ``repr`` when bokeh is not installed."""
+        try:
+            from snakepf_rs.viewer import inline_html
+
+            return inline_html(self)
+        except ImportError:
+            return html.escape(repr(self))
 
     def series(self) -> Dict[str, FloatArray]:
         """Every per-sample array by name."""

@@ -191,10 +191,11 @@ def head_error_figure(
     return _finish(fig, path, created)
 
 
-def _desired_path(result: SimulationResult, ax: Any) -> None:
-    """The path the robot was to follow, drawn from the library's geometry (arcs included):
-    a closed path once round, a line or an open route over the stretch the robot covered (and
-    the whole route), with the waypoints marked."""
+def desired_path_points(result: SimulationResult) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]:
+    """The path the robot was to follow, as points ``(2000, 2)`` from the library's geometry
+    (arcs included): a closed path once round, a line or an open route over the stretch the
+    robot covered (and the whole route); and the route's waypoints ``(W, 2)`` (``None`` for
+    a path without waypoints). The figures and the HTML viewer draw it."""
     path = result.scenario["controller"]["guidance"]["path"]
     summary = result.summary()
     along = result.along_track
@@ -205,9 +206,15 @@ def _desired_path(result: SimulationResult, ax: Any) -> None:
         start = min(0.0, float(along.min())) - 0.5
         end = max(float(summary.get("route_length") or 0.0), float(along.max())) + 0.5
     points = path_points(result.scenario, np.linspace(start, end, 2000))
+    waypoints = np.asarray(path["waypoints"]["points"], dtype=float) if "waypoints" in path else None
+    return points, waypoints
+
+
+def _desired_path(result: SimulationResult, ax: Any) -> None:
+    """Draws :func:`desired_path_points` on ``ax``, the waypoints marked."""
+    points, waypoints = desired_path_points(result)
     ax.plot(points[:, 0], points[:, 1], "k--", lw=1, label="desired path")
-    if "waypoints" in path:
-        waypoints = np.asarray(path["waypoints"]["points"], dtype=float)
+    if waypoints is not None:
         ax.plot(waypoints[:, 0], waypoints[:, 1], "s", color="0.4", ms=4, label="waypoints")
 
 
