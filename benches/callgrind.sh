@@ -19,6 +19,7 @@ if [ "${1:-}" = "--profile" ]; then
   case "$operation" in
     *_f32_*) bench=instructions_f32 ;;
     *_water_n*) case "$operation" in control_step_*) bench=instructions_water ;; *) bench=instructions ;; esac ;;
+    control_step_adaptive_n* | friction_estimator_n*) bench=instructions_adaptive ;;
     *) bench=instructions ;;
   esac
   CARGO_PROFILE_BENCH_DEBUG=line-tables-only CARGO_TARGET_DIR=target/profile \
@@ -38,12 +39,12 @@ if [ "${1:-}" = "--profile" ]; then
     | sort -rn
   exit 0
 fi
-# The f64, the f32 and the water control-step operations count in three binaries
+# The f64, the f32, the water and the adaptive control-step operations count in four binaries
 # (benches/counted.rs says why).
-cargo bench -p snake-benches --bench instructions --bench instructions_f32 --bench instructions_water --no-run --quiet \
-  2>/dev/null
+cargo bench -p snake-benches --bench instructions --bench instructions_f32 --bench instructions_water \
+  --bench instructions_adaptive --no-run --quiet 2>/dev/null
 out=$(mktemp)
-for bench in instructions instructions_f32 instructions_water; do
+for bench in instructions instructions_f32 instructions_water instructions_adaptive; do
   binary=$(ls -t target/release/deps/"$bench"-* | grep -v '\.d$' | head -n 1)
   valgrind --tool=callgrind --callgrind-out-file="$out" "$binary" --count >/dev/null 2>&1
   callgrind_annotate --inclusive=yes --threshold=100 "$out" 2>/dev/null \

@@ -9,8 +9,9 @@
 use nalgebra::SVector;
 use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
-    AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, Friction, GivenLoads,
-    Ground, LinkWrenches, LoopState, Path, PlantState, Real, RobotParams, Scenario, Snake,
+    Adaptation, AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, Friction,
+    FrictionAdaptation, GivenLoads, Ground, LinkWrenches, LoopState, Path, PlantState, Real,
+    RobotParams, Scenario, Snake,
 };
 use std::hint::black_box;
 
@@ -158,6 +159,7 @@ fn control_step_on<T: Real, const N: usize, const J: usize, const D: usize>(path
         },
         los_integral: T::zero(),
         progress: Some(path.locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
+        friction: None,
     };
     for _ in 0..REPEATS {
         // By reference: the output is checked, not copied.
@@ -194,12 +196,75 @@ pub(crate) fn control_step_water<const N: usize, const J: usize, const D: usize>
         },
         los_integral: 0.2,
         progress: Some(Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
+        friction: None,
     };
     for _ in 0..REPEATS {
         black_box(
             controller
                 .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state)
                 .as_ref()
+                .unwrap(),
+        );
+    }
+}
+
+/// The adaptive law's controller (`controller.adaptation = "friction"`) at a state away from
+/// every symmetry, and its state with an estimate under way.
+fn adaptive_setup<const N: usize, const J: usize, const D: usize>() -> (
+    Controller<N, J, D>,
+    ControllerState,
+    SVector<f64, D>,
+    SVector<f64, D>,
+) {
+    let (_, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let config = ControllerConfig {
+        adaptation: Adaptation::Friction(FrictionAdaptation::default()),
+        ..ControllerConfig::paper()
+    };
+    let controller = Controller::<N, J, D>::new(params, config, Compensator::default()).unwrap();
+    let mut estimate = controller.fresh_friction_estimate(&q, &qd).unwrap();
+    // An estimate under way: off the nominal, the filter and the covariance filled.
+    estimate.coefficients = nalgebra::Vector2::new(1.7, 18.0);
+    estimate.momentum *= 0.9;
+    estimate.regressor = nalgebra::Matrix3x2::from_fn(|i, k| 0.1 * (i + 2 * k + 1) as f64);
+    estimate.covariance = nalgebra::Matrix2::new(50.0, -3.0, -3.0, 40.0);
+    let state = ControllerState {
+        compensator: Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.05,
+        },
+        los_integral: 0.0,
+        progress: Some(Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
+        friction: Some(estimate),
+    };
+    (controller, state, q, qd)
+}
+
+/// The control step of the adaptive law: the sliding mode linearised on the estimate.
+pub(crate) fn control_step_adaptive<const N: usize, const J: usize, const D: usize>() {
+    let (controller, state, q, qd) = adaptive_setup::<N, J, D>();
+    for _ in 0..REPEATS {
+        black_box(
+            controller
+                .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state)
+                .as_ref()
+                .unwrap(),
+        );
+    }
+}
+
+/// The friction estimator's rates at the same state (what the adaptive law adds besides its
+/// control step).
+pub(crate) fn friction_estimator<const N: usize, const J: usize, const D: usize>() {
+    let (controller, state, q, qd) = adaptive_setup::<N, J, D>();
+    for _ in 0..REPEATS {
+        black_box(
+            controller
+                .friction_rate(black_box(&q), black_box(&qd), &state)
                 .unwrap(),
         );
     }
@@ -219,6 +284,7 @@ pub(crate) fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usiz
         plant: PlantState { q, qd },
         compensator: Compensator::default(),
         los_integral: None,
+        friction: None,
     };
     let progress = Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]));
     for _ in 0..REPEATS {

@@ -107,6 +107,7 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
         compensator,
         los_integral: 0.0,
         progress: Some(progress),
+        friction: None,
     };
     let mut group = c.benchmark_group("control");
     group.bench_with_input(BenchmarkId::new("control_step", N), &N, |b, _| {
@@ -123,6 +124,7 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
         plant: PlantState { q, qd },
         compensator,
         los_integral: None,
+        friction: None,
     };
     let h = 1e-3;
     group.bench_with_input(BenchmarkId::new("closed_loop_rk4_step", N), &N, |b, _| {

@@ -717,6 +717,7 @@ fn the_fused_closed_loop_rate_is_the_separate_one() {
             phi_o_dot: -0.2,
         },
         los_integral: None,
+        friction: None,
     };
     let progress = scenario
         .controller
@@ -737,6 +738,7 @@ fn the_fused_closed_loop_rate_is_the_separate_one() {
             compensator: x.compensator,
             los_integral: 0.0,
             progress: Some(progress),
+            friction: None,
         };
         let output = controller.evaluate(1.5, &q, &qd, &state).unwrap();
         let qdd = plant.forward_dynamics(&q, &qd, &output.torques).unwrap();
@@ -769,6 +771,7 @@ fn the_closed_loop_rk4_step_is_rk4_of_the_closed_loop_rate() {
                 phi_o_dot: -0.2,
             },
             los_integral: scenario.controller.guidance.has_integral().then_some(0.3),
+            friction: None,
         };
         let progress = scenario
             .controller

@@ -168,6 +168,7 @@ fn a_ground_change_switches_exactly_at_its_time() {
         },
         compensator: scenario.initial.compensator,
         los_integral: None,
+        friction: None,
     };
     let position = |x: &LoopState<6>| nalgebra::Vector2::new(x.plant.q[4], x.plant.q[5]);
     let mut progress = path.locate(&position(&x));

@@ -30,6 +30,7 @@ fn the_table_keeps_the_names_and_order_of_the_python_result() {
             "beta_sum",
             "torque_limited",
             "link_positions",
+            "friction_estimate",
         ]
     );
     // Per-joint series are singular in a step's diagnostics; the state is not a control output.
@@ -86,12 +87,17 @@ fn each_series_writes_the_quantity_it_names_in_the_numbers_its_shape_says() {
         .flat_map(|k| [positions[(k, 0)], positions[(k, 1)]])
         .collect();
     assert_eq!(value(Series::LinkPositions), points);
+    assert_eq!(
+        value(Series::FrictionEstimate),
+        sample.output.friction_estimate.as_slice()
+    );
     for series in Series::ALL {
         let expected = match series.shape() {
             SeriesShape::Scalar => 1,
             SeriesShape::Coordinates => 7,
             SeriesShape::Joints => 4,
             SeriesShape::LinkPoints => 10,
+            SeriesShape::Friction => 2,
         };
         assert_eq!(value(series).len(), expected, "{series:?}");
     }

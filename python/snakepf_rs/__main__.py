@@ -175,6 +175,38 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robustness(args: argparse.Namespace) -> int:
+    from tqdm.auto import tqdm
+
+    from snakepf_rs import robustness
+
+    base, name = _load(args.scenario)
+    cells = len(robustness.LAWS) * len(robustness.grounds(base))
+    duration = base["simulation"]["duration"] if args.duration is None else args.duration
+    print(f"snakepf_rs: {len(robustness.LAWS)} laws on {cells // len(robustness.LAWS)} grounds from {name} ({cells} runs of {duration:g} s)")
+    started = time.perf_counter()
+    with tqdm(total=cells, unit="run", desc="robustness", delay=PROGRESS_AFTER, disable=None) as bar:
+        rows, _ = robustness.run_study(
+            duration=args.duration,
+            threads=args.threads,
+            store=args.store,
+            progress=lambda done, total: bar.update(done - bar.n),
+            base=base,
+        )
+    table = robustness.markdown_table(rows)
+    print(table)
+    print(f"ran {cells} closed loops in {time.perf_counter() - started:.1f} s")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "robustness.csv", out / "robustness.md"]
+    robustness.write_csv(rows, written[0])
+    written[1].write_text(table, encoding="utf-8")
+    if not args.no_figures:
+        written.append(robustness.region_figure(rows, out / "robustness.png"))
+    print(f"wrote {len(written)} files to {out}: " + ", ".join(p.name for p in written))
+    return 0
+
+
 def _swept(text: str) -> Tuple[str, Any]:
     """``PATH=v1,v2,…`` (each value JSON, else a string) or ``PATH=uniform:lo,hi`` (also
     ``log_uniform``, ``normal:mean,sd``)."""
@@ -299,6 +331,18 @@ def main(argv: Optional[List[str]] = None) -> int:
     bench.add_argument("--no-figures", action="store_true", help="skip the figure")
     bench.add_argument("--html", default=None, metavar="FILE", help="also write every run overlaid in one HTML viewer (needs bokeh)")
     bench.set_defaults(handler=_compare)
+    robust = commands.add_parser(
+        "robustness",
+        help="the paper's law, the adaptive law and the baselines on grounds from 0.1x to 10x the model, dry grounds "
+        "and a mid-run change: outcome table and region figure",
+    )
+    robust.add_argument("scenario", nargs="?", help="the base scenario (default: paper)")
+    robust.add_argument("--out", default="out/robustness", help="output directory (default: out/robustness)")
+    robust.add_argument("--duration", type=float, default=None, help="robot time per run, s (default: the scenario's)")
+    robust.add_argument("--threads", type=int, default=None, help="threads (default: one per core)")
+    robust.add_argument("--store", default=None, help="keep each run here; a second call runs only the missing ones")
+    robust.add_argument("--no-figures", action="store_true", help="skip the figure")
+    robust.set_defaults(handler=_robustness)
     study = commands.add_parser("sweep", help="a parameter study: every case of the swept fields, resumable with --store")
     study.add_argument("scenario", nargs="?", help="a .toml or .json scenario, or a preset (default: paper)")
     study.add_argument(

@@ -139,7 +139,7 @@ _SHAPES = {name: shape for name, shape, _, _ in _rs.SERIES}
 
 #: Series added after the first release: older ``.npz`` files load with them as zeros (their
 #: value then: a line has one leg, the paper's law no integral state).
-_ADDED_SERIES = ("leg", "los_integral", "contact_force")
+_ADDED_SERIES = ("leg", "los_integral", "contact_force", "friction_estimate")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -154,6 +154,8 @@ class SimulationResult:
     without ``integral_gain``);
     ``torque_limited (T,)`` (1.0 where ``torque_limit`` clipped a control evaluation since the
     previous sample, else 0.0); ``link_positions (T, N, 2)`` (link CMs, tail first);
+    ``friction_estimate (T, 2)`` (the viscous ``(c_t, c_n)`` the controller used, N s/m: its
+    estimate with ``controller.adaptation = "friction"``, else ``nominal_friction``);
     ``contact_force (T, N)`` (the normal force of the scenario's ``world`` obstacles on each
     link, summed over its contacts, N; zeros without obstacles).
 
@@ -185,6 +187,7 @@ class SimulationResult:
     beta_sum: FloatArray
     torque_limited: FloatArray
     link_positions: FloatArray
+    friction_estimate: FloatArray
     contact_force: FloatArray
     scenario: Scenario = field(repr=False)
     """The scenario of the run, complete with every default."""
@@ -280,6 +283,13 @@ class SimulationResult:
             for name in _ADDED_SERIES:
                 width = (int(scenario["robot"]["n_links"]),) if _SHAPES[name] == "links" else ()
                 arrays.setdefault(name, np.zeros((len(arrays["t"]), *width)))
+            if "friction_estimate" not in data:
+                # Written before the series existed, by a controller that did not adapt: its
+                # nominal friction throughout (zeros for a model that swam).
+                controller = scenario["controller"]
+                nominal = controller["nominal_friction"]
+                value = [0.0, 0.0] if controller.get("nominal_fluid") else [nominal["ct"], nominal["cn"]]
+                arrays["friction_estimate"] = np.tile(np.asarray(value, dtype=float), (len(arrays["t"]), 1))
             summary_json = str(data["summary_json"]) if "summary_json" in data else "{}"
             summary_table = str(data["summary_table"]) if "summary_table" in data else ""
             return cls(
@@ -307,6 +317,8 @@ class SimulationResult:
                 names[name] = [f"{c}{stem}" for c in coordinates]
             elif shape == "links":
                 names[name] = [f"{stem}_{i}" for i in range(1, n + 1)]
+            elif shape == "friction":
+                names[name] = [f"{stem}_ct", f"{stem}_cn"]
             else:
                 names[name] = [f"{stem}_{i}" for i in joints]
         return names

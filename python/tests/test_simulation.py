@@ -96,10 +96,12 @@ def test_the_result_and_the_step_diagnostics_read_one_table_of_series(short_pape
     scenario = short_paper
     scenario["simulation"].update(duration=0.2, output_interval=0.01, control={"sampled": {"period": 0.01}})
     scenario["controller"]["guidance"]["integral_gain"] = 0.05
+    # The estimator too: a digital controller's estimate is the sampled run's.
+    scenario["controller"]["adaptation"] = "friction"
     result = sp.simulate(scenario)
     controller = sp.Controller(scenario)
     keyed = [(name, key) for name, _, _, key in sp._snakepf_rs.SERIES if key is not None]
-    assert len(keyed) == 16
+    assert len(keyed) == 17
     for k, t in enumerate(result.t[:-1]):
         diagnostics = controller.step_diagnostics(t, result.q[k], result.qd[k])
         for name, key in keyed:

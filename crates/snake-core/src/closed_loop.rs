@@ -7,8 +7,8 @@
 //! out.
 
 use crate::control::{
-    Compensator, ControlAction, ControlOutput, Controller, ControllerState, GaitReference,
-    PathProgress,
+    Compensator, ControlAction, ControlOutput, Controller, ControllerState, FrictionEstimate,
+    GaitReference, PathProgress,
 };
 use crate::error::SnakeError;
 use crate::ground::{Ground, GroundChanges};
@@ -21,8 +21,9 @@ use nalgebra::SVector;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-/// The integrated closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers), and `e_int`
-/// when the guidance has integral action (`2N + 7`).
+/// The integrated closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers), `e_int` when
+/// the guidance has integral action (one more) and the friction estimator's `(ĉ, m̂)` when the
+/// controller adapts (five more).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopState<const D: usize> {
     /// The robot's `(q, q̇)`.
@@ -32,6 +33,8 @@ pub struct LoopState<const D: usize> {
     /// The integral LOS state `e_int`, s; `None` without `controller.guidance.integral_gain`
     /// (the paper's loop has no such state).
     pub los_integral: Option<f64>,
+    /// The friction estimator's state; `None` unless `controller.adaptation = "friction"`.
+    pub friction: Option<FrictionEstimate>,
 }
 
 impl<const D: usize> OdeState for LoopState<D> {
@@ -46,13 +49,21 @@ impl<const D: usize> OdeState for LoopState<D> {
                 .los_integral
                 .zip(other.los_integral)
                 .map(|(a, b)| f(a, b)),
+            friction: self
+                .friction
+                .zip(other.friction)
+                .map(|(a, b)| a.zip_map(&b, &mut f)),
         }
     }
     fn fold(&self, init: f64, mut f: impl FnMut(f64, f64) -> f64) -> f64 {
         let acc = self.plant.fold(init, &mut f);
         let acc = f(acc, self.compensator.phi_o);
         let acc = f(acc, self.compensator.phi_o_dot);
-        self.los_integral.into_iter().fold(acc, f)
+        let acc = self.los_integral.into_iter().fold(acc, &mut f);
+        match &self.friction {
+            Some(e) => e.values().fold(acc, |acc, &v| f(acc, v)),
+            None => acc,
+        }
     }
 }
 
@@ -63,6 +74,7 @@ impl<const D: usize> LoopState<D> {
             compensator: self.compensator,
             los_integral: self.los_integral.unwrap_or(0.0),
             progress: Some(progress),
+            friction: self.friction,
         }
     }
 }
@@ -210,25 +222,33 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
         qd,
         &action.torques,
     )?;
-    Ok((rate_of(x, qdd, &action), action))
+    let friction = match x.friction {
+        Some(_) => controller.friction_rate_with(&motion, &state),
+        None => None,
+    };
+    Ok((rate_of(x, qdd, &action, friction), action))
 }
 
-/// `ẋ` for a held control output.
+/// `ẋ` for a held control output and the friction estimator's rates held with it (a digital
+/// controller's estimator, updated at its control instants).
 pub(crate) fn loop_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     world: &impl LinkForceModel<N>,
     x: &LoopState<D>,
     output: &ControlOutput<J>,
+    friction: Option<FrictionEstimate>,
 ) -> Result<LoopState<D>, SnakeError> {
     let qdd = plant.forward_dynamics_in(world, &x.plant.q, &x.plant.qd, &output.torques)?;
-    Ok(rate_of(x, qdd, &output.action()))
+    Ok(rate_of(x, qdd, &output.action(), friction))
 }
 
-/// `ẋ` from the plant's accelerations `q̈` and the control action.
+/// `ẋ` from the plant's accelerations `q̈`, the control action and the friction estimator's
+/// rates.
 fn rate_of<const J: usize, const D: usize>(
     x: &LoopState<D>,
     qdd: SVector<f64, D>,
     output: &ControlAction<J>,
+    friction: Option<FrictionEstimate>,
 ) -> LoopState<D> {
     LoopState {
         plant: PlantState {
@@ -240,6 +260,7 @@ fn rate_of<const J: usize, const D: usize>(
             phi_o_dot: output.phi_o_ddot,
         },
         los_integral: x.los_integral.map(|_| output.integral_rate),
+        friction,
     }
 }
 
@@ -321,6 +342,11 @@ pub(crate) fn check_state<const D: usize>(
     }
     if let Some(value) = x.los_integral.filter(|v| !v.is_finite()) {
         return diverged("integral LOS state e_int", value);
+    }
+    if let Some(estimate) = &x.friction
+        && let Some(&value) = estimate.values().find(|v| !v.is_finite())
+    {
+        return diverged("friction estimator (estimate, filter, covariance)", value);
     }
     if libm::fabs(phi_o) > limits.max_offset {
         return diverged("compensator offset |phi_o|", phi_o);

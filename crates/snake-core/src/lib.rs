@@ -77,9 +77,10 @@ mod validate;
 
 pub use contact::{Contact, ContactParams, ContactReport, Contacts, Obstacle};
 pub use control::{
-    Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig, ControllerState,
-    Envelope, Gait, Guidance, HeadControl, HeadingReference, JointControl, MAX_WAYPOINTS, Path,
-    PathFrame, PathProgress, Switching, Waypoints,
+    Adaptation, Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig,
+    ControllerState, Envelope, FrictionAdaptation, FrictionEstimate, Gait, Guidance, HeadControl,
+    HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame, PathProgress, Switching,
+    Waypoints,
 };
 #[cfg(feature = "autodiff")]
 pub use derivatives::{ControlJacobians, Dual64, DynamicsJacobians};

@@ -19,6 +19,10 @@ impl BareNames for crate::Switching {
     const BARE_NAMES: &'static [&'static str] = &["sign", "saturation", "tanh"];
 }
 
+impl BareNames for crate::Adaptation {
+    const BARE_NAMES: &'static [&'static str] = &["none", "friction"];
+}
+
 impl BareNames for crate::ControlLaw {
     const BARE_NAMES: &'static [&'static str] = &["sliding_mode", "linear", "pd"];
 }

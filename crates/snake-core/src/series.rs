@@ -17,6 +17,8 @@ pub enum SeriesShape {
     Joints,
     /// A point per link, `(N, 2)`, tail first.
     LinkPoints,
+    /// Viscous friction coefficients `(c_t, c_n)`, 2 numbers.
+    Friction,
 }
 
 impl SeriesShape {
@@ -27,6 +29,7 @@ impl SeriesShape {
             Self::Coordinates => "coordinates",
             Self::Joints => "joints",
             Self::LinkPoints => "link_points",
+            Self::Friction => "friction",
         }
     }
 
@@ -37,6 +40,7 @@ impl SeriesShape {
             Self::Coordinates => n_links + 2,
             Self::Joints => n_links - 1,
             Self::LinkPoints => 2 * n_links,
+            Self::Friction => 2,
         }
     }
 }
@@ -85,11 +89,15 @@ pub enum Series {
     TorqueLimited,
     /// Link centres of mass, m, tail first.
     LinkPositions,
+    /// The viscous friction `(ĉ_t, ĉ_n)` the controller used, N s/m: its estimate with
+    /// `controller.adaptation = "friction"`, else `nominal_friction` (zeros for a model that
+    /// swims).
+    FrictionEstimate,
 }
 
 impl Series {
     /// Every series, in the order of the Python result's fields and of the CSV columns.
-    pub const ALL: [Self; 20] = [
+    pub const ALL: [Self; 21] = [
         Self::Time,
         Self::Coordinates,
         Self::Velocities,
@@ -110,6 +118,7 @@ impl Series {
         Self::BetaSum,
         Self::TorqueLimited,
         Self::LinkPositions,
+        Self::FrictionEstimate,
     ];
 
     /// The series' name: the field of the Python result and the key in its `.npz`.
@@ -135,6 +144,7 @@ impl Series {
             Self::BetaSum => "beta_sum",
             Self::TorqueLimited => "torque_limited",
             Self::LinkPositions => "link_positions",
+            Self::FrictionEstimate => "friction_estimate",
         }
     }
 
@@ -159,7 +169,8 @@ impl Series {
             | Self::Leg
             | Self::LosIntegral
             | Self::BetaSum
-            | Self::TorqueLimited => Some(self.name()),
+            | Self::TorqueLimited
+            | Self::FrictionEstimate => Some(self.name()),
         }
     }
 
@@ -171,6 +182,7 @@ impl Series {
                 SeriesShape::Joints
             }
             Self::LinkPositions => SeriesShape::LinkPoints,
+            Self::FrictionEstimate => SeriesShape::Friction,
             Self::Time
             | Self::Offset
             | Self::OffsetRate
@@ -188,7 +200,7 @@ impl Series {
     }
 
     /// The stem of its CSV columns: a scalar's column is its name; a per-joint series' columns
-    /// are `{stem}_1 … {stem}_{N−1}`; the coordinates' are `phi_1 … phi_{N−1}, theta_N, p_x,
+    /// are `{stem}_1 … {stem}_{N−1}`; a friction pair's `{stem}_ct, {stem}_cn`; the coordinates' are `phi_1 … phi_{N−1}, theta_N, p_x,
     /// p_y` with the stem as suffix (`""` for `q`, `"_dot"` for `q̇`). `None`: not in the CSV
     /// (link positions, left to the `.npz`).
     pub const fn column_stem(self) -> Option<&'static str> {
@@ -200,6 +212,7 @@ impl Series {
             Self::JointErrors => Some("joint_error"),
             Self::JointSurfaces => Some("joint_surface"),
             Self::LinkPositions => None,
+            Self::FrictionEstimate => Some("friction_estimate"),
             Self::Time
             | Self::Offset
             | Self::OffsetRate
@@ -254,6 +267,9 @@ impl Series {
             Self::JointErrors => return out[..J].copy_from_slice(output.joint_error.as_slice()),
             Self::JointSurfaces => {
                 return out[..J].copy_from_slice(output.joint_surface.as_slice());
+            }
+            Self::FrictionEstimate => {
+                return out[..2].copy_from_slice(output.friction_estimate.as_slice());
             }
             Self::LinkPositions => {
                 let positions = plant.link_positions(&sample.state.plant.q);

@@ -166,6 +166,7 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
         },
         compensator: scenario.initial.compensator,
         los_integral: guidance.has_integral().then_some(0.0),
+        friction: controller.fresh_friction_estimate(&scenario.initial.q, &scenario.initial.qd),
     };
     // The tracked projection on the path, moved on after every step.
     let position = |x: &LoopState<D>| nalgebra::Vector2::new(x.plant.q[N], x.plant.q[N + 1]);
@@ -174,6 +175,8 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
     let mut stats = RunStats::default();
     let (mut outputs_done, mut controls_done) = (0u64, 0u64);
     let mut held: Option<ControlOutput<J>> = None;
+    // In sampled control, the friction estimator's rates at the last control instant.
+    let mut held_friction = None;
     let mut stepping = match sim.integrator {
         Integrator::Rk4 { step } => Stepping::Fixed { step },
         Integrator::DormandPrince {
@@ -215,6 +218,12 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
             && controls_done as f64 * period <= t + tolerance
         {
             held = Some(evaluate(t, &x, &mut interval)?);
+            held_friction = x.friction.and_then(|_| {
+                let motion = controller
+                    .nominal_model()
+                    .link_motion(&x.plant.q, &x.plant.qd);
+                controller.friction_rate_with(&motion, &x.controller_state(progress.get()))
+            });
             controls_done += 1;
         }
         if next_output <= t + tolerance || sim.duration <= t + tolerance {
@@ -247,7 +256,9 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
         // The closed-loop right-hand side: held or live control.
         let mut rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
             match held {
-                Some(output) => loop_rate(&plant, world, s, &output).map_err(|e| in_time(e, ts)),
+                Some(output) => {
+                    loop_rate(&plant, world, s, &output, held_friction).map_err(|e| in_time(e, ts))
+                }
                 None => {
                     let (rate, action) =
                         live_rate(&plant, world, &controller, ts, s, progress.get(), &gait)

@@ -92,8 +92,10 @@ impl<'de, E: de::Error> VariantAccess<'de> for BareVariant<'_, E> {
         Ok(())
     }
 
-    fn newtype_variant_seed<S: DeserializeSeed<'de>>(self, _seed: S) -> Result<S::Value, E> {
-        Err(E::invalid_type(Unexpected::UnitVariant, &"a table"))
+    /// A variant that holds a table type (`Friction(FrictionAdaptation)`): that table with
+    /// every field at its default.
+    fn newtype_variant_seed<S: DeserializeSeed<'de>>(self, seed: S) -> Result<S::Value, E> {
+        seed.deserialize(MapDeserializer::<_, E>::new(core::iter::empty::<((), ())>()))
     }
 
     fn tuple_variant<V: Visitor<'de>>(self, _len: usize, _visitor: V) -> Result<V::Value, E> {

@@ -3,12 +3,14 @@
 use crate::convert::{finite, to_array1, to_array2, vector};
 use crate::errors::{config_err, to_py_err};
 use crate::scenario::{links_of, parse, scenario_value};
+use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
 use snakepf::{
-    Compensator, ControlOutput, Controller as CoreController, ControllerState, PathProgress,
+    Compensator, ControlOutput, Controller as CoreController, ControllerState, FrictionEstimate,
+    PathProgress,
 };
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -86,6 +88,10 @@ pub(crate) fn output_dict<'py, const J: usize>(
     d.set_item("phi_o_dot", out.compensator.phi_o_dot)?;
     d.set_item("phi_o_ddot", out.phi_o_ddot)?;
     d.set_item("beta_sum", out.beta_sum)?;
+    d.set_item(
+        "friction_estimate",
+        to_array1(py, "friction_estimate", &out.friction_estimate)?,
+    )?;
     Ok(d)
 }
 
@@ -95,8 +101,37 @@ pub(crate) type Reduced<'py, A, S> = (Bound<'py, PyAny>, A, S);
 /// The tracked projection as plain numbers: `(piece, piece_start, piece_course, along_track)`.
 type Progress = (usize, f64, f64, f64);
 
-/// The pickled state: `(φ_o, φ̇_o, e_int, progress or None)`.
-type PickledState = (f64, f64, f64, Option<Progress>);
+/// The friction estimator's state as plain numbers, in the order of
+/// [`FrictionEstimate::values`]: `ĉ` (2), the filtered momentum (3), the filtered regressor
+/// (6, column-major), the covariance (4, column-major).
+pub(crate) type PickledFriction = Vec<f64>;
+
+/// The pickled state: `(φ_o, φ̇_o, e_int, progress or None, friction or None)`.
+type PickledState = (f64, f64, f64, Option<Progress>, Option<PickledFriction>);
+
+/// The friction estimate as plain numbers.
+pub(crate) fn pickled_friction(f: &FrictionEstimate) -> PickledFriction {
+    f.values().copied().collect()
+}
+
+/// The friction estimate of plain numbers (15 of them).
+pub(crate) fn unpickled_friction(v: PickledFriction) -> PyResult<FrictionEstimate> {
+    if v.len() != 15 {
+        return Err(config_err(
+            "state.friction_estimate",
+            format!(
+                "`state.friction_estimate` must have 15 numbers, got {}",
+                v.len()
+            ),
+        ));
+    }
+    Ok(FrictionEstimate {
+        coefficients: Vector2::from_column_slice(&v[0..2]),
+        momentum: Vector3::from_column_slice(&v[2..5]),
+        regressor: Matrix3x2::from_column_slice(&v[5..11]),
+        covariance: Matrix2::from_column_slice(&v[11..15]),
+    })
+}
 
 fn progress_tuple(p: &PathProgress) -> Progress {
     (p.piece, p.piece_start, p.piece_course, p.along_track)
@@ -239,17 +274,22 @@ impl Controller {
                 c.phi_o_dot,
                 state.los_integral,
                 state.progress.as_ref().map(progress_tuple),
+                state.friction.as_ref().map(pickled_friction),
             ),
         ))
     }
 
-    /// Restores the state (pickling): `(φ_o, φ̇_o, e_int, progress)`, or `(φ_o, φ̇_o)` from a
-    /// pickle of an earlier version.
+    /// Restores the state (pickling): `(φ_o, φ̇_o, e_int, progress, friction)`, or
+    /// `(φ_o, φ̇_o, e_int, progress)` or `(φ_o, φ̇_o)` from a pickle of an earlier version.
     fn __setstate__(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (phi_o, phi_o_dot, los_integral, progress) = match state.extract::<(f64, f64)>() {
-            Ok((phi_o, phi_o_dot)) => (phi_o, phi_o_dot, 0.0, None),
-            Err(_) => state.extract::<PickledState>()?,
-        };
+        let (phi_o, phi_o_dot, los_integral, progress, friction) =
+            if let Ok((phi_o, phi_o_dot)) = state.extract::<(f64, f64)>() {
+                (phi_o, phi_o_dot, 0.0, None, None)
+            } else if let Ok((a, b, c, d)) = state.extract::<(f64, f64, f64, Option<Progress>)>() {
+                (a, b, c, d, None)
+            } else {
+                state.extract::<PickledState>()?
+            };
         let state = ControllerState {
             compensator: Compensator { phi_o, phi_o_dot },
             los_integral,
@@ -261,6 +301,7 @@ impl Controller {
                     along_track,
                 }
             }),
+            friction: friction.map(unpickled_friction).transpose()?,
         };
         self.inner.set_state(state)
     }
@@ -308,14 +349,26 @@ impl Controller {
             .transpose()
     }
 
+    /// The friction estimate `(ĉ_t, ĉ_n)`, N s/m, of a controller with
+    /// `controller.adaptation = "friction"`; `None` for one that does not adapt.
+    #[getter]
+    fn friction_estimate(&self) -> Option<(f64, f64)> {
+        self.inner
+            .state()
+            .friction
+            .map(|f| (f.coefficients[0], f.coefficients[1]))
+    }
+
     /// Starts the controller afresh: the compensator state `(φ_o, φ̇_o)` (default zero), the
-    /// integral LOS state `e_int` (default zero), and no projection on the path yet.
+    /// integral LOS state `e_int` (default zero), no projection on the path yet, and (with
+    /// adaptation) the friction estimate back at `nominal_friction`.
     #[pyo3(signature = (phi_o = 0.0, phi_o_dot = 0.0, los_integral = 0.0))]
     fn reset(&mut self, phi_o: f64, phi_o_dot: f64, los_integral: f64) -> PyResult<()> {
         let state = ControllerState {
             compensator: Compensator { phi_o, phi_o_dot },
             los_integral,
             progress: None,
+            friction: None,
         };
         self.inner.set_state(state)
     }

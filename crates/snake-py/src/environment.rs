@@ -3,7 +3,7 @@
 //! vector of them (`vector_environment`): the configuration, the action's layout, the
 //! description of both classes.
 
-use crate::controller::Reduced;
+use crate::controller::{PickledFriction, Reduced, pickled_friction, unpickled_friction};
 use crate::convert::{finite, vector};
 use crate::dispatch::dispatch;
 use crate::errors::{config_err, scenario_err, to_py_err, type_err};
@@ -217,8 +217,25 @@ fn action_values(
 }
 
 /// The pickled episode: `(steps, q, qd, φ_o, φ̇_o, e_int, progress, offset, amplitude,
-/// frequency, phase)`.
+/// frequency, phase, friction)`, `friction` the estimator's 15 numbers or `None` (pickles of
+/// earlier versions have no `friction`).
 type PickledEpisode = (
+    u64,
+    Vec<f64>,
+    Vec<f64>,
+    f64,
+    f64,
+    Option<f64>,
+    (usize, f64, f64, f64),
+    f64,
+    f64,
+    f64,
+    f64,
+    Option<PickledFriction>,
+);
+
+/// The episode pickled before the friction estimate existed.
+type EarlierEpisode = (
     u64,
     Vec<f64>,
     Vec<f64>,
@@ -247,6 +264,7 @@ fn pickled<const D: usize>(e: &EnvironmentState<D>) -> PickledEpisode {
         e.gait.amplitude,
         e.gait.frequency,
         e.phase,
+        x.friction.as_ref().map(pickled_friction),
     )
 }
 
@@ -265,6 +283,7 @@ fn unpickled<const D: usize>(state: PickledEpisode, gait: Gait) -> PyResult<Envi
         amplitude,
         frequency,
         phase,
+        friction,
     ) = state;
     let length = |name: &str, v: &[f64]| {
         if v.len() == D {
@@ -283,6 +302,7 @@ fn unpickled<const D: usize>(state: PickledEpisode, gait: Gait) -> PyResult<Envi
             },
             compensator: Compensator { phi_o, phi_o_dot },
             los_integral,
+            friction: friction.map(unpickled_friction).transpose()?,
         },
         progress: PathProgress {
             piece,
@@ -380,7 +400,14 @@ impl Environment {
         ))
     }
 
-    fn __setstate__(&mut self, state: PickledEpisode) -> PyResult<()> {
+    fn __setstate__(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let state = match state.extract::<PickledEpisode>() {
+            Ok(state) => state,
+            Err(_) => {
+                let (a, b, c, d, e, f, g, h, i, j, k) = state.extract::<EarlierEpisode>()?;
+                (a, b, c, d, e, f, g, h, i, j, k, None)
+            }
+        };
         self.inner.unpickle(state)
     }
 

@@ -38,7 +38,9 @@ fn series_array<const N: usize, const J: usize, const D: usize>(
     let width = series.shape().len(N);
     let shape = match series.shape() {
         SeriesShape::Scalar => vec![samples.len()],
-        SeriesShape::Coordinates | SeriesShape::Joints => vec![samples.len(), width],
+        SeriesShape::Coordinates | SeriesShape::Joints | SeriesShape::Friction => {
+            vec![samples.len(), width]
+        }
         SeriesShape::LinkPoints => vec![samples.len(), N, 2],
     };
     let mut array = ArrayD::zeros(shape);

@@ -2,6 +2,7 @@
 //! the joint-tracking and head-control gains, the switching function, the guidance and the
 //! nominal friction (or fluid) the model-based laws cancel; validated here once.
 
+use super::adaptation::Adaptation;
 use super::gait::Gait;
 use super::guidance::Guidance;
 use super::law::ControlLaw;
@@ -141,6 +142,24 @@ pub struct ControllerConfig<const J: usize> {
     pub switching: Switching,
     /// Line-of-sight guidance and the path. Default: `Δ = 3 m` along the x-axis.
     pub guidance: Guidance,
+    /// What the controller adapts online: `none` (the default: the paper's law, which uses
+    /// `nominal_friction` throughout) or `friction` (the ground's viscous `ĉ_t, ĉ_n`, estimated
+    /// from the robot's momentum and used wherever the law uses `nominal_friction`, which is
+    /// the initial estimate; docs/model.md §13). Only for the model-based laws on a ground
+    /// (not `pd`, not with `nominal_fluid`).
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            default,
+            deserialize_with = "crate::spelling::bare_or_tagged",
+            skip_serializing_if = "Adaptation::is_none"
+        )
+    )]
+    #[cfg_attr(
+        feature = "schemars",
+        schemars(schema_with = "crate::schema::bare_or_tagged::<Adaptation>")
+    )]
+    pub adaptation: Adaptation,
 }
 
 impl<const J: usize> Default for ControllerConfig<J> {
@@ -163,6 +182,7 @@ impl<const J: usize> ControllerConfig<J> {
             head_control: HeadControl::default(),
             switching: Switching::Sign,
             guidance: Guidance::paper(),
+            adaptation: Adaptation::None,
         }
     }
 
@@ -209,6 +229,22 @@ impl<const J: usize> ControllerConfig<J> {
             self.head_control.min_beta_sum,
         )?;
         self.switching.validate()?;
-        self.guidance.validate()
+        self.guidance.validate()?;
+        self.adaptation.validate()?;
+        if self.adaptation.friction().is_some() {
+            if !self.law.is_model_based() {
+                return Err(SnakeError::invalid_choice(
+                    "controller.adaptation",
+                    "friction adaptation needs a model-based law (sliding_mode or linear): pd has no friction model to adapt",
+                ));
+            }
+            if self.nominal_fluid.is_some() {
+                return Err(SnakeError::invalid_choice(
+                    "controller.adaptation",
+                    "friction adaptation estimates a ground's viscous friction: leave out controller.nominal_fluid",
+                ));
+            }
+        }
+        Ok(())
     }
 }

@@ -2,6 +2,7 @@
 //! sliding-mode joint tracking (eq. (40)–(46)) and the sliding-mode head-angle compensator
 //! (eq. (52)–(57)) steered by line-of-sight guidance (eq. (59)).
 
+use super::adaptation::{FrictionEstimate, FrictionObserver, momentum_and_regressor};
 pub use super::config::{ControllerConfig, HeadControl, JointControl};
 use super::gait::{GaitReference, PhaseStep};
 use super::law::{Composition, Feedback, pd};
@@ -16,7 +17,7 @@ use crate::pfl::Linearized;
 use crate::real::Real;
 use crate::validate::check_non_negative;
 use crate::validate::ensure_finite;
-use nalgebra::{SVector, Vector2};
+use nalgebra::{SVector, Vector2, Vector3};
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
@@ -64,6 +65,8 @@ pub struct Controller<const N: usize, const J: usize, const D: usize, T = f64> {
     /// The smallest `|Σβ|` the compensator divides by: the configured
     /// `head_control.min_beta_sum`, or the scalar's floor [`Real::MIN_BETA_SUM`] if larger.
     min_beta_sum: T,
+    /// The friction estimator, with `controller.adaptation = "friction"`.
+    observer: Option<FrictionObserver<T>>,
     state: ControllerState<T>,
 }
 
@@ -99,9 +102,20 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     fn from_parts(
         nominal: Snake<N, J, D, T>,
         config: ControllerConfig<J>,
-        state: ControllerState<T>,
+        mut state: ControllerState<T>,
     ) -> Self {
+        let observer = config
+            .adaptation
+            .friction()
+            .map(|settings| FrictionObserver::new(settings, config.nominal_friction));
+        if let Some(observer) = &observer
+            && state.friction.is_none()
+        {
+            // A new controller: its filter starts at its first step.
+            state.friction = Some(observer.fresh(config.nominal_friction, Vector3::zeros()));
+        }
         Self {
+            observer,
             nominal,
             phase_step: config.gait.phase_step(),
             path: config.guidance.path.prepared(),
@@ -120,14 +134,47 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         Controller::from_parts(self.nominal.cast(), self.config, self.state.cast())
     }
 
-    /// Replaces the controller's state (restoring a saved controller, or a reset).
-    pub fn set_state(&mut self, state: ControllerState<T>) -> Result<(), SnakeError> {
+    /// Replaces the controller's state (restoring a saved controller, or a reset). An adaptive
+    /// controller given no friction estimate starts again from `nominal_friction` (with the
+    /// observed momentum taken at its next step if `progress` is `None`); a friction estimate
+    /// for a controller that does not adapt is an error.
+    pub fn set_state(&mut self, mut state: ControllerState<T>) -> Result<(), SnakeError> {
         state.check_finite()?;
         if let Some(progress) = &state.progress {
             self.config.guidance.path.check_progress(progress)?;
         }
+        match (&self.observer, &state.friction) {
+            (None, Some(_)) => {
+                return Err(SnakeError::invalid_choice(
+                    "friction_estimate",
+                    "this controller does not adapt (controller.adaptation is none)",
+                ));
+            }
+            (Some(observer), None) => {
+                state.friction =
+                    Some(observer.fresh(self.config.nominal_friction, Vector3::zeros()));
+            }
+            _ => {}
+        }
         self.state = state;
         Ok(())
+    }
+
+    /// The estimator's state of a controller that starts adapting at the robot state
+    /// `(q, q̇)`: `nominal_friction`, the filter started at the measured momentum; `None` for
+    /// a controller that does not adapt.
+    pub fn fresh_friction_estimate(
+        &self,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> Option<FrictionEstimate<T>> {
+        self.observer.map(|observer| {
+            let motion = self.nominal.link_motion(q, qd);
+            observer.fresh(
+                self.config.nominal_friction,
+                momentum_and_regressor(&self.nominal, &motion).0,
+            )
+        })
     }
 
     /// The whole state [`Controller::step`] carries.
@@ -162,11 +209,34 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         dt: T,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         check_non_negative("dt", dt.to_f64())?;
-        let output = self.evaluate(t, q, qd, &self.state)?;
+        if self.state.progress.is_none() {
+            // A new or reset controller starts its filter here, keeping its estimate.
+            self.state.friction =
+                self.fresh_friction_estimate(q, qd)
+                    .map(|fresh| match self.state.friction {
+                        Some(kept) => FrictionEstimate {
+                            momentum: fresh.momentum,
+                            regressor: fresh.regressor,
+                            ..kept
+                        },
+                        None => fresh,
+                    });
+        }
+        let motion = self.nominal.link_motion(q, qd);
+        let output = self.evaluate_with(t, q, qd, &self.state, &motion)?;
+        let friction = match (&self.observer, &self.state.friction) {
+            (Some(observer), Some(estimate)) => Some(observer.advanced(
+                estimate,
+                &observer.rate(&self.nominal, &motion, estimate),
+                dt,
+            )),
+            _ => self.state.friction,
+        };
         self.state = ControllerState {
             compensator: self.state.compensator.advanced(output.phi_o_ddot, dt),
             los_integral: self.state.los_integral + dt * output.heading.integral_rate,
             progress: Some(output.heading.frame.progress),
+            friction,
         };
         Ok(output)
     }
@@ -195,12 +265,44 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         motion: &LinkMotion<N, T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let gait = self.gait_reference(t);
+        let friction = self.friction_used(state);
         match &self.nominal.params().fluid {
-            None => {
-                let pfl = self.nominal.linearization_on_ground(motion);
-                self.law_linearized(t, &gait, q, qd, state, &pfl)
-            }
+            None => self.with_estimate(state, |model| {
+                let pfl = model.linearization_on_ground(motion);
+                self.law_linearized(t, &gait, q, qd, state, &pfl, friction)
+            }),
             Some(fluid) => self.law_in_fluid(fluid, t, &gait, q, qd, state, motion),
+        }
+    }
+
+    /// The model the law linearises at `state`: the nominal one, on the estimated ground when
+    /// the controller adapts (handed to `f`, so that a controller that does not adapt uses its
+    /// nominal model in place).
+    #[inline(always)]
+    fn with_estimate<R>(
+        &self,
+        state: &ControllerState<T>,
+        f: impl FnOnce(&Snake<N, J, D, T>) -> R,
+    ) -> R {
+        match (&self.observer, &state.friction) {
+            (Some(observer), Some(estimate)) => {
+                f(&self.nominal.on_viscous_ground(observer.bounded(estimate)))
+            }
+            _ => f(&self.nominal),
+        }
+    }
+
+    /// The friction the law uses at `state`: the bounded estimate, or `nominal_friction`
+    /// (zero for a model that swims).
+    #[inline(always)]
+    fn friction_used(&self, state: &ControllerState<T>) -> Vector2<T> {
+        match (&self.observer, &state.friction) {
+            (Some(observer), Some(estimate)) => observer.bounded(estimate),
+            _ if self.nominal.params().fluid.is_some() => Vector2::zeros(),
+            _ => {
+                let nominal = self.config.nominal_friction;
+                Vector2::new(T::of(nominal.ct), T::of(nominal.cn))
+            }
         }
     }
 
@@ -218,9 +320,12 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     ) -> Result<ControlAction<J, T>, SnakeError> {
         match &self.nominal.params().fluid {
             None => {
-                let pfl = self.nominal.linearization_on_ground(motion);
-                self.law_linearized(t, gait, q, qd, state, &pfl)
-                    .map(|output| output.action())
+                let friction = self.friction_used(state);
+                self.with_estimate(state, |model| {
+                    let pfl = model.linearization_on_ground(motion);
+                    self.law_linearized(t, gait, q, qd, state, &pfl, friction)
+                        .map(|output| output.action())
+                })
             }
             Some(fluid) => self
                 .law_in_fluid(fluid, t, gait, q, qd, state, motion)
@@ -279,13 +384,14 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         motion: &LinkMotion<N, T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let pfl = self.nominal.linearization_in_fluid(fluid, motion);
-        self.law_linearized(t, gait_ref, q, qd, state, &pfl)
+        self.law_linearized(t, gait_ref, q, qd, state, &pfl, Vector2::zeros())
     }
 
     /// The control law with the gait reference at `t` given, on the nominal model's
     /// linearisation `pfl` at the state; inlined into both callers, so that
     /// [`Controller::act_with`] computes only what its action needs.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the law's arguments and the friction it used
     fn law_linearized(
         &self,
         t: T,
@@ -294,6 +400,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         qd: &SVector<T, D>,
         state: &ControllerState<T>,
         pfl: &impl Linearized<J, T>,
+        friction_estimate: Vector2<T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let compensator = &state.compensator;
         let ControllerConfig {
@@ -415,6 +522,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
             los_integral: state.los_integral,
             phi_o_ddot,
             beta_sum,
+            friction_estimate,
         })
     }
 
@@ -424,7 +532,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// `sliding_mode` and `linear` laws this is the PFL (eq. (26)) of the commanded joint
     /// acceleration `ϑ = S̈ + KΦ̇ + γσ(s) + φ̈_o` (eq. (44)) on the nominal model, `φ̈_o` =
     /// `offset_acceleration` (rad/s²); with `pd`, `k_p Φ + k_d Φ̇`. The joint errors are those
-    /// of `φ_ref = S + φ_o` (eq. (39)–(40), (50)). `torque_limit` applies.
+    /// of `φ_ref = S + φ_o` (eq. (39)–(40), (50)). `torque_limit` applies. An adaptive
+    /// controller linearises on its current friction estimate.
     pub fn track_joints(
         &self,
         gait: &GaitReference<J, T>,
@@ -440,10 +549,40 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
             q,
             qd,
             &self.nominal.link_motion(q, qd),
+            &self.state,
         )
     }
 
-    /// [`Controller::track_joints`] from the state's [`LinkMotion`].
+    /// The rates of an adaptive controller's friction estimator (`ĉ̇`, `ṁ_f`, `Ẏ_f`, `Ṗ`,
+    /// docs/model.md §13) at the robot state `(q, q̇)` and the controller state `state`: what a
+    /// loop of one's own integrates beside [`Controller::evaluate`] (`None` for a controller
+    /// that does not adapt, or a state without an estimate).
+    pub fn friction_rate(
+        &self,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+        state: &ControllerState<T>,
+    ) -> Option<FrictionEstimate<T>> {
+        self.friction_rate_with(&self.nominal.link_motion(q, qd), state)
+    }
+
+    /// [`Controller::friction_rate`] from the state's [`LinkMotion`].
+    pub(crate) fn friction_rate_with(
+        &self,
+        motion: &LinkMotion<N, T>,
+        state: &ControllerState<T>,
+    ) -> Option<FrictionEstimate<T>> {
+        match (&self.observer, &state.friction) {
+            (Some(observer), Some(estimate)) => {
+                Some(observer.rate(&self.nominal, motion, estimate))
+            }
+            _ => None,
+        }
+    }
+
+    /// [`Controller::track_joints`] from the state's [`LinkMotion`], linearised on the
+    /// friction estimate of `state` (if the controller adapts).
+    #[allow(clippy::too_many_arguments)] // track_joints' arguments and the state's estimate
     pub(crate) fn track_joints_with(
         &self,
         gait: &GaitReference<J, T>,
@@ -452,6 +591,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         motion: &LinkMotion<N, T>,
+        state: &ControllerState<T>,
     ) -> Result<SVector<T, J>, SnakeError> {
         let tracking = self.joint_tracking(gait, offset, q, qd);
         let mut torques = match self.config.law.composition() {
@@ -468,10 +608,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
                     )
                     .add_scalar(offset_acceleration);
                 match &self.nominal.params().fluid {
-                    None => self
-                        .nominal
-                        .linearization_on_ground(motion)
-                        .joint_torques(&command),
+                    None => self.with_estimate(state, |model| {
+                        model
+                            .linearization_on_ground(motion)
+                            .joint_torques(&command)
+                    }),
                     Some(fluid) => self
                         .nominal
                         .linearization_in_fluid(fluid, motion)

@@ -2,6 +2,7 @@
 //! sliding-mode head-angle compensator and line-of-sight guidance on a path, composed in
 //! [`Controller`].
 
+pub mod adaptation;
 mod config;
 pub mod controller;
 pub mod gait;
@@ -11,6 +12,7 @@ pub mod path;
 mod state;
 pub mod switching;
 
+pub use adaptation::{Adaptation, FrictionAdaptation, FrictionEstimate};
 pub(crate) use controller::ControlAction;
 pub use controller::{
     Compensator, ControlOutput, Controller, ControllerConfig, ControllerState, HeadControl,

@@ -2,13 +2,14 @@
 //! between evaluations, one evaluation's output (the torques and every diagnostic) and the part
 //! of it a closed loop integrates.
 
+use super::adaptation::FrictionEstimate;
 use super::gait::GaitReference;
 use super::guidance::HeadingReference;
 use super::path::PathProgress;
 use crate::error::SnakeError;
 use crate::real::Real;
 use crate::validate::ensure_finite;
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -53,7 +54,7 @@ impl<T: Real> Compensator<T> {
 }
 
 /// Everything the controller remembers between evaluations: the compensator, the integral LOS
-/// state and the tracked projection on the path.
+/// state, the tracked projection on the path and the friction estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControllerState<T = f64> {
     /// The compensator `(φ_o, φ̇_o)`.
@@ -63,15 +64,21 @@ pub struct ControllerState<T = f64> {
     /// Where the projection on the path was; `None` (a new or reset controller): the next
     /// evaluation searches the whole path for the nearest point, and tracks from there on.
     pub progress: Option<PathProgress<T>>,
+    /// The friction estimator's state, with `controller.adaptation = "friction"` (`None`
+    /// without: the law uses `nominal_friction`). A new or reset controller (no `progress`)
+    /// starts its observed momentum at the measured one.
+    pub friction: Option<FrictionEstimate<T>>,
 }
 
 impl<T: Real> From<Compensator<T>> for ControllerState<T> {
-    /// A new controller's state with this compensator: no integral, no projection yet.
+    /// A new controller's state with this compensator: no integral, no projection yet, no
+    /// friction estimate.
     fn from(compensator: Compensator<T>) -> Self {
         Self {
             compensator,
             los_integral: T::zero(),
             progress: None,
+            friction: None,
         }
     }
 }
@@ -83,15 +90,19 @@ impl<T: Real> ControllerState<T> {
             compensator: self.compensator.cast(),
             los_integral: U::of(self.los_integral.to_f64()),
             progress: self.progress.map(|p| p.cast()),
+            friction: self.friction.map(|f| f.cast()),
         }
     }
 
     /// `Ok` if every number is finite; the error names the part (`compensator`,
-    /// `los_integral`, `progress`).
+    /// `los_integral`, `friction_estimate`, `progress`).
     pub fn check_finite(&self) -> Result<(), SnakeError> {
         let c = &self.compensator;
         ensure_finite("compensator", &[c.phi_o, c.phi_o_dot])?;
         ensure_finite("los_integral", &[self.los_integral])?;
+        if let Some(friction) = &self.friction {
+            friction.check_finite()?;
+        }
         match &self.progress {
             Some(p) => ensure_finite("progress", &[p.piece_start, p.piece_course, p.along_track]),
             None => Ok(()),
@@ -137,6 +148,10 @@ pub struct ControlOutput<const J: usize, T = f64> {
     pub phi_o_ddot: T,
     /// `Σβ_i` of the nominal model, the divisor of eq. (57).
     pub beta_sum: T,
+    /// The viscous friction `(ĉ_t, ĉ_n)` the law used, N s/m: the estimate with
+    /// `controller.adaptation = "friction"`, else `nominal_friction` (zero for a controller
+    /// whose model swims).
+    pub friction_estimate: Vector2<T>,
 }
 
 impl<T: Real, const J: usize> ControlOutput<J, T> {

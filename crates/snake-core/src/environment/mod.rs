@@ -253,6 +253,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Envir
                     plant: initial,
                     compensator: Compensator::default(),
                     los_integral: None,
+                    friction: controller.fresh_friction_estimate(&initial.q, &initial.qd),
                 },
                 progress: PathProgress::default(),
                 offset: 0.0,
@@ -391,6 +392,9 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Envir
                 plant: *initial,
                 compensator,
                 los_integral: guidance.has_integral().then_some(0.0),
+                friction: self
+                    .controller
+                    .fresh_friction_estimate(&initial.q, &initial.qd),
             },
             progress: guidance.path.locate(&position(initial)),
             offset: compensator.phi_o,
@@ -617,9 +621,15 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Envir
                     gait.reference_turning(phase, self.controller.phase_step());
                 let model = self.controller.nominal_model();
                 let motion = model.link_motion(q, qd);
-                let torques = self
-                    .controller
-                    .track_joints_with(&reference, &offset, 0.0, q, qd, &motion)?;
+                let torques = self.controller.track_joints_with(
+                    &reference,
+                    &offset,
+                    0.0,
+                    q,
+                    qd,
+                    &motion,
+                    &s.controller_state(self.episode.progress),
+                )?;
                 let qdd = self.plant.forward_dynamics_given(
                     &self.world,
                     model,
@@ -631,10 +641,17 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Envir
                 (torques, qdd)
             }
         };
+        // The friction estimator runs whatever drives the joints: it needs only the motion.
+        let friction = s.friction.and_then(|_| {
+            let motion = self.controller.nominal_model().link_motion(q, qd);
+            self.controller
+                .friction_rate_with(&motion, &s.controller_state(self.episode.progress))
+        });
         let rate = LoopState {
             plant: PlantState { q: *qd, qd: qdd },
             compensator: Compensator::default(),
             los_integral: s.los_integral.map(|_| 0.0),
+            friction,
         };
         Ok((rate, torques))
     }

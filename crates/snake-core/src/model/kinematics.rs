@@ -29,6 +29,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         SMatrix::<T, N, 2>::from_fn(|i, c| offsets[i][c] * -l + q[N + c])
     }
 
+    /// Each link's centre of mass relative to the robot's, m, tail first: `−l (Kᵀ cos θ,
+    /// Kᵀ sin θ)` (the rows of [`Snake::link_positions`] less `p`).
+    pub(crate) fn link_offsets(&self, links: &LinkState<N, T>) -> [Vector2<T>; N] {
+        let l = self.half_length;
+        apply_kt::<T, N, J>(&core::array::from_fn(|i| {
+            Vector2::new(links.cos[i], links.sin[i])
+        }))
+        .map(|offset| offset * -l)
+    }
+
     /// Link centre-of-mass velocities, m/s: row `i` is `(ẋ_i, ẏ_i)` of link `i + 1`.
     pub fn link_velocities(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SMatrix<T, N, 2> {
         let ls = self.link_state(q, qd);

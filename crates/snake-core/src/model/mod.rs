@@ -129,6 +129,19 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         &self.params
     }
 
+    /// The same body on the viscous ground of coefficients `(c_t, c_n)` (N s/m) given in the
+    /// scalar: an adaptive controller's estimate. The parameters are kept as they are (they
+    /// describe the ground the model was built on).
+    pub(crate) fn on_viscous_ground(&self, coefficients: Vector2<T>) -> Self {
+        Self {
+            law: LinkLaw::Viscous(crate::ground::ViscousLaw {
+                ct: coefficients[0],
+                cn: coefficients[1],
+            }),
+            ..*self
+        }
+    }
+
     /// The same robot on another viscous ground: a copy with friction `(ct, cn)` replaced.
     pub fn with_friction(&self, friction: crate::params::Friction) -> Result<Self, SnakeError> {
         Self::new(self.params.with_friction(friction))

@@ -174,6 +174,11 @@ pub(crate) enum Feedback {
 }
 
 impl ControlLaw {
+    /// `true` for the laws that linearise a model of the robot (`sliding_mode`, `linear`).
+    pub const fn is_model_based(&self) -> bool {
+        matches!(self.composition(), Composition::ModelBased(_))
+    }
+
     /// How the controller composes this law.
     #[inline(always)]
     pub(crate) const fn composition(&self) -> Composition {
