@@ -489,6 +489,7 @@ def to_html(
     runs' names in the legend (default ``run 1``, ``run 2``, …). ``follow``: start with the
     view following the (first) robot, or fixed on the whole run (default: follow when the run
     covers more than the follow view shows)."""
+    _bokeh()  # a clear ImportError first, when bokeh is missing
     results = [result, *others]
     for number, run in enumerate(results):
         if not isinstance(run, SimulationResult):
