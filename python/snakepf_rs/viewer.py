@@ -210,8 +210,8 @@ _PLOT_HEIGHT = 190
 
 def _scene(results: Sequence[SimulationResult], colours: Sequence[str], labels: Sequence[str], follow: bool) -> Tuple[Any, List[Dict[str, Any]], Tuple[float, ...]]:
     """The scene figure and, per run, the data sources the script updates."""
-    bokeh = _bokeh()
-    from bokeh.models import Arrow, ColumnDataSource, Label, NormalHead, Range1d
+    _bokeh()
+    from bokeh.models import ColumnDataSource, Label, Range1d
     from bokeh.plotting import figure
 
     aspect = _SCENE_WIDTH / _SCENE_HEIGHT
@@ -265,7 +265,7 @@ def _scene(results: Sequence[SimulationResult], colours: Sequence[str], labels: 
         )
     current = (first.scenario["robot"].get("fluid") or {}).get("current")
     if current is not None and (current[0] != 0.0 or current[1] != 0.0):
-        _current_arrows(scene, whole, current, Arrow, NormalHead, ColumnDataSource, Label)
+        _current_arrows(scene, whole, current)
     sources: List[Dict[str, Any]] = []
     for number, (result, colour, label) in enumerate(zip(results, colours, labels)):
         com = result.q[:, -2:]
@@ -303,9 +303,11 @@ def _ground_name(ground: Dict[str, Any]) -> str:
     return f"{law} ({values})"
 
 
-def _current_arrows(scene: Any, bounds: Tuple[float, ...], current: Sequence[float], Arrow: Any, NormalHead: Any, ColumnDataSource: Any, Label: Any) -> None:
-    """The fluid's current as a grid of arrows over the run's area (at most 12 × 7), each a
-    tenth of the spacing long per 0.1 m/s, with the speed written once."""
+def _current_arrows(scene: Any, bounds: Tuple[float, ...], current: Sequence[float]) -> None:
+    """The fluid's current as a grid of arrows over the run's area (at most 12 × 7), each
+    0.6 of the spacing long in the current's direction, with the speed written once."""
+    from bokeh.models import Arrow, ColumnDataSource, Label, NormalHead
+
     x0, x1, y0, y1 = bounds
     speed = float(np.hypot(current[0], current[1]))
     spacing = max((x1 - x0) / 12.0, (y1 - y0) / 7.0)

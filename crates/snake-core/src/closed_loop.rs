@@ -22,8 +22,8 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 /// The integrated closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers), `e_int` when
-/// the guidance has integral action (one more) and the friction estimator's `(ĉ, m̂)` when the
-/// controller adapts (five more).
+/// the guidance has integral action (one more) and the friction estimator's state (estimate,
+/// filtered momentum and regressor, covariance) when the controller adapts (15 more).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopState<const D: usize> {
     /// The robot's `(q, q̇)`.

@@ -151,17 +151,6 @@ pub struct FrictionEstimate<T = f64> {
 }
 
 impl<T: Real> FrictionEstimate<T> {
-    /// A fresh estimate: `friction`, the filter started at the momentum `momentum` (no
-    /// regressor yet), covariance `initial_covariance` times the identity.
-    pub fn new(friction: Friction, momentum: Vector3<T>, initial_covariance: f64) -> Self {
-        Self {
-            coefficients: Vector2::new(T::of(friction.ct), T::of(friction.cn)),
-            momentum,
-            regressor: SMatrix::zeros(),
-            covariance: Matrix2::identity() * T::of(initial_covariance),
-        }
-    }
-
     /// The same state in the scalar `U` (through `f64`).
     pub fn cast<U: Real>(&self) -> FrictionEstimate<U> {
         let to = |x: &T| U::of(x.to_f64());
@@ -214,7 +203,7 @@ pub(crate) struct FrictionObserver<T> {
     nominal: Vector2<T>,
     lower: Vector2<T>,
     upper: Vector2<T>,
-    initial_covariance: f64,
+    initial_covariance: T,
 }
 
 impl<T: Real> FrictionObserver<T> {
@@ -228,13 +217,19 @@ impl<T: Real> FrictionObserver<T> {
             nominal: Vector2::new(T::of(nominal.ct), T::of(nominal.cn)),
             lower: Vector2::new(T::of(lower * nominal.ct), T::of(lower * nominal.cn)),
             upper: Vector2::new(T::of(upper * nominal.ct), T::of(upper * nominal.cn)),
-            initial_covariance: settings.initial_covariance,
+            initial_covariance: T::of(settings.initial_covariance),
         }
     }
 
-    /// A fresh estimate at `nominal` with the filter started at `momentum`.
-    pub(crate) fn fresh(&self, nominal: Friction, momentum: Vector3<T>) -> FrictionEstimate<T> {
-        FrictionEstimate::new(nominal, momentum, self.initial_covariance)
+    /// A fresh estimate: the nominal friction, the filter started at `momentum` (no
+    /// regressor yet), covariance `initial_covariance` times the identity.
+    pub(crate) fn fresh(&self, momentum: Vector3<T>) -> FrictionEstimate<T> {
+        FrictionEstimate {
+            coefficients: self.nominal,
+            momentum,
+            regressor: SMatrix::zeros(),
+            covariance: Matrix2::identity() * self.initial_covariance,
+        }
     }
 
     /// The estimate the law uses: `ĉ` clamped to the bounds (an integrator stage may step a

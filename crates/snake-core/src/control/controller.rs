@@ -17,7 +17,7 @@ use crate::pfl::Linearized;
 use crate::real::Real;
 use crate::validate::check_non_negative;
 use crate::validate::ensure_finite;
-use nalgebra::{SVector, Vector2, Vector3};
+use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
@@ -112,7 +112,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
             && state.friction.is_none()
         {
             // A new controller: its filter starts at its first step.
-            state.friction = Some(observer.fresh(config.nominal_friction, Vector3::zeros()));
+            state.friction = Some(observer.fresh(Vector3::zeros()));
         }
         Self {
             observer,
@@ -135,9 +135,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     }
 
     /// Replaces the controller's state (restoring a saved controller, or a reset). An adaptive
-    /// controller given no friction estimate starts again from `nominal_friction` (with the
-    /// observed momentum taken at its next step if `progress` is `None`); a friction estimate
-    /// for a controller that does not adapt is an error.
+    /// controller given no friction estimate starts again from `nominal_friction` (its filter
+    /// restarted at its next step if `progress` is `None`); a friction estimate for a
+    /// controller that does not adapt is an error.
     pub fn set_state(&mut self, mut state: ControllerState<T>) -> Result<(), SnakeError> {
         state.check_finite()?;
         if let Some(progress) = &state.progress {
@@ -151,8 +151,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
                 ));
             }
             (Some(observer), None) => {
-                state.friction =
-                    Some(observer.fresh(self.config.nominal_friction, Vector3::zeros()));
+                state.friction = Some(observer.fresh(Vector3::zeros()));
             }
             _ => {}
         }
@@ -170,10 +169,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     ) -> Option<FrictionEstimate<T>> {
         self.observer.map(|observer| {
             let motion = self.nominal.link_motion(q, qd);
-            observer.fresh(
-                self.config.nominal_friction,
-                momentum_and_regressor(&self.nominal, &motion).0,
-            )
+            observer.fresh(momentum_and_regressor(&self.nominal, &motion).0)
         })
     }
 
@@ -209,20 +205,14 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         dt: T,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         check_non_negative("dt", dt.to_f64())?;
-        if self.state.progress.is_none() {
-            // A new or reset controller starts its filter here, keeping its estimate.
-            self.state.friction =
-                self.fresh_friction_estimate(q, qd)
-                    .map(|fresh| match self.state.friction {
-                        Some(kept) => FrictionEstimate {
-                            momentum: fresh.momentum,
-                            regressor: fresh.regressor,
-                            ..kept
-                        },
-                        None => fresh,
-                    });
-        }
         let motion = self.nominal.link_motion(q, qd);
+        if self.state.progress.is_none()
+            && let Some(kept) = &mut self.state.friction
+        {
+            // A new or reset controller starts its filter here, keeping its estimate.
+            kept.momentum = momentum_and_regressor(&self.nominal, &motion).0;
+            kept.regressor = SMatrix::zeros();
+        }
         let output = self.evaluate_with(t, q, qd, &self.state, &motion)?;
         let friction = match (&self.observer, &self.state.friction) {
             (Some(observer), Some(estimate)) => Some(observer.advanced(

@@ -66,7 +66,7 @@ pub struct ControllerState<T = f64> {
     pub progress: Option<PathProgress<T>>,
     /// The friction estimator's state, with `controller.adaptation = "friction"` (`None`
     /// without: the law uses `nominal_friction`). A new or reset controller (no `progress`)
-    /// starts its observed momentum at the measured one.
+    /// restarts its filter at the measured momentum.
     pub friction: Option<FrictionEstimate<T>>,
 }
 
