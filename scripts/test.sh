@@ -20,6 +20,11 @@ step() {
   printf '\n==> %s\n' "$*"
 }
 
+step "shell scripts parse (CI's entry point and every script)"
+for script in .ci/run scripts/*.sh benches/*.sh; do
+  bash -n "$script"
+done
+
 step "formatting"
 cargo fmt --all -- --check
 
