@@ -201,6 +201,7 @@ impl<const J: usize> GaitMemo<J> {
 /// plant and the controller's nominal model are the same body (only the ground differs, as in
 /// every scenario), the ground-independent link terms (trigonometry, Coriolis force, link
 /// velocities) are computed once for both.
+#[inline(always)]
 pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
     world: &impl LinkForceModel<N>,

@@ -274,12 +274,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         state: &ControllerState<T>,
         f: impl FnOnce(&Snake<N, J, D, T>) -> R,
     ) -> R {
-        match (&self.observer, &state.friction) {
+        // One call of `f` (the whole control law, inlined), on whichever model applies.
+        let adapted;
+        let model = match (&self.observer, &state.friction) {
             (Some(observer), Some(estimate)) => {
-                f(&self.nominal.on_viscous_ground(observer.bounded(estimate)))
+                adapted = self.nominal.on_viscous_ground(observer.bounded(estimate));
+                &adapted
             }
-            _ => f(&self.nominal),
-        }
+            _ => &self.nominal,
+        };
+        f(model)
     }
 
     /// The friction the law uses at `state`: the bounded estimate, or `nominal_friction`
