@@ -9,31 +9,17 @@
 //! `M_θ⁻¹` follows from the Woodbury identity with a block-tridiagonal (2 × 2 blocks) capacitance
 //! matrix: one `O(N)` block-Thomas solve.
 
+use crate::links::{Links, matrix_from_fn};
 use crate::model::LinkState;
 use crate::real::Real;
-use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, SMatrix, U1, U2, Vector2};
 
 /// A pair of link-space vectors as the columns of an `N × 2` matrix (x and y components, or
 /// sine and cosine parts): the layout of [`apply_v`], whose inputs are products of whole link
 /// vectors (`sin ∘ x`, `cos ∘ θ̇²`); [`LinkPairs`] is the link-by-link layout of `K` and `Kᵀ`.
 /// Both sweeps work on the two vectors at once.
-pub(crate) type Pair<const N: usize, T = f64> = SMatrix<T, N, 2>;
-
-/// `1/pivot_k = (k + 1)/(k + 2)`: the inverse pivots of `L = tridiag(−1, 2, −1)`, a table built
-/// at compile time.
-struct LaplacianPivots<const J: usize>;
-
-impl<const J: usize> LaplacianPivots<J> {
-    const INVERSE: [f64; J] = {
-        let mut table = [0.0; J];
-        let mut k = 0;
-        while k < J {
-            table[k] = (k + 1) as f64 / (k + 2) as f64;
-            k += 1;
-        }
-        table
-    };
-}
+pub(crate) type Pair<N, T = f64> = OMatrix<T, N, U2>;
 
 /// Entry `(k, l)` (0-based) of `N L⁻¹`, `N` times the inverse of `tridiag(−1, 2, −1)` of size
 /// `N − 1`: the integer `(min(k, l) + 1) (N − max(k, l) − 1)`; zero outside the matrix (`k` or
@@ -75,44 +61,61 @@ pub(crate) fn k_matrix<const N: usize>() -> SMatrix<f64, N, N> {
 
 /// `A x` (`N − 1` rows): `(A x)_k = x_k + x_{k+1}`.
 #[inline(always)]
-fn sum_adjacent<T: Real, const N: usize, const J: usize>(x: &Pair<N, T>) -> Pair<J, T> {
-    Pair::<J, T>::from_fn(|k, c| x[(k, c)] + x[(k + 1, c)])
+fn sum_adjacent<T: Real, N: Dim, J: Dim>(joints: J, x: &Pair<N, T>) -> Pair<J, T>
+where
+    DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+{
+    matrix_from_fn(joints, U2, |k, c| x[(k, c)] + x[(k + 1, c)])
 }
 
 /// `Aᵀ y` (`N` rows): `(Aᵀy)_i = y_{i−1} + y_i`.
 #[inline(always)]
-fn spread_sum<T: Real, const N: usize, const J: usize>(y: &Pair<J, T>) -> Pair<N, T> {
-    Pair::<N, T>::from_fn(
-        |i, c| if i > 0 { y[(i - 1, c)] } else { T::zero() } + if i < J { y[(i, c)] } else { T::zero() },
-    )
+fn spread_sum<T: Real, N: Dim, J: Dim>(links: N, y: &Pair<J, T>) -> Pair<N, T>
+where
+    DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+{
+    let j = y.nrows();
+    matrix_from_fn(links, U2, |i, c| {
+        (if i > 0 { y[(i - 1, c)] } else { T::zero() }) + if i < j { y[(i, c)] } else { T::zero() }
+    })
 }
 
 /// `L⁻¹ y` for `L = tridiag(−1, 2, −1)`, by the Thomas algorithm with tabulated pivots.
 #[inline(always)]
-fn solve_laplacian<T: Real, const J: usize>(y: &Pair<J, T>) -> Pair<J, T> {
-    let inverse = &LaplacianPivots::<J>::INVERSE;
-    let mut x = *y;
+fn solve_laplacian<T: Real, J: Links>(y: &Pair<J, T>) -> Pair<J, T>
+where
+    DefaultAllocator: Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+{
+    let joints = y.shape_generic().0;
+    let j = joints.value();
+    let mut x = y.clone();
     // Forward sweep: z_k = (y_k + z_{k−1}) / pivot_k.
-    for k in 0..J {
+    for k in 0..j {
         for c in 0..2 {
             let previous = if k > 0 { x[(k - 1, c)] } else { T::zero() };
-            x[(k, c)] = (x[(k, c)] + previous) * T::of(inverse[k]);
+            x[(k, c)] = (x[(k, c)] + previous) * T::of(joints.inverse_pivot(k));
         }
     }
     // Back substitution: x_k = z_k + x_{k+1} / pivot_k.
-    for k in (0..J.saturating_sub(1)).rev() {
+    for k in (0..j.saturating_sub(1)).rev() {
         for c in 0..2 {
-            let next = x[(k + 1, c)] * T::of(inverse[k]);
+            let next = x[(k + 1, c)] * T::of(joints.inverse_pivot(k));
             x[(k, c)] += next;
         }
     }
     x
 }
 
-/// `V x = Aᵀ L⁻¹ A x`, column by column.
+/// `V x = Aᵀ L⁻¹ A x`, column by column, for `N` links and `J = N − 1` joints.
 #[inline(always)]
-pub(crate) fn apply_v<T: Real, const N: usize, const J: usize>(x: &Pair<N, T>) -> Pair<N, T> {
-    spread_sum(&solve_laplacian(&sum_adjacent::<T, N, J>(x)))
+pub(crate) fn apply_v<T: Real, N: Dim, J: Links>(joints: J, x: &Pair<N, T>) -> Pair<N, T>
+where
+    DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+{
+    spread_sum(
+        x.shape_generic().0,
+        &solve_laplacian(&sum_adjacent(joints, x)),
+    )
 }
 
 /// Two link-space vectors stored link by link (`x[i]` holds link `i`'s two components): the
@@ -122,64 +125,88 @@ pub(crate) fn apply_v<T: Real, const N: usize, const J: usize>(x: &Pair<N, T>) -
 /// the same order. `benches/callgrind.sh` counted forward dynamics at `N = 20` 6,848
 /// instructions before this layout and 6,425 with it (commit b3b704e and its parent); the
 /// Coriolis force's `V`, whose input and output are columns, counted more as pairs.
-pub(crate) type LinkPairs<const N: usize, T = f64> = [Vector2<T>; N];
+pub(crate) type LinkPairs<N, T = f64> = <N as Links>::Array<Vector2<T>>;
 
 /// `B₂ᵀ L⁻¹ B₁ x` on link pairs, for the bidiagonal `B₁` (`(B₁x)_k = first(x_k, x_{k+1})`) and
 /// `B₂ᵀ` (`(B₂ᵀz)_i = last(z_{i−1}, z_i)`, zero beyond the ends).
 #[inline(always)]
-fn sweep_pairs<T: Real, const N: usize, const J: usize>(
+fn sweep_pairs<T: Real, N: Links, J: Links>(
+    links: N,
+    joints: J,
     x: &LinkPairs<N, T>,
     first: impl Fn(Vector2<T>, Vector2<T>) -> Vector2<T>,
     last: impl Fn(Vector2<T>, Vector2<T>) -> Vector2<T>,
 ) -> LinkPairs<N, T> {
-    let inverse = &LaplacianPivots::<J>::INVERSE;
-    let mut z = [Vector2::<T>::zeros(); J];
+    let j = joints.value();
+    let mut z = joints.array(|_| Vector2::<T>::zeros());
     // B₁ x, and the forward sweep z_k = ((B₁x)_k + z_{k−1}) / pivot_k, z_{−1} = 0.
     let mut previous = Vector2::<T>::zeros();
-    for k in 0..J {
-        previous = (first(x[k], x[k + 1]) + previous) * T::of(inverse[k]);
+    for k in 0..j {
+        previous = (first(x[k], x[k + 1]) + previous) * T::of(joints.inverse_pivot(k));
         z[k] = previous;
     }
     // Back substitution: z_k = z_k + z_{k+1} / pivot_k.
-    for k in (0..J.saturating_sub(1)).rev() {
-        z[k] += z[k + 1] * T::of(inverse[k]);
+    for k in (0..j.saturating_sub(1)).rev() {
+        let next = z[k + 1];
+        z[k] += next * T::of(joints.inverse_pivot(k));
     }
-    core::array::from_fn(|i| {
+    links.array(|i| {
         let before = if i > 0 { z[i - 1] } else { Vector2::zeros() };
-        let after = if i < J { z[i] } else { Vector2::zeros() };
+        let after = if i < j { z[i] } else { Vector2::zeros() };
         last(before, after)
     })
 }
 
 /// `K x = Aᵀ L⁻¹ D x` on link pairs.
 #[inline(always)]
-pub(crate) fn apply_k<T: Real, const N: usize, const J: usize>(
+pub(crate) fn apply_k<T: Real, N: Links, J: Links>(
+    links: N,
+    joints: J,
     x: &LinkPairs<N, T>,
 ) -> LinkPairs<N, T> {
-    sweep_pairs::<T, N, J>(x, |a, b| a - b, |before, after| before + after)
+    sweep_pairs(
+        links,
+        joints,
+        x,
+        |a, b| a - b,
+        |before, after| before + after,
+    )
 }
 
 /// `Kᵀ x = Dᵀ L⁻¹ A x` on link pairs.
 #[inline(always)]
-pub(crate) fn apply_kt<T: Real, const N: usize, const J: usize>(
+pub(crate) fn apply_kt<T: Real, N: Links, J: Links>(
+    links: N,
+    joints: J,
     x: &LinkPairs<N, T>,
 ) -> LinkPairs<N, T> {
-    sweep_pairs::<T, N, J>(x, |a, b| a + b, |before, after| after - before)
+    sweep_pairs(
+        links,
+        joints,
+        x,
+        |a, b| a + b,
+        |before, after| after - before,
+    )
 }
 
 /// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`.
 #[inline(always)]
-pub(crate) fn apply_link_inertia<T: Real, const N: usize, const J: usize>(
+pub(crate) fn apply_link_inertia<T: Real, N: Dim, J: Links>(
+    joints: J,
     inertia: T,
     ml2: T,
-    sin: &SVector<T, N>,
-    cos: &SVector<T, N>,
-    x: &SVector<T, N>,
-) -> SVector<T, N> {
-    let v = apply_v::<T, N, J>(&Pair::<N, T>::from_columns(&[
-        sin.component_mul(x),
-        cos.component_mul(x),
-    ]));
+    sin: &OVector<T, N>,
+    cos: &OVector<T, N>,
+    x: &OVector<T, N>,
+) -> OVector<T, N>
+where
+    DefaultAllocator:
+        Allocator<N> + Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+{
+    let v = apply_v(
+        joints,
+        &Pair::<N, T>::from_columns(&[sin.component_mul(x), cos.component_mul(x)]),
+    );
     x * inertia + (sin.component_mul(&v.column(0)) + cos.component_mul(&v.column(1))) * ml2
 }
 
@@ -191,13 +218,18 @@ pub(crate) fn apply_link_inertia<T: Real, const N: usize, const J: usize>(
 /// Gaussian elimination without pivoting is stable. `None` if a pivot block is singular
 /// (non-finite input).
 #[inline(always)]
-fn solve_link_inertia_once<T: Real, const N: usize, const J: usize>(
+fn solve_link_inertia_once<T: Real, N: Dim, J: Links>(
+    joints: J,
     inertia: T,
     ml2: T,
-    sin: &SVector<T, N>,
-    cos: &SVector<T, N>,
-    r: &SVector<T, N>,
-) -> Option<SVector<T, N>> {
+    sin: &OVector<T, N>,
+    cos: &OVector<T, N>,
+    r: &OVector<T, N>,
+) -> Option<OVector<T, N>>
+where
+    DefaultAllocator: Allocator<N> + Allocator<U2> + Allocator<U2, U2>,
+{
+    let j = joints.value();
     let ratio = inertia / ml2;
     let outer = |i: usize| {
         let (s, c) = (sin[i], cos[i]);
@@ -212,14 +244,14 @@ fn solve_link_inertia_once<T: Real, const N: usize, const J: usize>(
     // Forward elimination: the inverse pivots P_k⁻¹, the reduced right-hand sides z_k and the
     // blocks B_k = (k, k+1) above the diagonal (symmetric, as is the matrix: block (k+1, k)
     // is B_k too). The first row needs no elimination; each E_i is formed once.
-    let mut pivots_inv = [Matrix2::<T>::zeros(); J];
-    let mut z = [Vector2::<T>::zeros(); J];
-    let mut couplings = [Matrix2::<T>::zeros(); J];
+    let mut pivots_inv = joints.array(|_| Matrix2::<T>::zeros());
+    let mut z = joints.array(|_| Vector2::<T>::zeros());
+    let mut couplings = joints.array(|_| Matrix2::<T>::zeros());
     let mut e_next = outer(1);
     pivots_inv[0] =
         (Matrix2::identity() * (T::of(2.0) * ratio) + outer(0) + e_next).try_inverse()?;
     z[0] = rhs_at(0);
-    for k in 1..J {
+    for k in 1..j {
         let e_k = e_next;
         e_next = outer(k + 1);
         let coupling_prev = Matrix2::identity() * -ratio + e_k;
@@ -231,18 +263,18 @@ fn solve_link_inertia_once<T: Real, const N: usize, const J: usize>(
         z[k] = rhs_at(k) - factor * z[k - 1];
     }
     // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}).
-    let mut y = [Vector2::<T>::zeros(); J];
-    y[J - 1] = pivots_inv[J - 1] * z[J - 1];
-    for k in (0..J - 1).rev() {
+    let mut y = joints.array(|_| Vector2::<T>::zeros());
+    y[j - 1] = pivots_inv[j - 1] * z[j - 1];
+    for k in (0..j - 1).rev() {
         y[k] = pivots_inv[k] * (z[k] - couplings[k] * y[k + 1]);
     }
     // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
-    Some(SVector::<T, N>::from_fn(|i, _| {
+    Some(matrix_from_fn(r.shape_generic().0, U1, |i, _| {
         let mut acc = Vector2::zeros();
         if i > 0 {
             acc += y[i - 1];
         }
-        if i < J {
+        if i < j {
             acc += y[i];
         }
         (r[i] - (sin[i] * acc.x + cos[i] * acc.y)) / inertia
@@ -256,19 +288,24 @@ fn solve_link_inertia_once<T: Real, const N: usize, const J: usize>(
 /// one step of iterative refinement brings the residual back to rounding level; uniform rods
 /// (`J/(m l²) = 1/3`) do not need it and pay nothing. `None` for non-finite input.
 #[inline(always)]
-pub(crate) fn solve_link_inertia<T: Real, const N: usize, const J: usize>(
+pub(crate) fn solve_link_inertia<T: Real, N: Dim, J: Links>(
+    joints: J,
     inertia: T,
     ml2: T,
-    sin: &SVector<T, N>,
-    cos: &SVector<T, N>,
-    r: &SVector<T, N>,
-) -> Option<SVector<T, N>> {
-    let x = solve_link_inertia_once::<T, N, J>(inertia, ml2, sin, cos, r)?;
+    sin: &OVector<T, N>,
+    cos: &OVector<T, N>,
+    r: &OVector<T, N>,
+) -> Option<OVector<T, N>>
+where
+    DefaultAllocator:
+        Allocator<N> + Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+{
+    let x = solve_link_inertia_once(joints, inertia, ml2, sin, cos, r)?;
     if inertia >= T::of(T::REFINE_BELOW) * ml2 {
         return Some(x);
     }
-    let residual = r - apply_link_inertia::<T, N, J>(inertia, ml2, sin, cos, &x);
-    Some(x + solve_link_inertia_once::<T, N, J>(inertia, ml2, sin, cos, &residual)?)
+    let residual = r - apply_link_inertia(joints, inertia, ml2, sin, cos, &x);
+    Some(x + solve_link_inertia_once(joints, inertia, ml2, sin, cos, &residual)?)
 }
 
 /// The accelerations of the chain, each link with its own inertia, in `O(N)`: the
@@ -283,13 +320,17 @@ pub(crate) fn solve_link_inertia<T: Real, const N: usize, const J: usize>(
 /// on the diagonal, `−(W_{k+1} − Q_{k+1})` beside it, `W_i = M_i⁻¹`, `Q_i = l² n_i n_iᵀ/J_i`),
 /// solved by block elimination without pivoting. `mobility[i]` is `(W_i, 1/J_i)`. Returns
 /// `(θ̈, a)`, or `None` if a pivot is singular (non-finite input).
-pub(crate) fn solve_chain<T: Real, const N: usize, const J: usize>(
+pub(crate) fn solve_chain<T: Real, N: Links, J: Links>(
+    joints: J,
     half_length: T,
     links: &LinkState<N, T>,
-    mobility: &[(Matrix2<T>, T); N],
+    mobility: &<N as Links>::Array<(Matrix2<T>, T)>,
     force: &LinkPairs<N, T>,
-    torque: &SVector<T, N>,
-) -> Option<(SVector<T, N>, LinkPairs<N, T>)> {
+    torque: &OVector<T, N>,
+) -> Option<(OVector<T, N>, LinkPairs<N, T>)>
+where
+    DefaultAllocator: Allocator<N> + Allocator<U2> + Allocator<U2, U2>,
+{
     let l = half_length;
     let (sin, cos, theta_dot) = (&links.sin, &links.cos, &links.theta_dot);
     let normal = |i: usize| Vector2::new(-sin[i], cos[i]);
@@ -304,11 +345,12 @@ pub(crate) fn solve_chain<T: Real, const N: usize, const J: usize>(
     let centripetal = |i: usize| Vector2::new(cos[i], sin[i]) * (l * theta_dot[i] * theta_dot[i]);
     // Joint k's equation −P_k h_k + B_{k−1} h_{k−1} + B_k h_{k+1} = g_k, with
     // g_k = (W_k f_k + s_k − e_k) − (W_{k+1} f_{k+1} − s_{k+1} + e_{k+1}); as P h − B h = −g.
-    let mut pivots_inv = [Matrix2::<T>::zeros(); J];
-    let mut couplings = [Matrix2::<T>::zeros(); J];
-    let mut z = [Vector2::<T>::zeros(); J];
+    let j = joints.value();
+    let mut pivots_inv = joints.array(|_| Matrix2::<T>::zeros());
+    let mut couplings = joints.array(|_| Matrix2::<T>::zeros());
+    let mut z = joints.array(|_| Vector2::<T>::zeros());
     let mut q_next = q(0);
-    for k in 0..J {
+    for k in 0..j {
         let q_k = q_next;
         q_next = q(k + 1);
         let diagonal = mobility[k].0 + mobility[k + 1].0 + q_k + q_next;
@@ -328,52 +370,125 @@ pub(crate) fn solve_chain<T: Real, const N: usize, const J: usize>(
         couplings[k] = mobility[k + 1].0 - q_next;
     }
     // Back substitution: h_k = P_k⁻¹ (z_k + B_k h_{k+1}).
-    let mut h = [Vector2::<T>::zeros(); J];
-    h[J - 1] = pivots_inv[J - 1] * z[J - 1];
-    for k in (0..J - 1).rev() {
+    let mut h = joints.array(|_| Vector2::<T>::zeros());
+    h[j - 1] = pivots_inv[j - 1] * z[j - 1];
+    for k in (0..j - 1).rev() {
         h[k] = pivots_inv[k] * (z[k] + couplings[k] * h[k + 1]);
     }
-    let ahead = |i: usize| if i < J { h[i] } else { Vector2::zeros() };
+    let ahead = |i: usize| if i < j { h[i] } else { Vector2::zeros() };
     let behind = |i: usize| if i > 0 { h[i - 1] } else { Vector2::zeros() };
-    let theta_ddot = SVector::<T, N>::from_fn(|i, _| {
+    let links = torque.shape_generic().0;
+    let theta_ddot = matrix_from_fn(links, U1, |i, _| {
         mobility[i].1 * (torque[i] + normal(i).dot(&(ahead(i) + behind(i))) * l)
     });
-    let accelerations = core::array::from_fn(|i| mobility[i].0 * (force[i] + ahead(i) - behind(i)));
+    let accelerations = links.array(|i| mobility[i].0 * (force[i] + ahead(i) - behind(i)));
     Some((theta_ddot, accelerations))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Const, DMatrix, Dyn};
 
-    /// The closed forms against the definitions `V = AᵀL⁻¹A`, `K = AᵀL⁻¹D` with `L⁻¹` from a
+    /// `(A, D)`, the `(N−1) × N` matrices of the joint constraints, and `L⁻¹ = (DDᵀ)⁻¹` from a
     /// general inverse.
-    fn dense_agrees<const N: usize, const J: usize>() {
-        let a = SMatrix::<f64, J, N>::from_fn(|i, j| f64::from(u8::from(j == i || j == i + 1)));
-        let d = SMatrix::<f64, J, N>::from_fn(|i, j| match j {
+    fn definitions(n: usize) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let a = DMatrix::<f64>::from_fn(n - 1, n, |i, j| f64::from(u8::from(j == i || j == i + 1)));
+        let d = DMatrix::<f64>::from_fn(n - 1, n, |i, j| match j {
             _ if j == i => 1.0,
             _ if j == i + 1 => -1.0,
             _ => 0.0,
         });
-        let laplacian_inverse = (d * d.transpose()).try_inverse().unwrap();
-        let v = a.transpose() * laplacian_inverse * a;
-        let k = a.transpose() * laplacian_inverse * d;
-        assert!((v_matrix::<N>() - v).amax() < 1e-12);
-        assert!((k_matrix::<N>() - k).amax() < 1e-12);
-        // And the O(N) operators apply the same matrices.
-        let x = Pair::<N>::from_fn(|i, c| (1.0 + i as f64 * 0.7 + c as f64).sin());
-        assert!((apply_v::<f64, N, J>(&x) - v * x).amax() < 1e-12);
-        let pairs: LinkPairs<N> = core::array::from_fn(|i| x.row(i).transpose());
-        let columns = |applied: LinkPairs<N>| Pair::<N>::from_fn(|i, c| applied[i][c]);
-        assert!((columns(apply_k::<f64, N, J>(&pairs)) - k * x).amax() < 1e-12);
-        assert!((columns(apply_kt::<f64, N, J>(&pairs)) - k.transpose() * x).amax() < 1e-12);
+        let laplacian_inverse = (&d * d.transpose()).try_inverse().unwrap();
+        (a, d, laplacian_inverse)
+    }
+
+    /// The operators of links `links` and joints `joints` apply `V = AᵀL⁻¹A`, `K = AᵀL⁻¹D` and
+    /// `Kᵀ` as the definitions do.
+    fn operators_agree<N: Links, J: Links>(links: N, joints: J)
+    where
+        DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
+    {
+        let n = links.value();
+        let (a, d, laplacian_inverse) = definitions(n);
+        let v = a.transpose() * &laplacian_inverse * &a;
+        let k = a.transpose() * &laplacian_inverse * &d;
+        let x = DMatrix::<f64>::from_fn(n, 2, |i, c| (1.0 + i as f64 * 0.7 + c as f64).sin());
+        let column_pair = Pair::<N>::from_fn_generic(links, U2, |i, c| x[(i, c)]);
+        let applied = apply_v(joints, &column_pair);
+        let dense = &v * &x;
+        for (i, c) in (0..n).flat_map(|i| [(i, 0), (i, 1)]) {
+            assert!((applied[(i, c)] - dense[(i, c)]).abs() < 1e-12 * n as f64);
+        }
+        let pairs: LinkPairs<N> = links.array(|i| Vector2::new(x[(i, 0)], x[(i, 1)]));
+        for (applied, dense) in [
+            (apply_k(links, joints, &pairs), &k * &x),
+            (apply_kt(links, joints, &pairs), k.transpose() * &x),
+        ] {
+            for i in 0..n {
+                assert!((applied[i] - Vector2::new(dense[(i, 0)], dense[(i, 1)])).amax() < 1e-11);
+            }
+        }
     }
 
     #[test]
     fn closed_forms_match_the_definitions() {
-        dense_agrees::<2, 1>();
-        dense_agrees::<4, 3>();
-        dense_agrees::<9, 8>();
-        dense_agrees::<20, 19>();
+        fn dense_agrees<const N: usize>() {
+            let (a, d, laplacian_inverse) = definitions(N);
+            let v = a.transpose() * &laplacian_inverse * &a;
+            let k = a.transpose() * &laplacian_inverse * &d;
+            assert!(
+                (DMatrix::from_column_slice(N, N, v_matrix::<N>().as_slice()) - v).amax() < 1e-12
+            );
+            assert!(
+                (DMatrix::from_column_slice(N, N, k_matrix::<N>().as_slice()) - k).amax() < 1e-12
+            );
+        }
+        dense_agrees::<2>();
+        dense_agrees::<4>();
+        dense_agrees::<9>();
+        dense_agrees::<20>();
+        operators_agree(Const::<2>, Const::<1>);
+        operators_agree(Const::<4>, Const::<3>);
+        operators_agree(Const::<9>, Const::<8>);
+        operators_agree(Const::<20>, Const::<19>);
+    }
+
+    #[test]
+    fn run_time_lengths_apply_the_same_operators() {
+        for n in [2, 4, 21, 50, 100, 200] {
+            operators_agree(Dyn(n), Dyn(n - 1));
+        }
+    }
+
+    /// A run-time length is the same arithmetic as the compile-time one: equal to the bit.
+    #[test]
+    fn run_time_and_compile_time_lengths_agree_to_the_bit() {
+        const N: usize = 20;
+        let sin = OVector::<f64, Const<N>>::from_fn(|i, _| (0.3 * i as f64).sin());
+        let cos = OVector::<f64, Const<N>>::from_fn(|i, _| (0.3 * i as f64).cos());
+        let r = OVector::<f64, Const<N>>::from_fn(|i, _| 1.0 - 0.1 * i as f64);
+        let to_dyn =
+            |v: &OVector<f64, Const<N>>| OVector::<f64, Dyn>::from_column_slice(v.as_slice());
+        for inertia in [0.3, 0.01] {
+            let fixed =
+                solve_link_inertia(Const::<{ N - 1 }>, inertia, 1.0, &sin, &cos, &r).unwrap();
+            let run_time = solve_link_inertia(
+                Dyn(N - 1),
+                inertia,
+                1.0,
+                &to_dyn(&sin),
+                &to_dyn(&cos),
+                &to_dyn(&r),
+            )
+            .unwrap();
+            assert_eq!(fixed.as_slice(), run_time.as_slice());
+        }
+        let pairs: LinkPairs<Const<N>> = core::array::from_fn(|i| Vector2::new(sin[i], r[i]));
+        let pairs_dyn: LinkPairs<Dyn> = pairs.to_vec();
+        assert_eq!(
+            apply_k(Const::<N>, Const::<{ N - 1 }>, &pairs).as_slice(),
+            apply_k(Dyn(N), Dyn(N - 1), &pairs_dyn).as_slice()
+        );
     }
 }

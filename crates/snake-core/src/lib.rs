@@ -46,6 +46,8 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
@@ -60,6 +62,7 @@ pub mod error;
 pub mod fluid;
 pub mod ground;
 pub mod integrate;
+mod links;
 pub mod loads;
 pub mod model;
 pub mod params;

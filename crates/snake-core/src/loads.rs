@@ -21,7 +21,7 @@
 
 use crate::model::LinkMotion;
 use crate::real::Real;
-use nalgebra::{Matrix2, SVector, Vector2};
+use nalgebra::{Const, Matrix2, SVector, Vector2};
 
 /// A force and a torque on every link: `force[i]` (global frame, N) at link `i + 1`'s centre
 /// of mass (tail first) and `torque[i]` (N m) about it.
@@ -134,13 +134,13 @@ impl<T: Real> AddedInertia<T> {
 /// angular rate and centre-of-mass velocity, and (computed on demand, `O(N)`) the centres of
 /// mass themselves.
 #[derive(Debug, Clone, Copy)]
-pub struct LinkKinematics<'a, const N: usize, T = f64> {
-    motion: &'a LinkMotion<N, T>,
+pub struct LinkKinematics<'a, const N: usize, T: Real = f64> {
+    motion: &'a LinkMotion<Const<N>, T>,
     half_length: T,
 }
 
 impl<'a, T: Real, const N: usize> LinkKinematics<'a, N, T> {
-    pub(crate) const fn new(motion: &'a LinkMotion<N, T>, half_length: T) -> Self {
+    pub(crate) const fn new(motion: &'a LinkMotion<Const<N>, T>, half_length: T) -> Self {
         Self {
             motion,
             half_length,

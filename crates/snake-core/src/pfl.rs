@@ -25,7 +25,7 @@ use crate::fluid::Fluid;
 use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::model::{LinkMotion, LinkState, Snake};
 use crate::real::Real;
-use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{Const, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// The blocks of the mass matrix in the actuated/unactuated split (eq. (22)).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,7 +43,7 @@ pub struct MassMatrixBlocks<const J: usize, T = f64> {
 /// The partially linearised model at one state (eq. (26)–(31)), for the friction (or fluid) of
 /// the model it was computed from (the controller's nominal model: the hats of the paper).
 #[derive(Debug, Clone, Copy)]
-pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usize, T = f64> {
+pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usize, T: Real = f64> {
     q: SVector<T, D>,
     medium: Medium<'a, N, J, D, T>,
     /// The drift `f = −G_uu⁻¹ ĥ_u = [f_θN, f_x, f_y]` (eq. (28)), rad/s², m/s², m/s².
@@ -55,7 +55,7 @@ pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usi
 
 /// The linearisation of a model on its ground or in its fluid.
 #[derive(Debug, Clone, Copy)]
-enum Medium<'a, const N: usize, const J: usize, const D: usize, T> {
+enum Medium<'a, const N: usize, const J: usize, const D: usize, T: Real> {
     Ground(OnGround<'a, N, J, D, T>),
     Fluid(InFluid<'a, N, J, D, T>),
 }
@@ -73,9 +73,9 @@ pub(crate) trait Linearized<const J: usize, T> {
 
 /// The linearisation on a ground: `p` decouples, and the solve needs `u = M_θ 1` only.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct OnGround<'a, const N: usize, const J: usize, const D: usize, T> {
+pub(crate) struct OnGround<'a, const N: usize, const J: usize, const D: usize, T: Real> {
     model: &'a Snake<N, J, D, T>,
-    links: LinkState<N, T>,
+    links: LinkState<Const<N>, T>,
     /// `u = M_θ 1`.
     rotation_inertia: SVector<T, N>,
     /// `c_θ + F_θ`: the link-space bias force.
@@ -87,9 +87,9 @@ pub(crate) struct OnGround<'a, const N: usize, const J: usize, const D: usize, T
 /// The linearisation in a fluid with added mass, where `p̈` and `θ̈` couple (module
 /// documentation).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct InFluid<'a, const N: usize, const J: usize, const D: usize, T> {
+pub(crate) struct InFluid<'a, const N: usize, const J: usize, const D: usize, T: Real> {
     model: &'a Snake<N, J, D, T>,
-    links: LinkState<N, T>,
+    links: LinkState<Const<N>, T>,
     /// Each link's mass matrix `m I + R A Rᵀ` (global frame, `A = diag(0, μ_n)` in the link
     /// frame) and rotational inertia `J + λ1`.
     inertia: [(Matrix2<T>, T); N],
@@ -147,7 +147,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Linearized<J, T>
         let theta_ddot_head = self.f[0] + self.beta.dot(joint_acceleration_command);
         let sigma = joint_part::<T, N, J>(joint_acceleration_command);
         let link_torques = self.rotation_inertia * theta_ddot_head
-            + apply_link_inertia::<T, N, J>(
+            + apply_link_inertia(
+                Const::<J>,
                 self.model.link_inertia(),
                 self.model.ml2(),
                 &self.links.sin,
@@ -289,7 +290,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// or one of the same body).
     fn partial_linearization_with(
         &self,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         q: &SVector<T, D>,
     ) -> PartialLinearization<'_, N, J, D, T> {
         let (medium, f, beta) = match &self.params().fluid {
@@ -315,7 +316,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     #[inline(always)]
     pub(crate) fn linearization_on_ground(
         &self,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
     ) -> OnGround<'_, N, J, D, T> {
         let rotation_inertia = self.rotation_inertia(&motion.links);
         let (dissipation, planar) = self.link_dissipation(motion);
@@ -339,7 +340,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     pub(crate) fn linearization_in_fluid(
         &self,
         fluid: &Fluid,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
     ) -> InFluid<'_, N, J, D, T> {
         let links = &motion.links;
         let kinematics = LinkKinematics::new(motion, self.half_length());
@@ -370,7 +371,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let turning = self.link_accelerations(links, &ones, &SVector::zeros());
         let (turn, turn_force) = self.link_space_inertial(links, &inertia, &ones, &turning);
         let along = |axis: Vector2<T>| {
-            let forces: LinkPairs<N, T> = core::array::from_fn(|i| inertia[i].0 * axis);
+            let forces: LinkPairs<Const<N>, T> = core::array::from_fn(|i| inertia[i].0 * axis);
             self.link_space(links, &SVector::zeros(), &forces)
         };
         let (along_x, force_x) = along(Vector2::x());
@@ -418,18 +419,22 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// velocities' closed form).
     fn link_accelerations(
         &self,
-        links: &LinkState<N, T>,
+        links: &LinkState<Const<N>, T>,
         theta_ddot: &SVector<T, N>,
         squares: &SVector<T, N>,
-    ) -> LinkPairs<N, T> {
+    ) -> LinkPairs<Const<N>, T> {
         let (sin, cos) = (&links.sin, &links.cos);
         let l = self.half_length();
-        apply_kt::<T, N, J>(&core::array::from_fn(|i| {
-            Vector2::new(
-                sin[i] * theta_ddot[i] + cos[i] * squares[i],
-                sin[i] * squares[i] - cos[i] * theta_ddot[i],
-            )
-        }))
+        apply_kt(
+            Const::<N>,
+            Const::<J>,
+            &core::array::from_fn(|i| {
+                Vector2::new(
+                    sin[i] * theta_ddot[i] + cos[i] * squares[i],
+                    sin[i] * squares[i] - cos[i] * theta_ddot[i],
+                )
+            }),
+        )
         .map(|a| a * l)
     }
 
@@ -438,9 +443,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// cos ∘ K F_y)`, `r_p = Σ F`.
     fn link_space(
         &self,
-        links: &LinkState<N, T>,
+        links: &LinkState<Const<N>, T>,
         torque: &SVector<T, N>,
-        force: &LinkPairs<N, T>,
+        force: &LinkPairs<Const<N>, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
         let total = force.iter().fold(Vector2::zeros(), |sum, f| sum + f);
         (torque - self.force_dissipation(links, force), total)
@@ -450,10 +455,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// links with inertia `inertia` at the accelerations `accelerations`, `theta_ddot`.
     fn link_space_inertial(
         &self,
-        links: &LinkState<N, T>,
+        links: &LinkState<Const<N>, T>,
         inertia: &[(Matrix2<T>, T); N],
         theta_ddot: &SVector<T, N>,
-        accelerations: &LinkPairs<N, T>,
+        accelerations: &LinkPairs<Const<N>, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
         let forces = core::array::from_fn(|i| inertia[i].0 * accelerations[i]);
         let torques = SVector::<T, N>::from_fn(|i, _| inertia[i].1 * theta_ddot[i]);
@@ -461,8 +466,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// `u = M_θ 1`.
-    fn rotation_inertia(&self, links: &LinkState<N, T>) -> SVector<T, N> {
-        apply_link_inertia::<T, N, J>(
+    fn rotation_inertia(&self, links: &LinkState<Const<N>, T>) -> SVector<T, N> {
+        apply_link_inertia(
+            Const::<J>,
             self.link_inertia(),
             self.ml2(),
             &links.sin,

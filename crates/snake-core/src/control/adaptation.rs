@@ -21,7 +21,7 @@ use crate::ground::Friction;
 use crate::model::{LinkMotion, Snake};
 use crate::real::Real;
 use crate::validate::{check_each, check_non_negative, check_positive};
-use nalgebra::{Matrix2, SMatrix, Vector2, Vector3};
+use nalgebra::{Const, Matrix2, SMatrix, Vector2, Vector3};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -263,7 +263,7 @@ impl<T: Real> FrictionObserver<T> {
     pub(crate) fn rate<const N: usize, const J: usize, const D: usize>(
         &self,
         model: &Snake<N, J, D, T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         estimate: &FrictionEstimate<T>,
     ) -> FrictionEstimate<T> {
         let (momentum, regressor) = momentum_and_regressor(model, motion);
@@ -310,7 +310,7 @@ impl<T: Real> FrictionObserver<T> {
 /// torque about the centre of mass and the force of the ground on the robot per unit `c_k`.
 pub(crate) fn momentum_and_regressor<T: Real, const N: usize, const J: usize, const D: usize>(
     model: &Snake<N, J, D, T>,
-    motion: &LinkMotion<N, T>,
+    motion: &LinkMotion<Const<N>, T>,
 ) -> (Vector3<T>, SMatrix<T, 3, 2>) {
     let links = &motion.links;
     let (mass, inertia) = (model.link_mass(), model.link_inertia());

@@ -17,7 +17,7 @@ use crate::pfl::Linearized;
 use crate::real::Real;
 use crate::validate::check_non_negative;
 use crate::validate::ensure_finite;
-use nalgebra::{SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{Const, SMatrix, SVector, Vector2, Vector3};
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
@@ -252,7 +252,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         state: &ControllerState<T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let gait = self.gait_reference(t);
         let friction = self.friction_used(state);
@@ -310,7 +310,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         state: &ControllerState<T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
     ) -> Result<ControlAction<J, T>, SnakeError> {
         match &self.nominal.params().fluid {
             None => {
@@ -375,7 +375,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         state: &ControllerState<T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let pfl = self.nominal.linearization_in_fluid(fluid, motion);
         self.law_linearized(t, gait_ref, q, qd, state, &pfl, Vector2::zeros())
@@ -563,7 +563,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// [`Controller::friction_rate`] from the state's [`LinkMotion`].
     pub(crate) fn friction_rate_with(
         &self,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         state: &ControllerState<T>,
     ) -> Option<FrictionEstimate<T>> {
         match (&self.observer, &state.friction) {
@@ -584,7 +584,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         offset_acceleration: T,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         state: &ControllerState<T>,
     ) -> Result<SVector<T, J>, SnakeError> {
         let tracking = self.joint_tracking(gait, offset, q, qd);

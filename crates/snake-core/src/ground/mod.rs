@@ -30,7 +30,7 @@ use crate::error::SnakeError;
 use crate::model::LinkState;
 use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
-use nalgebra::SVector;
+use nalgebra::{Const, SVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -155,7 +155,7 @@ impl<T: Real> LinkLaw<T> {
     /// unbranched).
     pub(crate) fn link_forces<const N: usize>(
         &self,
-        links: &LinkState<N, T>,
+        links: &LinkState<Const<N>, T>,
         vx: &SVector<T, N>,
         vy: &SVector<T, N>,
     ) -> (SVector<T, N>, SVector<T, N>) {
@@ -170,7 +170,7 @@ impl<T: Real> LinkLaw<T> {
 /// viscous hot path's callers past the inliner's budget.
 #[inline(never)]
 fn coulomb_in_link_frames<T: Real, const N: usize>(
-    links: &LinkState<N, T>,
+    links: &LinkState<Const<N>, T>,
     vx: &SVector<T, N>,
     vy: &SVector<T, N>,
     law: &CoulombLaw<T>,
@@ -181,7 +181,7 @@ fn coulomb_in_link_frames<T: Real, const N: usize>(
 /// The global forces `R(θ_i) law(R(θ_i)ᵀ v_i)` of a link-frame force law on every link.
 #[inline(always)]
 fn in_link_frames<T: Real, const N: usize>(
-    links: &LinkState<N, T>,
+    links: &LinkState<Const<N>, T>,
     vx: &SVector<T, N>,
     vy: &SVector<T, N>,
     law: impl Fn(T, T) -> (T, T),

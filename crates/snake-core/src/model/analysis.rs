@@ -6,7 +6,7 @@ use super::{LinkState, Snake, congruence_t};
 use crate::chain::v_matrix;
 use crate::error::SnakeError;
 use crate::real::Real;
-use nalgebra::{Cholesky, SMatrix, SVector};
+use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
 impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// The mass matrix `G(q)` (the paper's Riemannian metric, eq. (6)), `(N + 2) × (N + 2)`, kg m² / kg m / kg:
@@ -104,7 +104,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`, the inertia in absolute angles.
-    fn link_inertia_matrix(&self, ls: &LinkState<N, T>, v: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    fn link_inertia_matrix(
+        &self,
+        ls: &LinkState<Const<N>, T>,
+        v: &SMatrix<T, N, N>,
+    ) -> SMatrix<T, N, N> {
         let ml2 = self.ml2();
         SMatrix::<T, N, N>::from_fn(|i, j| {
             let cos_ij = ls.cos[i] * ls.cos[j] + ls.sin[i] * ls.sin[j];
@@ -114,7 +118,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// `W = m l² V ∘ sin(θ_i − θ_j)`.
-    fn sine_coupling(&self, ls: &LinkState<N, T>, v: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    fn sine_coupling(&self, ls: &LinkState<Const<N>, T>, v: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
         let ml2 = self.ml2();
         SMatrix::<T, N, N>::from_fn(|i, j| {
             ml2 * v[(i, j)] * (ls.sin[i] * ls.cos[j] - ls.cos[i] * ls.sin[j])

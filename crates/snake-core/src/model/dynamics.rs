@@ -11,7 +11,7 @@ use crate::integrate::PlantState;
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
 use crate::validate::ensure_finite;
-use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::{Const, Matrix2, SMatrix, SVector, Vector2};
 
 impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// Coriolis and centrifugal generalised force `c_k = Σ_ij Γ_{ij,k} q̇^i q̇^j` (paper eq. (18)),
@@ -133,7 +133,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         &self,
         world: &impl LinkForceModel<N, T>,
         source: &Self,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         torques: &SVector<T, J>,
@@ -152,7 +152,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     fn forward_dynamics_with(
         &self,
         world: &impl LinkForceModel<N, T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         torques: &SVector<T, J>,
@@ -170,7 +170,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         &self,
         fluid: &Fluid,
         world: &impl LinkForceModel<N, T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         torques: &SVector<T, J>,
@@ -182,7 +182,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     fn dynamics_in_world(
         &self,
         world: &impl LinkForceModel<N, T>,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         torques: &SVector<T, J>,
@@ -217,9 +217,15 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             self.link_dissipation(motion)
         };
         let rhs = link_torques - motion.coriolis - diss_theta;
-        let theta_ddot =
-            solve_link_inertia::<T, N, J>(self.link_inertia, self.ml2(), &ls.sin, &ls.cos, &rhs)
-                .ok_or(SnakeError::NotPositiveDefinite)?;
+        let theta_ddot = solve_link_inertia(
+            Const::<J>,
+            self.link_inertia,
+            self.ml2(),
+            &ls.sin,
+            &ls.cos,
+            &rhs,
+        )
+        .ok_or(SnakeError::NotPositiveDefinite)?;
         let planar = Vector2::new(-diss_p[0], -diss_p[1]) / self.total_mass();
         checked_accelerations(&theta_ddot, planar, (q, qd, torques, loads_finite))
     }
@@ -230,9 +236,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     #[inline(never)]
     fn accelerations_with_added_inertia(
         &self,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
         added: &[AddedInertia<T>; N],
-        force: &LinkPairs<N, T>,
+        force: &LinkPairs<Const<N>, T>,
         torque: &SVector<T, N>,
         inputs: Inputs<'_, T, J, D>,
     ) -> Result<SVector<T, D>, SnakeError> {
@@ -258,7 +264,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             );
         }
         let (theta_ddot, accelerations) =
-            solve_chain::<T, N, J>(self.half_length, ls, &mobility, force, torque)
+            solve_chain(Const::<J>, self.half_length, ls, &mobility, force, torque)
                 .ok_or(SnakeError::NotPositiveDefinite)?;
         // p is the mean of the link centres, so p̈ is the mean of their accelerations.
         let mean = accelerations
@@ -282,7 +288,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let motion = self.link_motion(q, qd);
         let ls = &motion.links;
         let (diss_theta, diss_p) = self.link_dissipation(&motion);
-        let inertial = apply_link_inertia::<T, N, J>(
+        let inertial = apply_link_inertia(
+            Const::<J>,
             self.link_inertia,
             self.ml2(),
             &ls.sin,
@@ -335,18 +342,21 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
-    pub(crate) fn link_coriolis(&self, ls: &LinkState<N, T>) -> SVector<T, N> {
+    pub(crate) fn link_coriolis(&self, ls: &LinkState<Const<N>, T>) -> SVector<T, N> {
         let w2 = ls.theta_dot.component_mul(&ls.theta_dot);
-        let v = apply_v::<T, N, J>(&Pair::<N, T>::from_columns(&[
-            ls.cos.component_mul(&w2),
-            ls.sin.component_mul(&w2),
-        ]));
+        let v = apply_v(
+            Const::<J>,
+            &Pair::<Const<N>, T>::from_columns(&[
+                ls.cos.component_mul(&w2),
+                ls.sin.component_mul(&w2),
+            ]),
+        );
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
 
     /// The ground's force on every link's centre of mass at `motion` (global frame, N).
     #[inline(always)]
-    pub(crate) fn ground_forces(&self, motion: &LinkMotion<N, T>) -> LinkPairs<N, T> {
+    pub(crate) fn ground_forces(&self, motion: &LinkMotion<Const<N>, T>) -> LinkPairs<Const<N>, T> {
         let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
         core::array::from_fn(|i| Vector2::new(fx[i], fy[i]))
     }
@@ -356,7 +366,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     #[inline(always)]
     pub(crate) fn link_dissipation(
         &self,
-        motion: &LinkMotion<N, T>,
+        motion: &LinkMotion<Const<N>, T>,
     ) -> (SVector<T, N>, Vector2<T>) {
         let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
         let theta_part = self.force_dissipation(
@@ -372,11 +382,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     #[inline(always)]
     pub(crate) fn force_dissipation(
         &self,
-        ls: &LinkState<N, T>,
-        forces: &LinkPairs<N, T>,
+        ls: &LinkState<Const<N>, T>,
+        forces: &LinkPairs<Const<N>, T>,
     ) -> SVector<T, N> {
         let l = self.half_length;
-        let kf = apply_k::<T, N, J>(forces);
+        let kf = apply_k(Const::<N>, Const::<J>, forces);
         SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
     }
 }

@@ -4,7 +4,7 @@ use super::LinkState;
 use super::{Snake, cumsum_columns};
 use crate::chain::{apply_kt, k_matrix};
 use crate::real::Real;
-use nalgebra::{SMatrix, SVector, Vector2};
+use nalgebra::{Const, SMatrix, SVector, Vector2};
 
 impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// Absolute link angles `θ_i = Σ_{n=i}^{N−1} φ_n + θ_N` (rad, length `N`, tail first) from
@@ -23,19 +23,23 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     pub fn link_positions(&self, q: &SVector<T, D>) -> SMatrix<T, N, 2> {
         let ls = self.link_state(q, &SVector::zeros());
         let l = self.half_length;
-        let offsets = apply_kt::<T, N, J>(&core::array::from_fn(|i| {
-            Vector2::new(ls.cos[i], ls.sin[i])
-        }));
+        let offsets = apply_kt(
+            Const::<N>,
+            Const::<J>,
+            &core::array::from_fn(|i| Vector2::new(ls.cos[i], ls.sin[i])),
+        );
         SMatrix::<T, N, 2>::from_fn(|i, c| offsets[i][c] * -l + q[N + c])
     }
 
     /// Each link's centre of mass relative to the robot's, m, tail first: `−l (Kᵀ cos θ,
     /// Kᵀ sin θ)` (the rows of [`Snake::link_positions`] less `p`).
-    pub(crate) fn link_offsets(&self, links: &LinkState<N, T>) -> [Vector2<T>; N] {
+    pub(crate) fn link_offsets(&self, links: &LinkState<Const<N>, T>) -> [Vector2<T>; N] {
         let l = self.half_length;
-        apply_kt::<T, N, J>(&core::array::from_fn(|i| {
-            Vector2::new(links.cos[i], links.sin[i])
-        }))
+        apply_kt(
+            Const::<N>,
+            Const::<J>,
+            &core::array::from_fn(|i| Vector2::new(links.cos[i], links.sin[i])),
+        )
         .map(|offset| offset * -l)
     }
 
@@ -79,14 +83,18 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// Link CM velocities `Ẋ = l Kᵀ (sin θ ∘ θ̇) + ṗ_x`, `Ẏ = −l Kᵀ (cos θ ∘ θ̇) + ṗ_y`.
     pub(super) fn link_velocity_components(
         &self,
-        ls: &LinkState<N, T>,
+        ls: &LinkState<Const<N>, T>,
         qd: &SVector<T, D>,
     ) -> (SVector<T, N>, SVector<T, N>) {
         let l = self.half_length;
-        let v = apply_kt::<T, N, J>(&core::array::from_fn(|i| {
-            let rate = ls.theta_dot[i];
-            Vector2::new(ls.sin[i] * rate, -(ls.cos[i] * rate))
-        }));
+        let v = apply_kt(
+            Const::<N>,
+            Const::<J>,
+            &core::array::from_fn(|i| {
+                let rate = ls.theta_dot[i];
+                Vector2::new(ls.sin[i] * rate, -(ls.cos[i] * rate))
+            }),
+        );
         (
             SVector::<T, N>::from_fn(|i, _| v[i].x * l + qd[N]),
             SVector::<T, N>::from_fn(|i, _| v[i].y * l + qd[N + 1]),

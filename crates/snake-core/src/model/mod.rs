@@ -19,7 +19,8 @@ use crate::error::SnakeError;
 use crate::ground::{Ground, LinkLaw};
 use crate::params::RobotParams;
 use crate::real::Real;
-use nalgebra::{SMatrix, SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, SMatrix, SVector, Scalar, Vector2};
 
 /// A planar snake robot with `N` links, `J = N − 1` joints and `D = N + 2` generalised
 /// coordinates. Write the type with [`snake!`](crate::snake): `snake!(4)` is `Snake<4, 3, 6>`.
@@ -48,26 +49,36 @@ pub struct Snake<const N: usize, const J: usize, const D: usize, T = f64> {
 
 /// The link-space view of a state: sines, cosines and rates of the absolute link angles, the
 /// common intermediate of every model term, so trigonometry runs once per state.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LinkState<const N: usize, T = f64> {
-    pub(crate) sin: SVector<T, N>,
-    pub(crate) cos: SVector<T, N>,
-    pub(crate) theta_dot: SVector<T, N>,
+#[derive(Debug, Clone)]
+pub(crate) struct LinkState<N: Dim, T: Scalar = f64>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    pub(crate) sin: OVector<T, N>,
+    pub(crate) cos: OVector<T, N>,
+    pub(crate) theta_dot: OVector<T, N>,
 }
+
+impl<T: Scalar + Copy, const N: usize> Copy for LinkState<Const<N>, T> {}
 
 /// The ground-independent link-space terms of one state: the link trigonometry and rates, the
 /// link-space Coriolis force `W θ̇²` and the link centre-of-mass velocities. Two models of the
 /// same body (link mass and half-length; the ground may differ) share it: the closed loop
 /// computes it once per stage for the plant and the controller's nominal model.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LinkMotion<const N: usize, T = f64> {
+#[derive(Debug, Clone)]
+pub(crate) struct LinkMotion<N: Dim, T: Scalar = f64>
+where
+    DefaultAllocator: Allocator<N>,
+{
     pub(crate) links: LinkState<N, T>,
-    pub(crate) coriolis: SVector<T, N>,
-    pub(crate) vx: SVector<T, N>,
-    pub(crate) vy: SVector<T, N>,
+    pub(crate) coriolis: OVector<T, N>,
+    pub(crate) vx: OVector<T, N>,
+    pub(crate) vy: OVector<T, N>,
     /// The robot's centre of mass `p`, m.
     pub(crate) centre: Vector2<T>,
 }
+
+impl<T: Scalar + Copy, const N: usize> Copy for LinkMotion<Const<N>, T> {}
 
 impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     const SHAPE_OK: () = assert!(
@@ -162,7 +173,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         T::of(N as f64) * self.link_mass
     }
 
-    pub(crate) fn link_state(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> LinkState<N, T> {
+    pub(crate) fn link_state(
+        &self,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> LinkState<Const<N>, T> {
         let theta = self.link_angles(q);
         let mut sin = SVector::<T, N>::zeros();
         let mut cos = SVector::<T, N>::zeros();
@@ -177,7 +192,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// The ground-independent terms of the state `(q, q̇)`.
-    pub(crate) fn link_motion(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> LinkMotion<N, T> {
+    pub(crate) fn link_motion(
+        &self,
+        q: &SVector<T, D>,
+        qd: &SVector<T, D>,
+    ) -> LinkMotion<Const<N>, T> {
         let links = self.link_state(q, qd);
         let (vx, vy) = self.link_velocity_components(&links, qd);
         LinkMotion {
