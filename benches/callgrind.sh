@@ -20,6 +20,7 @@ if [ "${1:-}" = "--profile" ]; then
     *_f32_*) bench=instructions_f32 ;;
     *_water_n*) case "$operation" in control_step_*) bench=instructions_water ;; *) bench=instructions ;; esac ;;
     control_step_adaptive_n* | friction_estimator_n*) bench=instructions_adaptive ;;
+    forward_dynamics_fixed_n* | forward_dynamics_dyn_n*) bench=instructions_any_length ;;
     *) bench=instructions ;;
   esac
   CARGO_PROFILE_BENCH_DEBUG=line-tables-only CARGO_TARGET_DIR=target/profile \
@@ -39,12 +40,12 @@ if [ "${1:-}" = "--profile" ]; then
     | sort -rn
   exit 0
 fi
-# The f64, the f32, the water and the adaptive control-step operations count in four binaries
-# (benches/counted.rs says why).
+# The f64, the f32, the water, the adaptive control-step and the any-length operations count in
+# five binaries (benches/counted.rs says why).
 cargo bench -p snake-benches --bench instructions --bench instructions_f32 --bench instructions_water \
-  --bench instructions_adaptive --no-run --quiet 2>/dev/null
+  --bench instructions_adaptive --bench instructions_any_length --no-run --quiet 2>/dev/null
 out=$(mktemp)
-for bench in instructions instructions_f32 instructions_water instructions_adaptive; do
+for bench in instructions instructions_f32 instructions_water instructions_adaptive instructions_any_length; do
   binary=$(ls -t target/release/deps/"$bench"-* | grep -v '\.d$' | head -n 1)
   valgrind --tool=callgrind --callgrind-out-file="$out" "$binary" --count >/dev/null 2>&1
   callgrind_annotate --inclusive=yes --threshold=100 "$out" 2>/dev/null \

@@ -6,7 +6,8 @@
 //! `rem_pio2`, compiled differently). Each binary uses a part of this module.
 #![allow(dead_code)]
 
-use nalgebra::SVector;
+use nalgebra::{DVector, SVector};
+use snakepf::DynSnake;
 use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
     Adaptation, AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, Friction,
@@ -59,6 +60,39 @@ fn circuit() -> Path {
 pub(crate) fn forward_dynamics<const N: usize, const J: usize, const D: usize>() {
     let (plant, _, q, qd) = setup::<f64, N, J, D>(Path::x_axis());
     forward_dynamics_of(&plant, &q, &qd);
+}
+
+/// Forward dynamics of the fixed-size model of any `N` (the robot and the state of
+/// [`forward_dynamics`], without its controller), for lengths beyond the bindings' sizes.
+pub(crate) fn forward_dynamics_fixed<const N: usize, const J: usize, const D: usize>() {
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let plant = Snake::<N, J, D>::new(params).unwrap();
+    let q = SVector::<f64, D>::from_fn(|i, _| 0.3 * ((i as f64) * 1.7).sin());
+    let qd = SVector::<f64, D>::from_fn(|i, _| 0.5 * ((i as f64) * 0.9).cos());
+    forward_dynamics_of(&plant, &q, &qd);
+}
+
+/// Forward dynamics of the run-time-sized model (`DynSnake`) of `N` links at the state of
+/// [`forward_dynamics_fixed`]: the same numbers, in heap vectors (their allocations counted).
+pub(crate) fn forward_dynamics_dyn<const N: usize, const J: usize, const D: usize>() {
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let plant = <DynSnake>::new(params).unwrap();
+    let q = DVector::from_fn(D, |i, _| 0.3 * ((i as f64) * 1.7).sin());
+    let qd = DVector::from_fn(D, |i, _| 0.5 * ((i as f64) * 0.9).cos());
+    let torques = DVector::from_element(J, 0.1);
+    for _ in 0..REPEATS {
+        black_box(
+            plant
+                .forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques))
+                .unwrap(),
+        );
+    }
 }
 
 /// Forward dynamics in single precision (the f32 build of the same code).

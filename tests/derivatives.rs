@@ -6,7 +6,7 @@
 mod common;
 
 use common::Rng;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Const, SMatrix, SVector};
 use snakepf::{
     Compensator, Controller, ControllerConfig, ControllerState, Coulomb, Dual64, Ground, GroundLaw,
     RobotParams, Snake, SnakeError, Switching,
@@ -244,11 +244,11 @@ struct Tether {
     stiffness: f64,
 }
 
-impl<T: snakepf::Real, const N: usize> snakepf::LinkForceModel<N, T> for Tether {
+impl<T: snakepf::Real, const N: usize> snakepf::LinkForceModel<Const<N>, T> for Tether {
     fn add_wrenches(
         &self,
-        links: &snakepf::LinkKinematics<'_, N, T>,
-        wrenches: &mut snakepf::LinkWrenches<N, T>,
+        links: &snakepf::LinkKinematics<'_, Const<N>, T>,
+        wrenches: &mut snakepf::LinkWrenches<Const<N>, T>,
     ) {
         let centres = links.centres();
         for (i, centre) in centres.iter().enumerate() {
@@ -259,7 +259,7 @@ impl<T: snakepf::Real, const N: usize> snakepf::LinkForceModel<N, T> for Tether 
 
     fn added_inertia(
         &self,
-        _: &snakepf::LinkKinematics<'_, N, T>,
+        _: &snakepf::LinkKinematics<'_, Const<N>, T>,
     ) -> Option<[snakepf::AddedInertia<T>; N]> {
         Some([snakepf::AddedInertia::normal(T::of(0.3), T::of(2e-4)); N])
     }

@@ -4,7 +4,7 @@
 //! name, and episodes end as documented; in a world (`Environment::new_in`) the same holds
 //! against `simulate_in` and `rollout_in`; autoreset in both of Gymnasium's modes.
 
-use nalgebra::{Matrix2, SVector, Vector2};
+use nalgebra::{Const, Matrix2, SVector, Vector2};
 use snakepf::{
     ActionMode, AddedInertia, AutoReset, AutoResetting, Environment, EnvironmentConfig, Friction,
     GivenLoads, Ground, GroundChange, GroundChanges, LinkWrenches, PlantState, Scenario,
@@ -434,8 +434,8 @@ fn same_step_autoreset_resets_in_the_ending_step_and_keeps_its_last_observation(
 
 /// A world for the environment tests: a steady push on every link and added mass normal to
 /// the links (a crude fluid), constant so that runs can be compared step by step.
-fn pushing_world() -> GivenLoads<4> {
-    let mut wrenches = LinkWrenches::<4>::zeros();
+fn pushing_world() -> GivenLoads<Const<4>> {
+    let mut wrenches = LinkWrenches::<Const<4>>::zeros();
     for i in 0..4 {
         wrenches.add_at_centre(i, Vector2::new(0.05, -0.02 * i as f64));
     }

@@ -6,13 +6,13 @@ mod common;
 
 use common::reference::Reference;
 use common::{Rng, random_params, random_state, rel_err, to_dyn};
-use nalgebra::{DVector, Matrix2, SVector, Vector2};
+use nalgebra::{Const, DVector, Matrix2, SVector, Vector2};
 use snakepf::{
     AddedInertia, GivenLoads, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads, RobotParams,
     Scenario, Snake, SnakeError, simulate, simulate_in,
 };
 
-fn random_wrenches<const N: usize>(rng: &mut Rng) -> LinkWrenches<N> {
+fn random_wrenches<const N: usize>(rng: &mut Rng) -> LinkWrenches<Const<N>> {
     let mut w = LinkWrenches::zeros();
     for i in 0..N {
         w.add_at_centre(
@@ -71,7 +71,7 @@ fn agrees_with_reference<const N: usize, const J: usize, const D: usize>(seed: u
             &to_dyn(&torques),
             &DVector::from_fn(N, |i, _| wrenches.force[i].x),
             &DVector::from_fn(N, |i, _| wrenches.force[i].y),
-            &to_dyn(&wrenches.torque),
+            &DVector::from_column_slice(&wrenches.torque),
             &blocks,
             &rotational,
         );
@@ -254,8 +254,12 @@ struct Drag {
     coefficient: f64,
 }
 
-impl<const N: usize> LinkForceModel<N> for Drag {
-    fn add_wrenches(&self, links: &LinkKinematics<'_, N>, wrenches: &mut LinkWrenches<N>) {
+impl<const N: usize> LinkForceModel<Const<N>> for Drag {
+    fn add_wrenches(
+        &self,
+        links: &LinkKinematics<'_, Const<N>>,
+        wrenches: &mut LinkWrenches<Const<N>>,
+    ) {
         for i in 0..N {
             wrenches.add_at_centre(i, links.velocity(i) * -self.coefficient);
             wrenches.add_torque(i, -self.coefficient * links.angular_velocity(i));
@@ -276,8 +280,12 @@ fn link_kinematics_give_the_models_view_of_the_robot() {
         angles: SVector<f64, 5>,
         rates: SVector<f64, 5>,
     }
-    impl LinkForceModel<5> for Probe {
-        fn add_wrenches(&self, links: &LinkKinematics<'_, 5>, _: &mut LinkWrenches<5>) {
+    impl LinkForceModel<Const<5>> for Probe {
+        fn add_wrenches(
+            &self,
+            links: &LinkKinematics<'_, Const<5>>,
+            _: &mut LinkWrenches<Const<5>>,
+        ) {
             for (i, centre) in links.centres().iter().enumerate() {
                 let r = Vector2::new(self.centres[(i, 0)], self.centres[(i, 1)]);
                 assert!((centre - r).norm() < 1e-12, "centre {i}");
@@ -325,7 +333,9 @@ fn models_compose_as_a_pair() {
     for i in 0..4 {
         sum.force[i] += b.force[i];
     }
-    sum.torque += b.torque;
+    for (total, torque) in sum.torque.iter_mut().zip(b.torque) {
+        *total += torque;
+    }
     let pair = (given(a, Some(added)), given(b, None));
     let together = robot.forward_dynamics_in(&pair, &q, &qd, &torques).unwrap();
     let summed = robot
@@ -433,7 +443,7 @@ fn the_rollout_takes_a_world() {
         qd: SVector::<f64, 6>::zeros(),
     };
     let torques = vec![SVector::<f64, 3>::new(0.05, -0.02, 0.01); 50];
-    let collect = |world: Option<&GivenLoads<4>>| {
+    let collect = |world: Option<&GivenLoads<Const<4>>>| {
         let mut states = Vec::new();
         let record = |_, x: &snakepf::PlantState<6>| {
             states.push(*x);

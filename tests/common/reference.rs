@@ -202,9 +202,49 @@ impl Reference {
         qd: &DVector<f64>,
         torques: &DVector<f64>,
     ) -> DVector<f64> {
+        self.accelerations(q, qd, torques, &self.coriolis(q, qd))
+    }
+
+    /// The Coriolis and centrifugal force from the links' own accelerations (d'Alembert):
+    /// `c = m Σ_i (J_xiᵀ a_xi + J_yiᵀ a_yi)` with the velocity-product acceleration of link
+    /// `i`, `a_i = J̇_i q̇ = −l Σ_k b_ik θ̇_k² (cos θ_k, sin θ_k)` (the rotation has none: `θ` is
+    /// linear in `q`). The force of [`Reference::coriolis`] (tested equal) in `O(N³)` rather than
+    /// `O(N⁴)`, for long chains.
+    pub fn coriolis_by_links(&self, q: &DVector<f64>, qd: &DVector<f64>) -> DVector<f64> {
+        let (jx, jy) = self.jacobians(q);
+        let (th, w) = (self.angles(q), self.angles(qd));
+        let l = self.p.half_length;
+        let along = |i: usize, part: fn(f64) -> f64| -> f64 {
+            (0..self.n)
+                .map(|k| -l * self.b[(i, k)] * part(th[k]) * w[k] * w[k])
+                .sum()
+        };
+        let ax = DVector::from_fn(self.n, |i, _| along(i, f64::cos));
+        let ay = DVector::from_fn(self.n, |i, _| along(i, f64::sin));
+        (jx.transpose() * ax + jy.transpose() * ay) * self.p.link_mass
+    }
+
+    /// [`Reference::forward_dynamics`] with [`Reference::coriolis_by_links`].
+    pub fn forward_dynamics_by_links(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        torques: &DVector<f64>,
+    ) -> DVector<f64> {
+        self.accelerations(q, qd, torques, &self.coriolis_by_links(q, qd))
+    }
+
+    /// `G⁻¹(τ − c − F_diss)` for the given Coriolis force `c`.
+    fn accelerations(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        torques: &DVector<f64>,
+        coriolis: &DVector<f64>,
+    ) -> DVector<f64> {
         let mut tau = DVector::zeros(self.dim());
         tau.rows_mut(0, self.n - 1).copy_from(torques);
-        let rhs = tau - self.coriolis(q, qd) - self.dissipative_force(q, qd);
+        let rhs = tau - coriolis - self.dissipative_force(q, qd);
         self.mass_matrix(q)
             .lu()
             .solve(&rhs)

@@ -9,11 +9,11 @@
 //! `M_θ⁻¹` follows from the Woodbury identity with a block-tridiagonal (2 × 2 blocks) capacitance
 //! matrix: one `O(N)` block-Thomas solve.
 
-use crate::links::{Links, matrix_from_fn};
+use crate::links::Links;
 use crate::model::LinkState;
 use crate::real::Real;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, SMatrix, U1, U2, Vector2};
+use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, U2, Vector2};
 
 /// A pair of link-space vectors as the columns of an `N × 2` matrix (x and y components, or
 /// sine and cosine parts): the layout of [`apply_v`], whose inputs are products of whole link
@@ -24,58 +24,66 @@ pub(crate) type Pair<N, T = f64> = OMatrix<T, N, U2>;
 /// Entry `(k, l)` (0-based) of `N L⁻¹`, `N` times the inverse of `tridiag(−1, 2, −1)` of size
 /// `N − 1`: the integer `(min(k, l) + 1) (N − max(k, l) − 1)`; zero outside the matrix (`k` or
 /// `l` of `−1` or `N − 1`), which lets the sums below run over every neighbour.
-fn scaled_laplacian_inverse<const N: usize>(k: isize, l: isize) -> isize {
-    let last = N as isize - 2;
+fn scaled_laplacian_inverse(n: usize, k: isize, l: isize) -> isize {
+    let last = n as isize - 2;
     if k < 0 || l < 0 || k > last || l > last {
         return 0;
     }
-    (k.min(l) + 1) * (N as isize - k.max(l) - 1)
+    (k.min(l) + 1) * (n as isize - k.max(l) - 1)
 }
 
 /// The dense `V = AᵀL⁻¹A`, `N × N`, for the analysis terms only: `V_ij` sums `L⁻¹` over the
 /// joints next to links `i` and `j` (`A` has ones at `(i − 1, i)` and `(i, i)`), exactly in
 /// integers before the one division by `N`; `O(N²)`.
-pub(crate) fn v_matrix<const N: usize>() -> SMatrix<f64, N, N> {
-    SMatrix::<f64, N, N>::from_fn(|i, j| {
+pub(crate) fn v_matrix<N: Dim>(links: N) -> OMatrix<f64, N, N>
+where
+    DefaultAllocator: Allocator<N, N>,
+{
+    let n = links.value();
+    OMatrix::<f64, N, N>::from_fn_generic(links, links, |i, j| {
         let (i, j) = (i as isize, j as isize);
         let sum: isize = [i - 1, i]
             .iter()
-            .map(|&k| scaled_laplacian_inverse::<N>(k, j - 1) + scaled_laplacian_inverse::<N>(k, j))
+            .map(|&k| scaled_laplacian_inverse(n, k, j - 1) + scaled_laplacian_inverse(n, k, j))
             .sum();
-        sum as f64 / N as f64
+        sum as f64 / n as f64
     })
 }
 
 /// The dense `K = AᵀL⁻¹D`, `N × N`, for the analysis terms only (`D` has `1` at `(j, j)` and
 /// `−1` at `(j − 1, j)`); `O(N²)`.
-pub(crate) fn k_matrix<const N: usize>() -> SMatrix<f64, N, N> {
-    SMatrix::<f64, N, N>::from_fn(|i, j| {
+pub(crate) fn k_matrix<N: Dim>(links: N) -> OMatrix<f64, N, N>
+where
+    DefaultAllocator: Allocator<N, N>,
+{
+    let n = links.value();
+    OMatrix::<f64, N, N>::from_fn_generic(links, links, |i, j| {
         let (i, j) = (i as isize, j as isize);
         let sum: isize = [i - 1, i]
             .iter()
-            .map(|&k| scaled_laplacian_inverse::<N>(k, j) - scaled_laplacian_inverse::<N>(k, j - 1))
+            .map(|&k| scaled_laplacian_inverse(n, k, j) - scaled_laplacian_inverse(n, k, j - 1))
             .sum();
-        sum as f64 / N as f64
+        sum as f64 / n as f64
     })
 }
 
 /// `A x` (`N − 1` rows): `(A x)_k = x_k + x_{k+1}`.
 #[inline(always)]
-fn sum_adjacent<T: Real, N: Dim, J: Dim>(joints: J, x: &Pair<N, T>) -> Pair<J, T>
+fn sum_adjacent<T: Real, N: Links, J: Links>(joints: J, x: &Pair<N, T>) -> Pair<J, T>
 where
     DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
 {
-    matrix_from_fn(joints, U2, |k, c| x[(k, c)] + x[(k + 1, c)])
+    joints.pair(|k, c| x[(k, c)] + x[(k + 1, c)])
 }
 
 /// `Aᵀ y` (`N` rows): `(Aᵀy)_i = y_{i−1} + y_i`.
 #[inline(always)]
-fn spread_sum<T: Real, N: Dim, J: Dim>(links: N, y: &Pair<J, T>) -> Pair<N, T>
+fn spread_sum<T: Real, N: Links, J: Links>(links: N, y: &Pair<J, T>) -> Pair<N, T>
 where
     DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
 {
     let j = y.nrows();
-    matrix_from_fn(links, U2, |i, c| {
+    links.pair(|i, c| {
         (if i > 0 { y[(i - 1, c)] } else { T::zero() }) + if i < j { y[(i, c)] } else { T::zero() }
     })
 }
@@ -108,7 +116,7 @@ where
 
 /// `V x = Aᵀ L⁻¹ A x`, column by column, for `N` links and `J = N − 1` joints.
 #[inline(always)]
-pub(crate) fn apply_v<T: Real, N: Dim, J: Links>(joints: J, x: &Pair<N, T>) -> Pair<N, T>
+pub(crate) fn apply_v<T: Real, N: Links, J: Links>(joints: J, x: &Pair<N, T>) -> Pair<N, T>
 where
     DefaultAllocator: Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
 {
@@ -191,7 +199,7 @@ pub(crate) fn apply_kt<T: Real, N: Links, J: Links>(
 
 /// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`.
 #[inline(always)]
-pub(crate) fn apply_link_inertia<T: Real, N: Dim, J: Links>(
+pub(crate) fn apply_link_inertia<T: Real, N: Links, J: Links>(
     joints: J,
     inertia: T,
     ml2: T,
@@ -218,7 +226,7 @@ where
 /// Gaussian elimination without pivoting is stable. `None` if a pivot block is singular
 /// (non-finite input).
 #[inline(always)]
-fn solve_link_inertia_once<T: Real, N: Dim, J: Links>(
+fn solve_link_inertia_once<T: Real, N: Links, J: Links>(
     joints: J,
     inertia: T,
     ml2: T,
@@ -269,7 +277,7 @@ where
         y[k] = pivots_inv[k] * (z[k] - couplings[k] * y[k + 1]);
     }
     // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
-    Some(matrix_from_fn(r.shape_generic().0, U1, |i, _| {
+    Some(r.shape_generic().0.vector(|i| {
         let mut acc = Vector2::zeros();
         if i > 0 {
             acc += y[i - 1];
@@ -288,7 +296,7 @@ where
 /// one step of iterative refinement brings the residual back to rounding level; uniform rods
 /// (`J/(m l²) = 1/3`) do not need it and pay nothing. `None` for non-finite input.
 #[inline(always)]
-pub(crate) fn solve_link_inertia<T: Real, N: Dim, J: Links>(
+pub(crate) fn solve_link_inertia<T: Real, N: Links, J: Links>(
     joints: J,
     inertia: T,
     ml2: T,
@@ -378,9 +386,8 @@ where
     let ahead = |i: usize| if i < j { h[i] } else { Vector2::zeros() };
     let behind = |i: usize| if i > 0 { h[i - 1] } else { Vector2::zeros() };
     let links = torque.shape_generic().0;
-    let theta_ddot = matrix_from_fn(links, U1, |i, _| {
-        mobility[i].1 * (torque[i] + normal(i).dot(&(ahead(i) + behind(i))) * l)
-    });
+    let theta_ddot =
+        links.vector(|i| mobility[i].1 * (torque[i] + normal(i).dot(&(ahead(i) + behind(i))) * l));
     let accelerations = links.array(|i| mobility[i].0 * (force[i] + ahead(i) - behind(i)));
     Some((theta_ddot, accelerations))
 }
@@ -438,10 +445,12 @@ mod tests {
             let v = a.transpose() * &laplacian_inverse * &a;
             let k = a.transpose() * &laplacian_inverse * &d;
             assert!(
-                (DMatrix::from_column_slice(N, N, v_matrix::<N>().as_slice()) - v).amax() < 1e-12
+                (DMatrix::from_column_slice(N, N, v_matrix(Const::<N>).as_slice()) - v).amax()
+                    < 1e-12
             );
             assert!(
-                (DMatrix::from_column_slice(N, N, k_matrix::<N>().as_slice()) - k).amax() < 1e-12
+                (DMatrix::from_column_slice(N, N, k_matrix(Const::<N>).as_slice()) - k).amax()
+                    < 1e-12
             );
         }
         dense_agrees::<2>();

@@ -17,7 +17,7 @@ use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
 use crate::scenario::{Limits, ValidScenario};
 use core::cell::Cell;
-use nalgebra::SVector;
+use nalgebra::{Const, SVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -156,7 +156,7 @@ pub fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>(
 /// fluid, a disturbance) acting on the plant besides its ground.
 pub fn closed_loop_rk4_step_in<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<N>,
+    world: &impl LinkForceModel<Const<N>>,
     controller: &Controller<N, J, D>,
     t: f64,
     x: &LoopState<D>,
@@ -204,7 +204,7 @@ impl<const J: usize> GaitMemo<J> {
 #[inline(always)]
 pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<N>,
+    world: &impl LinkForceModel<Const<N>>,
     controller: &Controller<N, J, D>,
     t: f64,
     x: &LoopState<D>,
@@ -234,7 +234,7 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
 /// controller's estimator, updated at its control instants).
 pub(crate) fn loop_rate<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<N>,
+    world: &impl LinkForceModel<Const<N>>,
     x: &LoopState<D>,
     output: &ControlOutput<J>,
     friction: Option<FrictionEstimate>,

@@ -21,10 +21,11 @@
 //! distance is computed. A robot far from every obstacle pays one box and one bisection.
 
 use crate::error::SnakeError;
+use crate::links::Links;
 use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
-use nalgebra::Vector2;
+use nalgebra::{Const, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -368,7 +369,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
     }
 
     /// Calls `visit` with every active contact at the instant `links`.
-    pub fn for_each_contact<T: Real, const N: usize>(
+    pub fn for_each_contact<T: Real, N: Links>(
         &self,
         links: &LinkKinematics<'_, N, T>,
         mut visit: impl FnMut(Contact<T>),
@@ -382,7 +383,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
         let l = links.half_length();
         let centres = links.centres();
         // Each link's box: its axis' ends, widened by the contact radius.
-        let boxes: [Bounds; N] = core::array::from_fn(|i| {
+        let boxes = links.links().array(|i| {
             let (c, t) = (centres[i], links.tangent(i) * l);
             let (ax, bx) = ((c.x - t.x).to_f64(), (c.x + t.x).to_f64());
             let (ay, by) = ((c.y - t.y).to_f64(), (c.y + t.y).to_f64());
@@ -393,7 +394,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
                 ay.max(by) + r,
             ]
         });
-        let robot = boxes.iter().fold(
+        let robot = boxes.as_ref().iter().fold(
             [
                 f64::INFINITY,
                 f64::INFINITY,
@@ -421,7 +422,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
             if !overlap(&bounds, &robot) {
                 continue;
             }
-            for (link, link_box) in boxes.iter().enumerate() {
+            for (link, link_box) in boxes.as_ref().iter().enumerate() {
                 if !overlap(&bounds, link_box) {
                     continue;
                 }
@@ -452,7 +453,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
 
     /// The normal force per link, the deepest penetration and the number of contacts at the
     /// instant `links`.
-    pub fn report<const N: usize>(&self, links: &LinkKinematics<'_, N>) -> ContactReport<N> {
+    pub fn report<const N: usize>(&self, links: &LinkKinematics<'_, Const<N>>) -> ContactReport<N> {
         let mut report = ContactReport {
             normal_force: [0.0; N],
             max_depth: 0.0,
@@ -467,7 +468,7 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
     }
 }
 
-impl<T: Real, const N: usize, S: AsRef<[Obstacle]>> LinkForceModel<N, T> for Contacts<S> {
+impl<T: Real, N: Links, S: AsRef<[Obstacle]>> LinkForceModel<N, T> for Contacts<S> {
     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
         self.for_each_contact(links, |c| {
             wrenches.add_at_point(c.link, c.arm, c.normal * c.normal_force + c.friction);

@@ -15,7 +15,7 @@ use crate::ground::{GroundLaw, LinkLaw, ViscousLaw};
 use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::Snake;
 use crate::real::Real;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Const, SMatrix, SVector};
 /// The dual number the derivatives are computed in (re-exported from `num-dual`): build a
 /// model or a controller in it with `cast::<Dual64>()` to differentiate anything else.
 pub use num_dual::Dual64;
@@ -84,7 +84,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         torques: &SVector<f64, J>,
     ) -> Result<DynamicsJacobians<J, D>, SnakeError>
     where
-        W: LinkForceModel<N> + LinkForceModel<N, Dual64>,
+        W: LinkForceModel<Const<N>> + LinkForceModel<Const<N>, Dual64>,
     {
         let dual = self.cast::<Dual64>();
         let direction = |dq: Option<usize>, dqd: Option<usize>, dtau: Option<usize>| {
@@ -104,7 +104,7 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
         };
         // On its ground alone the robot is translation invariant: the position's two columns of
         // ∂q̈/∂q are zero, and not evaluated.
-        let position_matters = LinkForceModel::<N>::acts(world);
+        let position_matters = LinkForceModel::<Const<N>>::acts(world);
         for k in 0..if position_matters { D } else { N } {
             out.wrt_q.set_column(k, &direction(Some(k), None, None)?);
         }

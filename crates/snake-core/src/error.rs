@@ -50,6 +50,16 @@ pub enum SnakeError {
         /// The `N` of the model type.
         expected: usize,
     },
+    /// A vector argument of a run-time-sized model has the wrong length.
+    #[error("`{argument}` has {found} entries, the model needs {expected}")]
+    LengthMismatch {
+        /// Name of the argument (`"q"`, `"qd"`, `"torques"`).
+        argument: &'static str,
+        /// Its length.
+        found: usize,
+        /// The model's: `N + 2` for states, `N − 1` for joint torques.
+        expected: usize,
+    },
     /// A state argument holds a NaN or an infinity.
     #[error("non-finite value in `{argument}`")]
     NonFiniteInput {

@@ -18,6 +18,7 @@
 //! mass's has no balance with the drag's power in a current; none is claimed.
 
 use crate::error::SnakeError;
+use crate::links::{Links, PerLink};
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::real::Real;
 use crate::validate::{check_each, check_finite, check_non_negative, check_positive};
@@ -271,7 +272,7 @@ impl FieldNames {
     const NOMINAL: Self = field_names!("controller.nominal_fluid");
 }
 
-impl<T: Real, const N: usize> LinkForceModel<N, T> for Fluid {
+impl<T: Real, N: Links> LinkForceModel<N, T> for Fluid {
     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
         let (linear, quadratic) = (self.drag.linear, self.drag.quadratic);
         let (ct, cn) = (T::of(linear.ct), T::of(linear.cn));
@@ -279,7 +280,7 @@ impl<T: Real, const N: usize> LinkForceModel<N, T> for Fluid {
         let mu_n = T::of(self.added_mass);
         let (lambda2, lambda3) = (T::of(self.torque.linear), T::of(self.torque.quadratic));
         let current = Vector2::new(T::of(self.current[0]), T::of(self.current[1]));
-        for i in 0..N {
+        for i in 0..links.n_links() {
             let (t, n) = (links.tangent(i), links.normal(i));
             let w = links.angular_velocity(i);
             let relative = links.velocity(i) - current;
@@ -291,9 +292,15 @@ impl<T: Real, const N: usize> LinkForceModel<N, T> for Fluid {
         }
     }
 
-    fn added_inertia(&self, _: &LinkKinematics<'_, N, T>) -> Option<[AddedInertia<T>; N]> {
+    fn added_inertia(
+        &self,
+        links: &LinkKinematics<'_, N, T>,
+    ) -> Option<PerLink<N, AddedInertia<T>>> {
         let (mu_n, lambda1) = (self.added_mass, self.torque.added_inertia);
-        (mu_n != 0.0 || lambda1 != 0.0)
-            .then(|| [AddedInertia::normal(T::of(mu_n), T::of(lambda1)); N])
+        (mu_n != 0.0 || lambda1 != 0.0).then(|| {
+            links
+                .links()
+                .array(|_| AddedInertia::normal(T::of(mu_n), T::of(lambda1)))
+        })
     }
 }

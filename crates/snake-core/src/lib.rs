@@ -11,14 +11,19 @@
 //! `φ_i = θ_i − θ_{i+1}`, the head's absolute angle, and the centre of mass of the robot.
 //! Generalised forces are `τ = [ψ; 0, 0, 0]` for joint torques `ψ`. SI units throughout.
 //!
-//! ## Dimensions: three const generics, one macro
-//! Stable Rust cannot write `N − 1` or `N + 2` in a type, so the model is
-//! [`Snake<N, J, D>`](Snake) with all three as const parameters and a compile-time assertion
-//! that `J == N − 1` and `D == N + 2`; [`snake!`] spells the type from `N` alone. Every vector and
-//! matrix is then a plain `SVector`/`SMatrix` (`Copy`, stack-allocated), the math reads like the
-//! paper, and no `DimNameSub`/allocator bounds leak into user code. A wrong triple is a build
-//! error (post-monomorphisation: `cargo check` does not see it, `cargo build` does). Run-time
-//! dispatch on `N` (the Python layer) is one `match` over the supported sizes.
+//! ## Dimensions: fixed at compile time, or chosen at run time
+//! The model is [`Model<N, J, D>`](Model), generic over its three lengths (`N` links,
+//! `J = N − 1` joints, `D = N + 2` coordinates) and written once over them (the [`links`]
+//! module): nalgebra's `Const` lengths give [`Snake<N, J, D>`](Snake), whose vectors and matrices
+//! are plain `SVector`/`SMatrix` (`Copy`, stack-allocated, no heap: the `no_std` path), and
+//! [`snake!`] spells its type from `N` alone (stable Rust cannot write `N − 1` in a type); `Dyn`
+//! lengths give [`DynSnake`] (feature `alloc`, on with `std`), any `N` from 2 to
+//! [`RobotParams::MAX_LINKS`], its vectors `DVector`s, the same numbers as the fixed model to the
+//! bit. A fixed model built from parameters of another `N` (or a hand-written triple with
+//! `J != N − 1`) is a [`SnakeError::LinkCountMismatch`]. The fixed model's kinematics, dynamics,
+//! mass and damping matrices and energies are the run-time model's; its controllers, closed
+//! loop and the analysis tensors (the mass matrix's derivatives, the Christoffel symbols) are
+//! fixed-size only, for now.
 //!
 //! ## Fast formulation
 //! All model terms use the absolute-angle closed form (Liljebäck et al. 2013) and the block
@@ -62,7 +67,7 @@ pub mod error;
 pub mod fluid;
 pub mod ground;
 pub mod integrate;
-mod links;
+pub mod links;
 pub mod loads;
 pub mod model;
 pub mod params;
@@ -97,8 +102,11 @@ pub use ground::{Coulomb, Directional, Friction, Ground, GroundChange, GroundCha
 pub use integrate::{
     AdaptiveStepper, OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step,
 };
+pub use links::{Links, PerLink};
 pub use loads::{AddedInertia, GivenLoads, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
-pub use model::Snake;
+#[cfg(feature = "alloc")]
+pub use model::DynSnake;
+pub use model::{Model, ModelStorage, Snake};
 pub use params::{RobotParams, STANDARD_GRAVITY};
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use real::Real;

@@ -3,23 +3,46 @@
 //! `no_std`, allocation-free path) and a length chosen at run time ([`Dyn`], items in a heap
 //! vector; with the `alloc` feature).
 //!
+//! [`Dyn`]: nalgebra::Dyn
+//!
 //! The sweeps are written once over a [`Links`] length: indexing, loops to `value()`, and
 //! arrays made by [`Links::array`]. A compile-time length compiles to the code of a sweep
 //! written for that length (the loop bounds are constants); a run-time length pays the
 //! allocation of each scratch array and the loop bounds it reads.
 
 use crate::real::Real;
+use core::fmt::Debug;
 use core::ops::{Index, IndexMut};
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, OMatrix};
+use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, SMatrix, SVector, U2};
 
-/// A length (of the links, or of the joints) and the storage of one item per index.
-pub(crate) trait Links: Dim {
-    /// One `E` per index: `[E; N]` for [`Const<N>`], a `Vec<E>` for [`Dyn`].
-    type Array<E: Copy>: Clone + Index<usize, Output = E> + IndexMut<usize> + AsRef<[E]>;
+/// A length (of the links, or of the joints) and the storage of one item per index:
+/// implemented by nalgebra's [`Const<N>`] (a stack array) and, with `alloc`, [`Dyn`](nalgebra::Dyn) (a heap
+/// vector). Vectors of numbers inside the model are nalgebra's `OVector<T, N>` of the same
+/// length; what a user's code sees ([`PerLink`]) needs no allocator bounds.
+pub trait Links: Dim {
+    /// One `E` per index: `[E; N]` for [`Const<N>`], a `Vec<E>` for [`Dyn`](nalgebra::Dyn).
+    type Array<E: Copy + PartialEq + Debug>: Clone
+        + Debug
+        + PartialEq
+        + Index<usize, Output = E>
+        + IndexMut<usize>
+        + AsRef<[E]>;
 
     /// The array with `item(i)` at each index `i`, in order.
-    fn array<E: Copy>(self, item: impl FnMut(usize) -> E) -> Self::Array<E>;
+    fn array<E: Copy + PartialEq + Debug>(self, item: impl FnMut(usize) -> E) -> Self::Array<E>;
+
+    /// The vector with `item(i)` at each index `i`. A short fixed length fills a zero vector
+    /// in a loop, which LLVM unrolls (dropping the zeros) where it leaves nalgebra's `from_fn`
+    /// out of line; a longer one (see `UNROLLED_FILL`) uses nalgebra's.
+    fn vector<T: Real>(self, item: impl FnMut(usize) -> T) -> OVector<T, Self>
+    where
+        DefaultAllocator: Allocator<Self>;
+
+    /// The `self × 2` matrix with `entry(i, c)` at each place: two link vectors side by side.
+    fn pair<T: Real>(self, entry: impl FnMut(usize, usize) -> T) -> OMatrix<T, Self, U2>
+    where
+        DefaultAllocator: Allocator<Self, U2>;
 
     /// `1/pivot_k = (k + 1)/(k + 2)`, `k < self.value()`: the inverse pivots of the chain's
     /// Laplacian `L = tridiag(−1, 2, −1)` of this size, the Thomas algorithm's factors (`chain`
@@ -27,6 +50,15 @@ pub(crate) trait Links: Dim {
     /// divides, to the same `f64`.
     fn inverse_pivot(self, k: usize) -> f64;
 }
+
+/// The longest fixed length whose vectors are filled by an unrolled loop rather than nalgebra's
+/// `from_fn` (`benches/callgrind.sh`: the loop saves 40 to 120 instructions of forward dynamics
+/// at `N = 4` and `10` and costs 1,000 at `N = 20`, where it is not unrolled).
+const UNROLLED_FILL: usize = 12;
+
+/// One `E` per link of a robot of `N` links (`[E; N]` for a fixed `N`): the link forces'
+/// storage, for example.
+pub type PerLink<N, E> = <N as Links>::Array<E>;
 
 /// `(k + 1)/(k + 2)`, for every `k` of a compile-time length `J`, built at compile time.
 struct LaplacianPivots<const J: usize>;
@@ -44,11 +76,38 @@ impl<const J: usize> LaplacianPivots<J> {
 }
 
 impl<const L: usize> Links for Const<L> {
-    type Array<E: Copy> = [E; L];
+    type Array<E: Copy + PartialEq + Debug> = [E; L];
 
     #[inline(always)]
-    fn array<E: Copy>(self, item: impl FnMut(usize) -> E) -> [E; L] {
+    fn array<E: Copy + PartialEq + Debug>(self, item: impl FnMut(usize) -> E) -> [E; L] {
         core::array::from_fn(item)
+    }
+
+    #[inline(always)]
+    fn vector<T: Real>(self, mut item: impl FnMut(usize) -> T) -> OVector<T, Self> {
+        if L > UNROLLED_FILL {
+            return SVector::<T, L>::from_fn(|i, _| item(i));
+        }
+        let mut out = SVector::<T, L>::zeros();
+        for (i, x) in out.iter_mut().enumerate() {
+            *x = item(i);
+        }
+        out
+    }
+
+    #[inline(always)]
+    fn pair<T: Real>(self, entry: impl FnMut(usize, usize) -> T) -> OMatrix<T, Self, U2> {
+        let mut entry = entry;
+        if L > UNROLLED_FILL {
+            return SMatrix::<T, L, 2>::from_fn(entry);
+        }
+        let mut out = SMatrix::<T, L, 2>::zeros();
+        for c in 0..2 {
+            for i in 0..L {
+                out[(i, c)] = entry(i, c);
+            }
+        }
+        out
     }
 
     #[inline(always)]
@@ -59,10 +118,21 @@ impl<const L: usize> Links for Const<L> {
 
 #[cfg(feature = "alloc")]
 impl Links for nalgebra::Dyn {
-    type Array<E: Copy> = alloc::vec::Vec<E>;
+    type Array<E: Copy + PartialEq + Debug> = alloc::vec::Vec<E>;
 
-    fn array<E: Copy>(self, item: impl FnMut(usize) -> E) -> alloc::vec::Vec<E> {
+    fn array<E: Copy + PartialEq + Debug>(
+        self,
+        item: impl FnMut(usize) -> E,
+    ) -> alloc::vec::Vec<E> {
         (0..self.value()).map(item).collect()
+    }
+
+    fn vector<T: Real>(self, mut item: impl FnMut(usize) -> T) -> OVector<T, Self> {
+        nalgebra::DVector::from_fn(self.value(), |i, _| item(i))
+    }
+
+    fn pair<T: Real>(self, entry: impl FnMut(usize, usize) -> T) -> OMatrix<T, Self, U2> {
+        OMatrix::<T, Self, U2>::from_fn_generic(self, U2, entry)
     }
 
     fn inverse_pivot(self, k: usize) -> f64 {
@@ -70,9 +140,11 @@ impl Links for nalgebra::Dyn {
     }
 }
 
-/// The `R × C` matrix with `entry(i, j)` at each place, filled column by column: nalgebra's
-/// `from_fn_generic`, always inlined (in the generic sweeps LLVM kept nalgebra's out of line,
-/// about 250 instructions more per control step at `N = 10`).
+/// The `R × C` matrix with `entry(i, j)` at each place, filled column by column, for the
+/// analysis terms' square matrices (the sweeps' vectors use [`Links::vector`] and
+/// [`Links::pair`]: nalgebra's `from_fn_generic` stays out of line in generic code, about 250
+/// instructions more per control step at `N = 10`; a zero fill first, as here, costs a store per
+/// entry).
 #[inline(always)]
 pub(crate) fn matrix_from_fn<T: Real, R: Dim, C: Dim>(
     rows: R,

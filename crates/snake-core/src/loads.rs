@@ -19,33 +19,47 @@
 //! the `chain` module (constraint forces by a block-tridiagonal elimination), which accepts any
 //! symmetric positive semi-definite translational block per link.
 
+use crate::links::{Links, PerLink};
 use crate::model::LinkMotion;
 use crate::real::Real;
-use nalgebra::{Const, Matrix2, SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, DimName, Matrix2, Vector2};
 
 /// A force and a torque on every link: `force[i]` (global frame, N) at link `i + 1`'s centre
-/// of mass (tail first) and `torque[i]` (N m) about it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LinkWrenches<const N: usize, T = f64> {
+/// of mass (tail first) and `torque[i]` (N m) about it. For a fixed number of links `N` the
+/// type is `LinkWrenches<Const<N>>` (`force` an array, `torque` an `SVector`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkWrenches<N: Links, T: Real = f64> {
     /// Force on each link's centre of mass, global frame, N.
-    pub force: [Vector2<T>; N],
+    pub force: PerLink<N, Vector2<T>>,
     /// Torque on each link about its centre of mass, N m (counter-clockwise positive).
-    pub torque: SVector<T, N>,
+    pub torque: PerLink<N, T>,
 }
 
-impl<T: Real, const N: usize> LinkWrenches<N, T> {
-    /// No force and no torque on any link. The entries are negative zeros, the identity of
-    /// IEEE addition (`−0 + x` is `x` for every `x`, `+0 + x` is not for `x = −0`), so a model
-    /// that adds its forces into a fresh buffer gives its own values to the bit.
+impl<T: Real, const N: usize> Copy for LinkWrenches<Const<N>, T> {}
+
+impl<T: Real, N: Links + DimName> LinkWrenches<N, T> {
+    /// No force and no torque on any link of a robot of a fixed length. The entries are
+    /// negative zeros, the identity of IEEE addition (`−0 + x` is `x` for every `x`, `+0 + x`
+    /// is not for `x = −0`), so a model that adds its forces into a fresh buffer gives its own
+    /// values to the bit.
     pub fn zeros() -> Self {
-        Self::from_forces([Vector2::repeat(T::of(-0.0)); N])
+        Self::zeros_of(N::name())
+    }
+}
+
+impl<T: Real, N: Links> LinkWrenches<N, T> {
+    /// [`LinkWrenches::zeros`] for `links` links.
+    pub(crate) fn zeros_of(links: N) -> Self {
+        Self::from_forces(links.array(|_| Vector2::repeat(T::of(-0.0))))
     }
 
     /// The forces `force` (global frame, N, at each link's centre of mass) and no torque.
-    pub fn from_forces(force: [Vector2<T>; N]) -> Self {
+    pub fn from_forces(force: PerLink<N, Vector2<T>>) -> Self {
+        let links = N::from_usize(force.as_ref().len());
         Self {
             force,
-            torque: SVector::repeat(T::of(-0.0)),
+            torque: links.array(|_| T::of(-0.0)),
         }
     }
 
@@ -71,15 +85,19 @@ impl<T: Real, const N: usize> LinkWrenches<N, T> {
 
     /// The sum of all the forces, N.
     pub fn total_force(&self) -> Vector2<T> {
-        self.force.iter().fold(Vector2::zeros(), |sum, f| sum + f)
+        self.force
+            .as_ref()
+            .iter()
+            .fold(Vector2::zeros(), |sum, f| sum + f)
     }
 
     /// `true` when every entry is finite.
     pub fn is_finite(&self) -> bool {
         self.force
+            .as_ref()
             .iter()
             .all(|f| f.x.is_finite() && f.y.is_finite())
-            && self.torque.iter().all(|t| t.is_finite())
+            && self.torque.as_ref().iter().all(|t| t.is_finite())
     }
 }
 
@@ -134,17 +152,46 @@ impl<T: Real> AddedInertia<T> {
 /// angular rate and centre-of-mass velocity, and (computed on demand, `O(N)`) the centres of
 /// mass themselves.
 #[derive(Debug, Clone, Copy)]
-pub struct LinkKinematics<'a, const N: usize, T: Real = f64> {
-    motion: &'a LinkMotion<Const<N>, T>,
+pub struct LinkKinematics<'a, N: Links, T: Real = f64> {
+    /// `N`.
+    links: N,
+    sin: &'a [T],
+    cos: &'a [T],
+    theta_dot: &'a [T],
+    vx: &'a [T],
+    vy: &'a [T],
+    centre: Vector2<T>,
     half_length: T,
 }
 
-impl<'a, T: Real, const N: usize> LinkKinematics<'a, N, T> {
-    pub(crate) const fn new(motion: &'a LinkMotion<Const<N>, T>, half_length: T) -> Self {
+impl<'a, T: Real, N: Links> LinkKinematics<'a, N, T> {
+    pub(crate) fn new(motion: &'a LinkMotion<N, T>, half_length: T) -> Self
+    where
+        DefaultAllocator: Allocator<N>,
+    {
         Self {
-            motion,
+            links: motion.vx.shape_generic().0,
+            sin: motion.links.sin.as_slice(),
+            cos: motion.links.cos.as_slice(),
+            theta_dot: motion.links.theta_dot.as_slice(),
+            vx: motion.vx.as_slice(),
+            vy: motion.vy.as_slice(),
+            centre: motion.centre,
             half_length,
         }
+    }
+
+    /// The number of links `N`.
+    #[inline]
+    pub fn n_links(&self) -> usize {
+        self.links.value()
+    }
+
+    /// Link `link`'s entry of `values` (one per link), indexed within the first `N` so that a
+    /// fixed `N` and a loop to it need no bounds check per link.
+    #[inline(always)]
+    fn at(&self, values: &[T], link: usize) -> T {
+        values[..self.links.value()][link]
     }
 
     /// Half the length of a link `l`, m.
@@ -154,32 +201,32 @@ impl<'a, T: Real, const N: usize> LinkKinematics<'a, N, T> {
 
     /// The robot's centre of mass `p`, m.
     pub const fn robot_centre(&self) -> Vector2<T> {
-        self.motion.centre
+        self.centre
     }
 
     /// Unit vector along link `link` (towards the head), `(cos θ_i, sin θ_i)`.
     #[inline]
     pub fn tangent(&self, link: usize) -> Vector2<T> {
-        Vector2::new(self.motion.links.cos[link], self.motion.links.sin[link])
+        Vector2::new(self.at(self.cos, link), self.at(self.sin, link))
     }
 
     /// Unit normal of link `link`, `(−sin θ_i, cos θ_i)` (the tangent turned a quarter turn
     /// counter-clockwise).
     #[inline]
     pub fn normal(&self, link: usize) -> Vector2<T> {
-        Vector2::new(-self.motion.links.sin[link], self.motion.links.cos[link])
+        Vector2::new(-self.at(self.sin, link), self.at(self.cos, link))
     }
 
     /// Angular rate `θ̇_i` of link `link`, rad/s.
     #[inline]
     pub fn angular_velocity(&self, link: usize) -> T {
-        self.motion.links.theta_dot[link]
+        self.at(self.theta_dot, link)
     }
 
     /// Velocity of link `link`'s centre of mass, global frame, m/s.
     #[inline]
     pub fn velocity(&self, link: usize) -> Vector2<T> {
-        Vector2::new(self.motion.vx[link], self.motion.vy[link])
+        Vector2::new(self.at(self.vx, link), self.at(self.vy, link))
     }
 
     /// Velocity of the point `arm` (m, global frame) from link `link`'s centre of mass,
@@ -190,16 +237,22 @@ impl<'a, T: Real, const N: usize> LinkKinematics<'a, N, T> {
         self.velocity(link) + Vector2::new(-w * arm.y, w * arm.x)
     }
 
+    /// The links' length `N` (zero-sized when fixed at compile time).
+    pub(crate) const fn links(&self) -> N {
+        self.links
+    }
+
     /// Every link's centre of mass, m (tail first), `O(N)` (call it once per evaluation): the
     /// chain walked from the tail, each joint `l (t_i + t_{i+1})` from the centre before it,
     /// then shifted so that the mean is the robot's centre of mass.
-    pub fn centres(&self) -> [Vector2<T>; N] {
-        let mut out = [Vector2::zeros(); N];
-        for i in 1..N {
+    pub fn centres(&self) -> PerLink<N, Vector2<T>> {
+        let n = self.n_links();
+        let mut out = self.links().array(|_| Vector2::zeros());
+        for i in 1..n {
             out[i] = out[i - 1] + (self.tangent(i - 1) + self.tangent(i)) * self.half_length;
         }
-        let mean = out.iter().fold(Vector2::zeros(), |sum, r| sum + r) / T::of(N as f64);
-        out.map(|r| r - mean + self.motion.centre)
+        let mean = out.as_ref().iter().fold(Vector2::zeros(), |sum, r| sum + r) / T::of(n as f64);
+        self.links().array(|i| out[i] - mean + self.centre)
     }
 }
 
@@ -211,17 +264,17 @@ impl<'a, T: Real, const N: usize> LinkKinematics<'a, N, T> {
 /// A uniform current dragging every link's centre of mass towards the water's velocity:
 /// ```
 /// use nalgebra::{SVector, Vector2};
-/// use snake_core::{LinkForceModel, LinkKinematics, LinkWrenches, Real, RobotParams, snake};
+/// use snake_core::{LinkForceModel, LinkKinematics, LinkWrenches, Links, Real, RobotParams, snake};
 ///
 /// struct Current {
 ///     drag: f64,
 ///     velocity: Vector2<f64>,
 /// }
 ///
-/// impl<T: Real, const N: usize> LinkForceModel<N, T> for Current {
+/// impl<T: Real, N: Links> LinkForceModel<N, T> for Current {
 ///     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
 ///         let water = self.velocity.map(T::of);
-///         for i in 0..N {
+///         for i in 0..links.n_links() {
 ///             wrenches.add_at_centre(i, (water - links.velocity(i)) * T::of(self.drag));
 ///         }
 ///     }
@@ -234,7 +287,7 @@ impl<'a, T: Real, const N: usize> LinkKinematics<'a, N, T> {
 /// // At rest, straight and unactuated, the robot is pushed downstream: 4 × 0.2 N on 2 kg.
 /// assert!((qdd[4] - 0.4).abs() < 1e-12 && qdd[5].abs() < 1e-12);
 /// ```
-pub trait LinkForceModel<const N: usize, T: Real = f64> {
+pub trait LinkForceModel<N: Links, T: Real = f64> {
     /// Adds this model's wrench on every link at the instant `links` to `wrenches` (never
     /// overwrites: other models have added theirs).
     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>);
@@ -248,7 +301,10 @@ pub trait LinkForceModel<const N: usize, T: Real = f64> {
     }
 
     /// This model's added inertia on every link, if it has any (the default: none).
-    fn added_inertia(&self, links: &LinkKinematics<'_, N, T>) -> Option<[AddedInertia<T>; N]> {
+    fn added_inertia(
+        &self,
+        links: &LinkKinematics<'_, N, T>,
+    ) -> Option<PerLink<N, AddedInertia<T>>> {
         let _ = links;
         None
     }
@@ -258,7 +314,7 @@ pub trait LinkForceModel<const N: usize, T: Real = f64> {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct NoLoads;
 
-impl<T: Real, const N: usize> LinkForceModel<N, T> for NoLoads {
+impl<T: Real, N: Links> LinkForceModel<N, T> for NoLoads {
     #[inline(always)]
     fn add_wrenches(&self, _: &LinkKinematics<'_, N, T>, _: &mut LinkWrenches<N, T>) {}
 
@@ -272,34 +328,39 @@ impl<T: Real, const N: usize> LinkForceModel<N, T> for NoLoads {
 /// optional constant added inertia, in `f64` and converted to the scalar of the model that asks
 /// (so the same loads serve an `f32` model and a dual-number one for exact Jacobians, as
 /// constants). What the Python `Robot.forward_dynamics` takes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GivenLoads<const N: usize> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct GivenLoads<N: Links> {
     /// The wrench on every link.
     pub wrenches: LinkWrenches<N>,
     /// The added inertia of every link, if any.
-    pub added_inertia: Option<[AddedInertia; N]>,
+    pub added_inertia: Option<PerLink<N, AddedInertia>>,
 }
 
-impl<T: Real, const N: usize> LinkForceModel<N, T> for GivenLoads<N> {
+impl<const N: usize> Copy for GivenLoads<Const<N>> {}
+
+impl<T: Real, N: Links> LinkForceModel<N, T> for GivenLoads<N> {
     fn add_wrenches(&self, _: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
-        for i in 0..N {
+        for i in 0..self.wrenches.torque.as_ref().len() {
             let f = self.wrenches.force[i];
             wrenches.force[i] += Vector2::new(T::of(f.x), T::of(f.y));
             wrenches.torque[i] += T::of(self.wrenches.torque[i]);
         }
     }
 
-    fn added_inertia(&self, _: &LinkKinematics<'_, N, T>) -> Option<[AddedInertia<T>; N]> {
-        self.added_inertia.map(|added| {
-            added.map(|a| AddedInertia {
-                translational: a.translational.map(T::of),
-                rotational: T::of(a.rotational),
+    fn added_inertia(
+        &self,
+        links: &LinkKinematics<'_, N, T>,
+    ) -> Option<PerLink<N, AddedInertia<T>>> {
+        self.added_inertia.as_ref().map(|added| {
+            links.links().array(|i| AddedInertia {
+                translational: added[i].translational.map(T::of),
+                rotational: T::of(added[i].rotational),
             })
         })
     }
 }
 
-impl<T: Real, const N: usize, M: LinkForceModel<N, T> + ?Sized> LinkForceModel<N, T> for &M {
+impl<T: Real, N: Links, M: LinkForceModel<N, T> + ?Sized> LinkForceModel<N, T> for &M {
     #[inline(always)]
     fn add_wrenches(&self, links: &LinkKinematics<'_, N, T>, wrenches: &mut LinkWrenches<N, T>) {
         (**self).add_wrenches(links, wrenches);
@@ -310,13 +371,16 @@ impl<T: Real, const N: usize, M: LinkForceModel<N, T> + ?Sized> LinkForceModel<N
         (**self).acts()
     }
 
-    fn added_inertia(&self, links: &LinkKinematics<'_, N, T>) -> Option<[AddedInertia<T>; N]> {
+    fn added_inertia(
+        &self,
+        links: &LinkKinematics<'_, N, T>,
+    ) -> Option<PerLink<N, AddedInertia<T>>> {
         (**self).added_inertia(links)
     }
 }
 
 /// Two models acting together: their wrenches add, and so do their added inertias.
-impl<T: Real, const N: usize, A: LinkForceModel<N, T>, B: LinkForceModel<N, T>> LinkForceModel<N, T>
+impl<T: Real, N: Links, A: LinkForceModel<N, T>, B: LinkForceModel<N, T>> LinkForceModel<N, T>
     for (A, B)
 {
     #[inline(always)]
@@ -330,11 +394,14 @@ impl<T: Real, const N: usize, A: LinkForceModel<N, T>, B: LinkForceModel<N, T>> 
         self.0.acts() || self.1.acts()
     }
 
-    fn added_inertia(&self, links: &LinkKinematics<'_, N, T>) -> Option<[AddedInertia<T>; N]> {
+    fn added_inertia(
+        &self,
+        links: &LinkKinematics<'_, N, T>,
+    ) -> Option<PerLink<N, AddedInertia<T>>> {
         match (self.0.added_inertia(links), self.1.added_inertia(links)) {
             (None, None) => None,
             (Some(a), None) | (None, Some(a)) => Some(a),
-            (Some(a), Some(b)) => Some(core::array::from_fn(|i| AddedInertia {
+            (Some(a), Some(b)) => Some(links.links().array(|i| AddedInertia {
                 translational: a[i].translational + b[i].translational,
                 rotational: a[i].rotational + b[i].rotational,
             })),

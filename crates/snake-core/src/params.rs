@@ -26,8 +26,8 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 )]
 #[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct RobotParams {
-    /// Number of links `N >= 2` (link 1 is the tail, link `N` the head; the Python bindings
-    /// support 2 to 20). Required, like every field of `robot`.
+    /// Number of links `N`, 2 to 10,000 (link 1 is the tail, link `N` the head; the Python
+    /// bindings support 2 to 20). Required, like every field of `robot`.
     pub n_links: usize,
     /// Mass `m` of each link, kg, `> 0`. Required.
     pub link_mass: f64,
@@ -194,6 +194,11 @@ impl RobotParams {
         }
     }
 
+    /// The most links a model accepts: far beyond the hundreds of the field's longest robots,
+    /// and small enough that no state or matrix of the model asks for an absurd allocation
+    /// (a mass matrix of 10,000 links is 800 MB).
+    pub const MAX_LINKS: usize = 10_000;
+
     /// Checks every field; the error names the first invalid one (`robot.<field>`).
     pub fn validate(&self) -> Result<(), SnakeError> {
         if self.n_links < 2 {
@@ -201,6 +206,13 @@ impl RobotParams {
                 "robot.n_links",
                 self.n_links as f64,
                 "a snake robot needs at least 2 links",
+            ));
+        }
+        if self.n_links > Self::MAX_LINKS {
+            return Err(SnakeError::invalid(
+                "robot.n_links",
+                self.n_links as f64,
+                "at most 10000 links (RobotParams::MAX_LINKS)",
             ));
         }
         check_positive("robot.link_mass", self.link_mass)?;

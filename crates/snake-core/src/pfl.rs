@@ -345,7 +345,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let links = &motion.links;
         let kinematics = LinkKinematics::new(motion, self.half_length());
         let (mass, inertia) = (self.link_mass(), self.link_inertia());
-        let added = LinkForceModel::<N, T>::added_inertia(fluid, &kinematics);
+        let added = LinkForceModel::<Const<N>, T>::added_inertia(fluid, &kinematics);
         let inertia: [(Matrix2<T>, T); N] = core::array::from_fn(|i| match &added {
             None => (Matrix2::identity() * mass, inertia),
             Some(added) => {
@@ -365,7 +365,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let centripetal = self.link_accelerations(links, &SVector::zeros(), &squares);
         let bias_forces =
             core::array::from_fn(|i| inertia[i].0 * centripetal[i] - wrenches.force[i]);
-        let (bias_torques, bias_force) = self.link_space(links, &-wrenches.torque, &bias_forces);
+        let (bias_torques, bias_force) = self.link_space(
+            links,
+            &-SVector::<T, N>::from(wrenches.torque),
+            &bias_forces,
+        );
         // M applied to the unit accelerations of θ_N (every link turning), p_x and p_y.
         let ones = SVector::<T, N>::repeat(T::one());
         let turning = self.link_accelerations(links, &ones, &SVector::zeros());

@@ -17,7 +17,7 @@ use crate::model::Snake;
 use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use core::cell::Cell;
 use core::ops::ControlFlow;
-use nalgebra::SVector;
+use nalgebra::{Const, SVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -138,7 +138,7 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
 /// ```
 pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
     valid: &ValidScenario<N, J, D>,
-    world: &impl LinkForceModel<N>,
+    world: &impl LinkForceModel<Const<N>>,
     observer: &mut impl Observer<J, D>,
 ) -> Result<RunStats, SnakeError> {
     let scenario = valid.scenario();
@@ -346,7 +346,7 @@ pub fn rollout<const N: usize, const J: usize, const D: usize>(
 /// ground, asked at every stage of every step (with [`NoLoads`], [`rollout`] to the bit).
 pub fn rollout_in<const N: usize, const J: usize, const D: usize>(
     plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<N>,
+    world: &impl LinkForceModel<Const<N>>,
     initial: &PlantState<D>,
     torques: &[SVector<f64, J>],
     dt: f64,

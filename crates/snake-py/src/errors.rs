@@ -31,7 +31,9 @@ pub(crate) fn to_py_err(error: SnakeError) -> PyErr {
         SnakeError::SingularCompensator { time, .. } => {
             SimulationError::new_err((message, time, "sum of beta"))
         }
-        SnakeError::NonFiniteInput { argument } => ConfigError::new_err((message, argument)),
+        SnakeError::NonFiniteInput { argument } | SnakeError::LengthMismatch { argument, .. } => {
+            ConfigError::new_err((message, argument))
+        }
         SnakeError::Overflow { quantity } => NumericalError::new_err((message, quantity)),
         SnakeError::NotPositiveDefinite => {
             NumericalError::new_err((message, "inertia matrix (not positive definite)"))

@@ -7,6 +7,7 @@
 use super::{Environment, Observation, Termination};
 use crate::error::SnakeError;
 use crate::loads::{LinkForceModel, NoLoads};
+use nalgebra::Const;
 
 /// When an ended episode starts again.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -47,7 +48,7 @@ pub struct AutoResetting<const N: usize, const J: usize, const D: usize, W = NoL
     next_start: (f64, f64),
 }
 
-impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>>
+impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>>
     AutoResetting<N, J, D, W>
 {
     /// `environment`, resetting as `mode` says; the first automatic reset starts on the path's

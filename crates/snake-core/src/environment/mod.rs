@@ -29,7 +29,7 @@ use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use crate::validate::ensure_finite;
 use crate::validate::{check_finite, check_non_negative};
 use core::f64::consts::PI;
-use nalgebra::{SVector, Vector2};
+use nalgebra::{Const, SVector, Vector2};
 
 /// What the policy sees after a step (or a reset), in this order when flattened
 /// ([`Observation::write_to`], `2(N − 1) + 4` numbers). Values are clipped to
@@ -209,7 +209,9 @@ impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
     }
 }
 
-impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<N>> Environment<N, J, D, W> {
+impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>>
+    Environment<N, J, D, W>
+{
     /// [`Environment::new`] in a world: `world`'s wrenches and added inertia act on the links
     /// besides the ground, in every mode (as in [`simulate_in`](crate::simulate_in)).
     pub fn new_in(

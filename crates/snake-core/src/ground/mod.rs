@@ -30,7 +30,8 @@ use crate::error::SnakeError;
 use crate::model::LinkState;
 use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
-use nalgebra::{Const, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -153,12 +154,15 @@ impl<T: Real> LinkLaw<T> {
     /// each link's frame, `f = R(θ_i) f_link(R(θ_i)ᵀ v_i)`, as the columns `(f_x, f_y)`. The law
     /// is chosen once per call, not per link (the viscous loop is the paper's arithmetic,
     /// unbranched).
-    pub(crate) fn link_forces<const N: usize>(
+    pub(crate) fn link_forces<N: Dim>(
         &self,
-        links: &LinkState<Const<N>, T>,
-        vx: &SVector<T, N>,
-        vy: &SVector<T, N>,
-    ) -> (SVector<T, N>, SVector<T, N>) {
+        links: &LinkState<N, T>,
+        vx: &OVector<T, N>,
+        vy: &OVector<T, N>,
+    ) -> (OVector<T, N>, OVector<T, N>)
+    where
+        DefaultAllocator: Allocator<N>,
+    {
         match self {
             Self::Viscous(law) => in_link_frames(links, vx, vy, |v_t, v_n| law.force(v_t, v_n)),
             Self::Coulomb(law) => coulomb_in_link_frames(links, vx, vy, law),
@@ -169,26 +173,32 @@ impl<T: Real> LinkLaw<T> {
 /// [`in_link_frames`] for a Coulomb law, out of line: its `tanh` calls would otherwise grow the
 /// viscous hot path's callers past the inliner's budget.
 #[inline(never)]
-fn coulomb_in_link_frames<T: Real, const N: usize>(
-    links: &LinkState<Const<N>, T>,
-    vx: &SVector<T, N>,
-    vy: &SVector<T, N>,
+fn coulomb_in_link_frames<T: Real, N: Dim>(
+    links: &LinkState<N, T>,
+    vx: &OVector<T, N>,
+    vy: &OVector<T, N>,
     law: &CoulombLaw<T>,
-) -> (SVector<T, N>, SVector<T, N>) {
+) -> (OVector<T, N>, OVector<T, N>)
+where
+    DefaultAllocator: Allocator<N>,
+{
     in_link_frames(links, vx, vy, |v_t, v_n| law.force(v_t, v_n))
 }
 
 /// The global forces `R(θ_i) law(R(θ_i)ᵀ v_i)` of a link-frame force law on every link.
 #[inline(always)]
-fn in_link_frames<T: Real, const N: usize>(
-    links: &LinkState<Const<N>, T>,
-    vx: &SVector<T, N>,
-    vy: &SVector<T, N>,
+fn in_link_frames<T: Real, N: Dim>(
+    links: &LinkState<N, T>,
+    vx: &OVector<T, N>,
+    vy: &OVector<T, N>,
     law: impl Fn(T, T) -> (T, T),
-) -> (SVector<T, N>, SVector<T, N>) {
-    let mut fx = SVector::<T, N>::zeros();
-    let mut fy = SVector::<T, N>::zeros();
-    for i in 0..N {
+) -> (OVector<T, N>, OVector<T, N>)
+where
+    DefaultAllocator: Allocator<N>,
+{
+    let mut fx = OVector::<T, N>::zeros_generic(vx.shape_generic().0, U1);
+    let mut fy = fx.clone();
+    for i in 0..fx.nrows() {
         let (s, c) = (links.sin[i], links.cos[i]);
         let v_t = c * vx[i] + s * vy[i];
         let v_n = -s * vx[i] + c * vy[i];

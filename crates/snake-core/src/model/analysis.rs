@@ -2,26 +2,78 @@
 //! the Christoffel symbols and the damping matrix. They cost `O(N²)` to `O(N³)` and build the
 //! dense chain matrices they need; the dynamics never call them.
 
-use super::{LinkState, Snake, congruence_t};
+use super::{LinkState, Model, ModelStorage, Snake, congruence_t};
 use crate::chain::v_matrix;
 use crate::error::SnakeError;
+use crate::links::{Links, matrix_from_fn};
 use crate::real::Real;
-use nalgebra::{Cholesky, Const, SMatrix, SVector};
+use nalgebra::{Cholesky, Const, DefaultAllocator, Dim, OMatrix, OVector, SMatrix, SVector, U1};
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
+impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// The mass matrix `G(q)` (the paper's Riemannian metric, eq. (6)), `(N + 2) × (N + 2)`, kg m² / kg m / kg:
     /// `blockdiag(Tᵀ M_θ T, N m I₂)` with `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`.
     /// Symmetric positive definite; depends on the joint angles `φ` only.
-    pub fn mass_matrix(&self, q: &SVector<T, D>) -> SMatrix<T, D, D> {
-        let ls = self.link_state(q, &SVector::zeros());
-        let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v_matrix::<N>().map(T::of)));
-        let mut g = SMatrix::<T, D, D>::zeros();
-        g.fixed_view_mut::<N, N>(0, 0).copy_from(&g_theta);
-        g[(N, N)] = self.total_mass();
-        g[(N + 1, N + 1)] = self.total_mass();
+    pub fn mass_matrix(&self, q: &OVector<T, D>) -> OMatrix<T, D, D> {
+        let ls = self.link_state(q, &OVector::zeros_generic(self.coordinates(), U1));
+        let v = v_matrix(self.links()).map(T::of);
+        let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v));
+        let (n, d) = (self.n_links(), self.coordinates());
+        let mut g = OMatrix::<T, D, D>::zeros_generic(d, d);
+        g.generic_view_mut((0, 0), (self.links(), self.links()))
+            .copy_from(&g_theta);
+        g[(n, n)] = self.total_mass();
+        g[(n + 1, n + 1)] = self.total_mass();
         g
     }
 
+    /// The damping matrix `D(q)` with `F_diss = D(q) q̇`, `(N + 2) × (N + 2)`, symmetric positive
+    /// semi-definite: `Σ_i J_iᵀ R_i diag(c_t, c_n) R_iᵀ J_i`. Cost `O(N³)`; for analysis.
+    /// On a Coulomb ground (not linear in `q̇`) it is the slope at rest, `∂F_diss/∂q̇` at
+    /// `q̇ = 0`, with `c = μ m g/ε` (the mean of the forward and backward slopes for the
+    /// directional law).
+    pub fn damping_matrix(&self, q: &OVector<T, D>) -> OMatrix<T, D, D> {
+        let (jx, jy) = self.link_jacobians(q);
+        let theta = self.link_angles(q);
+        let (ct, cn) = self.law.slope_at_rest();
+        let d = self.coordinates();
+        let mut damping = OMatrix::<T, D, D>::zeros_generic(d, d);
+        for i in 0..self.n_links() {
+            let (s, c) = Real::sincos(theta[i]);
+            // R diag(ct, cn) Rᵀ = [[a, b], [b, d]].
+            let (a, b, d) = (
+                ct * c * c + cn * s * s,
+                (ct - cn) * s * c,
+                ct * s * s + cn * c * c,
+            );
+            let (rx, ry) = (jx.row(i), jy.row(i));
+            damping += rx.transpose() * (rx * a + ry * b) + ry.transpose() * (rx * b + ry * d);
+        }
+        damping
+    }
+
+    /// `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`, the inertia in absolute angles.
+    fn link_inertia_matrix(&self, ls: &LinkState<N, T>, v: &OMatrix<T, N, N>) -> OMatrix<T, N, N> {
+        let ml2 = self.ml2();
+        matrix_from_fn(self.links(), self.links(), |i, j| {
+            let cos_ij = ls.cos[i] * ls.cos[j] + ls.sin[i] * ls.sin[j];
+            let diagonal = if i == j { self.link_inertia } else { T::zero() };
+            diagonal + ml2 * v[(i, j)] * cos_ij
+        })
+    }
+
+    /// `W = m l² V ∘ sin(θ_i − θ_j)`.
+    fn sine_coupling(&self, ls: &LinkState<N, T>, v: &OMatrix<T, N, N>) -> OMatrix<T, N, N> {
+        let ml2 = self.ml2();
+        matrix_from_fn(self.links(), self.links(), |i, j| {
+            ml2 * v[(i, j)] * (ls.sin[i] * ls.cos[j] - ls.cos[i] * ls.sin[j])
+        })
+    }
+}
+
+impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// Partial derivatives of the mass matrix, `out[k] = ∂G/∂q^k` (each `(N + 2) × (N + 2)`).
     ///
     /// Only the joint angles enter `G`, so `out[k]` is zero for `k >= N − 1` (`θ_N`, `p`).
@@ -30,7 +82,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// Cost `O(N³)`: for the Christoffel symbols, not for the control loop.
     pub fn mass_matrix_derivatives(&self, q: &SVector<T, D>) -> [SMatrix<T, D, D>; D] {
         let ls = self.link_state(q, &SVector::zeros());
-        let w = self.sine_coupling(&ls, &v_matrix::<N>().map(T::of));
+        let w = self.sine_coupling(&ls, &v_matrix(Const::<N>).map(T::of));
         let mut out = [SMatrix::<T, D, D>::zeros(); D];
         for (k, dg) in out.iter_mut().enumerate().take(J) {
             // T_ik = 1 when link i lies at or behind joint k (i <= k, 0-based).
@@ -77,51 +129,5 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             }
         }
         Ok(out)
-    }
-
-    /// The damping matrix `D(q)` with `F_diss = D(q) q̇`, `(N + 2) × (N + 2)`, symmetric positive
-    /// semi-definite: `Σ_i J_iᵀ R_i diag(c_t, c_n) R_iᵀ J_i`. Cost `O(N³)`; for analysis.
-    /// On a Coulomb ground (not linear in `q̇`) it is the slope at rest, `∂F_diss/∂q̇` at
-    /// `q̇ = 0`, with `c = μ m g/ε` (the mean of the forward and backward slopes for the
-    /// directional law).
-    pub fn damping_matrix(&self, q: &SVector<T, D>) -> SMatrix<T, D, D> {
-        let (jx, jy) = self.link_jacobians(q);
-        let theta = self.link_angles(q);
-        let (ct, cn) = self.law.slope_at_rest();
-        let mut damping = SMatrix::<T, D, D>::zeros();
-        for i in 0..N {
-            let (s, c) = Real::sincos(theta[i]);
-            // R diag(ct, cn) Rᵀ = [[a, b], [b, d]].
-            let (a, b, d) = (
-                ct * c * c + cn * s * s,
-                (ct - cn) * s * c,
-                ct * s * s + cn * c * c,
-            );
-            let (rx, ry) = (jx.row(i), jy.row(i));
-            damping += rx.transpose() * (rx * a + ry * b) + ry.transpose() * (rx * b + ry * d);
-        }
-        damping
-    }
-
-    /// `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`, the inertia in absolute angles.
-    fn link_inertia_matrix(
-        &self,
-        ls: &LinkState<Const<N>, T>,
-        v: &SMatrix<T, N, N>,
-    ) -> SMatrix<T, N, N> {
-        let ml2 = self.ml2();
-        SMatrix::<T, N, N>::from_fn(|i, j| {
-            let cos_ij = ls.cos[i] * ls.cos[j] + ls.sin[i] * ls.sin[j];
-            let diagonal = if i == j { self.link_inertia } else { T::zero() };
-            diagonal + ml2 * v[(i, j)] * cos_ij
-        })
-    }
-
-    /// `W = m l² V ∘ sin(θ_i − θ_j)`.
-    fn sine_coupling(&self, ls: &LinkState<Const<N>, T>, v: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
-        let ml2 = self.ml2();
-        SMatrix::<T, N, N>::from_fn(|i, j| {
-            ml2 * v[(i, j)] * (ls.sin[i] * ls.cos[j] - ls.cos[i] * ls.sin[j])
-        })
     }
 }

@@ -1,47 +1,52 @@
 //! Dynamics (paper §II.B–C, eq. (10)–(18)): the `O(N)` hot path. Bias forces, ground friction,
 //! forward and inverse dynamics, and the invariants (energy, momenta).
 
-use super::{LinkMotion, LinkState, Snake, cumsum, generalized};
+use super::{LinkMotion, LinkState, Model, ModelStorage, Snake, cumsum};
 use crate::chain::{
     LinkPairs, Pair, apply_k, apply_link_inertia, apply_v, solve_chain, solve_link_inertia,
 };
 use crate::error::SnakeError;
 use crate::fluid::Fluid;
 use crate::integrate::PlantState;
+use crate::links::{Links, PerLink};
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
 use crate::validate::ensure_finite;
-use nalgebra::{Const, Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, SVector, U1, U2, Vector2};
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
+impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// Coriolis and centrifugal generalised force `c_k = Σ_ij Γ_{ij,k} q̇^i q̇^j` (paper eq. (18)),
     /// length `N + 2`, computed in `O(N)` without the tensor or any `N × N` matrix:
     /// `[Tᵀ m l² (V ∘ sin(θ_i − θ_j)) θ̇²; 0, 0]` with `V` applied by the chain sweeps.
-    pub fn coriolis(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SVector<T, D> {
+    pub fn coriolis(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> OVector<T, D> {
         let ls = self.link_state(q, qd);
-        generalized(&cumsum(&self.link_coriolis(&ls)), &Vector2::zeros())
+        self.generalized(&cumsum(&self.link_coriolis(&ls)), &Vector2::zeros())
     }
 
     /// Ground friction force on every link centre of mass in the global frame, N: row `i` is
     /// `(f_x, f_y)` of link `i + 1`, `f = −R(θ_i) diag(c_t, c_n) R(θ_i)ᵀ (ẋ_i, ẏ_i)` (eq. (13)–(14)).
-    pub fn link_friction_forces(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SMatrix<T, N, 2> {
+    pub fn link_friction_forces(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> OMatrix<T, N, U2> {
         let force = self.ground_forces(&self.link_motion(q, qd));
-        SMatrix::<T, N, 2>::from_fn(|i, c| force[i][c])
+        self.links().pair(|i, c| force[i][c])
     }
 
     /// The generalised dissipative force `F_diss = −Σ_i J_iᵀ f_i` (eq. (15)), length `N + 2`.
     /// Linear in `q̇`, with `F_dissᵀ q̇ >= 0`; it enters as `G q̈ + c + F_diss = τ`.
-    pub fn dissipative_force(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SVector<T, D> {
+    pub fn dissipative_force(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> OVector<T, D> {
         let (theta_part, p_part) = self.link_dissipation(&self.link_motion(q, qd));
-        generalized(&cumsum(&theta_part), &p_part)
+        self.generalized(&cumsum(&theta_part), &p_part)
     }
 
     /// The bias force `h = c + F_diss` (length `N + 2`): everything in the equations of motion
     /// besides the inertia and the input, `G q̈ + h = τ`.
-    pub fn bias_force(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> SVector<T, D> {
+    pub fn bias_force(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> OVector<T, D> {
         let motion = self.link_motion(q, qd);
         let (diss_theta, diss_p) = self.link_dissipation(&motion);
-        generalized(&cumsum(&(motion.coriolis + diss_theta)), &diss_p)
+        self.generalized(&cumsum(&(&motion.coriolis + diss_theta)), &diss_p)
     }
 
     /// Forward dynamics: `q̈ = G⁻¹(τ − c − F_diss)` with `τ = [ψ; 0, 0, 0]` (length `N + 2`) for
@@ -56,10 +61,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// `1e150` and beyond square to infinity in the Coriolis terms).
     pub fn forward_dynamics(
         &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        torques: &SVector<T, J>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<OVector<T, D>, SnakeError> {
         self.forward_dynamics_in(&NoLoads, q, qd, torques)
     }
 
@@ -75,11 +80,38 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     pub fn forward_dynamics_in(
         &self,
         world: &impl LinkForceModel<N, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        torques: &SVector<T, J>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<OVector<T, D>, SnakeError> {
+        self.check_lengths(q, qd, torques)?;
         self.forward_dynamics_with(world, &self.link_motion(q, qd), q, qd, torques)
+    }
+
+    /// Fails with [`SnakeError::LengthMismatch`] unless `q` and `q̇` have `N + 2` entries and
+    /// the torques `N − 1` (always true, and free, for lengths fixed at compile time).
+    #[inline(always)]
+    pub(crate) fn check_lengths(
+        &self,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<(), SnakeError> {
+        let (d, j) = (self.coordinates().value(), self.joints().value());
+        for (argument, found, expected) in [
+            ("q", q.nrows(), d),
+            ("qd", qd.nrows(), d),
+            ("torques", torques.nrows(), j),
+        ] {
+            if found != expected {
+                return Err(SnakeError::LengthMismatch {
+                    argument,
+                    found,
+                    expected,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The wrench `world` alone puts on each link at the state `(q, q̇)` (the model's ground and
@@ -103,11 +135,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     pub fn link_wrenches(
         &self,
         world: &impl LinkForceModel<N, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
     ) -> LinkWrenches<N, T> {
         self.with_link_kinematics(q, qd, |links| {
-            let mut wrenches = LinkWrenches::zeros();
+            let mut wrenches = LinkWrenches::zeros_of(self.links());
             world.add_wrenches(links, &mut wrenches);
             wrenches
         })
@@ -117,8 +149,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// [`LinkForceModel`] sees it: for reports on a model's forces outside forward dynamics.
     pub fn with_link_kinematics<R>(
         &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         look: impl FnOnce(&LinkKinematics<'_, N, T>) -> R,
     ) -> R {
         let motion = self.link_motion(q, qd);
@@ -133,11 +165,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         &self,
         world: &impl LinkForceModel<N, T>,
         source: &Self,
-        motion: &LinkMotion<Const<N>, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        torques: &SVector<T, J>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+        motion: &LinkMotion<N, T>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<OVector<T, D>, SnakeError> {
         if self.shares_link_motion(source) {
             self.forward_dynamics_with(world, motion, q, qd, torques)
         } else {
@@ -152,11 +184,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     fn forward_dynamics_with(
         &self,
         world: &impl LinkForceModel<N, T>,
-        motion: &LinkMotion<Const<N>, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        torques: &SVector<T, J>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+        motion: &LinkMotion<N, T>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<OVector<T, D>, SnakeError> {
         match &self.params().fluid {
             None => self.dynamics_in_world(world, motion, q, qd, torques),
             Some(fluid) => self.dynamics_in_water(fluid, world, motion, q, qd, torques),
@@ -170,11 +202,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         &self,
         fluid: &Fluid,
         world: &impl LinkForceModel<N, T>,
-        motion: &LinkMotion<Const<N>, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        torques: &SVector<T, J>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+        motion: &LinkMotion<N, T>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<OVector<T, D>, SnakeError> {
         self.dynamics_in_world(&(fluid, world), motion, q, qd, torques)
     }
 
@@ -182,14 +214,15 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     fn dynamics_in_world(
         &self,
         world: &impl LinkForceModel<N, T>,
-        motion: &LinkMotion<Const<N>, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        torques: &SVector<T, J>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+        motion: &LinkMotion<N, T>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        torques: &OVector<T, J>,
+    ) -> Result<OVector<T, D>, SnakeError> {
         let ls = &motion.links;
-        let mut link_torques = SVector::<T, N>::from_fn(|i, _| {
-            let ahead = if i < J { torques[i] } else { T::zero() };
+        let j = self.joints().value();
+        let mut link_torques = self.links().vector(|i| {
+            let ahead = if i < j { torques[i] } else { T::zero() };
             let behind = if i > 0 { torques[i - 1] } else { T::zero() };
             ahead - behind
         });
@@ -198,7 +231,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             let links = LinkKinematics::new(motion, self.half_length);
             let mut wrenches = LinkWrenches::from_forces(self.ground_forces(motion));
             world.add_wrenches(&links, &mut wrenches);
-            link_torques += wrenches.torque;
+            for (total, torque) in link_torques.iter_mut().zip(wrenches.torque.as_ref()) {
+                *total += *torque;
+            }
             loads_finite = wrenches.is_finite();
             if let Some(added) = world.added_inertia(&links) {
                 return self.accelerations_with_added_inertia(
@@ -216,9 +251,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         } else {
             self.link_dissipation(motion)
         };
-        let rhs = link_torques - motion.coriolis - diss_theta;
+        let rhs = link_torques - &motion.coriolis - diss_theta;
         let theta_ddot = solve_link_inertia(
-            Const::<J>,
+            self.joints(),
             self.link_inertia,
             self.ml2(),
             &ls.sin,
@@ -227,7 +262,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         )
         .ok_or(SnakeError::NotPositiveDefinite)?;
         let planar = Vector2::new(-diss_p[0], -diss_p[1]) / self.total_mass();
-        checked_accelerations(&theta_ddot, planar, (q, qd, torques, loads_finite))
+        self.checked_accelerations(&theta_ddot, planar, (q, qd, torques, loads_finite))
     }
 
     /// `q̈` with each link's added inertia, by the general chain solve (`inputs` are the
@@ -236,15 +271,15 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     #[inline(never)]
     fn accelerations_with_added_inertia(
         &self,
-        motion: &LinkMotion<Const<N>, T>,
-        added: &[AddedInertia<T>; N],
-        force: &LinkPairs<Const<N>, T>,
-        torque: &SVector<T, N>,
+        motion: &LinkMotion<N, T>,
+        added: &PerLink<N, AddedInertia<T>>,
+        force: &LinkPairs<N, T>,
+        torque: &OVector<T, N>,
         inputs: Inputs<'_, T, J, D>,
-    ) -> Result<SVector<T, D>, SnakeError> {
+    ) -> Result<OVector<T, D>, SnakeError> {
         let ls = &motion.links;
-        let mut mobility = [(Matrix2::<T>::zeros(), T::zero()); N];
-        for (i, link) in added.iter().enumerate() {
+        let mut mobility = self.links().array(|_| (Matrix2::<T>::zeros(), T::zero()));
+        for (i, link) in added.as_ref().iter().enumerate() {
             if !link.is_valid() {
                 return Err(SnakeError::invalid_choice(
                     "added_inertia",
@@ -263,15 +298,22 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
                 T::one() / (self.link_inertia + link.rotational),
             );
         }
-        let (theta_ddot, accelerations) =
-            solve_chain(Const::<J>, self.half_length, ls, &mobility, force, torque)
-                .ok_or(SnakeError::NotPositiveDefinite)?;
+        let (theta_ddot, accelerations) = solve_chain(
+            self.joints(),
+            self.half_length,
+            ls,
+            &mobility,
+            force,
+            torque,
+        )
+        .ok_or(SnakeError::NotPositiveDefinite)?;
         // p is the mean of the link centres, so p̈ is the mean of their accelerations.
         let mean = accelerations
+            .as_ref()
             .iter()
             .fold(Vector2::zeros(), |sum, a| sum + a)
-            / T::of(N as f64);
-        checked_accelerations(&theta_ddot, mean, inputs)
+            / T::of(self.n_links() as f64);
+        self.checked_accelerations(&theta_ddot, mean, inputs)
     }
 
     /// Inverse dynamics: the generalised force `τ = G q̈ + c + F_diss` (length `N + 2`) that
@@ -281,25 +323,108 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// applied by the chain sweeps.
     pub fn inverse_dynamics(
         &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        qdd: &SVector<T, D>,
-    ) -> SVector<T, D> {
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        qdd: &OVector<T, D>,
+    ) -> OVector<T, D> {
         let motion = self.link_motion(q, qd);
         let ls = &motion.links;
         let (diss_theta, diss_p) = self.link_dissipation(&motion);
         let inertial = apply_link_inertia(
-            Const::<J>,
+            self.joints(),
             self.link_inertia,
             self.ml2(),
             &ls.sin,
             &ls.cos,
             &self.link_angles(qdd),
         );
-        let planar = Vector2::new(qdd[N], qdd[N + 1]) * self.total_mass() + diss_p;
-        generalized(&cumsum(&(inertial + motion.coriolis + diss_theta)), &planar)
+        let n = self.n_links();
+        let planar = Vector2::new(qdd[n], qdd[n + 1]) * self.total_mass() + diss_p;
+        self.generalized(
+            &cumsum(&(inertial + &motion.coriolis + diss_theta)),
+            &planar,
+        )
     }
 
+    /// Kinetic energy `K = Σ_i ½ m (ẋ_i² + ẏ_i²) + ½ J θ̇_i²` (eq. (4)–(5)), J.
+    pub fn kinetic_energy(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> T {
+        let ls = self.link_state(q, qd);
+        let (vx, vy) = self.link_velocity_components(&ls, qd);
+        T::of(0.5) * self.link_mass * (vx.norm_squared() + vy.norm_squared())
+            + T::of(0.5) * self.link_inertia * ls.theta_dot.norm_squared()
+    }
+
+    /// Linear momentum `Σ_i m (ẋ_i, ẏ_i) = N m ṗ`, kg m/s.
+    pub fn linear_momentum(&self, qd: &OVector<T, D>) -> Vector2<T> {
+        let n = self.n_links();
+        Vector2::new(qd[n], qd[n + 1]) * self.total_mass()
+    }
+
+    /// Angular momentum about the robot's centre of mass `p`,
+    /// `Σ_i m (r_i − p) × v_i + J θ̇_i`, kg m²/s.
+    pub fn angular_momentum(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> T {
+        let positions = self.link_positions(q);
+        let velocities = self.link_velocities(q, qd);
+        let theta_dot = self.link_angles(qd);
+        let n = self.n_links();
+        (0..n)
+            .map(|i| {
+                let (rx, ry) = (positions[(i, 0)] - q[n], positions[(i, 1)] - q[n + 1]);
+                self.link_mass * (rx * velocities[(i, 1)] - ry * velocities[(i, 0)])
+                    + self.link_inertia * theta_dot[i]
+            })
+            .sum()
+    }
+
+    /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
+    pub(crate) fn link_coriolis(&self, ls: &LinkState<N, T>) -> OVector<T, N> {
+        let w2 = ls.theta_dot.component_mul(&ls.theta_dot);
+        let v = apply_v(
+            self.joints(),
+            &Pair::<N, T>::from_columns(&[ls.cos.component_mul(&w2), ls.sin.component_mul(&w2)]),
+        );
+        (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
+    }
+
+    /// The ground's force on every link's centre of mass at `motion` (global frame, N).
+    #[inline(always)]
+    pub(crate) fn ground_forces(&self, motion: &LinkMotion<N, T>) -> LinkPairs<N, T> {
+        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
+        self.links().array(|i| Vector2::new(fx[i], fy[i]))
+    }
+
+    /// The generalised force of the ground alone, `F_diss`, split into its link-angle part
+    /// `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its position part `−(Σ f_x, Σ f_y)`.
+    #[inline(always)]
+    pub(crate) fn link_dissipation(
+        &self,
+        motion: &LinkMotion<N, T>,
+    ) -> (OVector<T, N>, Vector2<T>) {
+        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
+        let theta_part = self.force_dissipation(
+            &motion.links,
+            &self.links().array(|i| Vector2::new(fx[i], fy[i])),
+        );
+        (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
+    }
+
+    /// The link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` of the negated generalised
+    /// force of the link forces `f_i` (the friction's `F_diss = −Σ J_iᵀ f_i`, eq. (15)); its
+    /// position part is `−Σ f_i`.
+    #[inline(always)]
+    pub(crate) fn force_dissipation(
+        &self,
+        ls: &LinkState<N, T>,
+        forces: &LinkPairs<N, T>,
+    ) -> OVector<T, N> {
+        let l = self.half_length;
+        let kf = apply_k(self.links(), self.joints(), forces);
+        self.links()
+            .vector(|i| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
+    }
+}
+
+impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
     /// The plant's right-hand side `(q̇, q̈)` at state `x` under joint torques `ψ` (length
     /// `N − 1`), for the integrators.
     pub fn plant_rate(
@@ -312,116 +437,47 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             qd: self.forward_dynamics(&x.q, &x.qd, torques)?,
         })
     }
-
-    /// Kinetic energy `K = Σ_i ½ m (ẋ_i² + ẏ_i²) + ½ J θ̇_i²` (eq. (4)–(5)), J.
-    pub fn kinetic_energy(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> T {
-        let ls = self.link_state(q, qd);
-        let (vx, vy) = self.link_velocity_components(&ls, qd);
-        T::of(0.5) * self.link_mass * (vx.norm_squared() + vy.norm_squared())
-            + T::of(0.5) * self.link_inertia * ls.theta_dot.norm_squared()
-    }
-
-    /// Linear momentum `Σ_i m (ẋ_i, ẏ_i) = N m ṗ`, kg m/s.
-    pub fn linear_momentum(&self, qd: &SVector<T, D>) -> Vector2<T> {
-        Vector2::new(qd[N], qd[N + 1]) * self.total_mass()
-    }
-
-    /// Angular momentum about the robot's centre of mass `p`,
-    /// `Σ_i m (r_i − p) × v_i + J θ̇_i`, kg m²/s.
-    pub fn angular_momentum(&self, q: &SVector<T, D>, qd: &SVector<T, D>) -> T {
-        let positions = self.link_positions(q);
-        let velocities = self.link_velocities(q, qd);
-        let theta_dot = self.link_angles(qd);
-        (0..N)
-            .map(|i| {
-                let (rx, ry) = (positions[(i, 0)] - q[N], positions[(i, 1)] - q[N + 1]);
-                self.link_mass * (rx * velocities[(i, 1)] - ry * velocities[(i, 0)])
-                    + self.link_inertia * theta_dot[i]
-            })
-            .sum()
-    }
-
-    /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
-    pub(crate) fn link_coriolis(&self, ls: &LinkState<Const<N>, T>) -> SVector<T, N> {
-        let w2 = ls.theta_dot.component_mul(&ls.theta_dot);
-        let v = apply_v(
-            Const::<J>,
-            &Pair::<Const<N>, T>::from_columns(&[
-                ls.cos.component_mul(&w2),
-                ls.sin.component_mul(&w2),
-            ]),
-        );
-        (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
-    }
-
-    /// The ground's force on every link's centre of mass at `motion` (global frame, N).
-    #[inline(always)]
-    pub(crate) fn ground_forces(&self, motion: &LinkMotion<Const<N>, T>) -> LinkPairs<Const<N>, T> {
-        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
-        core::array::from_fn(|i| Vector2::new(fx[i], fy[i]))
-    }
-
-    /// The generalised force of the ground alone, `F_diss`, split into its link-angle part
-    /// `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` and its position part `−(Σ f_x, Σ f_y)`.
-    #[inline(always)]
-    pub(crate) fn link_dissipation(
-        &self,
-        motion: &LinkMotion<Const<N>, T>,
-    ) -> (SVector<T, N>, Vector2<T>) {
-        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
-        let theta_part = self.force_dissipation(
-            &motion.links,
-            &core::array::from_fn(|i| Vector2::new(fx[i], fy[i])),
-        );
-        (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
-    }
-
-    /// The link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` of the negated generalised
-    /// force of the link forces `f_i` (the friction's `F_diss = −Σ J_iᵀ f_i`, eq. (15)); its
-    /// position part is `−Σ f_i`.
-    #[inline(always)]
-    pub(crate) fn force_dissipation(
-        &self,
-        ls: &LinkState<Const<N>, T>,
-        forces: &LinkPairs<Const<N>, T>,
-    ) -> SVector<T, N> {
-        let l = self.half_length;
-        let kf = apply_k(Const::<N>, Const::<J>, forces);
-        SVector::<T, N>::from_fn(|i, _| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
-    }
 }
 
 /// The arguments of forward dynamics (`q`, `q̇`, `ψ`) and whether the external loads were
 /// finite: what [`forward_dynamics_failure`] needs to name the cause of a non-finite result.
-type Inputs<'a, T, const J: usize, const D: usize> = (
-    &'a SVector<T, D>,
-    &'a SVector<T, D>,
-    &'a SVector<T, J>,
+type Inputs<'a, T, J, D> = (
+    &'a OVector<T, D>,
+    &'a OVector<T, D>,
+    &'a OVector<T, J>,
     bool,
 );
 
-/// `q̈` from the link angles' accelerations `θ̈` (`q̈` of the joints is `T⁻¹θ̈`, differences)
-/// and `p̈`, checked finite. Every input but the position `p` reaches `q̈`, so one check of the
-/// result (and of `p`, added as `0 · p`, NaN exactly for a non-finite p) catches a non-finite
-/// input; a finite but extreme one (|q̇| ~ 1e200) overflows in the quadratic velocity terms.
-#[inline(always)]
-fn checked_accelerations<T: Real, const N: usize, const J: usize, const D: usize>(
-    theta_ddot: &SVector<T, N>,
-    planar: Vector2<T>,
-    inputs: Inputs<'_, T, J, D>,
-) -> Result<SVector<T, D>, SnakeError> {
-    let mut qdd = SVector::<T, D>::zeros();
-    for i in 0..J {
-        qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    /// `q̈` from the link angles' accelerations `θ̈` (`q̈` of the joints is `T⁻¹θ̈`,
+    /// differences) and `p̈`, checked finite. Every input but the position `p` reaches `q̈`, so
+    /// one check of the result (and of `p`, added as `0 · p`, NaN exactly for a non-finite p)
+    /// catches a non-finite input; a finite but extreme one (|q̇| ~ 1e200) overflows in the
+    /// quadratic velocity terms.
+    #[inline(always)]
+    fn checked_accelerations(
+        &self,
+        theta_ddot: &OVector<T, N>,
+        planar: Vector2<T>,
+        inputs: Inputs<'_, T, J, D>,
+    ) -> Result<OVector<T, D>, SnakeError> {
+        let (j, n) = (self.joints().value(), self.n_links());
+        let mut qdd = OVector::<T, D>::zeros_generic(self.coordinates(), U1);
+        for i in 0..j {
+            qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
+        }
+        qdd[j] = theta_ddot[j];
+        qdd[n] = planar.x;
+        qdd[n + 1] = planar.y;
+        let (q, qd, torques, loads_finite) = inputs;
+        if !(qdd.sum() + T::zero() * q[n] + T::zero() * q[n + 1]).is_finite() {
+            return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
+        }
+        Ok(qdd)
     }
-    qdd[J] = theta_ddot[J];
-    qdd[N] = planar.x;
-    qdd[N + 1] = planar.y;
-    let (q, qd, torques, loads_finite) = inputs;
-    if !(qdd.sum() + T::zero() * q[N] + T::zero() * q[N + 1]).is_finite() {
-        return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
-    }
-    Ok(qdd)
 }
 
 /// Why forward dynamics gave a non-finite result: the first non-finite input named (the
@@ -429,12 +485,15 @@ fn checked_accelerations<T: Real, const N: usize, const J: usize, const D: usize
 /// only.
 #[cold]
 #[inline(never)]
-fn forward_dynamics_failure<T: Real, const J: usize, const D: usize>(
-    q: &SVector<T, D>,
-    qd: &SVector<T, D>,
-    torques: &SVector<T, J>,
+fn forward_dynamics_failure<T: Real, J: Dim, D: Dim>(
+    q: &OVector<T, D>,
+    qd: &OVector<T, D>,
+    torques: &OVector<T, J>,
     loads_finite: bool,
-) -> SnakeError {
+) -> SnakeError
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     let named = ensure_finite("q", q.as_slice())
         .and_then(|()| ensure_finite("qd", qd.as_slice()))
         .and_then(|()| ensure_finite("torques", torques.as_slice()));

@@ -17,25 +17,31 @@ mod kinematics;
 
 use crate::error::SnakeError;
 use crate::ground::{Ground, LinkLaw};
+use crate::links::Links;
 use crate::params::RobotParams;
 use crate::real::Real;
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, OVector, SMatrix, SVector, Scalar, Vector2};
+use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, Scalar, U1, U2, U3, Vector2};
 
 /// A planar snake robot with `N` links, `J = N − 1` joints and `D = N + 2` generalised
-/// coordinates. Write the type with [`snake!`](crate::snake): `snake!(4)` is `Snake<4, 3, 6>`.
+/// coordinates, the three lengths fixed at compile time ([`Const`]: the `no_std`,
+/// allocation-free model) or chosen at run time ([`Dyn`](nalgebra::Dyn): [`DynSnake`], any
+/// number of links, with the `alloc` feature). Write the fixed type with
+/// [`snake!`](crate::snake): `snake!(4)` is [`Snake<4, 3, 6>`](Snake).
 ///
-/// The struct is immutable after [`Snake::new`] and holds the validated parameters only: the
+/// The struct is immutable after [`Model::new`] and holds the validated parameters only: the
 /// constant matrices of the closed form (`V = Aᵀ(DDᵀ)⁻¹A`, `K = Aᵀ(DDᵀ)⁻¹D`, docs/model.md §2)
 /// are applied by `O(N)` sweeps, and built dense only by the analysis terms that need them.
+/// Every term is written once, over the lengths (the `links` module); a fixed length compiles
+/// to the code of a model written for it.
 ///
 /// `T` is the scalar every term is computed in ([`Real`]: `f64` by default, `f32`, or a dual
 /// number with the `autodiff` feature); the parameters are given in `f64` and converted once.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Snake<const N: usize, const J: usize, const D: usize, T = f64> {
+pub struct Model<N: Links, J: Links, D: Dim, T = f64> {
     params: RobotParams,
     /// The ground's law in force units (from `params`' initial ground, or the one set by
-    /// [`Snake::with_ground`]).
+    /// [`Model::with_ground`]).
     law: LinkLaw<T>,
     /// `m`, kg.
     link_mass: T,
@@ -45,7 +51,53 @@ pub struct Snake<const N: usize, const J: usize, const D: usize, T = f64> {
     link_inertia: T,
     /// `m l²`, kg m², which every evaluation needs.
     ml2: T,
+    /// `N`, `J = N − 1` and `D = N + 2` (zero-sized when fixed at compile time).
+    lengths: (N, J, D),
 }
+
+/// The model with its lengths fixed at compile time: `N` links, `J = N − 1`, `D = N + 2`
+/// (stable Rust cannot write `N − 1` in a type; [`snake!`](crate::snake) spells it from `N`).
+/// Its vectors are `SVector`s (`Copy`, on the stack) and nothing allocates.
+pub type Snake<const N: usize, const J: usize, const D: usize, T = f64> =
+    Model<Const<N>, Const<J>, Const<D>, T>;
+
+/// The model with its number of links chosen at run time (`robot.n_links`, any `N ≥ 2`): the
+/// same terms as [`Snake`], computed in heap vectors ([`nalgebra::DVector`]). Needs `alloc`.
+#[cfg(feature = "alloc")]
+pub type DynSnake<T = f64> = Model<nalgebra::Dyn, nalgebra::Dyn, nalgebra::Dyn, T>;
+
+/// Declares [`ModelStorage`] with its bounds once, for the trait and its one implementation.
+macro_rules! model_storage {
+    ($($bound:path),* $(,)?) => {
+        /// The storage every model term needs for lengths `N`, `J`, `D`: one bound for the
+        /// impl blocks (nalgebra spells storage as `DefaultAllocator: Allocator<…>`; the fixed
+        /// 2- and 3-vectors are listed too, as rustc then prefers these bounds over nalgebra's
+        /// impls). Implemented by `DefaultAllocator` for every length nalgebra can store.
+        pub trait ModelStorage<N: Dim, J: Dim, D: Dim>: $($bound +)* {}
+
+        impl<N: Dim, J: Dim, D: Dim> ModelStorage<N, J, D> for DefaultAllocator where
+            DefaultAllocator: $($bound +)*
+        {
+        }
+    };
+}
+
+model_storage!(
+    Allocator<N>,
+    Allocator<J>,
+    Allocator<D>,
+    Allocator<N, U2>,
+    Allocator<J, U2>,
+    Allocator<N, N>,
+    Allocator<N, D>,
+    Allocator<D, D>,
+    Allocator<U1, N>,
+    Allocator<U1, D>,
+    Allocator<U2>,
+    Allocator<U2, U2>,
+    Allocator<U3>,
+    Allocator<U3, U3>,
+);
 
 /// The link-space view of a state: sines, cosines and rates of the absolute link angles, the
 /// common intermediate of every model term, so trigonometry runs once per state.
@@ -80,21 +132,28 @@ where
 
 impl<T: Scalar + Copy, const N: usize> Copy for LinkMotion<Const<N>, T> {}
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
-    const SHAPE_OK: () = assert!(
-        N >= 2 && J + 1 == N && D == N + 2,
-        "Snake<N, J, D> needs N >= 2, J == N - 1 and D == N + 2: write the type as snake!(N)"
-    );
-
-    /// Builds the model after validating `params` (and that `params.n_links == N`).
+impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    /// Builds the model after validating `params` (and, for lengths fixed at compile time,
+    /// that `params.n_links == N`, `J == N − 1` and `D == N + 2`).
     pub fn new(params: RobotParams) -> Result<Self, SnakeError> {
-        let () = Self::SHAPE_OK;
         params.validate()?;
-        if params.n_links != N {
-            return Err(SnakeError::LinkCountMismatch {
-                found: params.n_links,
-                expected: N,
-            });
+        let n = params.n_links;
+        for (fixed, expected) in [
+            (N::try_to_usize(), n),
+            (J::try_to_usize().map(|j| j + 1), n),
+            (D::try_to_usize().map(|d| d.saturating_sub(2)), n),
+        ] {
+            if let Some(length) = fixed
+                && length != expected
+            {
+                return Err(SnakeError::LinkCountMismatch {
+                    found: n,
+                    expected: length,
+                });
+            }
         }
         Ok(Self::from_valid(params))
     }
@@ -119,6 +178,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         law: LinkLaw<T>,
     ) -> Self {
         let half_length = T::of(params.half_length);
+        let n = params.n_links;
         Self {
             params,
             law,
@@ -126,18 +186,43 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             half_length,
             link_inertia,
             ml2: link_mass * half_length * half_length,
+            lengths: (N::from_usize(n), J::from_usize(n - 1), D::from_usize(n + 2)),
         }
     }
 
     /// The same model computing in `U` (for example an `f32` copy of a validated model, or a
     /// dual-number one for derivatives), its parameters converted from their `f64` values.
-    pub fn cast<U: Real>(&self) -> Snake<N, J, D, U> {
-        Snake::from_valid(self.params)
+    pub fn cast<U: Real>(&self) -> Model<N, J, D, U> {
+        Model::from_valid(self.params)
     }
 
     /// The parameters the model was built with.
     pub const fn params(&self) -> &RobotParams {
         &self.params
+    }
+
+    /// The number of links `N`.
+    #[inline(always)]
+    pub fn n_links(&self) -> usize {
+        self.lengths.0.value()
+    }
+
+    /// `N`, the length of the link vectors.
+    #[inline(always)]
+    pub(crate) const fn links(&self) -> N {
+        self.lengths.0
+    }
+
+    /// `J = N − 1`, the length of the joint vectors.
+    #[inline(always)]
+    pub(crate) const fn joints(&self) -> J {
+        self.lengths.1
+    }
+
+    /// `D = N + 2`, the length of `q`.
+    #[inline(always)]
+    pub(crate) const fn coordinates(&self) -> D {
+        self.lengths.2
     }
 
     /// The same body on the viscous ground of coefficients `(c_t, c_n)` (N s/m) given in the
@@ -170,18 +255,14 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
 
     /// Total mass `N m`, kg.
     pub fn total_mass(&self) -> T {
-        T::of(N as f64) * self.link_mass
+        T::of(self.n_links() as f64) * self.link_mass
     }
 
-    pub(crate) fn link_state(
-        &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-    ) -> LinkState<Const<N>, T> {
+    pub(crate) fn link_state(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> LinkState<N, T> {
         let theta = self.link_angles(q);
-        let mut sin = SVector::<T, N>::zeros();
-        let mut cos = SVector::<T, N>::zeros();
-        for i in 0..N {
+        let mut sin = OVector::<T, N>::zeros_generic(self.links(), U1);
+        let mut cos = sin.clone();
+        for i in 0..self.n_links() {
             (sin[i], cos[i]) = Real::sincos(theta[i]);
         }
         LinkState {
@@ -192,19 +273,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     }
 
     /// The ground-independent terms of the state `(q, q̇)`.
-    pub(crate) fn link_motion(
-        &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-    ) -> LinkMotion<Const<N>, T> {
+    pub(crate) fn link_motion(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> LinkMotion<N, T> {
         let links = self.link_state(q, qd);
         let (vx, vy) = self.link_velocity_components(&links, qd);
+        let n = self.n_links();
         LinkMotion {
             coriolis: self.link_coriolis(&links),
             links,
             vx,
             vy,
-            centre: Vector2::new(q[N], q[N + 1]),
+            centre: Vector2::new(q[n], q[n + 1]),
         }
     }
 
@@ -233,23 +311,29 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     pub(crate) const fn half_length(&self) -> T {
         self.half_length
     }
-}
 
-/// Assembles a generalised vector `[φ-and-θ_N part; p part]` (length `N + 2`).
-pub(crate) fn generalized<T: Real, const N: usize, const D: usize>(
-    angular: &SVector<T, N>,
-    planar: &Vector2<T>,
-) -> SVector<T, D> {
-    let mut out = SVector::<T, D>::zeros();
-    out.fixed_rows_mut::<N>(0).copy_from(angular);
-    out.fixed_rows_mut::<2>(N).copy_from(planar);
-    out
+    /// Assembles a generalised vector `[φ-and-θ_N part; p part]` (length `N + 2`).
+    pub(crate) fn generalized(
+        &self,
+        angular: &OVector<T, N>,
+        planar: &Vector2<T>,
+    ) -> OVector<T, D> {
+        let n = self.n_links();
+        let mut out = OVector::<T, D>::zeros_generic(self.coordinates(), U1);
+        out.rows_generic_mut(0, self.links()).copy_from(angular);
+        out[n] = planar.x;
+        out[n + 1] = planar.y;
+        out
+    }
 }
 
 /// `Tᵀ v`: prefix sums, `(Tᵀv)_i = Σ_{k<=i} v_k`; maps link-space forces to `[φ; θ_N]` forces.
-pub(crate) fn cumsum<T: Real, const N: usize>(v: &SVector<T, N>) -> SVector<T, N> {
-    let mut out = *v;
-    for i in 1..N {
+pub(crate) fn cumsum<T: Real, N: Dim>(v: &OVector<T, N>) -> OVector<T, N>
+where
+    DefaultAllocator: Allocator<N>,
+{
+    let mut out = v.clone();
+    for i in 1..out.nrows() {
         let before = out[i - 1];
         out[i] += before;
     }
@@ -257,12 +341,13 @@ pub(crate) fn cumsum<T: Real, const N: usize>(v: &SVector<T, N>) -> SVector<T, N
 }
 
 /// `M T`: prefix sums along each row (column `j` is the sum of columns `0..=j`).
-pub(crate) fn cumsum_columns<T: Real, const R: usize, const N: usize>(
-    m: &SMatrix<T, R, N>,
-) -> SMatrix<T, R, N> {
-    let mut out = *m;
-    for j in 1..N {
-        for i in 0..R {
+pub(crate) fn cumsum_columns<T: Real, R: Dim, N: Dim>(m: &OMatrix<T, R, N>) -> OMatrix<T, R, N>
+where
+    DefaultAllocator: Allocator<R, N>,
+{
+    let mut out = m.clone();
+    for j in 1..out.ncols() {
+        for i in 0..out.nrows() {
             let before = out[(i, j - 1)];
             out[(i, j)] += before;
         }
@@ -272,7 +357,10 @@ pub(crate) fn cumsum_columns<T: Real, const R: usize, const N: usize>(
 
 /// `Tᵀ M T` for a symmetric `M`: the congruence that carries a link-space matrix to `[φ; θ_N]`
 /// coordinates. The result is made exactly symmetric (rounding in the prefix sums is not).
-pub(crate) fn congruence_t<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+pub(crate) fn congruence_t<T: Real, N: Dim>(m: &OMatrix<T, N, N>) -> OMatrix<T, N, N>
+where
+    DefaultAllocator: Allocator<N, N>,
+{
     let mut out = cumsum_columns(&cumsum_columns(m).transpose());
     out.fill_upper_triangle_with_lower_triangle();
     out

@@ -6,7 +6,7 @@ use crate::convert::{finite, finite_result, rows, to_array1, to_array2, vector};
 use crate::errors::{config_err, is_interrupt, to_py_err, type_err};
 use crate::interrupt::Watch;
 use core::ops::ControlFlow;
-use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::{Const, Matrix2, SMatrix, SVector, Vector2};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn};
 use pyo3::prelude::*;
@@ -236,7 +236,9 @@ fn step_length(dt: f64) -> PyResult<f64> {
 
 /// The loads read and checked for `N` links; `None` when none is given (the robot on its
 /// ground alone).
-fn given_loads<const N: usize>(loads: LoadArguments<'_, '_>) -> PyResult<Option<GivenLoads<N>>> {
+fn given_loads<const N: usize>(
+    loads: LoadArguments<'_, '_>,
+) -> PyResult<Option<GivenLoads<Const<N>>>> {
     let LoadArguments {
         link_forces,
         link_torques,
@@ -251,7 +253,7 @@ fn given_loads<const N: usize>(loads: LoadArguments<'_, '_>) -> PyResult<Option<
     {
         return Ok(None);
     }
-    let mut wrenches = LinkWrenches::<N>::zeros();
+    let mut wrenches = LinkWrenches::<Const<N>>::zeros();
     if let Some(forces) = link_forces {
         let rows = rows::<2>("link_forces", forces)?;
         if rows.len() != N {
@@ -269,7 +271,10 @@ fn given_loads<const N: usize>(loads: LoadArguments<'_, '_>) -> PyResult<Option<
         }
     }
     if let Some(torques) = link_torques {
-        wrenches.torque += vector::<N>("link_torques", torques)?;
+        let given = vector::<N>("link_torques", torques)?;
+        for (torque, added) in wrenches.torque.iter_mut().zip(given.iter()) {
+            *torque += *added;
+        }
     }
     let added_inertia = if added_mass.is_some() || added_rotational_inertia.is_some() {
         let blocks = match added_mass {
@@ -396,7 +401,7 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         let forces = SMatrix::<f64, N, 2>::from_fn(|i, k| wrenches.force[i][k]);
         Ok((
             to_array2("link_wrenches", &forces)?.into_pyarray(py),
-            to_array1(py, "link_wrenches", &wrenches.torque)?,
+            to_array1(py, "link_wrenches", &SVector::from(wrenches.torque))?,
         ))
     }
     fn forward_dynamics<'py>(

@@ -1,0 +1,26 @@
+//! Instruction counts of forward dynamics for any number of links, for `benches/callgrind.sh`:
+//! the fixed-size model at lengths beyond the bindings' (50, 100) and the run-time-sized one
+//! (`DynSnake`) at 4 to 100 links; a binary of its own, so that the counts of the other
+//! operations stay what they were (see `counted.rs`).
+
+mod counted;
+mod grounds;
+
+entry_points! {
+    count_forward_dynamics_fixed_n4 => forward_dynamics_fixed::<4, 3, 6>,
+    count_forward_dynamics_fixed_n20 => forward_dynamics_fixed::<20, 19, 22>,
+    count_forward_dynamics_fixed_n50 => forward_dynamics_fixed::<50, 49, 52>,
+    count_forward_dynamics_fixed_n100 => forward_dynamics_fixed::<100, 99, 102>,
+    count_forward_dynamics_dyn_n4 => forward_dynamics_dyn::<4, 3, 6>,
+    count_forward_dynamics_dyn_n10 => forward_dynamics_dyn::<10, 9, 12>,
+    count_forward_dynamics_dyn_n20 => forward_dynamics_dyn::<20, 19, 22>,
+    count_forward_dynamics_dyn_n50 => forward_dynamics_dyn::<50, 49, 52>,
+    count_forward_dynamics_dyn_n100 => forward_dynamics_dyn::<100, 99, 102>,
+}
+
+fn main() {
+    // `cargo bench` runs every bench target; this one only counts when asked.
+    if std::env::args().any(|a| a == "--count") {
+        run_all();
+    }
+}
