@@ -6,7 +6,7 @@ mod common;
 
 use common::reference::Reference;
 use common::{Rng, random_params, rel_err};
-use nalgebra::{DVector, Dyn, SVector};
+use nalgebra::{DVector, SVector};
 use snakepf::{Coulomb, DynSnake, Fluid, Ground, GroundLaw, RobotParams, Snake, SnakeError};
 
 /// A random state of `n` links: joint angles in ±π, any heading and position, rates in ±2.
@@ -212,5 +212,4 @@ fn link_counts_out_of_range_are_errors_naming_the_field() {
         }
     }
     assert!(robot.forward_dynamics(&q, &qd, &DVector::zeros(29)).is_ok());
-    let _: Dyn = Dyn(robot.n_links());
 }

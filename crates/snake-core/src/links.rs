@@ -139,26 +139,3 @@ impl Links for nalgebra::Dyn {
         (k + 1) as f64 / (k + 2) as f64
     }
 }
-
-/// The `R × C` matrix with `entry(i, j)` at each place, filled column by column, for the
-/// analysis terms' square matrices (the sweeps' vectors use [`Links::vector`] and
-/// [`Links::pair`]: nalgebra's `from_fn_generic` stays out of line in generic code, about 250
-/// instructions more per control step at `N = 10`; a zero fill first, as here, costs a store per
-/// entry).
-#[inline(always)]
-pub(crate) fn matrix_from_fn<T: Real, R: Dim, C: Dim>(
-    rows: R,
-    columns: C,
-    mut entry: impl FnMut(usize, usize) -> T,
-) -> OMatrix<T, R, C>
-where
-    DefaultAllocator: Allocator<R, C>,
-{
-    let mut out = OMatrix::<T, R, C>::zeros_generic(rows, columns);
-    for j in 0..columns.value() {
-        for i in 0..rows.value() {
-            out[(i, j)] = entry(i, j);
-        }
-    }
-    out
-}

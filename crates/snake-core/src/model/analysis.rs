@@ -5,7 +5,7 @@
 use super::{LinkState, Model, ModelStorage, Snake, congruence_t};
 use crate::chain::v_matrix;
 use crate::error::SnakeError;
-use crate::links::{Links, matrix_from_fn};
+use crate::links::Links;
 use crate::real::Real;
 use nalgebra::{Cholesky, Const, DefaultAllocator, Dim, OMatrix, OVector, SMatrix, SVector, U1};
 
@@ -57,7 +57,7 @@ where
     /// `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`, the inertia in absolute angles.
     fn link_inertia_matrix(&self, ls: &LinkState<N, T>, v: &OMatrix<T, N, N>) -> OMatrix<T, N, N> {
         let ml2 = self.ml2();
-        matrix_from_fn(self.links(), self.links(), |i, j| {
+        OMatrix::<T, N, N>::from_fn_generic(self.links(), self.links(), |i, j| {
             let cos_ij = ls.cos[i] * ls.cos[j] + ls.sin[i] * ls.sin[j];
             let diagonal = if i == j { self.link_inertia } else { T::zero() };
             diagonal + ml2 * v[(i, j)] * cos_ij
@@ -67,7 +67,7 @@ where
     /// `W = m l² V ∘ sin(θ_i − θ_j)`.
     fn sine_coupling(&self, ls: &LinkState<N, T>, v: &OMatrix<T, N, N>) -> OMatrix<T, N, N> {
         let ml2 = self.ml2();
-        matrix_from_fn(self.links(), self.links(), |i, j| {
+        OMatrix::<T, N, N>::from_fn_generic(self.links(), self.links(), |i, j| {
             ml2 * v[(i, j)] * (ls.sin[i] * ls.cos[j] - ls.cos[i] * ls.sin[j])
         })
     }

@@ -2,7 +2,7 @@
 
 use super::{LinkState, Model, ModelStorage, cumsum_columns};
 use crate::chain::{LinkPairs, apply_kt, k_matrix};
-use crate::links::{Links, matrix_from_fn};
+use crate::links::Links;
 use crate::real::Real;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U2, Vector2};
 
@@ -75,12 +75,16 @@ where
         let n = self.n_links();
         let kt = k_matrix(self.links()).transpose().map(T::of);
         // In link space ∂X/∂θ = l Kᵀ diag(sin θ), ∂Y/∂θ = −l Kᵀ diag(cos θ); then ·T.
-        let jx_theta = cumsum_columns(&matrix_from_fn(self.links(), self.links(), |i, k| {
-            l * kt[(i, k)] * ls.sin[k]
-        }));
-        let jy_theta = cumsum_columns(&matrix_from_fn(self.links(), self.links(), |i, k| {
-            -l * kt[(i, k)] * ls.cos[k]
-        }));
+        let jx_theta = cumsum_columns(&OMatrix::<T, N, N>::from_fn_generic(
+            self.links(),
+            self.links(),
+            |i, k| l * kt[(i, k)] * ls.sin[k],
+        ));
+        let jy_theta = cumsum_columns(&OMatrix::<T, N, N>::from_fn_generic(
+            self.links(),
+            self.links(),
+            |i, k| -l * kt[(i, k)] * ls.cos[k],
+        ));
         let mut jx = OMatrix::<T, N, D>::zeros_generic(self.links(), self.coordinates());
         let mut jy = jx.clone();
         jx.columns_generic_mut(0, self.links()).copy_from(&jx_theta);
