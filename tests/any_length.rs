@@ -6,8 +6,12 @@ mod common;
 
 use common::reference::Reference;
 use common::{Rng, random_params, rel_err};
+use core::ops::ControlFlow;
 use nalgebra::{DVector, SVector};
-use snakepf::{Coulomb, DynSnake, Fluid, Ground, GroundLaw, RobotParams, Snake, SnakeError};
+use snakepf::{
+    Coulomb, DynPlantState, DynSnake, Fluid, Ground, GroundLaw, PlantState, RobotParams, Snake,
+    SnakeError,
+};
 
 /// A random state of `n` links: joint angles in ±π, any heading and position, rates in ±2.
 fn random_dyn_state(rng: &mut Rng, n: usize) -> (DVector<f64>, DVector<f64>) {
@@ -70,6 +74,85 @@ fn run_time_model_is_the_fixed_model<const N: usize, const J: usize, const D: us
             fixed.angular_momentum(&qf, &qdf),
             run_time.angular_momentum(&q, &qd)
         ));
+        // The control path's model terms and the analysis tensors.
+        let (pfl_fixed, pfl_run) = (
+            fixed.partial_linearization(&qf, &qdf),
+            run_time.partial_linearization(&q, &qd),
+        );
+        assert_eq!(pfl_fixed.f, pfl_run.f, "N = {N}: drift");
+        assert_eq!(pfl_fixed.beta.as_slice(), pfl_run.beta.as_slice());
+        assert_eq!(
+            pfl_fixed.joint_torques(&tf).as_slice(),
+            pfl_run.joint_torques(&torques).as_slice(),
+            "N = {N}: linearising torques"
+        );
+        assert_eq!(pfl_fixed.m_bar().as_slice(), pfl_run.m_bar().as_slice());
+        assert_eq!(fixed.beta(&qf).as_slice(), run_time.beta(&q).as_slice());
+        let (gamma_fixed, gamma_run) = (
+            fixed.christoffel_second_kind(&qf).unwrap(),
+            run_time.christoffel_second_kind(&q).unwrap(),
+        );
+        assert_eq!(gamma_run.len(), D);
+        for (a, b) in gamma_fixed.iter().zip(&gamma_run) {
+            assert_eq!(a.as_slice(), b.as_slice(), "N = {N}: Christoffel symbols");
+        }
+        let (jac_fixed, jac_run) = (
+            fixed.forward_dynamics_jacobians(&qf, &qdf, &tf).unwrap(),
+            run_time
+                .forward_dynamics_jacobians(&q, &qd, &torques)
+                .unwrap(),
+        );
+        assert_eq!(jac_fixed.wrt_q.as_slice(), jac_run.wrt_q.as_slice());
+        assert_eq!(jac_fixed.wrt_qd.as_slice(), jac_run.wrt_qd.as_slice());
+        assert_eq!(
+            jac_fixed.wrt_torques.as_slice(),
+            jac_run.wrt_torques.as_slice()
+        );
+        match (
+            fixed.forward_dynamics_parameter_jacobian(&qf, &qdf, &tf),
+            run_time.forward_dynamics_parameter_jacobian(&q, &qd, &torques),
+        ) {
+            (Ok(a), Ok(b)) => assert_eq!(a.as_slice(), b.as_slice()),
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+            _ => panic!("N = {N}: the parameter Jacobian fails on one model only"),
+        }
+        // Integration: ten RK4 steps of the plant.
+        let mut end_fixed = None;
+        let mut end_run = None;
+        let inputs_fixed = vec![tf; 10];
+        let inputs_run = vec![torques.clone(); 10];
+        snakepf::rollout(
+            &fixed,
+            &PlantState { q: qf, qd: qdf },
+            &inputs_fixed,
+            1e-3,
+            |_, x| {
+                end_fixed = Some(*x);
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+        snakepf::rollout(
+            &run_time,
+            &DynPlantState {
+                q: q.clone(),
+                qd: qd.clone(),
+            },
+            &inputs_run,
+            1e-3,
+            |_, x| {
+                end_run = Some(x.clone());
+                ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+        let (end_fixed, end_run) = (end_fixed.unwrap(), end_run.unwrap());
+        assert_eq!(
+            end_fixed.q.as_slice(),
+            end_run.q.as_slice(),
+            "N = {N}: rollout"
+        );
+        assert_eq!(end_fixed.qd.as_slice(), end_run.qd.as_slice());
     }
 }
 
@@ -159,6 +242,27 @@ fn long_chains_agree_with_the_geometric_formulation() {
             let positions = robot.link_positions(&q);
             assert!(rel_err(positions.column(0).iter(), px.iter()) < 1e-10);
             assert!(rel_err(positions.column(1).iter(), py.iter()) < 1e-10);
+            // The control law's linearisation: its torques for commanded joint accelerations
+            // ϑ give, in the reference's dynamics, q̈_a = ϑ and θ̈_N = f_θN + β·ϑ (eq. (26)-(28)).
+            let command = DVector::from_fn(n - 1, |_, _| rng.uniform(-3.0, 3.0));
+            let pfl = robot.partial_linearization(&q, &qd);
+            let linearising = pfl.joint_torques(&command);
+            let a_ref = reference.forward_dynamics_by_links(&q, &qd, &linearising);
+            let head = pfl.f[0] + pfl.beta.dot(&command);
+            let mut expected = a_ref.clone();
+            expected.rows_mut(0, n - 1).copy_from(&command);
+            expected[n - 1] = head;
+            assert!(
+                rel_err(a_ref.rows(0, n).iter(), expected.rows(0, n).iter()) < 1e-7,
+                "N = {n}: partial feedback linearisation"
+            );
+            if n <= 50 {
+                let dg = robot.mass_matrix_derivatives(&q);
+                let dg_ref = reference.mass_matrix_derivatives(&q);
+                for (a, b) in dg.iter().zip(&dg_ref).take(n - 1) {
+                    assert!(rel_err(a.iter(), b.iter()) < 1e-10, "N = {n}: ∂G/∂q");
+                }
+            }
         }
     }
 }

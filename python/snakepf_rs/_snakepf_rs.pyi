@@ -32,7 +32,10 @@ __all__ = [
 ]
 
 __version__: str
+#: The fewest links of any robot (2).
 MIN_LINKS: int
+#: The most links of a controller, a simulation or an environment (20, for now); a `Robot` alone
+#: takes up to 10,000.
 MAX_LINKS: int
 #: The names of the preset scenarios.
 PRESETS: List[str]

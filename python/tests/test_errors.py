@@ -20,7 +20,7 @@ def test_exception_hierarchy() -> None:
     "kwargs, field",
     [
         ({"n_links": 1}, "robot.n_links"),
-        ({"n_links": 21}, "robot.n_links"),
+        ({"n_links": 10_001}, "robot.n_links"),
         ({"link_mass": -0.5}, "robot.link_mass"),
         ({"link_mass": math.nan}, "robot.link_mass"),
         ({"half_length": 0.0}, "robot.half_length"),

@@ -471,6 +471,21 @@ def test_a_delayed_progress_bar_stays_hidden_on_short_runs(capsys) -> None:
     assert "simulating" not in capsys.readouterr().err
 
 
+def test_forward_dynamics_per_link_benchmark_runs() -> None:
+    """benches/python_forward_dynamics.py at a tiny size, so it never rots: a fixed-size and a
+    run-time-sized robot timed side by side."""
+    import importlib.util
+    import pathlib
+
+    script = pathlib.Path(__file__).resolve().parents[2] / "benches" / "python_forward_dynamics.py"
+    spec = importlib.util.spec_from_file_location("python_forward_dynamics", script)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    medians = module.measure(sizes=(4, 50), number=20, repeats=1)
+    assert set(medians) == {4, 50} and all(t > 0.0 for t in medians.values())
+
+
 def test_binding_overhead_benchmark_runs() -> None:
     """benches/binding_overhead.py (the README's figures) at a tiny size, so it never rots; its
     baseline, `Controller._noop_step`, returns a fresh zero torque vector and reads nothing."""

@@ -12,26 +12,34 @@
 use crate::control::{ControlOutput, Controller, ControllerState};
 use crate::error::SnakeError;
 use crate::ground::{GroundLaw, LinkLaw, ViscousLaw};
+use crate::links::Links;
 use crate::loads::{LinkForceModel, NoLoads};
-use crate::model::Snake;
+use crate::model::{Model, ModelStorage};
 use crate::real::Real;
-use nalgebra::{Const, SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, SMatrix, SVector, U4};
 /// The dual number the derivatives are computed in (re-exported from `num-dual`): build a
 /// model or a controller in it with `cast::<Dual64>()` to differentiate anything else.
 pub use num_dual::Dual64;
 
-/// Forward dynamics `q̈ = f(q, q̇, ψ)` at one point and its three Jacobians.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DynamicsJacobians<const J: usize, const D: usize> {
-    /// `q̈`, length `N + 2` ([`Snake::forward_dynamics`]'s result, in `f64`).
-    pub qdd: SVector<f64, D>,
+/// Forward dynamics `q̈ = f(q, q̇, ψ)` at one point and its three Jacobians (`J = N − 1`,
+/// `D = N + 2`, fixed like the model's or sized at run time).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicsJacobians<J: Dim, D: Dim>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D> + Allocator<D, J>,
+{
+    /// `q̈`, length `N + 2` ([`Model::forward_dynamics`]'s result, in `f64`).
+    pub qdd: OVector<f64, D>,
     /// `∂q̈/∂q`, `(N + 2) × (N + 2)`: entry `(i, k)` is `∂q̈_i/∂q_k`.
-    pub wrt_q: SMatrix<f64, D, D>,
+    pub wrt_q: OMatrix<f64, D, D>,
     /// `∂q̈/∂q̇`, `(N + 2) × (N + 2)`.
-    pub wrt_qd: SMatrix<f64, D, D>,
+    pub wrt_qd: OMatrix<f64, D, D>,
     /// `∂q̈/∂ψ`, `(N + 2) × (N − 1)` (constant in `ψ`: the dynamics are affine in the torques).
-    pub wrt_torques: SMatrix<f64, D, J>,
+    pub wrt_torques: OMatrix<f64, D, J>,
 }
+
+impl<const J: usize, const D: usize> Copy for DynamicsJacobians<Const<J>, Const<D>> {}
 
 /// The control law's torques `ψ(t, q, q̇)` at one point and their Jacobians, the controller's
 /// state (compensator, integral, projection) held.
@@ -46,45 +54,59 @@ pub struct ControlJacobians<const J: usize, const D: usize> {
 }
 
 /// `v` as dual numbers, with unit derivative in entry `seed` (none for `None`).
-fn seeded<const K: usize>(v: &SVector<f64, K>, seed: Option<usize>) -> SVector<Dual64, K> {
-    SVector::from_fn(|i, _| Dual64::new(v[i], if seed == Some(i) { 1.0 } else { 0.0 }))
+fn seeded<K: Dim>(v: &OVector<f64, K>, seed: Option<usize>) -> OVector<Dual64, K>
+where
+    DefaultAllocator: Allocator<K>,
+{
+    let mut i = 0;
+    v.map(|x| {
+        let dual = Dual64::new(x, if seed == Some(i) { 1.0 } else { 0.0 });
+        i += 1;
+        dual
+    })
 }
 
 /// The derivative parts of `v`.
-fn derivative<const K: usize>(v: &SVector<Dual64, K>) -> SVector<f64, K> {
+fn derivative<K: Dim>(v: &OVector<Dual64, K>) -> OVector<f64, K>
+where
+    DefaultAllocator: Allocator<K>,
+{
     v.map(|x| x.eps)
 }
 
-impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
-    /// [`Snake::forward_dynamics`] and its exact Jacobians with respect to `q`, `q̇` and the
+impl<N: Links, J: Links, D: Dim> Model<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D> + Allocator<D, J>,
+{
+    /// [`Model::forward_dynamics`] and its exact Jacobians with respect to `q`, `q̇` and the
     /// joint torques `ψ`: one `f64` evaluation and `3N + 1` in dual numbers (one per column but
     /// the position's, which the dynamics do not read). Fails as
-    /// [`Snake::forward_dynamics`] does.
+    /// [`Model::forward_dynamics`] does.
     pub fn forward_dynamics_jacobians(
         &self,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        torques: &SVector<f64, J>,
+        q: &OVector<f64, D>,
+        qd: &OVector<f64, D>,
+        torques: &OVector<f64, J>,
     ) -> Result<DynamicsJacobians<J, D>, SnakeError> {
         self.forward_dynamics_jacobians_in(&NoLoads, q, qd, torques)
     }
 
-    /// [`Snake::forward_dynamics_in`] and its exact Jacobians, `world` differentiated with the
+    /// [`Model::forward_dynamics_in`] and its exact Jacobians, `world` differentiated with the
     /// rest: a model generic over its scalar ([`LinkForceModel`] for `f64` and for [`Dual64`])
     /// contributes the derivatives of its wrenches and added inertia, constant loads
     /// ([`GivenLoads`](crate::GivenLoads)) none. A world may depend on where the robot is (an
     /// obstacle), so the position's columns are evaluated too when it acts: `3N + 3` dual
     /// evaluations then, `3N + 1` without. Each evaluation is `O(N)`, the whole Jacobian
-    /// `O(N²)`. Fails as [`Snake::forward_dynamics_in`] does.
+    /// `O(N²)`. Fails as [`Model::forward_dynamics_in`] does.
     pub fn forward_dynamics_jacobians_in<W>(
         &self,
         world: &W,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        torques: &SVector<f64, J>,
+        q: &OVector<f64, D>,
+        qd: &OVector<f64, D>,
+        torques: &OVector<f64, J>,
     ) -> Result<DynamicsJacobians<J, D>, SnakeError>
     where
-        W: LinkForceModel<Const<N>> + LinkForceModel<Const<N>, Dual64>,
+        W: LinkForceModel<N> + LinkForceModel<N, Dual64>,
     {
         let dual = self.cast::<Dual64>();
         let direction = |dq: Option<usize>, dqd: Option<usize>, dtau: Option<usize>| {
@@ -96,39 +118,48 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             )
             .map(|qdd| derivative(&qdd))
         };
+        let (joints, d) = (self.joints(), self.coordinates());
         let mut out = DynamicsJacobians {
             qdd: self.forward_dynamics_in(world, q, qd, torques)?,
-            wrt_q: SMatrix::zeros(),
-            wrt_qd: SMatrix::zeros(),
-            wrt_torques: SMatrix::zeros(),
+            wrt_q: OMatrix::zeros_generic(d, d),
+            wrt_qd: OMatrix::zeros_generic(d, d),
+            wrt_torques: OMatrix::zeros_generic(d, joints),
         };
         // On its ground alone the robot is translation invariant: the position's two columns of
         // ∂q̈/∂q are zero, and not evaluated.
-        let position_matters = LinkForceModel::<Const<N>>::acts(world);
-        for k in 0..if position_matters { D } else { N } {
+        let position_matters = LinkForceModel::<N>::acts(world);
+        let position_columns = if position_matters {
+            d.value()
+        } else {
+            self.n_links()
+        };
+        for k in 0..position_columns {
             out.wrt_q.set_column(k, &direction(Some(k), None, None)?);
         }
-        for k in 0..D {
+        for k in 0..d.value() {
             out.wrt_qd.set_column(k, &direction(None, Some(k), None)?);
         }
-        for k in 0..J {
+        for k in 0..joints.value() {
             out.wrt_torques
                 .set_column(k, &direction(None, None, Some(k))?);
         }
         Ok(out)
     }
 
-    /// The exact derivatives of [`Snake::forward_dynamics`] with respect to the robot's
+    /// The exact derivatives of [`Model::forward_dynamics`] with respect to the robot's
     /// parameters: column `k` is `∂q̈/∂p_k` for `p = (link_mass, link_inertia, ct, cn)`
     /// (kg, kg m², N s/m, N s/m), `(N + 2) × 4`. The friction columns are those
     /// of the viscous ground: on any other ground this fails with
     /// [`SnakeError::InvalidParameter`] naming `robot.ground`.
     pub fn forward_dynamics_parameter_jacobian(
         &self,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
-        torques: &SVector<f64, J>,
-    ) -> Result<SMatrix<f64, D, 4>, SnakeError> {
+        q: &OVector<f64, D>,
+        qd: &OVector<f64, D>,
+        torques: &OVector<f64, J>,
+    ) -> Result<OMatrix<f64, D, U4>, SnakeError>
+    where
+        DefaultAllocator: Allocator<D, U4>,
+    {
         let params = *self.params();
         let GroundLaw::Viscous(friction) = params.initial_ground().law else {
             return Err(SnakeError::invalid_choice(
@@ -138,10 +169,10 @@ impl<const N: usize, const J: usize, const D: usize> Snake<N, J, D> {
             ));
         };
         let (q, qd, torques) = (seeded(q, None), seeded(qd, None), seeded(torques, None));
-        let mut out = SMatrix::<f64, D, 4>::zeros();
+        let mut out = OMatrix::<f64, D, U4>::zeros_generic(self.coordinates(), U4);
         for k in 0..4 {
             let unit = |column: usize| Dual64::new(0.0, if column == k { 1.0 } else { 0.0 });
-            let model = Snake::<N, J, D, Dual64>::with_scalars(
+            let model = Model::<N, J, D, Dual64>::with_scalars(
                 params,
                 Dual64::of(params.link_mass) + unit(0),
                 Dual64::of(params.link_inertia) + unit(1),

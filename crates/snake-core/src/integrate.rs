@@ -1,14 +1,16 @@
 //! ODE integration (RK4, adaptive Dormand–Prince) over any state made of real components
-//! (`f64` by default, any [`Real`]), without allocation.
+//! (`f64` by default, any [`Real`]), without allocation for a state of fixed size.
 
 use crate::error::SnakeError;
 use crate::real::Real;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector};
 
 /// A state an integrator can advance: a fixed collection of components of the scalar `T`
 /// (`f64` unless said) that can be combined componentwise. Rates (time derivatives) use the
-/// same type; time and step sizes are `T` too.
-pub trait OdeState<T: Real = f64>: Copy {
+/// same type; time and step sizes are `T` too. A fixed-size state is `Copy` (its clones are
+/// copies); a run-time-sized one clones its heap storage.
+pub trait OdeState<T: Real = f64>: Clone {
     /// Componentwise `f(self_i, other_i)`.
     fn zip_map(&self, other: &Self, f: impl FnMut(T, T) -> T) -> Self;
     /// Folds `f` over the components, in a fixed order.
@@ -27,16 +29,33 @@ pub trait OdeState<T: Real = f64>: Copy {
     }
 }
 
-/// The mechanical state `(q, q̇)` of the robot, each of length `N + 2`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantState<const D: usize, T = f64> {
+/// The mechanical state `(q, q̇)` of the robot, each of length `D = N + 2`: fixed at compile
+/// time ([`PlantState`], on the stack and `Copy`) or at run time ([`DynPlantState`], with the
+/// `alloc` feature).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MechanicalState<D: Dim, T: Real = f64>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// Generalised coordinates `q = [φ; θ_N; p]`, rad and m.
-    pub q: SVector<T, D>,
+    pub q: OVector<T, D>,
     /// Generalised velocities `q̇`, rad/s and m/s.
-    pub qd: SVector<T, D>,
+    pub qd: OVector<T, D>,
 }
 
-impl<T: Real, const D: usize> OdeState<T> for PlantState<D, T> {
+/// The mechanical state of a robot of `D − 2` links fixed at compile time.
+pub type PlantState<const D: usize, T = f64> = MechanicalState<Const<D>, T>;
+
+/// The mechanical state of a robot whose number of links is chosen at run time.
+#[cfg(feature = "alloc")]
+pub type DynPlantState<T = f64> = MechanicalState<nalgebra::Dyn, T>;
+
+impl<T: Real, const D: usize> Copy for PlantState<D, T> {}
+
+impl<T: Real, D: Dim> OdeState<T> for MechanicalState<D, T>
+where
+    DefaultAllocator: Allocator<D>,
+{
     fn zip_map(&self, other: &Self, mut f: impl FnMut(T, T) -> T) -> Self {
         Self {
             q: self.q.zip_map(&other.q, &mut f),
@@ -123,21 +142,21 @@ pub fn dormand_prince_step<T: Real, S: OdeState<T>>(
         22.0 / 525.0,
         -1.0 / 40.0,
     ];
-    let combine = |k: &[S], a: &[f64]| {
-        k.iter()
-            .zip(a)
-            .fold(*x, |acc, (ki, &ai)| acc.add_scaled(ki, h * T::of(ai)))
+    let combine = |k: &[&S], a: &[f64]| {
+        k.iter().zip(a).fold(x.clone(), |acc, (ki, &ai)| {
+            acc.add_scaled(ki, h * T::of(ai))
+        })
     };
     let k1 = rhs(t, x)?;
     let at = |c: f64| t + T::of(c) * h;
-    let k2 = rhs(at(C[0]), &combine(&[k1], &A2))?;
-    let k3 = rhs(at(C[1]), &combine(&[k1, k2], &A3))?;
-    let k4 = rhs(at(C[2]), &combine(&[k1, k2, k3], &A4))?;
-    let k5 = rhs(at(C[3]), &combine(&[k1, k2, k3, k4], &A5))?;
-    let k6 = rhs(at(C[4]), &combine(&[k1, k2, k3, k4, k5], &A6))?;
-    let next = combine(&[k1, k2, k3, k4, k5, k6], &B);
+    let k2 = rhs(at(C[0]), &combine(&[&k1], &A2))?;
+    let k3 = rhs(at(C[1]), &combine(&[&k1, &k2], &A3))?;
+    let k4 = rhs(at(C[2]), &combine(&[&k1, &k2, &k3], &A4))?;
+    let k5 = rhs(at(C[3]), &combine(&[&k1, &k2, &k3, &k4], &A5))?;
+    let k6 = rhs(at(C[4]), &combine(&[&k1, &k2, &k3, &k4, &k5], &A6))?;
+    let next = combine(&[&k1, &k2, &k3, &k4, &k5, &k6], &B);
     let k7 = rhs(at(C[5]), &next)?;
-    let stages = [k1, k2, k3, k4, k5, k6, k7];
+    let stages = [&k1, &k2, &k3, &k4, &k5, &k6, &k7];
     let zero = x.zip_map(x, |_, _| T::zero());
     let error = stages
         .iter()

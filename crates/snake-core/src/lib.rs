@@ -99,8 +99,11 @@ pub use environment::{
 pub use error::{FieldPath, SnakeError};
 pub use fluid::{Drag, DragCoefficients, EllipticLinks, Fluid, FluidTorque};
 pub use ground::{Coulomb, Directional, Friction, Ground, GroundChange, GroundChanges, GroundLaw};
+#[cfg(feature = "alloc")]
+pub use integrate::DynPlantState;
 pub use integrate::{
-    AdaptiveStepper, OdeState, PlantState, Tolerances, dormand_prince_step, rk4_step,
+    AdaptiveStepper, MechanicalState, OdeState, PlantState, Tolerances, dormand_prince_step,
+    rk4_step,
 };
 pub use links::{Links, PerLink};
 pub use loads::{AddedInertia, GivenLoads, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};

@@ -49,8 +49,8 @@ impl<T: Real, N: Links + DimName> LinkWrenches<N, T> {
 }
 
 impl<T: Real, N: Links> LinkWrenches<N, T> {
-    /// [`LinkWrenches::zeros`] for `links` links.
-    pub(crate) fn zeros_of(links: N) -> Self {
+    /// [`LinkWrenches::zeros`] for `links` links (a length fixed or chosen at run time).
+    pub fn zeros_of(links: N) -> Self {
         Self::from_forces(links.array(|_| Vector2::repeat(T::of(-0.0))))
     }
 

@@ -22,10 +22,14 @@
 
 use crate::chain::{LinkPairs, apply_kt, apply_link_inertia};
 use crate::fluid::Fluid;
+use crate::links::{Links, PerLink};
 use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
-use crate::model::{LinkMotion, LinkState, Snake};
+use crate::model::{LinkMotion, LinkState, Model, ModelStorage, Snake};
 use crate::real::Real;
-use nalgebra::{Const, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{
+    DefaultAllocator, Dim, Matrix2, Matrix3, OMatrix, OVector, SMatrix, SVector, U1, Vector2,
+    Vector3,
+};
 
 /// The blocks of the mass matrix in the actuated/unactuated split (eq. (22)).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,75 +46,94 @@ pub struct MassMatrixBlocks<const J: usize, T = f64> {
 
 /// The partially linearised model at one state (eq. (26)–(31)), for the friction (or fluid) of
 /// the model it was computed from (the controller's nominal model: the hats of the paper).
-#[derive(Debug, Clone, Copy)]
-pub struct PartialLinearization<'a, const N: usize, const J: usize, const D: usize, T: Real = f64> {
-    q: SVector<T, D>,
+#[derive(Debug, Clone)]
+pub struct PartialLinearization<'a, N: Links, J: Links, D: Dim, T: Real = f64>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    q: OVector<T, D>,
     medium: Medium<'a, N, J, D, T>,
     /// The drift `f = −G_uu⁻¹ ĥ_u = [f_θN, f_x, f_y]` (eq. (28)), rad/s², m/s², m/s².
     pub f: Vector3<T>,
     /// `β`, the `θ_N` row of `g = −G_uu⁻¹ G_ua` (eq. (28); on a ground the other rows are zero),
     /// length `N − 1`: the head's angular acceleration per unit joint acceleration.
-    pub beta: SVector<T, J>,
+    pub beta: OVector<T, J>,
 }
 
 /// The linearisation of a model on its ground or in its fluid.
-#[derive(Debug, Clone, Copy)]
-enum Medium<'a, const N: usize, const J: usize, const D: usize, T: Real> {
+#[derive(Debug, Clone)]
+enum Medium<'a, N: Links, J: Links, D: Dim, T: Real>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     Ground(OnGround<'a, N, J, D, T>),
     Fluid(InFluid<'a, N, J, D, T>),
 }
 
 /// What the control law needs of a linearisation: the drift, `β` and the torques of eq. (26).
 /// The controller is written once over it, for the ground's and the fluid's.
-pub(crate) trait Linearized<const J: usize, T> {
+pub(crate) trait Linearized<J: Dim, T: Real>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
     /// `f = [f_θN, f_x, f_y]`.
     fn drift(&self) -> &Vector3<T>;
     /// `β`.
-    fn head_response(&self) -> &SVector<T, J>;
+    fn head_response(&self) -> &OVector<T, J>;
     /// `ψ` of the commanded joint accelerations.
-    fn joint_torques(&self, joint_acceleration_command: &SVector<T, J>) -> SVector<T, J>;
+    fn joint_torques(&self, joint_acceleration_command: &OVector<T, J>) -> OVector<T, J>;
 }
 
 /// The linearisation on a ground: `p` decouples, and the solve needs `u = M_θ 1` only.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct OnGround<'a, const N: usize, const J: usize, const D: usize, T: Real> {
-    model: &'a Snake<N, J, D, T>,
-    links: LinkState<Const<N>, T>,
+#[derive(Debug, Clone)]
+pub(crate) struct OnGround<'a, N: Links, J: Links, D: Dim, T: Real>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    model: &'a Model<N, J, D, T>,
+    links: LinkState<N, T>,
     /// `u = M_θ 1`.
-    rotation_inertia: SVector<T, N>,
+    rotation_inertia: OVector<T, N>,
     /// `c_θ + F_θ`: the link-space bias force.
-    link_bias: SVector<T, N>,
+    link_bias: OVector<T, N>,
     f: Vector3<T>,
-    beta: SVector<T, J>,
+    beta: OVector<T, J>,
 }
 
 /// The linearisation in a fluid with added mass, where `p̈` and `θ̈` couple (module
 /// documentation).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct InFluid<'a, const N: usize, const J: usize, const D: usize, T: Real> {
-    model: &'a Snake<N, J, D, T>,
-    links: LinkState<Const<N>, T>,
+#[derive(Debug, Clone)]
+pub(crate) struct InFluid<'a, N: Links, J: Links, D: Dim, T: Real>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    model: &'a Model<N, J, D, T>,
+    links: LinkState<N, T>,
     /// Each link's mass matrix `m I + R A Rᵀ` (global frame, `A = diag(0, μ_n)` in the link
     /// frame) and rotational inertia `J + λ1`.
-    inertia: [(Matrix2<T>, T); N],
+    inertia: LinkInertia<N, T>,
     /// `r_θ` of every link turning at 1 rad/s², of `p̈ = e_x` and of `p̈ = e_y`.
-    columns: [SVector<T, N>; 3],
+    columns: [OVector<T, N>; 3],
     /// `G_uu⁻¹`, `G_uu` the unactuated projection `U` of the three unit accelerations.
     inverse: Matrix3<T>,
     /// `r_θ` at `θ̈ = 0`, `p̈ = 0`: the link-space bias force.
-    link_bias: SVector<T, N>,
+    link_bias: OVector<T, N>,
     f: Vector3<T>,
-    beta: SVector<T, J>,
+    beta: OVector<T, J>,
 }
+
+/// Each link's translational mass matrix (global frame) and rotational inertia.
+type LinkInertia<N, T> = PerLink<N, (Matrix2<T>, T)>;
 
 /// `ψ`: the prefix sums of the link-space torques `r_θ` (the joints' torques carry the links').
 #[inline(always)]
-fn prefix_torques<T: Real, const N: usize, const J: usize>(
-    link_torques: &SVector<T, N>,
-) -> SVector<T, J> {
-    let mut torques = SVector::<T, J>::zeros();
+fn prefix_torques<T: Real, N: Dim, J: Dim>(joints: J, link_torques: &OVector<T, N>) -> OVector<T, J>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<J>,
+{
+    let mut torques = OVector::<T, J>::zeros_generic(joints, U1);
     let mut running = T::zero();
-    for i in 0..J {
+    for i in 0..joints.value() {
         running += link_torques[i];
         torques[i] = running;
     }
@@ -119,18 +142,23 @@ fn prefix_torques<T: Real, const N: usize, const J: usize>(
 
 /// `σ_i = Σ_{k>=i} ϑ_k`: the joints' part of the link accelerations, `θ̈ = θ̈_N 1 + σ`.
 #[inline(always)]
-fn joint_part<T: Real, const N: usize, const J: usize>(
-    joint_acceleration_command: &SVector<T, J>,
-) -> SVector<T, N> {
-    let mut sigma = SVector::<T, N>::zeros();
-    for i in (0..J).rev() {
+fn joint_part<T: Real, N: Dim, J: Dim>(
+    links: N,
+    joint_acceleration_command: &OVector<T, J>,
+) -> OVector<T, N>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<J>,
+{
+    let mut sigma = OVector::<T, N>::zeros_generic(links, U1);
+    for i in (0..joint_acceleration_command.len()).rev() {
         sigma[i] = sigma[i + 1] + joint_acceleration_command[i];
     }
     sigma
 }
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> Linearized<J, T>
-    for OnGround<'_, N, J, D, T>
+impl<T: Real, N: Links, J: Links, D: Dim> Linearized<J, T> for OnGround<'_, N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
 {
     #[inline(always)]
     fn drift(&self) -> &Vector3<T> {
@@ -138,34 +166,38 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Linearized<J, T>
     }
 
     #[inline(always)]
-    fn head_response(&self) -> &SVector<T, J> {
+    fn head_response(&self) -> &OVector<T, J> {
         &self.beta
     }
 
     #[inline(always)]
-    fn joint_torques(&self, joint_acceleration_command: &SVector<T, J>) -> SVector<T, J> {
+    fn joint_torques(&self, joint_acceleration_command: &OVector<T, J>) -> OVector<T, J> {
+        let model = self.model;
         let theta_ddot_head = self.f[0] + self.beta.dot(joint_acceleration_command);
-        let sigma = joint_part::<T, N, J>(joint_acceleration_command);
-        let link_torques = self.rotation_inertia * theta_ddot_head
+        let sigma = joint_part(model.links(), joint_acceleration_command);
+        let link_torques = &self.rotation_inertia * theta_ddot_head
             + apply_link_inertia(
-                Const::<J>,
-                self.model.link_inertia(),
-                self.model.ml2(),
+                model.joints(),
+                model.link_inertia(),
+                model.ml2(),
                 &self.links.sin,
                 &self.links.cos,
                 &sigma,
             )
-            + self.link_bias;
-        prefix_torques::<T, N, J>(&link_torques)
+            + &self.link_bias;
+        prefix_torques(model.joints(), &link_torques)
     }
 }
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> InFluid<'_, N, J, D, T> {
+impl<T: Real, N: Links, J: Links, D: Dim> InFluid<'_, N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// For the joints' part `σ` of the link accelerations: `r_θ` of `M [σ; 0]`, and the
     /// unactuated accelerations `f − G_uu⁻¹ U M [σ; 0]` it leads to.
-    fn response(&self, sigma: &SVector<T, N>) -> (SVector<T, N>, Vector3<T>) {
+    fn response(&self, sigma: &OVector<T, N>) -> (OVector<T, N>, Vector3<T>) {
         let model = self.model;
-        let accelerations = model.link_accelerations(&self.links, sigma, &SVector::zeros());
+        let accelerations = model.link_accelerations(&self.links, sigma, &model.link_zeros());
         let (torque, force) =
             model.link_space_inertial(&self.links, &self.inertia, sigma, &accelerations);
         let projected = Vector3::new(torque.sum(), force.x, force.y);
@@ -173,33 +205,39 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> InFluid<'_, N, J, 
     }
 }
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> Linearized<J, T>
-    for InFluid<'_, N, J, D, T>
+impl<T: Real, N: Links, J: Links, D: Dim> Linearized<J, T> for InFluid<'_, N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
 {
     fn drift(&self) -> &Vector3<T> {
         &self.f
     }
 
-    fn head_response(&self) -> &SVector<T, J> {
+    fn head_response(&self) -> &OVector<T, J> {
         &self.beta
     }
 
-    fn joint_torques(&self, joint_acceleration_command: &SVector<T, J>) -> SVector<T, J> {
-        let (relative, unactuated) = self.response(&joint_part(joint_acceleration_command));
+    fn joint_torques(&self, joint_acceleration_command: &OVector<T, J>) -> OVector<T, J> {
+        let model = self.model;
+        let (relative, unactuated) =
+            self.response(&joint_part(model.links(), joint_acceleration_command));
         let [turn, along_x, along_y] = &self.columns;
         let link_torques = turn * unactuated[0]
             + along_x * unactuated[1]
             + along_y * unactuated[2]
             + relative
-            + self.link_bias;
-        prefix_torques::<T, N, J>(&link_torques)
+            + &self.link_bias;
+        prefix_torques(model.joints(), &link_torques)
     }
 }
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> PartialLinearization<'_, N, J, D, T> {
+impl<T: Real, N: Links, J: Links, D: Dim> PartialLinearization<'_, N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// Joint torques `ψ = M̄ ϑ + ĥ_a − G_au G_uu⁻¹ ĥ_u` (eq. (26)), N m, for the commanded joint
     /// accelerations `ϑ` (rad/s², length `N − 1`); `O(N)`.
-    pub fn joint_torques(&self, joint_acceleration_command: &SVector<T, J>) -> SVector<T, J> {
+    pub fn joint_torques(&self, joint_acceleration_command: &OVector<T, J>) -> OVector<T, J> {
         match &self.medium {
             Medium::Ground(ground) => ground.joint_torques(joint_acceleration_command),
             Medium::Fluid(fluid) => fluid.joint_torques(joint_acceleration_command),
@@ -210,7 +248,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> PartialLinearizati
     /// model, `[θ̈_N, p̈_x, p̈_y]`.
     pub fn unactuated_acceleration(
         &self,
-        joint_acceleration_command: &SVector<T, J>,
+        joint_acceleration_command: &OVector<T, J>,
     ) -> Vector3<T> {
         match &self.medium {
             Medium::Ground(_) => {
@@ -221,34 +259,53 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> PartialLinearizati
                         T::zero(),
                     )
             }
-            Medium::Fluid(fluid) => fluid.response(&joint_part(joint_acceleration_command)).1,
+            Medium::Fluid(fluid) => {
+                let links = fluid.model.links();
+                fluid
+                    .response(&joint_part(links, joint_acceleration_command))
+                    .1
+            }
         }
     }
 
     /// `ĥ_a − G_au G_uu⁻¹ ĥ_u`, N m: the torques at `ϑ = 0`.
-    pub fn torque_offset(&self) -> SVector<T, J> {
-        self.joint_torques(&SVector::zeros())
+    pub fn torque_offset(&self) -> OVector<T, J> {
+        self.joint_torques(&self.model().joint_zeros())
     }
 
     /// `M̄ = G_aa − G_au G_uu⁻¹ G_ua` (Schur complement, positive definite), `(N − 1) × (N − 1)`.
     /// Built from the mass matrix, `O(N²)` (in a fluid, column by column from the torques of
     /// unit joint accelerations, which include the added mass): for analysis; the torque law
     /// does not need it.
-    pub fn m_bar(&self) -> SMatrix<T, J, J> {
+    pub fn m_bar(&self) -> OMatrix<T, J, J> {
+        let model = self.model();
+        let joints = model.joints();
+        let j = joints.value();
         match &self.medium {
-            Medium::Ground(ground) => {
-                let g = ground.model.mass_matrix(&self.q);
-                let coupling = g.fixed_view::<J, 1>(0, J).into_owned();
-                g.fixed_view::<J, J>(0, 0) - coupling * coupling.transpose() / g[(J, J)]
+            Medium::Ground(_) => {
+                let g = model.mass_matrix(&self.q);
+                let coupling = g.generic_view((0, j), (joints, U1)).into_owned();
+                g.generic_view((0, 0), (joints, joints)).into_owned()
+                    - &coupling * coupling.transpose() / g[(j, j)]
             }
             Medium::Fluid(_) => {
                 let offset = self.torque_offset();
-                SMatrix::<T, J, J>::from_fn(|i, k| {
-                    let mut unit = SVector::<T, J>::zeros();
+                let mut out = OMatrix::<T, J, J>::zeros_generic(joints, joints);
+                for k in 0..j {
+                    let mut unit = model.joint_zeros();
                     unit[k] = T::one();
-                    self.joint_torques(&unit)[i] - offset[i]
-                })
+                    out.set_column(k, &(self.joint_torques(&unit) - &offset));
+                }
+                out
             }
+        }
+    }
+
+    /// The model the linearisation was computed from.
+    fn model(&self) -> &Model<N, J, D, T> {
+        match &self.medium {
+            Medium::Ground(ground) => ground.model,
+            Medium::Fluid(fluid) => fluid.model,
         }
     }
 }
@@ -264,47 +321,55 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
             g_uu: g.fixed_view::<3, 3>(J, J).into_owned(),
         }
     }
+}
 
+impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// `β = −G_{θN,a} / G_{θN,θN}` (the non-zero row of `g`, eq. (27)), length `N − 1`, in `O(N)`
     /// (in a fluid, the `θ_N` row of `g = −G_uu⁻¹ G_ua` with the added mass).
     /// The paper assumes `β_i < 0` everywhere (A.II); see the crate docs for where that holds.
-    pub fn beta(&self, q: &SVector<T, D>) -> SVector<T, J> {
+    pub fn beta(&self, q: &OVector<T, D>) -> OVector<T, J> {
+        let zeros = OVector::<T, D>::zeros_generic(self.coordinates(), U1);
         if self.params().fluid.is_some() {
-            return self.partial_linearization(q, &SVector::zeros()).beta;
+            return self.partial_linearization(q, &zeros).beta;
         }
-        let links = self.link_state(q, &SVector::zeros());
-        beta_from(&self.rotation_inertia(&links))
+        let links = self.link_state(q, &zeros);
+        beta_from(self.joints(), &self.rotation_inertia(&links))
     }
 
     /// The partial feedback linearisation at `(q, q̇)` with this model's friction (eq. (26)–(31)),
     /// `O(N)`.
     pub fn partial_linearization(
         &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
     ) -> PartialLinearization<'_, N, J, D, T> {
         self.partial_linearization_with(&self.link_motion(q, qd), q)
     }
 
-    /// [`Snake::partial_linearization`] from the state's [`LinkMotion`] (computed by this model
+    /// [`Model::partial_linearization`] from the state's [`LinkMotion`] (computed by this model
     /// or one of the same body).
     fn partial_linearization_with(
         &self,
-        motion: &LinkMotion<Const<N>, T>,
-        q: &SVector<T, D>,
+        motion: &LinkMotion<N, T>,
+        q: &OVector<T, D>,
     ) -> PartialLinearization<'_, N, J, D, T> {
         let (medium, f, beta) = match &self.params().fluid {
             None => {
                 let ground = self.linearization_on_ground(motion);
-                (Medium::Ground(ground), ground.f, ground.beta)
+                let (f, beta) = (ground.f, ground.beta.clone());
+                (Medium::Ground(ground), f, beta)
             }
             Some(fluid) => {
                 let water = self.linearization_in_fluid(fluid, motion);
-                (Medium::Fluid(water), water.f, water.beta)
+                let (f, beta) = (water.f, water.beta.clone());
+                (Medium::Fluid(water), f, beta)
             }
         };
         PartialLinearization {
-            q: *q,
+            q: q.clone(),
             medium,
             f,
             beta,
@@ -316,22 +381,22 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     #[inline(always)]
     pub(crate) fn linearization_on_ground(
         &self,
-        motion: &LinkMotion<Const<N>, T>,
+        motion: &LinkMotion<N, T>,
     ) -> OnGround<'_, N, J, D, T> {
         let rotation_inertia = self.rotation_inertia(&motion.links);
         let (dissipation, planar) = self.link_dissipation(motion);
-        let link_bias = motion.coriolis + dissipation;
+        let link_bias = &motion.coriolis + dissipation;
         OnGround {
             model: self,
-            links: motion.links,
-            rotation_inertia,
-            link_bias,
+            links: motion.links.clone(),
             f: Vector3::new(
                 -link_bias.sum() / rotation_inertia.sum(),
                 -planar[0] / self.total_mass(),
                 -planar[1] / self.total_mass(),
             ),
-            beta: beta_from(&rotation_inertia),
+            beta: beta_from(self.joints(), &rotation_inertia),
+            rotation_inertia,
+            link_bias,
         }
     }
 
@@ -340,13 +405,13 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     pub(crate) fn linearization_in_fluid(
         &self,
         fluid: &Fluid,
-        motion: &LinkMotion<Const<N>, T>,
+        motion: &LinkMotion<N, T>,
     ) -> InFluid<'_, N, J, D, T> {
         let links = &motion.links;
         let kinematics = LinkKinematics::new(motion, self.half_length());
         let (mass, inertia) = (self.link_mass(), self.link_inertia());
-        let added = LinkForceModel::<Const<N>, T>::added_inertia(fluid, &kinematics);
-        let inertia: [(Matrix2<T>, T); N] = core::array::from_fn(|i| match &added {
+        let added = LinkForceModel::<N, T>::added_inertia(fluid, &kinematics);
+        let inertia: LinkInertia<N, T> = self.links().array(|i| match &added {
             None => (Matrix2::identity() * mass, inertia),
             Some(added) => {
                 let (s, c) = (links.sin[i], links.cos[i]);
@@ -362,21 +427,22 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         let mut wrenches = LinkWrenches::from_forces(self.ground_forces(motion));
         fluid.add_wrenches(&kinematics, &mut wrenches);
         let squares = links.theta_dot.component_mul(&links.theta_dot);
-        let centripetal = self.link_accelerations(links, &SVector::zeros(), &squares);
-        let bias_forces =
-            core::array::from_fn(|i| inertia[i].0 * centripetal[i] - wrenches.force[i]);
+        let centripetal = self.link_accelerations(links, &self.link_zeros(), &squares);
+        let bias_forces = self
+            .links()
+            .array(|i| inertia[i].0 * centripetal[i] - wrenches.force[i]);
         let (bias_torques, bias_force) = self.link_space(
             links,
-            &-SVector::<T, N>::from(wrenches.torque),
+            &-self.links().vector(|i| wrenches.torque[i]),
             &bias_forces,
         );
         // M applied to the unit accelerations of θ_N (every link turning), p_x and p_y.
-        let ones = SVector::<T, N>::repeat(T::one());
-        let turning = self.link_accelerations(links, &ones, &SVector::zeros());
+        let ones = self.links().vector(|_| T::one());
+        let turning = self.link_accelerations(links, &ones, &self.link_zeros());
         let (turn, turn_force) = self.link_space_inertial(links, &inertia, &ones, &turning);
         let along = |axis: Vector2<T>| {
-            let forces: LinkPairs<Const<N>, T> = core::array::from_fn(|i| inertia[i].0 * axis);
-            self.link_space(links, &SVector::zeros(), &forces)
+            let forces: LinkPairs<N, T> = self.links().array(|i| inertia[i].0 * axis);
+            self.link_space(links, &self.link_zeros(), &forces)
         };
         let (along_x, force_x) = along(Vector2::x());
         let (along_y, force_y) = along(Vector2::y());
@@ -399,15 +465,15 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
         // β_k = −(G_uu⁻¹ G_ua)_{0k}, G_ua's column k the sum over links i <= k of the columns'
         // r_θ (M is symmetric).
         let head_row = inverse.row(0);
-        let mut beta = SVector::<T, J>::zeros();
+        let mut beta = self.joint_zeros();
         let mut running = Vector3::zeros();
-        for k in 0..J {
+        for k in 0..self.joints().value() {
             running += Vector3::new(turn[k], along_x[k], along_y[k]);
             beta[k] = -head_row.dot(&running.transpose());
         }
         InFluid {
             model: self,
-            links: *links,
+            links: links.clone(),
             inertia,
             columns: [turn, along_x, along_y],
             inverse,
@@ -423,23 +489,26 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// velocities' closed form).
     fn link_accelerations(
         &self,
-        links: &LinkState<Const<N>, T>,
-        theta_ddot: &SVector<T, N>,
-        squares: &SVector<T, N>,
-    ) -> LinkPairs<Const<N>, T> {
+        links: &LinkState<N, T>,
+        theta_ddot: &OVector<T, N>,
+        squares: &OVector<T, N>,
+    ) -> LinkPairs<N, T> {
         let (sin, cos) = (&links.sin, &links.cos);
         let l = self.half_length();
-        apply_kt(
-            Const::<N>,
-            Const::<J>,
-            &core::array::from_fn(|i| {
+        let mut accelerations = apply_kt(
+            self.links(),
+            self.joints(),
+            &self.links().array(|i| {
                 Vector2::new(
                     sin[i] * theta_ddot[i] + cos[i] * squares[i],
                     sin[i] * squares[i] - cos[i] * theta_ddot[i],
                 )
             }),
-        )
-        .map(|a| a * l)
+        );
+        for i in 0..self.n_links() {
+            accelerations[i] *= l;
+        }
+        accelerations
     }
 
     /// The link-space generalised force `[r_θ; r_p]` of the forces `force` (global frame, at the
@@ -447,49 +516,63 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> 
     /// cos ∘ K F_y)`, `r_p = Σ F`.
     fn link_space(
         &self,
-        links: &LinkState<Const<N>, T>,
-        torque: &SVector<T, N>,
-        force: &LinkPairs<Const<N>, T>,
-    ) -> (SVector<T, N>, Vector2<T>) {
-        let total = force.iter().fold(Vector2::zeros(), |sum, f| sum + f);
+        links: &LinkState<N, T>,
+        torque: &OVector<T, N>,
+        force: &LinkPairs<N, T>,
+    ) -> (OVector<T, N>, Vector2<T>) {
+        let total = force
+            .as_ref()
+            .iter()
+            .fold(Vector2::zeros(), |sum, f| sum + f);
         (torque - self.force_dissipation(links, force), total)
     }
 
-    /// [`Snake::link_space`] of the inertial forces `M_i a_i` and torques `(J + λ) θ̈_i` of the
+    /// [`Model::link_space`] of the inertial forces `M_i a_i` and torques `(J + λ) θ̈_i` of the
     /// links with inertia `inertia` at the accelerations `accelerations`, `theta_ddot`.
     fn link_space_inertial(
         &self,
-        links: &LinkState<Const<N>, T>,
-        inertia: &[(Matrix2<T>, T); N],
-        theta_ddot: &SVector<T, N>,
-        accelerations: &LinkPairs<Const<N>, T>,
-    ) -> (SVector<T, N>, Vector2<T>) {
-        let forces = core::array::from_fn(|i| inertia[i].0 * accelerations[i]);
-        let torques = SVector::<T, N>::from_fn(|i, _| inertia[i].1 * theta_ddot[i]);
+        links: &LinkState<N, T>,
+        inertia: &LinkInertia<N, T>,
+        theta_ddot: &OVector<T, N>,
+        accelerations: &LinkPairs<N, T>,
+    ) -> (OVector<T, N>, Vector2<T>) {
+        let forces = self.links().array(|i| inertia[i].0 * accelerations[i]);
+        let torques = self.links().vector(|i| inertia[i].1 * theta_ddot[i]);
         self.link_space(links, &torques, &forces)
     }
 
     /// `u = M_θ 1`.
-    fn rotation_inertia(&self, links: &LinkState<Const<N>, T>) -> SVector<T, N> {
+    fn rotation_inertia(&self, links: &LinkState<N, T>) -> OVector<T, N> {
         apply_link_inertia(
-            Const::<J>,
+            self.joints(),
             self.link_inertia(),
             self.ml2(),
             &links.sin,
             &links.cos,
-            &SVector::repeat(T::one()),
+            &self.links().vector(|_| T::one()),
         )
+    }
+
+    /// The zero link vector.
+    fn link_zeros(&self) -> OVector<T, N> {
+        OVector::<T, N>::zeros_generic(self.links(), U1)
+    }
+
+    /// The zero joint vector.
+    fn joint_zeros(&self) -> OVector<T, J> {
+        OVector::<T, J>::zeros_generic(self.joints(), U1)
     }
 }
 
 /// `β_k = −Σ_{i<=k} u_i / Σ_i u_i`.
-fn beta_from<T: Real, const N: usize, const J: usize>(
-    rotation_inertia: &SVector<T, N>,
-) -> SVector<T, J> {
+fn beta_from<T: Real, N: Dim, J: Dim>(joints: J, rotation_inertia: &OVector<T, N>) -> OVector<T, J>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<J>,
+{
     let total = rotation_inertia.sum();
-    let mut beta = SVector::<T, J>::zeros();
+    let mut beta = OVector::<T, J>::zeros_generic(joints, U1);
     let mut running = T::zero();
-    for k in 0..J {
+    for k in 0..joints.value() {
         running += rotation_inertia[k];
         beta[k] = -running / total;
     }

@@ -11,13 +11,14 @@ use crate::closed_loop::{
 };
 use crate::control::ControlOutput;
 use crate::error::SnakeError;
-use crate::integrate::{AdaptiveStepper, PlantState, Tolerances, rk4_step};
+use crate::integrate::{AdaptiveStepper, MechanicalState, PlantState, Tolerances, rk4_step};
+use crate::links::Links;
 use crate::loads::{LinkForceModel, NoLoads};
-use crate::model::Snake;
+use crate::model::{Model, ModelStorage};
 use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
 use core::cell::Cell;
 use core::ops::ControlFlow;
-use nalgebra::{Const, SVector};
+use nalgebra::{Const, DefaultAllocator, Dim, OVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -332,33 +333,39 @@ fn interrupt_check<const J: usize, const D: usize>(
 /// inputs are rejected before the first step ([`SnakeError::NonFiniteInput`]). A state that
 /// turns non-finite stops it with [`SnakeError::Diverged`] at the time of the step; the states
 /// recorded before it stand.
-pub fn rollout<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    initial: &PlantState<D>,
-    torques: &[SVector<f64, J>],
+pub fn rollout<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    initial: &MechanicalState<D>,
+    torques: &[OVector<f64, J>],
     dt: f64,
-    record: impl FnMut(usize, &PlantState<D>) -> ControlFlow<()>,
-) -> Result<(), SnakeError> {
+    record: impl FnMut(usize, &MechanicalState<D>) -> ControlFlow<()>,
+) -> Result<(), SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     rollout_in(plant, &NoLoads, initial, torques, dt, record)
 }
 
 /// [`rollout`] with the wrenches and added inertia of `world` acting on the plant besides its
 /// ground, asked at every stage of every step (with [`NoLoads`], [`rollout`] to the bit).
-pub fn rollout_in<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<Const<N>>,
-    initial: &PlantState<D>,
-    torques: &[SVector<f64, J>],
+pub fn rollout_in<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    world: &impl LinkForceModel<N>,
+    initial: &MechanicalState<D>,
+    torques: &[OVector<f64, J>],
     dt: f64,
-    mut record: impl FnMut(usize, &PlantState<D>) -> ControlFlow<()>,
-) -> Result<(), SnakeError> {
+    mut record: impl FnMut(usize, &MechanicalState<D>) -> ControlFlow<()>,
+) -> Result<(), SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     crate::validate::check_positive("dt", dt)?;
     crate::validate::ensure_finite("q", initial.q.as_slice())?;
     crate::validate::ensure_finite("qd", initial.qd.as_slice())?;
     for input in torques {
         crate::validate::ensure_finite("torques", input.as_slice())?;
     }
-    let mut x = *initial;
+    let mut x = initial.clone();
     for k in 0..=torques.len() {
         let time = k as f64 * dt;
         if record(k, &x).is_break() {
@@ -369,7 +376,10 @@ pub fn rollout_in<const N: usize, const J: usize, const D: usize>(
                 let qdd = plant
                     .forward_dynamics_in(world, &s.q, &s.qd, input)
                     .map_err(|e| in_time(e, ts))?;
-                Ok(PlantState { q: s.qd, qd: qdd })
+                Ok(MechanicalState {
+                    q: s.qd.clone(),
+                    qd: qdd,
+                })
             })?;
             if let Some(&value) = x.q.iter().chain(x.qd.iter()).find(|v| !v.is_finite()) {
                 return Err(SnakeError::Diverged {

@@ -1,7 +1,8 @@
 //! NumPy ↔ nalgebra conversions with argument-named errors.
 
 use crate::errors::{config_err, type_err};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, SVector, U1};
 use numpy::ndarray::Array2;
 use numpy::{
     AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
@@ -15,22 +16,36 @@ pub(crate) fn vector<const D: usize>(
     name: &str,
     obj: &Bound<'_, PyAny>,
 ) -> PyResult<SVector<f64, D>> {
+    vector_of(name, obj, Const::<D>)
+}
+
+/// [`vector`] of the length `len`, fixed or chosen at run time.
+pub(crate) fn vector_of<K: Dim>(
+    name: &str,
+    obj: &Bound<'_, PyAny>,
+    len: K,
+) -> PyResult<OVector<f64, K>>
+where
+    DefaultAllocator: Allocator<K>,
+{
+    let n = len.value();
     let out = if let Ok(array) = obj.cast::<PyArray1<f64>>() {
         // Element by element: no copy of the array and no borrow to register (`readonly`
         // costs more than the read itself for a short vector). The length is checked first,
         // so every index is in range.
-        collect::<D>(
+        collect(
             name,
-            (0..D).map(|i| array.get_owned(i).unwrap_or(f64::NAN)),
+            len,
+            (0..n).map(|i| array.get_owned(i).unwrap_or(f64::NAN)),
             array.len(),
         )?
     } else if let Ok(array) = obj.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
-        collect::<D>(name, array.as_array().iter().copied(), array.len())?
+        collect(name, len, array.as_array().iter().copied(), array.len())?
     } else if let Ok(array) = obj.extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>() {
         return Err(config_err(
             name,
             format!(
-                "`{name}` must be 1-D of length {D}, got shape {:?}",
+                "`{name}` must be 1-D of length {n}, got shape {:?}",
                 array.shape()
             ),
         ));
@@ -46,26 +61,38 @@ pub(crate) fn vector<const D: usize>(
     Ok(out)
 }
 
-fn collect<const D: usize>(
+fn collect<K: Dim>(
     name: &str,
+    expected: K,
     values: impl Iterator<Item = f64>,
     len: usize,
-) -> PyResult<SVector<f64, D>> {
-    if len != D {
+) -> PyResult<OVector<f64, K>>
+where
+    DefaultAllocator: Allocator<K>,
+{
+    if len != expected.value() {
         return Err(config_err(
             name,
-            format!("`{name}` must have length {D}, got {len}"),
+            format!("`{name}` must have length {}, got {len}", expected.value()),
         ));
     }
-    Ok(SVector::<f64, D>::from_iterator(values))
+    Ok(OVector::<f64, K>::from_iterator_generic(
+        expected, U1, values,
+    ))
 }
 
 /// Reads the rows of a 2-D array-like of shape `(rows, C)` (any float or int dtype, nested
-/// lists), each a length-`C` vector; a wrong shape is a `ConfigError` naming `name`.
-pub(crate) fn rows<const C: usize>(
+/// lists), each a length-`C` vector (`C = columns`, fixed or chosen at run time); a wrong shape
+/// is a `ConfigError` naming `name`.
+pub(crate) fn rows<K: Dim>(
     name: &str,
     obj: &Bound<'_, PyAny>,
-) -> PyResult<Vec<SVector<f64, C>>> {
+    columns: K,
+) -> PyResult<Vec<OVector<f64, K>>>
+where
+    DefaultAllocator: Allocator<K>,
+{
+    let c = columns.value();
     let array = obj
         .extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>()
         .map_err(|_| type_err(name, "a 2-D array of floats", obj))?;
@@ -74,18 +101,18 @@ pub(crate) fn rows<const C: usize>(
     let matrix = view
         .into_dimensionality::<numpy::ndarray::Ix2>()
         .ok()
-        .filter(|m| m.ncols() == C)
+        .filter(|m| m.ncols() == c)
         .ok_or_else(|| {
             config_err(
                 name,
-                format!("`{name}` must have shape (steps, {C}), got {shape:?}"),
+                format!("`{name}` must have shape (steps, {c}), got {shape:?}"),
             )
         })?;
     // Finiteness is the core's to check (`snakepf::rollout`, before the first step).
     Ok(matrix
         .rows()
         .into_iter()
-        .map(|row| SVector::from_iterator(row.iter().copied()))
+        .map(|row| OVector::<f64, K>::from_iterator_generic(columns, U1, row.iter().copied()))
         .collect())
 }
 
@@ -142,11 +169,14 @@ pub(crate) fn finite_result<'a>(quantity: &str, values: &'a [f64]) -> PyResult<&
 }
 
 /// A vector result as a NumPy array, checked finite.
-pub(crate) fn to_array1<'py, const D: usize>(
+pub(crate) fn to_array1<'py, K: Dim>(
     py: Python<'py>,
     quantity: &str,
-    v: &SVector<f64, D>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    v: &OVector<f64, K>,
+) -> PyResult<Bound<'py, PyArray1<f64>>>
+where
+    DefaultAllocator: Allocator<K>,
+{
     Ok(PyArray1::from_slice(
         py,
         finite_result(quantity, v.as_slice())?,
@@ -154,10 +184,13 @@ pub(crate) fn to_array1<'py, const D: usize>(
 }
 
 /// A matrix result as a NumPy array, checked finite.
-pub(crate) fn to_array2<const R: usize, const C: usize>(
+pub(crate) fn to_array2<R: Dim, C: Dim>(
     quantity: &str,
-    m: &SMatrix<f64, R, C>,
-) -> PyResult<Array2<f64>> {
+    m: &OMatrix<f64, R, C>,
+) -> PyResult<Array2<f64>>
+where
+    DefaultAllocator: Allocator<R, C>,
+{
     finite_result(quantity, m.as_slice())?;
-    Ok(Array2::from_shape_fn((R, C), |(i, j)| m[(i, j)]))
+    Ok(Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)]))
 }

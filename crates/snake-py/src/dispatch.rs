@@ -4,7 +4,9 @@
 //! constructor calls `dispatch!` once to pick the size, and every method after that is one call
 //! through the trait.
 
-/// The numbers of links the bindings support.
+/// The numbers of links the bindings compile a fixed-size core for: every size of the
+/// controllers, simulations and environments, and the `Robot`s up to 20 links (a `Robot` of
+/// more links computes in the run-time-sized core, `snakepf::DynSnake`).
 pub(crate) const LINKS: core::ops::RangeInclusive<usize> = 2..=20;
 
 /// `dispatch!(n, f(args…))` calls `f::<N, N − 1, N + 2>(args…)` for `n = N` in [`LINKS`], and
@@ -42,9 +44,12 @@ pub(crate) fn link_count_error(n: usize) -> pyo3::PyErr {
     crate::errors::config_err(
         "robot.n_links",
         format!(
-            "`robot.n_links` = {n}: the Python bindings support {} to {} links",
+            "`robot.n_links` = {n}: controllers, simulations and environments support {} to {} \
+             links for now (a `Robot` alone takes {} to {})",
             LINKS.start(),
-            LINKS.end()
+            LINKS.end(),
+            LINKS.start(),
+            snakepf::RobotParams::MAX_LINKS,
         ),
     )
 }

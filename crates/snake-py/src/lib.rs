@@ -2,7 +2,7 @@
 //!
 //! Thin adapters only: each function converts its arguments, calls the core, and converts the
 //! result back; the number of links is dispatched at run time (`2..=20`) onto the
-//! monomorphised core (see `dispatch`). The pure-Python package (`python/snakepf_rs`) adds the
+//! monomorphised core (see `dispatch`), and a `Robot` of more links runs the run-time-sized one. The pure-Python package (`python/snakepf_rs`) adds the
 //! result type, the error classes, plotting and the CLI.
 
 mod controller;

@@ -37,6 +37,11 @@ type RobotArguments<'py> = (
 /// A planar snake robot of `n_links` identical links (docs/model.md §1). Coordinates
 /// `q = [φ_1 … φ_{N−1}, θ_N, p_x, p_y]`, SI units.
 ///
+/// Any `n_links` from 2 to 10,000: up to `MAX_LINKS` (20) the model is compiled for its size;
+/// a longer robot computes the same terms in vectors sized at run time (every method, the same
+/// numbers; forward dynamics stays `O(N)`). Controllers, simulations and environments take
+/// `MIN_LINKS` to `MAX_LINKS` links for now.
+///
 /// The ground is viscous with `ct`, `cn` (N s/m; 2 and 20 when neither they nor `ground` are
 /// given), or `ground`, a dict like a scenario's `robot.ground` (docs/model.md §7):
 /// `{"coulomb": {"mu_t": 0.02, "mu_n": 0.2, "smoothing": 0.01}, "gravity": 9.81}`, or

@@ -393,7 +393,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         q: &SVector<T, D>,
         qd: &SVector<T, D>,
         state: &ControllerState<T>,
-        pfl: &impl Linearized<J, T>,
+        pfl: &impl Linearized<Const<J>, T>,
         friction_estimate: Vector2<T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let compensator = &state.compensator;

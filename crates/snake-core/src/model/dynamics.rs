@@ -1,19 +1,19 @@
 //! Dynamics (paper §II.B–C, eq. (10)–(18)): the `O(N)` hot path. Bias forces, ground friction,
 //! forward and inverse dynamics, and the invariants (energy, momenta).
 
-use super::{LinkMotion, LinkState, Model, ModelStorage, Snake, cumsum};
+use super::{LinkMotion, LinkState, Model, ModelStorage, cumsum};
 use crate::chain::{
     LinkPairs, Pair, apply_k, apply_link_inertia, apply_v, solve_chain, solve_link_inertia,
 };
 use crate::error::SnakeError;
 use crate::fluid::Fluid;
-use crate::integrate::PlantState;
+use crate::integrate::MechanicalState;
 use crate::links::{Links, PerLink};
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
 use crate::validate::ensure_finite;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, SVector, U1, U2, Vector2};
+use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, U1, U2, Vector2};
 
 impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
 where
@@ -51,7 +51,7 @@ where
 
     /// Forward dynamics: `q̈ = G⁻¹(τ − c − F_diss)` with `τ = [ψ; 0, 0, 0]` (length `N + 2`) for
     /// joint torques `ψ` (N m, length `N − 1`), on the model's ground and nothing else
-    /// ([`Snake::forward_dynamics_in`] with [`NoLoads`]).
+    /// ([`Model::forward_dynamics_in`] with [`NoLoads`]).
     ///
     /// Solved in link space in `O(N)`: the joint torques act on the links as `τ_θ = T⁻ᵀτ` (joint
     /// `i` pushes `+ψ_i` on link `i` and `−ψ_i` on link `i + 1`), `M_θ θ̈ = τ_θ − c_θ − F_θ` by the
@@ -68,12 +68,25 @@ where
         self.forward_dynamics_in(&NoLoads, q, qd, torques)
     }
 
+    /// The plant's right-hand side `(q̇, q̈)` at state `x` under joint torques `ψ` (length
+    /// `N − 1`), for the integrators.
+    pub fn plant_rate(
+        &self,
+        x: &MechanicalState<D, T>,
+        torques: &OVector<T, J>,
+    ) -> Result<MechanicalState<D, T>, SnakeError> {
+        Ok(MechanicalState {
+            q: x.qd.clone(),
+            qd: self.forward_dynamics(&x.q, &x.qd, torques)?,
+        })
+    }
+
     /// Forward dynamics with the wrenches and the added inertia of `world` (a fluid, contacts,
     /// a disturbance: any [`LinkForceModel`]) besides the model's ground: the generalised
     /// equations `(G + G_a) q̈ = τ − c − F_diss + Σ_i J_iᵀ f_i + J_θᵀ τ_e − Σ_i J_iᵀ M_{a,i} J̇_i q̇`
     /// (docs/model.md §10), `O(N)`. Without added inertia the isotropic solve of
-    /// [`Snake::forward_dynamics`] runs (the same arithmetic, to the bit, when `world` adds
-    /// nothing); with it, the general chain solve. Fails as [`Snake::forward_dynamics`] does,
+    /// [`Model::forward_dynamics`] runs (the same arithmetic, to the bit, when `world` adds
+    /// nothing); with it, the general chain solve. Fails as [`Model::forward_dynamics`] does,
     /// and with [`SnakeError::InvalidParameter`] naming `added_inertia` for an added inertia that
     /// is not symmetric positive semi-definite, or [`SnakeError::NonFiniteInput`] naming
     /// `link wrenches` for non-finite wrenches.
@@ -157,7 +170,7 @@ where
         look(&LinkKinematics::new(&motion, self.half_length))
     }
 
-    /// [`Snake::forward_dynamics_in`] given the state's [`LinkMotion`] as `source` computed it
+    /// [`Model::forward_dynamics_in`] given the state's [`LinkMotion`] as `source` computed it
     /// (a closed loop's controller model): used as it is when `source` is the same body (the
     /// same link mass and half-length; the ground and the link inertia may differ), computed
     /// afresh otherwise.
@@ -177,7 +190,7 @@ where
         }
     }
 
-    /// [`Snake::forward_dynamics_in`] from this model's [`LinkMotion`] of the state: in the
+    /// [`Model::forward_dynamics_in`] from this model's [`LinkMotion`] of the state: in the
     /// robot's fluid (`robot.fluid`, docs/model.md §11) and `world` if it swims, in `world`
     /// alone if it crawls.
     #[inline(always)]
@@ -421,21 +434,6 @@ where
         let kf = apply_k(self.links(), self.joints(), forces);
         self.links()
             .vector(|i| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
-    }
-}
-
-impl<T: Real, const N: usize, const J: usize, const D: usize> Snake<N, J, D, T> {
-    /// The plant's right-hand side `(q̇, q̈)` at state `x` under joint torques `ψ` (length
-    /// `N − 1`), for the integrators.
-    pub fn plant_rate(
-        &self,
-        x: &PlantState<D, T>,
-        torques: &SVector<T, J>,
-    ) -> Result<PlantState<D, T>, SnakeError> {
-        Ok(PlantState {
-            q: x.qd,
-            qd: self.forward_dynamics(&x.q, &x.qd, torques)?,
-        })
     }
 }
 

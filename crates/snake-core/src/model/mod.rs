@@ -89,9 +89,11 @@ model_storage!(
     Allocator<N, U2>,
     Allocator<J, U2>,
     Allocator<N, N>,
+    Allocator<J, J>,
     Allocator<N, D>,
     Allocator<D, D>,
     Allocator<U1, N>,
+    Allocator<U1, J>,
     Allocator<U1, D>,
     Allocator<U2>,
     Allocator<U2, U2>,
@@ -207,21 +209,22 @@ where
         self.lengths.0.value()
     }
 
-    /// `N`, the length of the link vectors.
+    /// `N`, the length of the link vectors, as nalgebra's dimension (`Const<N>` or `Dyn(N)`):
+    /// what sizes a vector of this model, `OVector::zeros_generic(model.links(), U1)`.
     #[inline(always)]
-    pub(crate) const fn links(&self) -> N {
+    pub const fn links(&self) -> N {
         self.lengths.0
     }
 
-    /// `J = N − 1`, the length of the joint vectors.
+    /// `J = N − 1`, the length of the joint vectors (torques), as nalgebra's dimension.
     #[inline(always)]
-    pub(crate) const fn joints(&self) -> J {
+    pub const fn joints(&self) -> J {
         self.lengths.1
     }
 
-    /// `D = N + 2`, the length of `q`.
+    /// `D = N + 2`, the length of `q` and `q̇`, as nalgebra's dimension.
     #[inline(always)]
-    pub(crate) const fn coordinates(&self) -> D {
+    pub const fn coordinates(&self) -> D {
         self.lengths.2
     }
 

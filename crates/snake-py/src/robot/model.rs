@@ -1,17 +1,22 @@
 //! [`RobotModel`]: what `snakepf_rs.Robot` asks of its model, one object-safe trait implemented
-//! once for [`Snake`] of every size; the Python class holds a `Box<dyn RobotModel>` and each of
-//! its methods is one call through it.
+//! once for the core's [`Model`] of every length (fixed at compile time for the sizes the
+//! bindings compile, [`DynSnake`] beyond them); the Python class holds a `Box<dyn RobotModel>`
+//! and each of its methods is one call through it.
 
-use crate::convert::{finite, finite_result, rows, to_array1, to_array2, vector};
+use crate::convert::{finite, finite_result, rows, to_array1, to_array2, vector_of};
 use crate::errors::{config_err, is_interrupt, to_py_err, type_err};
 use crate::interrupt::Watch;
 use core::ops::ControlFlow;
-use nalgebra::{Const, Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, U1, U2, U4, Vector2};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use snakepf::{AddedInertia, GivenLoads, LinkWrenches, PlantState, RobotParams, Snake};
+use snakepf::{
+    AddedInertia, DynSnake, GivenLoads, LinkWrenches, Links, MechanicalState, Model, ModelStorage,
+    RobotParams, Snake,
+};
 
 pub(crate) type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
@@ -52,9 +57,9 @@ pub(crate) struct LoadArguments<'a, 'py> {
 /// loads of `loads` (given forces and added inertia, a world's contacts, both as a pair, or
 /// `NoLoads`), each its own type: one expression serves them all.
 macro_rules! in_loads {
-    ($loads:expr, $n:ident, |$world:ident| $body:expr) => {{
+    ($loads:expr, $links:expr, |$world:ident| $body:expr) => {{
         let world = $loads.world;
-        match (given_loads::<$n>($loads)?, world) {
+        match (given_loads($loads, $links)?, world) {
             (None, None) => {
                 let $world = &snakepf::NoLoads;
                 $body
@@ -181,10 +186,15 @@ pub(crate) trait RobotModel: Send + Sync {
     ) -> PyResult<StatePair<'py>>;
 }
 
-/// The model of a robot of `params.n_links` links (a `ConfigError` naming `robot.n_links` for a
-/// size the bindings do not compile).
+/// The model of a robot of `params.n_links` links: one of the fixed sizes the bindings compile
+/// (`dispatch::LINKS`), or sized at run time beyond them (any `n_links` the core accepts,
+/// `RobotParams::MAX_LINKS` at most; a `ConfigError` naming `robot.n_links` otherwise).
 pub(crate) fn robot_model(params: RobotParams) -> PyResult<Box<dyn RobotModel>> {
-    crate::dispatch::dispatch!(params.n_links, boxed(params))
+    if crate::dispatch::LINKS.contains(&params.n_links) {
+        crate::dispatch::dispatch!(params.n_links, boxed(params))
+    } else {
+        Ok(Box::new(DynSnake::new(params).map_err(to_py_err)?))
+    }
 }
 
 fn boxed<const N: usize, const J: usize, const D: usize>(
@@ -193,37 +203,132 @@ fn boxed<const N: usize, const J: usize, const D: usize>(
     Ok(Box::new(Snake::<N, J, D>::new(params).map_err(to_py_err)?))
 }
 
+/// The analysis tensors, whose core methods return a stack array for a fixed size and a
+/// `Vec` for a run-time one: `N + 2` matrices of `(N + 2) × (N + 2)` either way.
+pub(crate) trait Tensors<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    /// `∂G/∂q^k` for every `k`.
+    fn mass_matrix_derivatives_of(&self, q: &OVector<f64, D>) -> Vec<OMatrix<f64, D, D>>
+    where
+        DefaultAllocator: Allocator<D>;
+    /// The Christoffel symbols of the first (`kind` 1) or second (`kind` 2) kind.
+    fn christoffel_of(&self, q: &OVector<f64, D>, kind: u8) -> PyResult<Vec<OMatrix<f64, D, D>>>
+    where
+        DefaultAllocator: Allocator<D>;
+}
+
+/// `kind` must be 1 or 2.
+fn christoffel_kind(kind: u8) -> PyResult<u8> {
+    if kind == 1 || kind == 2 {
+        Ok(kind)
+    } else {
+        Err(config_err(
+            "kind",
+            format!("`kind` must be 1 or 2, got {kind}"),
+        ))
+    }
+}
+
+impl<const N: usize, const J: usize, const D: usize> Tensors<nalgebra::Const<D>>
+    for Snake<N, J, D>
+{
+    fn mass_matrix_derivatives_of(
+        &self,
+        q: &OVector<f64, nalgebra::Const<D>>,
+    ) -> Vec<OMatrix<f64, nalgebra::Const<D>, nalgebra::Const<D>>> {
+        self.mass_matrix_derivatives(q).to_vec()
+    }
+    fn christoffel_of(
+        &self,
+        q: &OVector<f64, nalgebra::Const<D>>,
+        kind: u8,
+    ) -> PyResult<Vec<OMatrix<f64, nalgebra::Const<D>, nalgebra::Const<D>>>> {
+        Ok(match christoffel_kind(kind)? {
+            1 => self.christoffel_first_kind(q).to_vec(),
+            _ => self.christoffel_second_kind(q).map_err(to_py_err)?.to_vec(),
+        })
+    }
+}
+
+impl Tensors<nalgebra::Dyn> for DynSnake {
+    fn mass_matrix_derivatives_of(
+        &self,
+        q: &nalgebra::DVector<f64>,
+    ) -> Vec<nalgebra::DMatrix<f64>> {
+        self.mass_matrix_derivatives(q)
+    }
+    fn christoffel_of(
+        &self,
+        q: &nalgebra::DVector<f64>,
+        kind: u8,
+    ) -> PyResult<Vec<nalgebra::DMatrix<f64>>> {
+        Ok(match christoffel_kind(kind)? {
+            1 => self.christoffel_first_kind(q),
+            _ => self.christoffel_second_kind(q).map_err(to_py_err)?,
+        })
+    }
+}
+
 /// A `(D, D, D)` array from `D` matrices, checked finite: `out[k, i, j] = m[k][(i, j)]`.
-fn tensor<'py, const D: usize>(
-    py: Python<'py>,
-    quantity: &str,
-    m: &[SMatrix<f64, D, D>; D],
-) -> Tensor<'py> {
+fn tensor<'py, D: Dim>(py: Python<'py>, quantity: &str, m: &[OMatrix<f64, D, D>]) -> Tensor<'py>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
     for slice in m {
         finite_result(quantity, slice.as_slice())?;
     }
-    Ok(Array3::from_shape_fn((D, D, D), |(k, i, j)| m[k][(i, j)]).into_pyarray(py))
+    let d = m.len();
+    Ok(Array3::from_shape_fn((d, d, d), |(k, i, j)| m[k][(i, j)]).into_pyarray(py))
 }
 
-/// `(q, q̇, ψ)` from Python arguments, checked (shapes `(N+2,)`, `(N+2,)`, `(N-1,)`, finite).
-fn state_and_torques<const D: usize, const J: usize>(
-    q: Arg<'_, '_>,
-    qd: Arg<'_, '_>,
-    torques: Arg<'_, '_>,
-) -> PyResult<(SVector<f64, D>, SVector<f64, D>, SVector<f64, J>)> {
-    Ok((
-        vector::<D>("q", q)?,
-        vector::<D>("qd", qd)?,
-        vector::<J>("torques", torques)?,
-    ))
+/// `(q, q̇, ψ)`.
+type StateAndTorques<J, D> = (OVector<f64, D>, OVector<f64, D>, OVector<f64, J>);
+
+/// The argument vectors of one model, read and checked against its lengths.
+trait Arguments<J: Dim, D: Dim>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
+    /// `(q, q̇, ψ)` (shapes `(N+2,)`, `(N+2,)`, `(N-1,)`, finite).
+    fn state_and_torques(
+        &self,
+        q: Arg<'_, '_>,
+        qd: Arg<'_, '_>,
+        torques: Arg<'_, '_>,
+    ) -> PyResult<StateAndTorques<J, D>>;
+    /// `(q, q̇)`.
+    fn state(&self, q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<MechanicalState<D>>;
+    /// A vector of `N + 2` named `name`.
+    fn coordinates_arg(&self, name: &str, value: Arg<'_, '_>) -> PyResult<OVector<f64, D>>;
 }
 
-/// `(q, q̇)` from Python arguments, checked.
-fn state<const D: usize>(q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<PlantState<D>> {
-    Ok(PlantState {
-        q: vector::<D>("q", q)?,
-        qd: vector::<D>("qd", qd)?,
-    })
+impl<N: Links, J: Links, D: Dim> Arguments<J, D> for Model<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    fn state_and_torques(
+        &self,
+        q: Arg<'_, '_>,
+        qd: Arg<'_, '_>,
+        torques: Arg<'_, '_>,
+    ) -> PyResult<StateAndTorques<J, D>> {
+        Ok((
+            self.coordinates_arg("q", q)?,
+            self.coordinates_arg("qd", qd)?,
+            vector_of("torques", torques, self.joints())?,
+        ))
+    }
+    fn state(&self, q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<MechanicalState<D>> {
+        Ok(MechanicalState {
+            q: self.coordinates_arg("q", q)?,
+            qd: self.coordinates_arg("qd", qd)?,
+        })
+    }
+    fn coordinates_arg(&self, name: &str, value: Arg<'_, '_>) -> PyResult<OVector<f64, D>> {
+        vector_of(name, value, self.coordinates())
+    }
 }
 
 /// A step length argument, `> 0` and finite.
@@ -234,11 +339,12 @@ fn step_length(dt: f64) -> PyResult<f64> {
     Ok(dt)
 }
 
-/// The loads read and checked for `N` links; `None` when none is given (the robot on its
+/// The loads read and checked for `links` links; `None` when none is given (the robot on its
 /// ground alone).
-fn given_loads<const N: usize>(
-    loads: LoadArguments<'_, '_>,
-) -> PyResult<Option<GivenLoads<Const<N>>>> {
+fn given_loads<N: Links>(loads: LoadArguments<'_, '_>, links: N) -> PyResult<Option<GivenLoads<N>>>
+where
+    DefaultAllocator: Allocator<N> + Allocator<U2> + Allocator<U2, U2>,
+{
     let LoadArguments {
         link_forces,
         link_torques,
@@ -253,14 +359,15 @@ fn given_loads<const N: usize>(
     {
         return Ok(None);
     }
-    let mut wrenches = LinkWrenches::<Const<N>>::zeros();
+    let n = links.value();
+    let mut wrenches = LinkWrenches::<N>::zeros_of(links);
     if let Some(forces) = link_forces {
-        let rows = rows::<2>("link_forces", forces)?;
-        if rows.len() != N {
+        let rows = rows("link_forces", forces, U2)?;
+        if rows.len() != n {
             return Err(config_err(
                 "link_forces",
                 format!(
-                    "`link_forces` must have shape ({N}, 2), one row per link, got {} rows",
+                    "`link_forces` must have shape ({n}, 2), one row per link, got {} rows",
                     rows.len()
                 ),
             ));
@@ -271,24 +378,27 @@ fn given_loads<const N: usize>(
         }
     }
     if let Some(torques) = link_torques {
-        let given = vector::<N>("link_torques", torques)?;
-        for (torque, added) in wrenches.torque.iter_mut().zip(given.iter()) {
-            *torque += *added;
+        let given = vector_of("link_torques", torques, links)?;
+        for i in 0..n {
+            wrenches.torque[i] += given[i];
         }
     }
     let added_inertia = if added_mass.is_some() || added_rotational_inertia.is_some() {
         let blocks = match added_mass {
-            None => [Matrix2::zeros(); N],
-            Some(mass) => per_link_blocks::<N>(mass)?,
+            None => vec![Matrix2::zeros(); n],
+            Some(mass) => per_link_blocks(mass, n)?,
         };
         let rotational = match added_rotational_inertia {
-            None => SVector::<f64, N>::zeros(),
+            None => OVector::<f64, N>::zeros_generic(links, U1),
             Some(value) => match value.extract::<f64>() {
-                Ok(x) => SVector::<f64, N>::repeat(finite("added_rotational_inertia", x)?),
-                Err(_) => vector::<N>("added_rotational_inertia", value)?,
+                Ok(x) => {
+                    let x = finite("added_rotational_inertia", x)?;
+                    OVector::<f64, N>::from_element_generic(links, U1, x)
+                }
+                Err(_) => vector_of("added_rotational_inertia", value, links)?,
             },
         };
-        Some(core::array::from_fn(|i| AddedInertia {
+        Some(links.array(|i| AddedInertia {
             translational: blocks[i],
             rotational: rotational[i],
         }))
@@ -301,8 +411,9 @@ fn given_loads<const N: usize>(
     }))
 }
 
-/// `added_mass` as one 2 × 2 block per link: a `(2, 2)` array for every link, or `(N, 2, 2)`.
-fn per_link_blocks<const N: usize>(mass: Arg<'_, '_>) -> PyResult<[Matrix2<f64>; N]> {
+/// `added_mass` as one 2 × 2 block per link of `n`: a `(2, 2)` array for every link, or
+/// `(n, 2, 2)`.
+fn per_link_blocks(mass: Arg<'_, '_>, n: usize) -> PyResult<Vec<Matrix2<f64>>> {
     let array = mass
         .extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>()
         .map_err(|_| type_err("added_mass", "an array of floats", mass))?;
@@ -325,44 +436,41 @@ fn per_link_blocks<const N: usize>(mass: Arg<'_, '_>) -> PyResult<[Matrix2<f64>;
         )
     };
     match shape.as_slice() {
-        [2, 2] => Ok([block(0); N]),
-        [n, 2, 2] if *n == N => Ok(core::array::from_fn(block)),
+        [2, 2] => Ok(vec![block(0); n]),
+        [rows, 2, 2] if *rows == n => Ok((0..n).map(block).collect()),
         _ => Err(config_err(
             "added_mass",
-            format!("`added_mass` must have shape (2, 2) or ({N}, 2, 2), got {shape:?}"),
+            format!("`added_mass` must have shape (2, 2) or ({n}, 2, 2), got {shape:?}"),
         )),
     }
 }
 
-impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, D> {
+impl<N: Links, J: Links, D: Dim> RobotModel for Model<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D> + Allocator<D, J> + Allocator<D, U4>,
+    Self: Tensors<D> + Send + Sync,
+    // What the rollout hands to the thread that runs without the GIL.
+    OVector<f64, D>: Send + Sync,
+    OVector<f64, J>: Send + Sync,
+{
     fn params(&self) -> &RobotParams {
-        Snake::params(self)
+        Model::params(self)
     }
     fn mass_matrix<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Matrix<'py> {
-        let g = Snake::mass_matrix(self, &vector::<D>("q", q)?);
+        let g = Model::mass_matrix(self, &self.coordinates_arg("q", q)?);
         Ok(to_array2("mass_matrix", &g)?.into_pyarray(py))
     }
     fn christoffel<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>, kind: u8) -> Tensor<'py> {
-        let q = vector::<D>("q", q)?;
-        let gamma = match kind {
-            1 => self.christoffel_first_kind(&q),
-            2 => self.christoffel_second_kind(&q).map_err(to_py_err)?,
-            _ => {
-                return Err(config_err(
-                    "kind",
-                    format!("`kind` must be 1 or 2, got {kind}"),
-                ));
-            }
-        };
+        let gamma = self.christoffel_of(&self.coordinates_arg("q", q)?, kind)?;
         tensor(py, "christoffel", &gamma)
     }
     fn mass_matrix_derivatives<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Tensor<'py> {
-        let dg = Snake::mass_matrix_derivatives(self, &vector::<D>("q", q)?);
+        let dg = self.mass_matrix_derivatives_of(&self.coordinates_arg("q", q)?);
         tensor(py, "mass_matrix_derivatives", &dg)
     }
     fn coriolis<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>, qd: Arg<'_, 'py>) -> Vector<'py> {
-        let x = state::<D>(q, qd)?;
-        to_array1(py, "coriolis", &Snake::coriolis(self, &x.q, &x.qd))
+        let x = self.state(q, qd)?;
+        to_array1(py, "coriolis", &Model::coriolis(self, &x.q, &x.qd))
     }
     fn dissipative_force<'py>(
         &self,
@@ -370,8 +478,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> Vector<'py> {
-        let x = state::<D>(q, qd)?;
-        let f = Snake::dissipative_force(self, &x.q, &x.qd);
+        let x = self.state(q, qd)?;
+        let f = Model::dissipative_force(self, &x.q, &x.qd);
         to_array1(py, "dissipative_force", &f)
     }
     fn link_friction_forces<'py>(
@@ -380,12 +488,12 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> Matrix<'py> {
-        let x = state::<D>(q, qd)?;
-        let f = Snake::link_friction_forces(self, &x.q, &x.qd);
+        let x = self.state(q, qd)?;
+        let f = Model::link_friction_forces(self, &x.q, &x.qd);
         Ok(to_array2("link_friction_forces", &f)?.into_pyarray(py))
     }
     fn damping_matrix<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Matrix<'py> {
-        let d = Snake::damping_matrix(self, &vector::<D>("q", q)?);
+        let d = Model::damping_matrix(self, &self.coordinates_arg("q", q)?);
         Ok(to_array2("damping_matrix", &d)?.into_pyarray(py))
     }
     fn contact_wrenches<'py>(
@@ -395,13 +503,14 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<Wrenches<'py>> {
-        let x = state::<D>(q, qd)?;
+        let x = self.state(q, qd)?;
         let contacts = world.contacts().map_err(to_py_err)?;
         let wrenches = self.link_wrenches(&contacts, &x.q, &x.qd);
-        let forces = SMatrix::<f64, N, 2>::from_fn(|i, k| wrenches.force[i][k]);
+        let links = self.links();
+        let forces = links.pair(|i, k| wrenches.force[i][k]);
         Ok((
             to_array2("link_wrenches", &forces)?.into_pyarray(py),
-            to_array1(py, "link_wrenches", &SVector::from(wrenches.torque))?,
+            to_array1(py, "link_wrenches", &links.vector(|i| wrenches.torque[i]))?,
         ))
     }
     fn forward_dynamics<'py>(
@@ -412,8 +521,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         torques: Arg<'_, 'py>,
         loads: LoadArguments<'_, 'py>,
     ) -> Vector<'py> {
-        let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-        let qdd = in_loads!(loads, N, |world| self
+        let (q, qd, torques) = self.state_and_torques(q, qd, torques)?;
+        let qdd = in_loads!(loads, self.links(), |world| self
             .forward_dynamics_in(world, &q, &qd, &torques))
         .map_err(to_py_err)?;
         to_array1(py, "forward_dynamics", &qdd)
@@ -426,8 +535,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         torques: Arg<'_, 'py>,
         loads: LoadArguments<'_, 'py>,
     ) -> PyResult<DynamicsJacobians<'py>> {
-        let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-        let jac = in_loads!(loads, N, |world| self
+        let (q, qd, torques) = self.state_and_torques(q, qd, torques)?;
+        let jac = in_loads!(loads, self.links(), |world| self
             .forward_dynamics_jacobians_in(world, &q, &qd, &torques))
         .map_err(to_py_err)?;
         Ok((
@@ -443,8 +552,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         qd: Arg<'_, 'py>,
         torques: Arg<'_, 'py>,
     ) -> Matrix<'py> {
-        let (q, qd, torques) = state_and_torques::<D, J>(q, qd, torques)?;
-        let jac = Snake::forward_dynamics_parameter_jacobian(self, &q, &qd, &torques)
+        let (q, qd, torques) = self.state_and_torques(q, qd, torques)?;
+        let jac = Model::forward_dynamics_parameter_jacobian(self, &q, &qd, &torques)
             .map_err(to_py_err)?;
         Ok(to_array2("forward_dynamics_parameter_jacobian", &jac)?.into_pyarray(py))
     }
@@ -456,21 +565,22 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         qdd: Arg<'_, 'py>,
         joints_only: bool,
     ) -> Vector<'py> {
-        let x = state::<D>(q, qd)?;
-        let qdd = vector::<D>("qdd", qdd)?;
-        let tau = Snake::inverse_dynamics(self, &x.q, &x.qd, &qdd);
+        let x = self.state(q, qd)?;
+        let qdd = self.coordinates_arg("qdd", qdd)?;
+        let tau = Model::inverse_dynamics(self, &x.q, &x.qd, &qdd);
         if joints_only {
-            to_array1(py, "joint_torques", &tau.fixed_rows::<J>(0).into_owned())
+            let joints = tau.generic_view((0, 0), (self.joints(), U1)).into_owned();
+            to_array1(py, "joint_torques", &joints)
         } else {
             to_array1(py, "inverse_dynamics", &tau)
         }
     }
     fn link_angles<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Vector<'py> {
-        let theta = Snake::link_angles(self, &vector::<D>("q", q)?);
+        let theta = Model::link_angles(self, &self.coordinates_arg("q", q)?);
         to_array1(py, "link_angles", &theta)
     }
     fn link_positions<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Matrix<'py> {
-        let positions = Snake::link_positions(self, &vector::<D>("q", q)?);
+        let positions = Model::link_positions(self, &self.coordinates_arg("q", q)?);
         Ok(to_array2("link_positions", &positions)?.into_pyarray(py))
     }
     fn link_velocities<'py>(
@@ -479,30 +589,30 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> Matrix<'py> {
-        let x = state::<D>(q, qd)?;
-        let v = Snake::link_velocities(self, &x.q, &x.qd);
+        let x = self.state(q, qd)?;
+        let v = Model::link_velocities(self, &x.q, &x.qd);
         Ok(to_array2("link_velocities", &v)?.into_pyarray(py))
     }
     fn head_position<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Vector<'py> {
-        let head = Snake::head_position(self, &vector::<D>("q", q)?);
+        let head = Model::head_position(self, &self.coordinates_arg("q", q)?);
         to_array1(py, "head_position", &head)
     }
     fn kinetic_energy(&self, q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<f64> {
-        let x = state::<D>(q, qd)?;
-        let energy = Snake::kinetic_energy(self, &x.q, &x.qd);
+        let x = self.state(q, qd)?;
+        let energy = Model::kinetic_energy(self, &x.q, &x.qd);
         Ok(finite_result("kinetic_energy", &[energy])?[0])
     }
     fn linear_momentum<'py>(&self, py: Python<'py>, qd: Arg<'_, 'py>) -> Vector<'py> {
-        let momentum = Snake::linear_momentum(self, &vector::<D>("qd", qd)?);
+        let momentum = Model::linear_momentum(self, &self.coordinates_arg("qd", qd)?);
         to_array1(py, "linear_momentum", &momentum)
     }
     fn angular_momentum(&self, q: Arg<'_, '_>, qd: Arg<'_, '_>) -> PyResult<f64> {
-        let x = state::<D>(q, qd)?;
-        let momentum = Snake::angular_momentum(self, &x.q, &x.qd);
+        let x = self.state(q, qd)?;
+        let momentum = Model::angular_momentum(self, &x.q, &x.qd);
         Ok(finite_result("angular_momentum", &[momentum])?[0])
     }
     fn beta<'py>(&self, py: Python<'py>, q: Arg<'_, 'py>) -> Vector<'py> {
-        let beta = Snake::beta(self, &vector::<D>("q", q)?);
+        let beta = Model::beta(self, &self.coordinates_arg("q", q)?);
         to_array1(py, "beta", &beta)
     }
     fn partial_linearization<'py>(
@@ -511,8 +621,8 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let x = state::<D>(q, qd)?;
-        let pfl = Snake::partial_linearization(self, &x.q, &x.qd);
+        let x = self.state(q, qd)?;
+        let pfl = Model::partial_linearization(self, &x.q, &x.qd);
         let out = PyDict::new(py);
         out.set_item("m_bar", to_array2("m_bar", &pfl.m_bar())?.into_pyarray(py))?;
         out.set_item("f", to_array1(py, "f", &pfl.f)?)?;
@@ -529,16 +639,17 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         torques: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<Trajectory<'py>> {
-        let x = state::<D>(q, qd)?;
+        let x = self.state(q, qd)?;
         let dt = step_length(dt)?;
-        let inputs = rows::<J>("torques", torques)?;
-        let mut qs = Array2::<f64>::zeros((inputs.len() + 1, D));
-        let mut qds = Array2::<f64>::zeros((inputs.len() + 1, D));
+        let inputs = rows("torques", torques, self.joints())?;
+        let d = self.coordinates().value();
+        let mut qs = Array2::<f64>::zeros((inputs.len() + 1, d));
+        let mut qds = Array2::<f64>::zeros((inputs.len() + 1, d));
         let mut recorded = 0;
         let mut watch = Watch::new();
         let outcome = py.detach(|| {
             snakepf::rollout(self, &x, &inputs, dt, |k, state| {
-                for i in 0..D {
+                for i in 0..d {
                     qs[(k, i)] = state.q[i];
                     qds[(k, i)] = state.qd[i];
                 }
@@ -556,7 +667,7 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
                     _ => to_py_err(error),
                 };
                 let kept = |a: Array2<f64>| {
-                    Array2::from_shape_fn((recorded, D), |(k, i)| a[(k, i)]).into_pyarray(py)
+                    Array2::from_shape_fn((recorded, d), |(k, i)| a[(k, i)]).into_pyarray(py)
                 };
                 error.value(py).setattr("result", (kept(qs), kept(qds)))?;
                 Err(error)
@@ -571,12 +682,12 @@ impl<const N: usize, const J: usize, const D: usize> RobotModel for Snake<N, J, 
         torques: Arg<'_, 'py>,
         dt: f64,
     ) -> PyResult<StatePair<'py>> {
-        let x = state::<D>(q, qd)?;
-        let torques = vector::<J>("torques", torques)?;
+        let (q, qd, torques) = self.state_and_torques(q, qd, torques)?;
+        let x = MechanicalState { q, qd };
         let dt = step_length(dt)?;
-        let mut next = x;
+        let mut next = x.clone();
         snakepf::rollout(self, &x, &[torques], dt, |_, state| {
-            next = *state;
+            next = state.clone();
             ControlFlow::Continue(())
         })
         .map_err(to_py_err)?;

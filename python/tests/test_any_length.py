@@ -1,0 +1,181 @@
+"""Robots longer than the bindings' compiled sizes (``n_links`` > 20): the run-time-sized core
+behind ``Robot`` against the independent NumPy model, the model's identities, the Jacobians,
+integration, loads, and the errors for link counts no robot can have."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import snakepf_rs as sp
+from conftest import numpy_model
+
+LONG = [21, 50, 100, 200]
+
+
+def relative(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+def random_state(rng: np.random.Generator, n: int):
+    return rng.uniform(-0.6, 0.6, n + 2), rng.uniform(-1.0, 1.0, n + 2), rng.uniform(-0.5, 0.5, n - 1)
+
+
+@pytest.mark.parametrize("n", LONG)
+def test_long_robots_match_the_numpy_model(n: int) -> None:
+    rng = np.random.default_rng(n)
+    params = {"n_links": n, "link_mass": 0.3, "half_length": 0.05, "link_inertia": 3e-4, "ct": 1.5, "cn": 12.0}
+    robot = sp.Robot(**params)
+    assert (robot.n_links, robot.n_dof) == (n, n + 2)
+    q, qd, torques = random_state(rng, n)
+    ref = numpy_model(params, q, qd, torques)
+    assert relative(robot.mass_matrix(q), ref["metric"]) < 1e-10
+    assert relative(robot.coriolis(q, qd), ref["coriolis"]) < 1e-10
+    assert relative(robot.dissipative_force(q, qd), ref["friction"]) < 1e-10
+    # The solve of an (N+2)-square metric loses a digit or two per decade of N in the dense
+    # reference; the chain solve does not.
+    assert relative(robot.forward_dynamics(q, qd, torques), ref["qdd"]) < 1e-8
+    assert relative(robot.link_positions(q), ref["positions"]) < 1e-12
+    tau = robot.inverse_dynamics(q, qd, ref["qdd"])
+    assert np.allclose(tau, np.concatenate([torques, np.zeros(3)]), atol=1e-8)
+    assert np.array_equal(robot.joint_torques(q, qd, ref["qdd"]), tau[: n - 1])
+
+
+def test_a_long_robot_keeps_the_models_identities() -> None:
+    rng = np.random.default_rng(30)
+    n = 30
+    robot = sp.Robot(n_links=n)
+    q, qd, _ = random_state(rng, n)
+    first = robot.christoffel(q, kind=1)
+    assert first.shape == (n + 2, n + 2, n + 2)
+    assert np.allclose(np.einsum("kij,i,j->k", first, qd, qd), robot.coriolis(q, qd), rtol=1e-10, atol=1e-12)
+    second = robot.christoffel(q, kind=2)
+    assert np.allclose(np.einsum("kl,lij->kij", robot.mass_matrix(q), second), first, atol=1e-11)
+    h = 1e-6
+    derivatives = robot.mass_matrix_derivatives(q)
+    for k in (0, n // 2, n - 2):
+        e = np.zeros(n + 2)
+        e[k] = h
+        fd = (robot.mass_matrix(q + e) - robot.mass_matrix(q - e)) / (2 * h)
+        assert np.allclose(derivatives[k], fd, atol=1e-8)
+    assert not derivatives[n - 1].any() and not derivatives[n].any()
+    assert robot.dissipative_force(q, qd) @ qd >= 0.0
+    assert np.allclose(robot.damping_matrix(q) @ qd, robot.dissipative_force(q, qd), atol=1e-11)
+    assert np.isclose(robot.kinetic_energy(q, qd), 0.5 * qd @ robot.mass_matrix(q) @ qd, rtol=1e-12)
+    assert np.allclose(robot.linear_momentum(qd), n * 0.5 * qd[n:])
+
+
+@pytest.mark.parametrize("swims", [False, True])
+def test_partial_linearization_of_a_long_robot_gives_the_commanded_accelerations(swims: bool) -> None:
+    rng = np.random.default_rng(50)
+    n = 50
+    if swims:
+        fluid = sp.fluid_coefficients(0.07, (0.03, 0.05))
+        fluid["current"] = [0.0, 0.05]
+        robot = sp.Robot(n_links=n, half_length=0.07, fluid=fluid)
+    else:
+        robot = sp.Robot(n_links=n)
+    q, qd, _ = random_state(rng, n)
+    pfl = robot.partial_linearization(q, qd)
+    vartheta = rng.uniform(-3, 3, n - 1)
+    torques = pfl["m_bar"] @ vartheta + pfl["torque_offset"]
+    qdd = robot.forward_dynamics(q, qd, torques)
+    assert np.allclose(qdd[: n - 1], vartheta, atol=1e-8)
+    assert np.isclose(qdd[n - 1], pfl["f"][0] + pfl["beta"] @ vartheta, atol=1e-8)
+    assert np.allclose(pfl["beta"], robot.beta(q))
+
+
+def test_jacobians_of_a_long_robot_match_central_differences() -> None:
+    rng = np.random.default_rng(25)
+    n = 25
+    robot = sp.Robot(n_links=n)
+    q, qd, tau = random_state(rng, n)
+
+    def central(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+        columns = []
+        for k in range(x.size):
+            step = np.zeros_like(x)
+            step[k] = h
+            columns.append((f(x + step) - f(x - step)) / (2 * h))
+        return np.stack(columns, axis=1)
+
+    d_q, d_qd, d_tau = robot.forward_dynamics_jacobians(q, qd, tau)
+    assert d_q.shape == (n + 2, n + 2) and d_tau.shape == (n + 2, n - 1)
+    assert relative(central(lambda x: robot.forward_dynamics(x, qd, tau), q), d_q) < 1e-6
+    assert relative(central(lambda x: robot.forward_dynamics(q, x, tau), qd), d_qd) < 1e-6
+    assert relative(central(lambda x: robot.forward_dynamics(q, qd, x), tau), d_tau) < 1e-6
+    params = robot.forward_dynamics_parameter_jacobian(q, qd, tau)
+    assert params.shape == (n + 2, 4)
+    heavier = sp.Robot(n_links=n, link_mass=0.5 + 1e-6).forward_dynamics(q, qd, tau)
+    lighter = sp.Robot(n_links=n, link_mass=0.5 - 1e-6).forward_dynamics(q, qd, tau)
+    assert relative((heavier - lighter) / 2e-6, params[:, 0]) < 1e-6
+
+
+def test_a_long_robot_integrates_and_dissipates() -> None:
+    n = 40
+    robot = sp.Robot(n_links=n)
+    rng = np.random.default_rng(40)
+    q0, qd0, _ = random_state(rng, n)
+    qs, qds = sp.rollout(robot, q0, qd0, np.zeros((200, n - 1)), 1e-3)
+    assert qs.shape == qds.shape == (201, n + 2)
+    energies = [robot.kinetic_energy(q, qd) for q, qd in zip(qs, qds)]
+    assert np.all(np.diff(energies) < 0.0)  # friction only: the energy falls at every step
+    q, qd = q0, qd0
+    for k in range(3):
+        q, qd = sp.step(robot, q, qd, np.zeros(n - 1), 1e-3)
+        assert np.array_equal(qs[k + 1], q) and np.array_equal(qds[k + 1], qd)
+    # Without friction the energy and the angular momentum are conserved up to RK4's error,
+    # which falls as h⁴ (this chain whips its joints up to 30 rad/s in 0.5 s); the linear
+    # momentum is conserved exactly (no force on p).
+    frictionless = sp.Robot(n_links=n, ct=0.0, cn=0.0)
+    energy, spin = frictionless.kinetic_energy(q0, qd0), frictionless.angular_momentum(q0, qd0)
+    drifts = []
+    for dt in (1e-3, 5e-4):
+        qs, qds = sp.rollout(frictionless, q0, qd0, np.zeros((round(0.5 / dt), n - 1)), dt)
+        drifts.append((
+            abs(frictionless.kinetic_energy(qs[-1], qds[-1]) - energy) / energy,
+            abs(frictionless.angular_momentum(qs[-1], qds[-1]) - spin),
+        ))
+        assert np.array_equal(frictionless.linear_momentum(qds[-1]), frictionless.linear_momentum(qd0))
+    assert drifts[0][0] < 1e-6 and drifts[0][1] < 1e-4
+    for coarse, fine in zip(*drifts):
+        assert 12.0 < coarse / fine < 20.0  # 2⁴ = 16
+
+
+def test_loads_on_a_long_robot_are_read_at_its_length() -> None:
+    n = 30
+    robot = sp.Robot(n_links=n)
+    rng = np.random.default_rng(31)
+    q, qd, tau = random_state(rng, n)
+    forces = rng.uniform(-0.2, 0.2, (n, 2))
+    loaded = robot.forward_dynamics(q, qd, tau, link_forces=forces, link_torques=np.zeros(n))
+    # A force on the links is the generalised force J_iᵀ f_i: on p, its sum over the links.
+    plain = robot.forward_dynamics(q, qd, tau)
+    assert np.allclose((loaded - plain)[n:] * n * 0.5, forces.sum(axis=0), atol=1e-12)
+    heavier = robot.forward_dynamics(q, qd, tau, added_mass=np.zeros((n, 2, 2)), added_rotational_inertia=0.0)
+    assert np.allclose(heavier, plain, atol=1e-12)
+    with pytest.raises(sp.ConfigError, match=rf"\({n}, 2\)") as info:
+        robot.forward_dynamics(q, qd, tau, link_forces=np.zeros((n - 1, 2)))
+    assert info.value.field == "link_forces"
+    with pytest.raises(sp.ConfigError) as info:
+        robot.forward_dynamics(q, qd, tau, added_mass=np.zeros((4, 2, 2)))
+    assert info.value.field == "added_mass"
+    with pytest.raises(sp.ConfigError) as info:
+        robot.forward_dynamics(q[:-1], qd, tau)
+    assert info.value.field == "q" and f"length {n + 2}" in str(info.value)
+
+
+@pytest.mark.parametrize("n_links", [1, 0, -1, 10**9, 10_001])
+def test_impossible_link_counts_are_config_errors(n_links: int) -> None:
+    with pytest.raises(sp.ConfigError) as info:
+        sp.Robot(n_links=n_links)
+    assert info.value.field == "robot.n_links"
+    assert "n_links" in str(info.value)
+
+
+def test_controllers_of_long_robots_say_what_they_support() -> None:
+    scenario = sp.preset_scenario("paper", n_links=20)
+    scenario["robot"]["n_links"] = 21
+    with pytest.raises(sp.ConfigError, match="2 to 20") as info:
+        sp.simulate(scenario)
+    assert info.value.field == "robot.n_links"
