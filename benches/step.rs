@@ -1,15 +1,17 @@
-//! Criterion benchmarks: the cost of every control step, for N = 4, 10, 20.
+//! Criterion benchmarks: the cost of every control step, for N = 4, 10, 20, and forward dynamics
+//! of the fixed-size and the run-time-sized model up to N = 100 (group `any_length`).
 //!
 //! `cargo bench -p snake-benches` (full), `cargo bench -p snake-benches -- --quick --noplot`
 //! (seconds). Inputs are seeded, so runs are comparable.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use nalgebra::SVector;
+use nalgebra::{DVector, SVector};
 use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
     ActionMode, Compensator, ContactParams, Contacts, Controller, ControllerConfig,
-    ControllerState, Environment, EnvironmentConfig, LoopState, Obstacle, Path, PlantState,
-    RobotParams, Scenario, Snake, closed_loop_rk4_step, closed_loop_rk4_step_in, simulate,
+    ControllerState, DynSnake, Environment, EnvironmentConfig, LoopState, Obstacle, Path,
+    PlantState, RobotParams, Scenario, Snake, closed_loop_rk4_step, closed_loop_rk4_step_in,
+    simulate,
 };
 use std::hint::black_box;
 
@@ -343,6 +345,26 @@ fn jacobians<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) 
     group.finish();
 }
 
+/// Forward dynamics of the fixed-size model (`fixed/N`) and of the run-time-sized one
+/// (`dyn/N`) of the paper's robot with `N` links, at the same state.
+fn any_length<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
+    let (fixed, q, qd, torques) = model_point::<N, J, D>();
+    let run_time = <DynSnake>::new(*fixed.params()).unwrap();
+    let (dq, dqd, dtorques) = (
+        DVector::from_column_slice(q.as_slice()),
+        DVector::from_column_slice(qd.as_slice()),
+        DVector::from_column_slice(torques.as_slice()),
+    );
+    let mut group = c.benchmark_group("any_length");
+    group.bench_with_input(BenchmarkId::new("fixed", N), &N, |b, _| {
+        b.iter(|| fixed.forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques)))
+    });
+    group.bench_with_input(BenchmarkId::new("dyn", N), &N, |b, _| {
+        b.iter(|| run_time.forward_dynamics(black_box(&dq), black_box(&dqd), black_box(&dtorques)))
+    });
+    group.finish();
+}
+
 fn all(c: &mut Criterion) {
     model_terms::<4, 3, 6>(c);
     model_terms::<10, 9, 12>(c);
@@ -355,6 +377,11 @@ fn all(c: &mut Criterion) {
     jacobians::<10, 9, 12>(c);
     paper_run(c);
     environment_step(c);
+    any_length::<4, 3, 6>(c);
+    any_length::<10, 9, 12>(c);
+    any_length::<20, 19, 22>(c);
+    any_length::<50, 49, 52>(c);
+    any_length::<100, 99, 102>(c);
 }
 
 criterion_group!(benches, all);
