@@ -317,3 +317,30 @@ fn link_counts_out_of_range_are_errors_naming_the_field() {
     }
     assert!(robot.forward_dynamics(&q, &qd, &DVector::zeros(29)).is_ok());
 }
+
+#[test]
+fn a_state_of_another_length_stops_the_run_time_model_with_a_message() {
+    let robot = <DynSnake>::new(RobotParams {
+        n_links: 30,
+        ..RobotParams::paper()
+    })
+    .unwrap();
+    for wrong in [31, 33, 0] {
+        let q = DVector::zeros(wrong);
+        let message = std::panic::catch_unwind(|| robot.mass_matrix(&q))
+            .unwrap_err()
+            .downcast::<String>()
+            .unwrap();
+        assert_eq!(
+            *message,
+            format!("a state vector of a 30-link robot has 32 entries, got {wrong}")
+        );
+        assert!(std::panic::catch_unwind(|| robot.linear_momentum(&q)).is_err());
+        // The Result methods say which argument.
+        let torques = DVector::zeros(29);
+        assert!(matches!(
+            robot.forward_dynamics(&q, &q, &torques),
+            Err(SnakeError::LengthMismatch { argument: "q", found, expected: 32 }) if found == wrong
+        ));
+    }
+}

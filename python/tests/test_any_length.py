@@ -179,3 +179,35 @@ def test_controllers_of_long_robots_say_what_they_support() -> None:
     with pytest.raises(sp.ConfigError, match="2 to 20") as info:
         sp.simulate(scenario)
     assert info.value.field == "robot.n_links"
+
+
+def test_contacts_act_on_a_long_robot() -> None:
+    """A peg under the middle joint of a straight 30-link robot pushes on the two links beside
+    it only, and the world's wrenches are the loads forward dynamics takes."""
+    n = 30
+    robot = sp.Robot(n_links=n)
+    # Straight along x, centred at the origin: joint k (between links k+1 and k+2, 0-based
+    # k = n/2 - 1) sits at x = 0; a peg 2 mm into the links' 3 cm radius below it.
+    world = sp.World(obstacles=[{"circle": {"center": [0.0, -0.048], "radius": 0.02}}])
+    q, qd, torques = np.zeros(n + 2), np.zeros(n + 2), np.zeros(n - 1)
+    forces, moments = world.link_wrenches(robot, q, qd)
+    assert forces.shape == (n, 2) and moments.shape == (n,)
+    touched = np.flatnonzero(np.abs(forces).sum(axis=1) > 0)
+    assert list(touched) == [n // 2 - 1, n // 2]
+    assert forces[:, 1].sum() == pytest.approx(2 * 1e6 * 0.002**1.5, rel=1e-9)
+    with_world = robot.forward_dynamics(q, qd, torques, world=world)
+    given = robot.forward_dynamics(q, qd, torques, link_forces=forces, link_torques=moments)
+    np.testing.assert_allclose(with_world, given, rtol=1e-12, atol=1e-12)
+    d_q, _, _ = robot.forward_dynamics_jacobians(q, qd, torques, world=world)
+    assert d_q[n + 1, n + 1] < 0
+
+
+def test_a_long_robot_pickles_and_copies() -> None:
+    import copy
+    import pickle
+
+    robot = sp.Robot(n_links=120, link_mass=0.2)
+    for clone in (pickle.loads(pickle.dumps(robot)), copy.deepcopy(robot)):
+        assert clone.params() == robot.params()
+        q = np.linspace(-0.3, 0.3, 122)
+        assert np.array_equal(clone.forward_dynamics(q, q, np.zeros(119)), robot.forward_dynamics(q, q, np.zeros(119)))

@@ -369,6 +369,7 @@ where
 
     /// Linear momentum `Σ_i m (ẋ_i, ẏ_i) = N m ṗ`, kg m/s.
     pub fn linear_momentum(&self, qd: &OVector<T, D>) -> Vector2<T> {
+        self.expect_coordinates(qd);
         let n = self.n_links();
         Vector2::new(qd[n], qd[n + 1]) * self.total_mass()
     }

@@ -12,7 +12,16 @@ where
 {
     /// Absolute link angles `θ_i = Σ_{n=i}^{N−1} φ_n + θ_N` (rad, length `N`, tail first) from
     /// `q` (length `N + 2`). Applied to `q̇` it gives the link angular rates.
+    ///
+    /// # Panics
+    /// If `q` does not have `N + 2` entries, which only a run-time-sized model
+    /// ([`DynSnake`](crate::DynSnake)) can be given: every term of the state goes through here
+    /// (or [`Model::linear_momentum`], which checks too), so a vector of another length stops
+    /// with this message rather than read past its end or ignore its tail. The `Result`
+    /// methods ([`Model::forward_dynamics`] and those built on it) return
+    /// [`SnakeError::LengthMismatch`](crate::SnakeError::LengthMismatch) instead.
     pub fn link_angles(&self, q: &OVector<T, D>) -> OVector<T, N> {
+        self.expect_coordinates(q);
         let j = self.joints().value();
         let mut theta = OVector::<T, N>::zeros_generic(self.links(), U1);
         theta[j] = q[j];

@@ -261,6 +261,18 @@ where
         T::of(self.n_links() as f64) * self.link_mass
     }
 
+    /// Panics unless `v` has `N + 2` entries (a check compiled away for a fixed length).
+    #[inline(always)]
+    pub(crate) fn expect_coordinates(&self, v: &OVector<T, D>) {
+        assert!(
+            v.nrows() == self.coordinates().value(),
+            "a state vector of a {}-link robot has {} entries, got {}",
+            self.n_links(),
+            self.coordinates().value(),
+            v.nrows()
+        );
+    }
+
     pub(crate) fn link_state(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> LinkState<N, T> {
         let theta = self.link_angles(q);
         let mut sin = OVector::<T, N>::zeros_generic(self.links(), U1);
