@@ -52,3 +52,13 @@ def numpy_model(params: Dict[str, Any], q: np.ndarray, qd: np.ndarray, torques: 
     qdd = np.linalg.solve(g, tau - coriolis - friction)
     positions = np.stack([-l * k.T @ np.cos(theta) + q[n], -l * k.T @ np.sin(theta) + q[n + 1]], axis=1)
     return {"metric": g, "coriolis": coriolis, "friction": friction, "qdd": qdd, "positions": positions}
+
+
+def central(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """Central differences of ``f`` at ``x``: column ``k`` is ``∂f/∂x_k``."""
+    columns = []
+    for k in range(x.size):
+        step = np.zeros_like(x)
+        step[k] = h
+        columns.append((f(x + step) - f(x - step)) / (2 * h))
+    return np.stack(columns, axis=1)

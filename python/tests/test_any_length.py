@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import snakepf_rs as sp
-from conftest import numpy_model
+from conftest import central, numpy_model
 
 LONG = [21, 50, 100, 200]
 
@@ -90,14 +90,6 @@ def test_jacobians_of_a_long_robot_match_central_differences() -> None:
     n = 25
     robot = sp.Robot(n_links=n)
     q, qd, tau = random_state(rng, n)
-
-    def central(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
-        columns = []
-        for k in range(x.size):
-            step = np.zeros_like(x)
-            step[k] = h
-            columns.append((f(x + step) - f(x - step)) / (2 * h))
-        return np.stack(columns, axis=1)
 
     d_q, d_qd, d_tau = robot.forward_dynamics_jacobians(q, qd, tau)
     assert d_q.shape == (n + 2, n + 2) and d_tau.shape == (n + 2, n - 1)

@@ -7,16 +7,7 @@ import numpy as np
 import pytest
 
 import snakepf_rs as sp
-
-
-def central(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """Central differences of ``f`` at ``x``: column ``k`` is ``∂f/∂x_k``."""
-    columns = []
-    for k in range(x.size):
-        step = np.zeros_like(x)
-        step[k] = h
-        columns.append((f(x + step) - f(x - step)) / (2 * h))
-    return np.stack(columns, axis=1)
+from conftest import central
 
 
 def relative(a: np.ndarray, b: np.ndarray) -> float:
