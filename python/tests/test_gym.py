@@ -129,6 +129,23 @@ def test_pickled_environment_continues_identically() -> None:
     np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])
 
 
+def test_an_episode_pickled_before_the_friction_estimate_still_loads() -> None:
+    """Pickles of earlier versions hold the episode without its last entry (the friction
+    estimate, `None` for a controller that does not adapt): they load, and continue to the bit."""
+    env = PathFollowingEnv(action="gait", time_limit=3.0)
+    env.reset(seed=4)
+    for _ in range(5):
+        env.step(np.array([0.2, 0.4, 1.0]))
+    native = env._env
+    kind, arguments, state = native.__reduce__()
+    assert len(state) == 12 and state[-1] is None
+    earlier = kind(*arguments)
+    earlier.__setstate__(state[:-1])
+    assert earlier.__reduce__()[2] == state
+    with pytest.raises(ValueError, match="length 12"):
+        earlier.__setstate__(state[:5])
+
+
 def test_none_mode_is_simulate() -> None:
     scenario = sp.paper_scenario()
     scenario["simulation"] = {"duration": 1.0, "output_interval": 0.05}

@@ -13,7 +13,7 @@ use crate::scenario::{
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyInt, PyString};
+use pyo3::types::{PyDict, PyFloat, PyInt, PyString, PyTuple};
 use serde_json::Value;
 use snakepf::{
     ActionMode, Compensator, Contacts, Environment as CoreEnvironment, EnvironmentConfig,
@@ -234,20 +234,8 @@ type PickledEpisode = (
     Option<PickledFriction>,
 );
 
-/// The episode pickled before the friction estimate existed.
-type EarlierEpisode = (
-    u64,
-    Vec<f64>,
-    Vec<f64>,
-    f64,
-    f64,
-    Option<f64>,
-    (usize, f64, f64, f64),
-    f64,
-    f64,
-    f64,
-    f64,
-);
+/// The length of an episode pickled before the friction estimate existed (no last entry).
+const EARLIER_EPISODE_LEN: usize = 11;
 
 fn pickled<const D: usize>(e: &EnvironmentState<D>) -> PickledEpisode {
     let x = &e.state;
@@ -401,12 +389,15 @@ impl Environment {
     }
 
     fn __setstate__(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        let state = match state.extract::<PickledEpisode>() {
-            Ok(state) => state,
-            Err(_) => {
-                let (a, b, c, d, e, f, g, h, i, j, k) = state.extract::<EarlierEpisode>()?;
-                (a, b, c, d, e, f, g, h, i, j, k, None)
-            }
+        let tuple = state.cast::<PyTuple>()?;
+        let state = if tuple.len() == EARLIER_EPISODE_LEN {
+            // Pickled before the friction estimate existed: the same tuple without it.
+            let py = state.py();
+            let mut items: Vec<_> = tuple.iter().collect();
+            items.push(py.None().into_bound(py));
+            PyTuple::new(py, items)?.extract::<PickledEpisode>()?
+        } else {
+            tuple.extract::<PickledEpisode>()?
         };
         self.inner.unpickle(state)
     }
