@@ -27,8 +27,8 @@ use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::model::{LinkMotion, LinkState, Model, ModelStorage, Snake};
 use crate::real::Real;
 use nalgebra::{
-    DefaultAllocator, Dim, Matrix2, Matrix3, OMatrix, OVector, SMatrix, SVector, U1, Vector2,
-    Vector3,
+    Const, DefaultAllocator, Dim, Matrix2, Matrix3, OMatrix, OVector, SMatrix, SVector, U1,
+    Vector2, Vector3,
 };
 
 /// The blocks of the mass matrix in the actuated/unactuated split (eq. (22)).
@@ -58,6 +58,25 @@ where
     /// `β`, the `θ_N` row of `g = −G_uu⁻¹ G_ua` (eq. (28); on a ground the other rows are zero),
     /// length `N − 1`: the head's angular acceleration per unit joint acceleration.
     pub beta: OVector<T, J>,
+}
+
+// A fixed-size linearisation is `Copy`, as its numbers are (a run-time-sized one holds heap
+// vectors, and clones them).
+impl<T: Real, const N: usize, const J: usize, const D: usize> Copy
+    for PartialLinearization<'_, Const<N>, Const<J>, Const<D>, T>
+{
+}
+impl<T: Real, const N: usize, const J: usize, const D: usize> Copy
+    for Medium<'_, Const<N>, Const<J>, Const<D>, T>
+{
+}
+impl<T: Real, const N: usize, const J: usize, const D: usize> Copy
+    for OnGround<'_, Const<N>, Const<J>, Const<D>, T>
+{
+}
+impl<T: Real, const N: usize, const J: usize, const D: usize> Copy
+    for InFluid<'_, Const<N>, Const<J>, Const<D>, T>
+{
 }
 
 /// The linearisation of a model on its ground or in its fluid.
