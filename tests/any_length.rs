@@ -79,9 +79,9 @@ fn run_time_model_is_the_fixed_model<const N: usize, const J: usize, const D: us
             fixed.partial_linearization(&qf, &qdf),
             run_time.partial_linearization(&q, &qd),
         );
-        // A fixed-size linearisation is `Copy` (using it after the copy compiles only so).
-        let copied = pfl_fixed;
-        assert_eq!(copied.f, pfl_fixed.f);
+        // A fixed-size linearisation is `Copy` (a compile-time check).
+        fn is_copy<C: Copy>(_: &C) {}
+        is_copy(&pfl_fixed);
         assert_eq!(pfl_fixed.f, pfl_run.f, "N = {N}: drift");
         assert_eq!(pfl_fixed.beta.as_slice(), pfl_run.beta.as_slice());
         assert_eq!(

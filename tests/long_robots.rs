@@ -19,22 +19,20 @@ fn long_robot<const N: usize, const J: usize, const D: usize>(
     waves: f64,
     amplitude: f64,
     duration: f64,
-) -> (Scenario<N, J, D>, Run<J, D>) {
+) -> Run<J, D> {
     let mut scenario = Scenario::<N, J, D>::scaled_preset("paper").unwrap();
     scenario.controller.joint_control.k = SVector::repeat(2.0);
     scenario.controller.joint_control.gamma = SVector::repeat(15.0);
     scenario.controller.gait.phase_shift = 2.0 * core::f64::consts::PI * waves / (N as f64 - 1.0);
     scenario.controller.gait.amplitude = amplitude;
     scenario.simulation.duration = duration;
-    let result = run(&scenario);
-    (scenario, result)
+    run(&scenario)
 }
 
 #[test]
 fn a_thirty_link_robot_with_its_gait_scaled_reaches_the_path_fast() {
     // One and a half waves on the body, 0.2 rad per joint.
-    let (scenario, result) = long_robot::<30, 29, 32>(1.5, 0.2, 120.0);
-    assert_eq!(scenario.robot.n_links, 30);
+    let result = long_robot::<30, 29, 32>(1.5, 0.2, 120.0);
     result.outcome.as_ref().unwrap();
     let summary = result.summary();
     // On the path (within 5 cm) within 30 s, and there at the end; the paper's 4-link robot
@@ -72,7 +70,7 @@ fn on_a_hundred_links_the_papers_heading_control_coils_the_body() {
     // offset φ_o, which every joint shares, grows to tenths of a radian to turn the head: on
     // 99 joints that bends the body through several full turns. The robot makes no headway,
     // and the torques are many times the holding torque. The run itself stays finite.
-    let (_, result) = long_robot::<100, 99, 102>(1.5, 0.1, 150.0);
+    let result = long_robot::<100, 99, 102>(1.5, 0.1, 150.0);
     result.outcome.as_ref().unwrap();
     let summary = result.summary();
     let (lo, hi) = summary.phi_o_range;

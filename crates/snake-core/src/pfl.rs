@@ -350,7 +350,7 @@ where
     /// (in a fluid, the `θ_N` row of `g = −G_uu⁻¹ G_ua` with the added mass).
     /// The paper assumes `β_i < 0` everywhere (A.II); see the crate docs for where that holds.
     pub fn beta(&self, q: &OVector<T, D>) -> OVector<T, J> {
-        let zeros = OVector::<T, D>::zeros_generic(self.coordinates(), U1);
+        let zeros = self.coordinate_zeros();
         if self.params().fluid.is_some() {
             return self.partial_linearization(q, &zeros).beta;
         }
@@ -570,16 +570,6 @@ where
             &links.cos,
             &self.links().vector(|_| T::one()),
         )
-    }
-
-    /// The zero link vector.
-    fn link_zeros(&self) -> OVector<T, N> {
-        OVector::<T, N>::zeros_generic(self.links(), U1)
-    }
-
-    /// The zero joint vector.
-    fn joint_zeros(&self) -> OVector<T, J> {
-        OVector::<T, J>::zeros_generic(self.joints(), U1)
     }
 }
 

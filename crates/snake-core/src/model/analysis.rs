@@ -21,7 +21,7 @@ where
     /// `blockdiag(Tᵀ M_θ T, N m I₂)` with `M_θ = J I + m l² V ∘ cos(θ_i − θ_j)`.
     /// Symmetric positive definite; depends on the joint angles `φ` only.
     pub fn mass_matrix(&self, q: &OVector<T, D>) -> OMatrix<T, D, D> {
-        let ls = self.link_state(q, &OVector::zeros_generic(self.coordinates(), U1));
+        let ls = self.link_state(q, &self.coordinate_zeros());
         let v = v_matrix(self.links()).map(T::of);
         let g_theta = congruence_t(&self.link_inertia_matrix(&ls, &v));
         let (n, d) = (self.n_links(), self.coordinates());
@@ -83,7 +83,7 @@ where
     /// In link space `∂M_ij/∂θ_m = −m l² V_ij sin(θ_i − θ_j)(δ_im − δ_jm)`; with `θ = T q_θ`,
     /// `∂M/∂φ_k` keeps the pairs with exactly one of `i, j` at or behind joint `k`.
     fn write_mass_matrix_derivatives(&self, q: &OVector<T, D>, out: &mut [OMatrix<T, D, D>]) {
-        let ls = self.link_state(q, &OVector::zeros_generic(self.coordinates(), U1));
+        let ls = self.link_state(q, &self.coordinate_zeros());
         let w = self.sine_coupling(&ls, &v_matrix(self.links()).map(T::of));
         let links = self.links();
         for (k, dg) in out.iter_mut().enumerate().take(self.joints().value()) {

@@ -13,7 +13,7 @@ use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, N
 use crate::real::Real;
 use crate::validate::ensure_finite;
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, U1, U2, Vector2};
+use nalgebra::{DefaultAllocator, Dim, Matrix2, OMatrix, OVector, U2, Vector2};
 
 impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
 where
@@ -464,7 +464,7 @@ where
         inputs: Inputs<'_, T, J, D>,
     ) -> Result<OVector<T, D>, SnakeError> {
         let (j, n) = (self.joints().value(), self.n_links());
-        let mut qdd = OVector::<T, D>::zeros_generic(self.coordinates(), U1);
+        let mut qdd = self.coordinate_zeros();
         for i in 0..j {
             qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
         }

@@ -4,7 +4,7 @@ use super::{LinkState, Model, ModelStorage, cumsum_columns};
 use crate::chain::{LinkPairs, apply_kt, k_matrix};
 use crate::links::Links;
 use crate::real::Real;
-use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1, U2, Vector2};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U2, Vector2};
 
 impl<T: Real, N: Links, J: Links, D: Dim> Model<N, J, D, T>
 where
@@ -23,7 +23,7 @@ where
     pub fn link_angles(&self, q: &OVector<T, D>) -> OVector<T, N> {
         self.expect_coordinates(q);
         let j = self.joints().value();
-        let mut theta = OVector::<T, N>::zeros_generic(self.links(), U1);
+        let mut theta = self.link_zeros();
         theta[j] = q[j];
         for i in (0..j).rev() {
             theta[i] = theta[i + 1] + q[i];
@@ -34,7 +34,7 @@ where
     /// Link centres of mass, m: row `i` is `(x_i, y_i)` of link `i + 1` (tail first). Uses the
     /// closed form `X = −l Kᵀ cos θ + p_x`, `Y = −l Kᵀ sin θ + p_y`.
     pub fn link_positions(&self, q: &OVector<T, D>) -> OMatrix<T, N, U2> {
-        let ls = self.link_state(q, &OVector::zeros_generic(self.coordinates(), U1));
+        let ls = self.link_state(q, &self.coordinate_zeros());
         let l = self.half_length;
         let n = self.n_links();
         let offsets = apply_kt(
@@ -79,7 +79,7 @@ where
     /// Jacobians of the link centres of mass with respect to `q`, `(∂x/∂q, ∂y/∂q)`, each
     /// `N × (N + 2)`: row `i` maps `q̇` to link `i + 1`'s CM velocity (paper eq. (16)).
     pub fn link_jacobians(&self, q: &OVector<T, D>) -> (OMatrix<T, N, D>, OMatrix<T, N, D>) {
-        let ls = self.link_state(q, &OVector::zeros_generic(self.coordinates(), U1));
+        let ls = self.link_state(q, &self.coordinate_zeros());
         let l = self.half_length;
         let n = self.n_links();
         let kt = k_matrix(self.links()).transpose().map(T::of);

@@ -261,6 +261,24 @@ where
         T::of(self.n_links() as f64) * self.link_mass
     }
 
+    /// The zero vector of the links (length `N`).
+    #[inline(always)]
+    pub(crate) fn link_zeros(&self) -> OVector<T, N> {
+        OVector::zeros_generic(self.links(), U1)
+    }
+
+    /// The zero vector of the joints (length `N − 1`).
+    #[inline(always)]
+    pub(crate) fn joint_zeros(&self) -> OVector<T, J> {
+        OVector::zeros_generic(self.joints(), U1)
+    }
+
+    /// The zero vector of the coordinates (length `N + 2`): `q̇` of the robot at rest.
+    #[inline(always)]
+    pub(crate) fn coordinate_zeros(&self) -> OVector<T, D> {
+        OVector::zeros_generic(self.coordinates(), U1)
+    }
+
     /// Panics unless `v` has `N + 2` entries (a check compiled away for a fixed length).
     #[inline(always)]
     pub(crate) fn expect_coordinates(&self, v: &OVector<T, D>) {
@@ -275,7 +293,7 @@ where
 
     pub(crate) fn link_state(&self, q: &OVector<T, D>, qd: &OVector<T, D>) -> LinkState<N, T> {
         let theta = self.link_angles(q);
-        let mut sin = OVector::<T, N>::zeros_generic(self.links(), U1);
+        let mut sin = self.link_zeros();
         let mut cos = sin.clone();
         for i in 0..self.n_links() {
             (sin[i], cos[i]) = Real::sincos(theta[i]);
@@ -334,7 +352,7 @@ where
         planar: &Vector2<T>,
     ) -> OVector<T, D> {
         let n = self.n_links();
-        let mut out = OVector::<T, D>::zeros_generic(self.coordinates(), U1);
+        let mut out = self.coordinate_zeros();
         out.rows_generic_mut(0, self.links()).copy_from(angular);
         out[n] = planar.x;
         out[n + 1] = planar.y;
