@@ -20,7 +20,7 @@ if [ "${1:-}" = "--profile" ]; then
     *_f32_*) bench=instructions_f32 ;;
     *_water_n*) case "$operation" in control_step_*) bench=instructions_water ;; *) bench=instructions ;; esac ;;
     control_step_adaptive_n* | friction_estimator_n*) bench=instructions_adaptive ;;
-    forward_dynamics_fixed_n* | forward_dynamics_dyn_n*) bench=instructions_any_length ;;
+    forward_dynamics_fixed_n* | forward_dynamics_dyn_n* | control_step_fixed_n* | control_step_dyn_n* | closed_loop_rk4_step_dyn_n*) bench=instructions_any_length ;;
     *) bench=instructions ;;
   esac
   CARGO_PROFILE_BENCH_DEBUG=line-tables-only CARGO_TARGET_DIR=target/profile \

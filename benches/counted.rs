@@ -7,13 +7,13 @@
 #![allow(dead_code)]
 
 use nalgebra::{DVector, SVector};
-use snakepf::DynSnake;
 use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
     Adaptation, AddedInertia, Compensator, Controller, ControllerConfig, ControllerState, Friction,
     FrictionAdaptation, GivenLoads, Ground, LinkWrenches, LoopState, Path, PlantState, Real,
     RobotParams, Scenario, Snake,
 };
+use snakepf::{DynController, DynSnake, MechanicalState};
 use std::hint::black_box;
 
 use crate::grounds;
@@ -92,6 +92,62 @@ pub(crate) fn forward_dynamics_dyn<const N: usize, const J: usize, const D: usiz
                 .forward_dynamics(black_box(&q), black_box(&qd), black_box(&torques))
                 .unwrap(),
         );
+    }
+}
+
+/// The paper's controller of `N` links sized at run time (`DynController`) and its plant, at the
+/// state of [`forward_dynamics_fixed`].
+fn dyn_setup<const N: usize, const D: usize>()
+-> (DynSnake, DynController, DVector<f64>, DVector<f64>) {
+    let params = RobotParams {
+        n_links: N,
+        ..RobotParams::paper()
+    };
+    let plant = <DynSnake>::new(params).unwrap();
+    let controller =
+        DynController::<f64>::new(params, ControllerConfig::paper(), Compensator::default())
+            .unwrap();
+    let q = DVector::from_fn(D, |i, _| 0.3 * ((i as f64) * 1.7).sin());
+    let qd = DVector::from_fn(D, |i, _| 0.5 * ((i as f64) * 0.9).cos());
+    (plant, controller, q, qd)
+}
+
+/// [`control_step`] of the run-time-sized controller (its allocations counted).
+pub(crate) fn control_step_dyn<const N: usize, const J: usize, const D: usize>() {
+    let (_, controller, q, qd) = dyn_setup::<N, D>();
+    let state = ControllerState {
+        compensator: Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.05,
+        },
+        los_integral: 0.0,
+        progress: Some(Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
+        friction: None,
+    };
+    for _ in 0..REPEATS {
+        black_box(
+            controller
+                .evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state)
+                .as_ref()
+                .unwrap(),
+        );
+    }
+}
+
+/// [`closed_loop_rk4_step`] of the run-time-sized plant and controller.
+pub(crate) fn closed_loop_rk4_step_dyn<const N: usize, const J: usize, const D: usize>() {
+    let (plant, controller, q, qd) = dyn_setup::<N, D>();
+    let progress = Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]));
+    let x = LoopState {
+        plant: MechanicalState { q, qd },
+        compensator: Compensator::default(),
+        los_integral: None,
+        friction: None,
+    };
+    for _ in 0..REPEATS {
+        let next =
+            snakepf::closed_loop_rk4_step(&plant, &controller, 1.5, black_box(&x), 1e-3, progress);
+        black_box(next.unwrap());
     }
 }
 

@@ -145,7 +145,7 @@ fn closed_loop_among_obstacles<const N: usize, const J: usize, const D: usize>(
     c: &mut Criterion,
     plant: &Snake<N, J, D>,
     controller: &Controller<N, J, D>,
-    x: &LoopState<D>,
+    x: &LoopState<nalgebra::Const<D>>,
     progress: snakepf::PathProgress,
 ) {
     let mut group = c.benchmark_group("contact");

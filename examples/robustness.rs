@@ -6,7 +6,7 @@
 use snakepf::{ControlMode, Run, Scenario, SnakeError, run};
 
 /// The largest joint error and the largest head error after `after` seconds.
-fn late_errors(result: &Run<3, 6>, after: f64) -> (f64, f64) {
+fn late_errors(result: &Run<nalgebra::U3, nalgebra::U6>, after: f64) -> (f64, f64) {
     result
         .samples
         .iter()

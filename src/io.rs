@@ -1,6 +1,7 @@
 //! Scenarios as TOML and JSON documents, the same schema as the serde types of `snake-core`.
 
-use crate::{EnvironmentConfig, Scenario, SnakeError, World};
+use crate::{EnvironmentConfig, Links, ModelStorage, ScenarioOf, SnakeError, World};
+use nalgebra::{DefaultAllocator, Dim};
 use serde::de::DeserializeOwned;
 
 /// Why a scenario document was rejected.
@@ -43,11 +44,13 @@ fn parse_error(path: String, message: String) -> ScenarioError {
     ScenarioError::Parse { path, message }
 }
 
-fn validated<const N: usize, const J: usize, const D: usize>(
-    scenario: Scenario<N, J, D>,
-) -> Result<Scenario<N, J, D>, ScenarioError> {
-    scenario.validate()?;
-    Ok(scenario)
+fn validated<N: Links, J: Links, D: Dim>(
+    scenario: ScenarioOf<N, J, D>,
+) -> Result<ScenarioOf<N, J, D>, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    Ok(scenario.validated()?.into_scenario())
 }
 
 /// Parses and validates a scenario from TOML.
@@ -56,6 +59,7 @@ fn validated<const N: usize, const J: usize, const D: usize>(
 /// Only `robot` is required (the other sections take the paper's values); a wrong field is
 /// named with its dotted path:
 /// ```
+/// use nalgebra::{U3, U4, U6};
 /// use snakepf::io::{ScenarioError, scenario_from_toml, scenario_to_toml};
 /// use snakepf::Scenario;
 ///
@@ -79,20 +83,27 @@ fn validated<const N: usize, const J: usize, const D: usize>(
 /// assert_eq!(again, scenario);
 ///
 /// let bad = text.replace("duration = 30.0", "duration = -1.0");
-/// let error = scenario_from_toml::<4, 3, 6>(&bad).unwrap_err();
+/// // The lengths as nalgebra's types: `U4` is `Const<4>` (or `Dyn` for any number of links).
+/// let error = scenario_from_toml::<U4, U3, U6>(&bad).unwrap_err();
 /// assert!(error.to_string().contains("simulation.duration"), "{error}");
 /// # Ok::<(), ScenarioError>(())
 /// ```
-pub fn scenario_from_toml<const N: usize, const J: usize, const D: usize>(
+pub fn scenario_from_toml<N: Links, J: Links, D: Dim>(
     text: &str,
-) -> Result<Scenario<N, J, D>, ScenarioError> {
+) -> Result<ScenarioOf<N, J, D>, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     validated(from_toml(text)?)
 }
 
 /// Parses and validates a scenario from JSON.
-pub fn scenario_from_json<const N: usize, const J: usize, const D: usize>(
+pub fn scenario_from_json<N: Links, J: Links, D: Dim>(
     text: &str,
-) -> Result<Scenario<N, J, D>, ScenarioError> {
+) -> Result<ScenarioOf<N, J, D>, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     validated(from_json(text)?)
 }
 
@@ -137,9 +148,12 @@ pub fn from_json_value<T: DeserializeOwned>(value: serde_json::Value) -> Result<
 }
 
 /// Parses and validates a scenario from a JSON value.
-pub fn scenario_from_json_value<const N: usize, const J: usize, const D: usize>(
+pub fn scenario_from_json_value<N: Links, J: Links, D: Dim>(
     value: serde_json::Value,
-) -> Result<Scenario<N, J, D>, ScenarioError> {
+) -> Result<ScenarioOf<N, J, D>, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     validated(from_json_value(value)?)
 }
 
@@ -150,25 +164,29 @@ pub fn scenario_from_json_value<const N: usize, const J: usize, const D: usize>(
 ///
 /// # Example
 /// ```
+/// use nalgebra::{U3, U4, U6};
 /// use snakepf::io::scenario_in_world_from_json_value;
 /// let document = serde_json::json!({
 ///     "robot": {"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016,
 ///               "ct": 2.0, "cn": 20.0},
 ///     "world": {"obstacles": [{"circle": {"center": [1.0, 0.2], "radius": 0.05}}]},
 /// });
-/// let (scenario, world) = scenario_in_world_from_json_value::<4, 3, 6>(document.clone())?;
+/// let (scenario, world) = scenario_in_world_from_json_value::<U4, U3, U6>(document.clone())?;
 /// assert_eq!(world.obstacles.len(), 1);
 /// assert_eq!(world.contact, snakepf::ContactParams::default());
 ///
 /// let mut bad = document;
 /// bad["world"]["obstacles"][0]["circle"]["radius"] = (-1.0).into();
-/// let error = scenario_in_world_from_json_value::<4, 3, 6>(bad).unwrap_err();
+/// let error = scenario_in_world_from_json_value::<U4, U3, U6>(bad).unwrap_err();
 /// assert!(error.to_string().contains("world.obstacles[0].circle.radius"), "{error}");
 /// # Ok::<(), snakepf::io::ScenarioError>(())
 /// ```
-pub fn scenario_in_world_from_json_value<const N: usize, const J: usize, const D: usize>(
+pub fn scenario_in_world_from_json_value<N: Links, J: Links, D: Dim>(
     mut value: serde_json::Value,
-) -> Result<(Scenario<N, J, D>, World), ScenarioError> {
+) -> Result<(ScenarioOf<N, J, D>, World), ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let world = value
         .as_object_mut()
         .and_then(|document| document.remove("world"));
@@ -182,9 +200,12 @@ pub fn scenario_in_world_from_json_value<const N: usize, const J: usize, const D
 
 /// [`scenario_in_world_from_json_value`] from TOML text (a `[world]` table, `[[world.obstacles]]`
 /// entries); a document without a world keeps the line and column in its errors.
-pub fn scenario_in_world_from_toml<const N: usize, const J: usize, const D: usize>(
+pub fn scenario_in_world_from_toml<N: Links, J: Links, D: Dim>(
     text: &str,
-) -> Result<(Scenario<N, J, D>, World), ScenarioError> {
+) -> Result<(ScenarioOf<N, J, D>, World), ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let value: serde_json::Value = from_toml(text)?;
     if value.get("world").is_none() {
         return Ok((scenario_from_toml(text)?, World::default()));
@@ -203,10 +224,13 @@ pub fn world_from_json_value(value: serde_json::Value) -> Result<World, Scenario
 /// A scenario and its world as one JSON value: the scenario's document with a `world` section
 /// when the world is not the default one (so that a scenario without a world reads back as it
 /// was written).
-pub fn scenario_in_world_to_json_value<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub fn scenario_in_world_to_json_value<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     world: &World,
-) -> Result<serde_json::Value, ScenarioError> {
+) -> Result<serde_json::Value, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let to_value = |e: serde_json::Error| parse_error(String::new(), e.to_string());
     let mut value = serde_json::to_value(scenario).map_err(to_value)?;
     if *world != World::default()
@@ -222,10 +246,13 @@ pub fn scenario_in_world_to_json_value<const N: usize, const J: usize, const D: 
 
 /// A scenario and its world as pretty JSON: without a world section when the world is the
 /// default one (the text [`scenario_to_json`] writes, field for field in the same order).
-pub fn scenario_in_world_to_json<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub fn scenario_in_world_to_json<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     world: &World,
-) -> Result<String, ScenarioError> {
+) -> Result<String, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     if *world == World::default() {
         return scenario_to_json(scenario);
     }
@@ -235,10 +262,13 @@ pub fn scenario_in_world_to_json<const N: usize, const J: usize, const D: usize>
 
 /// A scenario and its world as TOML: the scenario's document, then a `[world]` table when the
 /// world is not the default one.
-pub fn scenario_in_world_to_toml<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub fn scenario_in_world_to_toml<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     world: &World,
-) -> Result<String, ScenarioError> {
+) -> Result<String, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let mut text = scenario_to_toml(scenario)?;
     if *world != World::default() {
         #[derive(serde::Serialize)]
@@ -300,7 +330,7 @@ pub fn from_json<T: DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
 /// `robot` and its fields), and every variant's spelling. Lists whose length depends on the
 /// number of links `N` say so in their description.
 pub fn scenario_schema() -> serde_json::Value {
-    let mut schema = schemars::schema_for!(Scenario<4, 3, 6>).to_value();
+    let mut schema = schemars::schema_for!(crate::Scenario<4, 3, 6>).to_value();
     // The `world` section is read beside the scenario (`scenario_in_world_from_json_value`).
     let mut world = schemars::schema_for!(World).to_value();
     if let (Some(defs), Some(world_defs)) = (
@@ -353,15 +383,21 @@ fn plain_descriptions(value: &mut serde_json::Value) {
 }
 
 /// A scenario as TOML.
-pub fn scenario_to_toml<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
-) -> Result<String, ScenarioError> {
+pub fn scenario_to_toml<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
+) -> Result<String, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     toml::to_string(scenario).map_err(|e| parse_error(String::new(), e.to_string()))
 }
 
 /// A scenario as pretty JSON.
-pub fn scenario_to_json<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
-) -> Result<String, ScenarioError> {
+pub fn scenario_to_json<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
+) -> Result<String, ScenarioError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     serde_json::to_string_pretty(scenario).map_err(|e| parse_error(String::new(), e.to_string()))
 }

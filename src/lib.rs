@@ -11,16 +11,21 @@ mod world;
 
 pub use world::{
     ContactRecord, PEG_SPACING, WORLD_PRESETS, World, pegs_scenario, preset_in_world,
-    world_preset_link_count,
+    preset_in_world_with_links, world_preset_link_count,
 };
 
 use core::ops::ControlFlow;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim};
 
 /// A finished (or stopped) closed-loop run: every sample recorded, and how the run ended.
 #[derive(Debug, Clone)]
-pub struct Run<const J: usize, const D: usize> {
+pub struct Run<J: Dim, D: Dim>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     /// The output samples in time order, up to the end or to the failure.
-    pub samples: Vec<Sample<J, D>>,
+    pub samples: Vec<SampleOf<J, D>>,
     /// `Ok` with the run's statistics, or the error that stopped it. The samples recorded
     /// before a failure are kept.
     pub outcome: Result<RunStats, SnakeError>,
@@ -35,7 +40,10 @@ pub struct Run<const J: usize, const D: usize> {
     pub contact: Option<ContactRecord>,
 }
 
-impl<const J: usize, const D: usize> Run<J, D> {
+impl<J: Dim, D: Dim> Run<J, D>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     /// The paper-style summary of the recorded samples (0.01 rad for the angles, 5 cm for the
     /// path; a settling time counts if its criterion held for at least one gait period before
     /// the end; the peak torque judged against the robot's holding torque).
@@ -55,19 +63,23 @@ impl<const J: usize, const D: usize> Run<J, D> {
 }
 
 /// Runs `scenario` and keeps every sample.
-pub fn run<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
-) -> Run<J, D> {
+pub fn run<N: Links, J: Links, D: Dim>(scenario: &ScenarioOf<N, J, D>) -> Run<J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     run_observed(scenario, |_| ControlFlow::Continue(()))
 }
 
 /// [`run`], asking `progress(time)` every [`PROGRESS_STEPS`] integrator steps whether to go on
 /// (`ControlFlow::Break` stops the run with [`SnakeError::Interrupted`]; the samples so far are
 /// kept).
-pub fn run_observed<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub fn run_observed<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     progress: impl FnMut(f64) -> ControlFlow<()>,
-) -> Run<J, D> {
+) -> Run<J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     run_in_world(scenario, &World::default(), progress)
 }
 
@@ -76,11 +88,14 @@ pub fn run_observed<const N: usize, const J: usize, const D: usize>(
 /// world without obstacles, the run without a world to the bit. An invalid world (its contact
 /// law included, with or without obstacles) ends the run before it starts, with the error
 /// naming the field.
-pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub fn run_in_world<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     world: &World,
     progress: impl FnMut(f64) -> ControlFlow<()>,
-) -> Run<J, D> {
+) -> Run<J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let capacity = (scenario.simulation.duration / scenario.simulation.output_interval)
         .clamp(0.0, 1e7) as usize
         + 2;
@@ -91,7 +106,7 @@ pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
     // One mechanism for every world: contacts without obstacles never act, so a run in the
     // empty plane is the run without a world, to the bit.
     let mut contact = None;
-    let outcome = scenario.validated().and_then(|valid| {
+    let outcome = scenario.clone().validated().and_then(|valid| {
         let contacts = world.contacts()?;
         let outcome = simulate_in(&valid, &contacts, &mut collector);
         if !world.obstacles.is_empty() {
@@ -110,16 +125,20 @@ pub fn run_in_world<const N: usize, const J: usize, const D: usize>(
 }
 
 /// The observer of [`run_observed`]: keeps every sample, asks `progress`.
-struct Collector<const J: usize, const D: usize, P> {
-    samples: Vec<Sample<J, D>>,
+struct Collector<J: Dim, D: Dim, P>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
+    samples: Vec<SampleOf<J, D>>,
     progress: P,
 }
 
-impl<const J: usize, const D: usize, P: FnMut(f64) -> ControlFlow<()>> Observer<J, D>
-    for Collector<J, D, P>
+impl<J: Dim, D: Dim, P: FnMut(f64) -> ControlFlow<()>> Observer<J, D> for Collector<J, D, P>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
 {
-    fn sample(&mut self, sample: &Sample<J, D>) {
-        self.samples.push(*sample);
+    fn sample(&mut self, sample: &SampleOf<J, D>) {
+        self.samples.push(sample.clone());
     }
     fn progress(&mut self, time: f64) -> ControlFlow<()> {
         (self.progress)(time)

@@ -2,10 +2,10 @@
 //! the scenario's optional top-level `world` section (docs/model.md §12).
 
 use crate::{
-    ContactParams, ContactReport, Contacts, ControlLaw, InitialState, Obstacle, Sample, Scenario,
-    Snake, SnakeError, contact,
+    ContactParams, ContactReport, Contacts, ControlLaw, InitialState, Links, Model, ModelStorage,
+    Obstacle, SampleOf, Scenario, ScenarioOf, SnakeError, contact,
 };
-use nalgebra::SVector;
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 
 /// The obstacles a scenario's robot moves among, and the contact law. Both fields are
 /// optional: the default world is the empty plane, and a run in it is the run without a world,
@@ -42,22 +42,28 @@ impl World {
 
 /// The contact of `contacts` at every sample of a run of `plant` (at the output samples, not
 /// between them).
-pub(crate) fn record<const N: usize, const J: usize, const D: usize>(
+pub(crate) fn record<N: Links, J: Links, D: Dim>(
     contacts: &Contacts<Vec<Obstacle>>,
-    plant: &Snake<N, J, D>,
-    samples: &[Sample<J, D>],
-) -> ContactRecord {
+    plant: &Model<N, J, D>,
+    samples: &[SampleOf<J, D>],
+) -> ContactRecord
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let n = plant.n_links();
     let mut record = ContactRecord {
-        links: N,
+        links: n,
         max_depth: Vec::with_capacity(samples.len()),
-        normal_force: Vec::with_capacity(samples.len() * N),
+        normal_force: Vec::with_capacity(samples.len() * n),
     };
     for sample in samples {
         let state = &sample.state.plant;
         let report: ContactReport<N> =
             plant.with_link_kinematics(&state.q, &state.qd, |links| contacts.report(links));
         record.max_depth.push(report.max_depth);
-        record.normal_force.extend_from_slice(&report.normal_force);
+        record
+            .normal_force
+            .extend_from_slice(report.normal_force.as_ref());
     }
     record
 }
@@ -111,9 +117,21 @@ pub const PEG_SPACING: f64 = 0.25;
 pub fn preset_in_world<const N: usize, const J: usize, const D: usize>(
     name: &str,
 ) -> Option<(Scenario<N, J, D>, World)> {
+    preset_in_world_with_links(name, N)
+}
+
+/// [`preset_in_world`] for `n_links` links, whose lengths are fixed at compile time (then
+/// `n_links` must be `N`) or chosen at run time ([`DynScenario`](crate::DynScenario)).
+pub fn preset_in_world_with_links<N: Links, J: Links, D: Dim>(
+    name: &str,
+    n_links: usize,
+) -> Option<(ScenarioOf<N, J, D>, World)>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     match name {
-        "pegs" => Some(pegs_scenario(PEG_SPACING)),
-        "channel" => Some(channel()),
+        "pegs" => Some(pegs_with_links(PEG_SPACING, n_links)),
+        "channel" => Some(channel(n_links)),
         _ => None,
     }
 }
@@ -132,8 +150,18 @@ pub const fn world_preset_link_count(name: &str) -> Option<usize> {
 pub fn pegs_scenario<const N: usize, const J: usize, const D: usize>(
     spacing: f64,
 ) -> (Scenario<N, J, D>, World) {
-    let mut scenario = Scenario::<N, J, D>::paper();
-    scenario.robot.n_links = N;
+    pegs_with_links(spacing, N)
+}
+
+/// [`pegs_scenario`] for `n_links` links.
+fn pegs_with_links<N: Links, J: Links, D: Dim>(
+    spacing: f64,
+    n_links: usize,
+) -> (ScenarioOf<N, J, D>, World)
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let mut scenario = ScenarioOf::<N, J, D>::paper_with_links(n_links);
     scenario.robot.ct = 3.0;
     scenario.robot.cn = 3.0;
     scenario.controller.law = ControlLaw::Pd {
@@ -144,8 +172,8 @@ pub fn pegs_scenario<const N: usize, const J: usize, const D: usize>(
     scenario.controller.gait.amplitude = 0.6;
     scenario.controller.gait.phase_shift = -0.6;
     scenario.initial = InitialState {
-        q: SVector::zeros(),
-        ..InitialState::default()
+        q: OVector::zeros_generic(D::from_usize(n_links + 2), U1),
+        ..InitialState::default().for_coordinates(n_links + 2)
     };
     scenario.simulation.duration = 60.0;
     scenario.simulation.output_interval = 0.05;
@@ -168,12 +196,14 @@ pub fn pegs_scenario<const N: usize, const J: usize, const D: usize>(
 }
 
 /// The `channel` preset.
-fn channel<const N: usize, const J: usize, const D: usize>() -> (Scenario<N, J, D>, World) {
-    let mut scenario = Scenario::<N, J, D>::paper();
-    scenario.robot.n_links = N;
+fn channel<N: Links, J: Links, D: Dim>(n_links: usize) -> (ScenarioOf<N, J, D>, World)
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let mut scenario = ScenarioOf::<N, J, D>::paper_with_links(n_links);
     scenario.initial = InitialState {
-        q: SVector::zeros(),
-        ..InitialState::default()
+        q: OVector::zeros_generic(D::from_usize(n_links + 2), U1),
+        ..InitialState::default().for_coordinates(n_links + 2)
     };
     scenario.simulation.duration = 60.0;
     scenario.simulation.output_interval = 0.05;

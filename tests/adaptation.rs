@@ -124,7 +124,7 @@ fn the_digital_controller_carries_its_estimate() {
     let robot = RobotParams::paper();
     let config = ControllerConfig {
         adaptation: adaptive(),
-        ..ControllerConfig::<3>::paper()
+        ..ControllerConfig::<nalgebra::U3>::paper()
     };
     let mut controller = Controller::<4, 3, 6>::new(robot, config, Compensator::default()).unwrap();
     let start = controller.state().friction.unwrap();
@@ -177,7 +177,9 @@ fn document(text: &str) -> String {
 }
 
 fn field_of(text: &str) -> String {
-    match snakepf::io::scenario_from_json::<4, 3, 6>(&document(text)) {
+    match snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&document(
+        text,
+    )) {
         Ok(_) => panic!("accepted {text}"),
         Err(error) => error.to_string(),
     }
@@ -221,14 +223,19 @@ fn bad_adaptation_names_the_field() {
         assert!(message.contains(field), "{text}: {message}");
     }
     // The bare name and the tagged form are the same; "none" is the default.
-    let bare = snakepf::io::scenario_from_json::<4, 3, 6>(&document(r#""adaptation": "friction""#))
-        .unwrap();
+    let bare = snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(
+        &document(r#""adaptation": "friction""#),
+    )
+    .unwrap();
     assert_eq!(bare.controller.adaptation, adaptive());
-    let tagged =
-        snakepf::io::scenario_from_json::<4, 3, 6>(&document(r#""adaptation": {"friction": {}}"#))
-            .unwrap();
+    let tagged = snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(
+        &document(r#""adaptation": {"friction": {}}"#),
+    )
+    .unwrap();
     assert_eq!(tagged.controller.adaptation, adaptive());
-    let none = snakepf::io::scenario_from_json::<4, 3, 6>(&document("")).unwrap();
+    let none =
+        snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&document(""))
+            .unwrap();
     assert_eq!(none.controller.adaptation, Adaptation::None);
     // A document without adaptation is written without it (documents of today stay as they are).
     let text = snakepf::io::scenario_to_json(&none).unwrap();

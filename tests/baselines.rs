@@ -14,7 +14,7 @@ use snakepf::{
 #[test]
 fn the_pd_law_is_its_equations() {
     let (kp, kd, heading_gain) = (0.7, 0.04, 0.25);
-    let config = ControllerConfig::<3> {
+    let config = ControllerConfig::<nalgebra::U3> {
         law: ControlLaw::Pd {
             kp,
             kd,
@@ -131,7 +131,7 @@ fn invalid_gains_name_the_field() {
         let doc = format!(
             r#"{{"robot": {{"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016, "ct": 2, "cn": 20}}, "controller": {{"law": {law}}}}}"#
         );
-        match snakepf::io::scenario_from_json::<4, 3, 6>(&doc) {
+        match snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&doc) {
             Err(snakepf::io::ScenarioError::Invalid(error)) => {
                 assert_eq!(error.field_path().unwrap().to_string(), field, "{error}");
             }

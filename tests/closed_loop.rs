@@ -25,7 +25,10 @@ fn on_the_sliding_manifold_joint_errors_decay_exponentially() {
     scenario.controller.joint_control.k = SVector::from([1.0, 2.0, 3.0]);
     scenario.simulation.duration = 3.0;
     scenario.simulation.output_interval = 0.5;
-    let gait = scenario.controller.gait.reference::<3>(0.0);
+    let gait = scenario
+        .controller
+        .gait
+        .reference(nalgebra::Const::<3>, 0.0);
     let error0 = SVector::<f64, 3>::new(0.2, -0.15, 0.1);
     let k = scenario.controller.joint_control.k;
     for i in 0..3 {
@@ -327,7 +330,7 @@ fn the_peak_torque_is_taken_over_every_control_evaluation() {
 #[test]
 fn an_observer_can_stop_a_run() {
     struct StopAt(f64, usize);
-    impl snakepf::Observer<3, 6> for StopAt {
+    impl snakepf::Observer<nalgebra::U3, nalgebra::U6> for StopAt {
         fn sample(&mut self, _: &snakepf::Sample<3, 6>) {
             self.1 += 1;
         }
@@ -596,7 +599,7 @@ fn invalid_scenarios_name_the_field() {
 fn gait_reference_matches_the_formula() {
     let gait = snakepf::Gait::paper();
     for t in [0.0, 0.37, 12.5, 999.9] {
-        let reference = gait.reference::<19>(t);
+        let reference = gait.reference(nalgebra::Const::<19>, t);
         for i in 0..19 {
             let phase = gait.frequency * t + i as f64 * gait.phase_shift;
             let (alpha, omega) = (gait.amplitude, gait.frequency);

@@ -308,7 +308,7 @@ fn robot_fluid_in_a_document_with_its_defaults_and_named_errors() {
     let text = format!(
         r#"{{"robot": {{{robot}, "fluid": {{"drag": {{"linear": {{"ct": 0.2639, "cn": 8.4}}}}}}}}}}"#
     );
-    let scenario = scenario_from_json::<4, 3, 6>(&text).unwrap();
+    let scenario = scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&text).unwrap();
     let fluid = scenario.robot.fluid.unwrap();
     assert_eq!(fluid.drag.linear.cn, 8.4);
     assert_eq!(fluid.drag.quadratic, DragCoefficients::default());
@@ -317,8 +317,13 @@ fn robot_fluid_in_a_document_with_its_defaults_and_named_errors() {
     // Written back, the document keeps the fluid and no ground.
     let written = snakepf::io::scenario_to_json(&scenario).unwrap();
     assert!(written.contains("\"fluid\"") && !written.contains("\"ct\": 2"));
-    assert_eq!(scenario_from_json::<4, 3, 6>(&written).unwrap(), scenario);
-    let field = |text: String| match scenario_from_json::<4, 3, 6>(&text) {
+    assert_eq!(
+        scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&written).unwrap(),
+        scenario
+    );
+    let field = |text: String| match scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(
+        &text,
+    ) {
         Err(snakepf::io::ScenarioError::Invalid(error)) => error.field_path().unwrap().to_string(),
         Err(snakepf::io::ScenarioError::Parse { path, .. }) => path,
         Err(other) => panic!("{other:?}"),
@@ -428,7 +433,7 @@ fn the_linearization_in_water_without_added_mass_is_the_viscous_grounds() {
 fn a_nominal_fluid_is_validated_and_knows_no_current() {
     use snakepf::{Compensator, Controller, ControllerConfig};
     let named = |fluid: Fluid| {
-        let config = ControllerConfig::<3> {
+        let config = ControllerConfig::<nalgebra::U3> {
             nominal_fluid: Some(fluid),
             ..ControllerConfig::paper()
         };
@@ -445,7 +450,7 @@ fn a_nominal_fluid_is_validated_and_knows_no_current() {
     fluid.drag.linear.ct = -1.0;
     assert_eq!(named(fluid), "controller.nominal_fluid.drag.linear.ct");
     // A controller that believes in the water linearises in it.
-    let config = ControllerConfig::<3> {
+    let config = ControllerConfig::<nalgebra::U3> {
         nominal_fluid: Some(water([0.0, 0.0])),
         ..ControllerConfig::paper()
     };
@@ -513,8 +518,8 @@ fn the_eel_envelope_grows_towards_the_tail() {
         envelope: snakepf::Envelope::Eel,
         ..snakepf::Gait::paper()
     };
-    let lateral = snakepf::Gait::paper().reference::<9>(0.7);
-    let eel = gait.reference::<9>(0.7);
+    let lateral = snakepf::Gait::paper().reference(nalgebra::Const::<9>, 0.7);
+    let eel = gait.reference(nalgebra::Const::<9>, 0.7);
     for i in 0..9 {
         // φ_i = α (N − i)/(N + 1) sin(ωt + (i − 1)δ), joint i = 1 … N − 1 from the tail.
         let factor = (10 - (i + 1)) as f64 / 11.0;
@@ -524,13 +529,16 @@ fn the_eel_envelope_grows_towards_the_tail() {
     }
     // In a document: "eel" by name; absent, the paper's lateral undulation.
     let text = r#"{"robot": {"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016, "ct": 2, "cn": 20}, "controller": {"gait": {"envelope": "eel"}}}"#;
-    let scenario = snakepf::io::scenario_from_json::<4, 3, 6>(text).unwrap();
+    let scenario =
+        snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(text).unwrap();
     assert_eq!(scenario.controller.gait.envelope, snakepf::Envelope::Eel);
     assert_eq!(
         scenario.controller.gait.amplitude,
         snakepf::Gait::paper().amplitude
     );
     let lateral = text.replace(r#"{"envelope": "eel"}"#, "{}");
-    let scenario = snakepf::io::scenario_from_json::<4, 3, 6>(&lateral).unwrap();
+    let scenario =
+        snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&lateral)
+            .unwrap();
     assert_eq!(scenario.controller.gait, snakepf::Gait::paper());
 }

@@ -170,7 +170,7 @@ fn a_ground_change_switches_exactly_at_its_time() {
         los_integral: None,
         friction: None,
     };
-    let position = |x: &LoopState<6>| nalgebra::Vector2::new(x.plant.q[4], x.plant.q[5]);
+    let position = |x: &LoopState<nalgebra::U6>| nalgebra::Vector2::new(x.plant.q[4], x.plant.q[5]);
     let mut progress = path.locate(&position(&x));
     let mut t = 0.0;
     for (plant, end) in [(&first_plant, change_at), (&second_plant, 0.05)] {
@@ -197,7 +197,7 @@ fn validation_error(robot: &str) -> SnakeError {
     let doc = format!(
         r#"{{"robot": {{"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016, {robot}}}}}"#
     );
-    match snakepf::io::scenario_from_json::<4, 3, 6>(&doc) {
+    match snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&doc) {
         Err(snakepf::io::ScenarioError::Invalid(error)) => error,
         other => panic!("{robot}: expected a validation error, got {other:?}"),
     }
@@ -261,7 +261,9 @@ fn invalid_grounds_name_the_field() {
         let doc = format!(
             r#"{{"robot": {{"n_links": 4, "link_mass": 0.5, "half_length": 0.1, "link_inertia": 0.0016, "ground": {ground}}}}}"#
         );
-        let error = snakepf::io::scenario_from_json::<4, 3, 6>(&doc).unwrap_err();
+        let error =
+            snakepf::io::scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&doc)
+                .unwrap_err();
         let message = error.to_string();
         assert!(message.contains("exactly one law"), "{message}");
         assert!(message.contains("robot.ground"), "{message}");

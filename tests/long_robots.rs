@@ -19,7 +19,7 @@ fn long_robot<const N: usize, const J: usize, const D: usize>(
     waves: f64,
     amplitude: f64,
     duration: f64,
-) -> Run<J, D> {
+) -> Run<nalgebra::Const<J>, nalgebra::Const<D>> {
     let mut scenario = Scenario::<N, J, D>::scaled_preset("paper").unwrap();
     scenario.controller.joint_control.k = SVector::repeat(2.0);
     scenario.controller.joint_control.gamma = SVector::repeat(15.0);

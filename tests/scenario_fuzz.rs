@@ -194,8 +194,8 @@ fn arbitrary_bytes_never_panic() {
         let len = (rng.next_u64() % 200) as usize;
         let bytes: Vec<u8> = (0..len).map(|_| (rng.next_u64() % 256) as u8).collect();
         let text = String::from_utf8_lossy(&bytes);
-        assert!(scenario_from_json::<4, 3, 6>(&text).is_err());
-        assert!(scenario_from_toml::<4, 3, 6>(&text).is_err());
+        assert!(scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&text).is_err());
+        assert!(scenario_from_toml::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&text).is_err());
     }
 }
 
@@ -203,9 +203,9 @@ fn arbitrary_bytes_never_panic() {
 fn extreme_nesting_is_an_error_not_a_stack_overflow() {
     for depth in [100, 1_000, 100_000] {
         let json = format!("{{\"robot\": {}1{}}}", "[".repeat(depth), "]".repeat(depth));
-        assert!(scenario_from_json::<4, 3, 6>(&json).is_err());
+        assert!(scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&json).is_err());
         let toml = format!("robot = {}1{}", "[".repeat(depth), "]".repeat(depth));
-        assert!(scenario_from_toml::<4, 3, 6>(&toml).is_err());
+        assert!(scenario_from_toml::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&toml).is_err());
         let tables = format!(
             "[{}]\nx = 1",
             (0..depth.min(10_000))
@@ -213,6 +213,6 @@ fn extreme_nesting_is_an_error_not_a_stack_overflow() {
                 .collect::<Vec<_>>()
                 .join(".")
         );
-        assert!(scenario_from_toml::<4, 3, 6>(&tables).is_err());
+        assert!(scenario_from_toml::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&tables).is_err());
     }
 }

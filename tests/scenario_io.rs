@@ -14,13 +14,13 @@ fn paper_scenario_round_trips_through_toml_and_json() {
     let paper = Paper::paper();
     let toml = scenario_to_toml(&paper).unwrap();
     assert_eq!(
-        scenario_from_toml::<4, 3, 6>(&toml).unwrap(),
+        scenario_from_toml::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&toml).unwrap(),
         paper,
         "{toml}"
     );
     let json = scenario_to_json(&paper).unwrap();
     assert_eq!(
-        scenario_from_json::<4, 3, 6>(&json).unwrap(),
+        scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&json).unwrap(),
         paper,
         "{json}"
     );
@@ -72,11 +72,11 @@ fn schema_errors_name_the_field() {
     );
     // Not a document at all.
     assert!(matches!(
-        scenario_from_json::<4, 3, 6>("{\"robot\": "),
+        scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>("{\"robot\": "),
         Err(ScenarioError::Parse { .. })
     ));
     assert!(matches!(
-        scenario_from_json::<4, 3, 6>("{} trailing"),
+        scenario_from_json::<nalgebra::U4, nalgebra::U3, nalgebra::U6>("{} trailing"),
         Err(ScenarioError::Parse { .. })
     ));
 }
@@ -87,7 +87,7 @@ fn out_of_range_values_are_rejected_after_parsing() {
     // TOML can spell NaN and infinity; validation rejects them with the field's name.
     for bad in ["nan", "inf", "-inf", "-0.5"] {
         let text = toml.replacen("link_mass = 0.5", &format!("link_mass = {bad}"), 1);
-        match scenario_from_toml::<4, 3, 6>(&text) {
+        match scenario_from_toml::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&text) {
             Err(ScenarioError::Invalid(SnakeError::InvalidParameter { field, .. })) => {
                 assert_eq!(field, "robot.link_mass")
             }
@@ -96,7 +96,7 @@ fn out_of_range_values_are_rejected_after_parsing() {
     }
     let wrong_n = toml.replacen("n_links = 4", "n_links = 5", 1);
     assert!(matches!(
-        scenario_from_toml::<4, 3, 6>(&wrong_n),
+        scenario_from_toml::<nalgebra::U4, nalgebra::U3, nalgebra::U6>(&wrong_n),
         Err(ScenarioError::Invalid(SnakeError::LinkCountMismatch {
             found: 5,
             expected: 4

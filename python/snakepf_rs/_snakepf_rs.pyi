@@ -34,8 +34,8 @@ __all__ = [
 __version__: str
 #: The fewest links of any robot (2).
 MIN_LINKS: int
-#: The most links of a controller, a simulation or an environment (20, for now); a `Robot` alone
-#: takes up to 10,000.
+#: The most links of a learning environment (20, for now), and of the sizes compiled in: a
+#: `Robot`, `Controller` or simulation takes up to 10,000 (beyond 20 in the run-time-sized core).
 MAX_LINKS: int
 #: The names of the preset scenarios.
 PRESETS: List[str]

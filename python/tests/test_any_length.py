@@ -165,11 +165,82 @@ def test_impossible_link_counts_are_config_errors(n_links: int) -> None:
     assert "n_links" in str(info.value)
 
 
-def test_controllers_of_long_robots_say_what_they_support() -> None:
-    scenario = sp.preset_scenario("paper", n_links=20)
-    scenario["robot"]["n_links"] = 21
-    with pytest.raises(sp.ConfigError, match="2 to 20") as info:
+def long_robot_scenario(n: int, duration: float) -> dict:
+    """The scaled paper preset for `n` links with its gait spread over the body: one and a half
+    waves (`phase_shift = 2π·1.5/(n − 1)`), 0.2 rad per joint; the gains `k = 2`, `γ = 15` for
+    every joint (the preset's own)."""
+    scenario = sp.preset_scenario("paper", n_links=n, scaled=True)
+    scenario["controller"]["gait"]["phase_shift"] = 2 * np.pi * 1.5 / (n - 1)
+    scenario["controller"]["gait"]["amplitude"] = 0.2
+    scenario["simulation"]["duration"] = duration
+    return scenario
+
+
+def test_a_thirty_link_robot_follows_its_path_from_python() -> None:
+    """Closed loop beyond the compiled sizes: the 30-link robot of tests/long_robots.rs turns to
+    its path, reaches it (within 5 cm in about 18 s) and is on it at the end of 120 s."""
+    scenario = long_robot_scenario(30, 120.0)
+    assert scenario["controller"]["joint_control"]["k"] == [2.0] * 29
+    result = sp.simulate(scenario)
+    assert result.q.shape == (2401, 32)
+    assert result.torques.shape == (2401, 29)
+    assert result.link_positions.shape == (2401, 30, 2)
+    assert result.summary()["status"] == "completed"
+    assert result.summary()["path_entry_time"] < 30.0
+    assert abs(result.summary()["final_cross_track"]) < 0.05
+
+
+def test_a_controller_of_a_long_robot_is_the_simulations_law() -> None:
+    """`Controller.step` at N = 25 gives the torques the simulation records at t = 0, and its
+    Jacobians match central differences."""
+    scenario = long_robot_scenario(25, 0.05)
+    result = sp.simulate(scenario)
+    controller = sp.Controller(scenario)
+    assert controller.n_links == 25
+    q0, qd0 = result.q[0], result.qd[0]
+    torques = controller.step(0.0, q0, qd0)
+    np.testing.assert_array_equal(torques, result.torques[0])
+    # Continuous switching, so that the law is differentiable.
+    scenario["controller"]["switching"] = "tanh"
+    smooth = sp.Controller(scenario)
+    rng = np.random.default_rng(3)
+    q, qd = q0 + 0.1 * rng.standard_normal(27), 0.1 * rng.standard_normal(27)
+    tau, d_q, d_qd = smooth.torque_jacobians(0.5, q, qd)
+    assert d_q.shape == (24, 27) and d_qd.shape == (24, 27)
+    for k in (0, 12, 24, 26):
+        step = np.zeros(27)
+        step[k] = 1e-6
+        numeric = (smooth.torque_jacobians(0.5, q + step, qd)[0] - smooth.torque_jacobians(0.5, q - step, qd)[0]) / 2e-6
+        np.testing.assert_allclose(d_q[:, k], numeric, rtol=1e-5, atol=1e-6 * np.abs(tau).max())
+
+
+def test_a_batch_mixes_fixed_and_run_time_sizes() -> None:
+    scenarios = [long_robot_scenario(n, 0.2) for n in (4, 21, 40)]
+    results = sp.simulate_batch(scenarios)
+    assert [r.torques.shape[1] for r in results] == [3, 20, 39]
+    assert all(r.summary()["status"] == "completed" for r in results)
+
+
+def test_run_time_documents_fill_and_check_their_lists() -> None:
+    scenario = sp.paper_scenario(n_links=50)
+    assert len(scenario["initial"]["q"]) == 52 and scenario["initial"]["q"][-1] == -5.0
+    del scenario["controller"]["joint_control"]["k"]
+    del scenario["initial"]["qd"]
+    complete = sp.validate_scenario(scenario)
+    assert complete["controller"]["joint_control"]["k"] == [2.0] * 49
+    assert complete["initial"]["qd"] == [0.0] * 52
+    scenario["controller"]["joint_control"]["gamma"] = [15.0] * 3
+    with pytest.raises(sp.ConfigError) as info:
         sp.simulate(scenario)
+    assert info.value.field == "controller.joint_control.gamma"
+    assert "49" in str(info.value)
+
+
+def test_environments_of_long_robots_say_what_they_support() -> None:
+    gym = pytest.importorskip("snakepf_rs.gym")
+    scenario = sp.preset_scenario("paper", n_links=21, scaled=True)
+    with pytest.raises(sp.ConfigError, match="2 to 20") as info:
+        gym.PathFollowingEnv(scenario)
     assert info.value.field == "robot.n_links"
 
 

@@ -83,7 +83,9 @@ def mutate(path: str, value):
     [
         ("robot.link_mass", -1.0, "robot.link_mass"),
         ("robot.link_mass", math.nan, "robot.link_mass"),
-        ("robot.n_links", 30, "robot.n_links"),
+        # A 4-link document made 30 links long: its per-joint lists are the wrong length.
+        ("robot.n_links", 30, "controller.joint_control.k"),
+        ("robot.n_links", 10_001, "robot.n_links"),
         ("robot.link_mas", 1.0, "robot.link_mas"),
         ("controller.joint_control.k", [2.0, 2.0], "controller.joint_control.k"),
         ("controller.joint_control.k", [2.0, -2.0, 2.0], "controller.joint_control.k[1]"),

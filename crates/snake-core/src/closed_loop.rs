@@ -7,27 +7,32 @@
 //! out.
 
 use crate::control::{
-    Compensator, ControlAction, ControlOutput, Controller, ControllerState, FrictionEstimate,
+    Compensator, ControlAction, ControlOutput, ControllerOf, ControllerState, FrictionEstimate,
     GaitReference, PathProgress,
 };
 use crate::error::SnakeError;
 use crate::ground::{Ground, GroundChanges};
-use crate::integrate::{OdeState, PlantState, rk4_step};
+use crate::integrate::{MechanicalState, OdeState, rk4_step};
+use crate::links::Links;
 use crate::loads::{LinkForceModel, NoLoads};
-use crate::model::Snake;
-use crate::scenario::{Limits, ValidScenario};
-use core::cell::Cell;
-use nalgebra::{Const, SVector};
+use crate::model::{Model, ModelStorage};
+use crate::scenario::{Limits, ValidScenarioOf};
+use core::cell::RefCell;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The integrated closed-loop state `x = [q, q̇, φ_o, φ̇_o]` (`2N + 6` numbers), `e_int` when
 /// the guidance has integral action (one more) and the friction estimator's state (estimate,
 /// filtered momentum and regressor, covariance) when the controller adapts (15 more).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoopState<const D: usize> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopState<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The robot's `(q, q̇)`.
-    pub plant: PlantState<D>,
+    pub plant: MechanicalState<D>,
     /// The compensator's `(φ_o, φ̇_o)`.
     pub compensator: Compensator,
     /// The integral LOS state `e_int`, s; `None` without `controller.guidance.integral_gain`
@@ -37,7 +42,12 @@ pub struct LoopState<const D: usize> {
     pub friction: Option<FrictionEstimate>,
 }
 
-impl<const D: usize> OdeState for LoopState<D> {
+impl<const D: usize> Copy for LoopState<Const<D>> {}
+
+impl<D: Dim> OdeState for LoopState<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     fn zip_map(&self, other: &Self, mut f: impl FnMut(f64, f64) -> f64) -> Self {
         Self {
             plant: self.plant.zip_map(&other.plant, &mut f),
@@ -67,7 +77,10 @@ impl<const D: usize> OdeState for LoopState<D> {
     }
 }
 
-impl<const D: usize> LoopState<D> {
+impl<D: Dim> LoopState<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The controller state at `x` with the projection `progress`.
     pub fn controller_state(&self, progress: PathProgress) -> ControllerState {
         ControllerState {
@@ -94,11 +107,10 @@ pub struct Evaluations {
 
 impl Evaluations {
     /// Counts one evaluation that gave `torques` (clipped when `torque_limited`).
-    pub(crate) fn record<const J: usize>(
-        &mut self,
-        torques: &SVector<f64, J>,
-        torque_limited: bool,
-    ) {
+    pub(crate) fn record<J: Dim>(&mut self, torques: &OVector<f64, J>, torque_limited: bool)
+    where
+        DefaultAllocator: Allocator<J>,
+    {
         self.count += 1;
         self.clipped += u64::from(torque_limited);
         self.peak_torque = self.peak_torque.max(torques.amax());
@@ -118,13 +130,16 @@ impl Evaluations {
 /// projection on the path tracked from `progress`): the plant under the controller's torques,
 /// the compensator driven by its `φ̈_o` and the integral LOS state by its `ė_int`
 /// (continuous-time control, as in the paper).
-pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    controller: &Controller<N, J, D>,
+pub fn closed_loop_rate<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    controller: &ControllerOf<N, J, D>,
     t: f64,
     x: &LoopState<D>,
     progress: PathProgress,
-) -> Result<LoopState<D>, SnakeError> {
+) -> Result<LoopState<D>, SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     live_rate(
         plant,
         &NoLoads,
@@ -132,7 +147,7 @@ pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
         t,
         x,
         progress,
-        &GaitMemo::default(),
+        &GaitMemo::new(),
     )
     .map(|(rate, _)| rate)
 }
@@ -141,29 +156,35 @@ pub fn closed_loop_rate<const N: usize, const J: usize, const D: usize>(
 /// projection on the path tracked from `progress` at every stage), and the control
 /// evaluations of its four stages: `rk4_step` of [`closed_loop_rate`], to the bit, with each
 /// gait reference computed once (the two middle stages share their time).
-pub fn closed_loop_rk4_step<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    controller: &Controller<N, J, D>,
+pub fn closed_loop_rk4_step<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    controller: &ControllerOf<N, J, D>,
     t: f64,
     x: &LoopState<D>,
     h: f64,
     progress: PathProgress,
-) -> Result<(LoopState<D>, Evaluations), SnakeError> {
+) -> Result<(LoopState<D>, Evaluations), SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     closed_loop_rk4_step_in(plant, &NoLoads, controller, t, x, h, progress)
 }
 
 /// [`closed_loop_rk4_step`] with the wrenches and added inertia of `world` (obstacles, a
 /// fluid, a disturbance) acting on the plant besides its ground.
-pub fn closed_loop_rk4_step_in<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<Const<N>>,
-    controller: &Controller<N, J, D>,
+pub fn closed_loop_rk4_step_in<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    world: &impl LinkForceModel<N>,
+    controller: &ControllerOf<N, J, D>,
     t: f64,
     x: &LoopState<D>,
     h: f64,
     progress: PathProgress,
-) -> Result<(LoopState<D>, Evaluations), SnakeError> {
-    let gait = GaitMemo::default();
+) -> Result<(LoopState<D>, Evaluations), SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let gait = GaitMemo::new();
     let mut evaluations = Evaluations::default();
     let next = rk4_step(t, x, h, |ts, s| {
         let (rate, action) = live_rate(plant, world, controller, ts, s, progress, &gait)?;
@@ -175,25 +196,37 @@ pub fn closed_loop_rk4_step_in<const N: usize, const J: usize, const D: usize>(
 
 /// The gait reference at the last time a closed loop asked for: integrator stages at the
 /// same time (RK4's two middle ones, a step's last and the next step's first) share it.
-#[derive(Default)]
-pub(crate) struct GaitMemo<const J: usize>(Cell<Option<(f64, GaitReference<J>)>>);
+pub(crate) struct GaitMemo<J: Dim>(RefCell<Option<(f64, GaitReference<J>)>>)
+where
+    DefaultAllocator: Allocator<J>;
 
-impl<const J: usize> GaitMemo<J> {
-    /// The controller's gait reference at `t`, s: the remembered one if `t` is its time
-    /// exactly.
-    fn at<const N: usize, const D: usize>(
+impl<J: Dim> GaitMemo<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    /// Nothing remembered yet.
+    pub(crate) const fn new() -> Self {
+        Self(RefCell::new(None))
+    }
+
+    /// `f` of the controller's gait reference at `t`, s: the remembered one if `t` is its
+    /// time exactly (lent, not copied), else the one computed now, remembered.
+    fn with<N: Links, D: Dim, R>(
         &self,
-        controller: &Controller<N, J, D>,
+        controller: &ControllerOf<N, J, D>,
         t: f64,
-    ) -> GaitReference<J> {
-        match self.0.get() {
-            Some((time, reference)) if time == t => reference,
-            _ => {
-                let reference = controller.gait_reference(t);
-                self.0.set(Some((t, reference)));
-                reference
-            }
-        }
+        f: impl FnOnce(&GaitReference<J>) -> R,
+    ) -> R
+    where
+        J: Links,
+        DefaultAllocator: ModelStorage<N, J, D>,
+    {
+        let mut memo = self.0.borrow_mut();
+        let reference = match &mut *memo {
+            Some((time, reference)) if *time == t => reference,
+            slot => &slot.insert((t, controller.gait_reference(t))).1,
+        };
+        f(reference)
     }
 }
 
@@ -202,19 +235,24 @@ impl<const J: usize> GaitMemo<J> {
 /// every scenario), the ground-independent link terms (trigonometry, Coriolis force, link
 /// velocities) are computed once for both.
 #[inline(always)]
-pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<Const<N>>,
-    controller: &Controller<N, J, D>,
+pub(crate) fn live_rate<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    world: &impl LinkForceModel<N>,
+    controller: &ControllerOf<N, J, D>,
     t: f64,
     x: &LoopState<D>,
     progress: PathProgress,
     gait: &GaitMemo<J>,
-) -> Result<(LoopState<D>, ControlAction<J>), SnakeError> {
+) -> Result<(LoopState<D>, ControlAction<J>), SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let (q, qd) = (&x.plant.q, &x.plant.qd);
     let state = x.controller_state(progress);
     let motion = controller.nominal_model().link_motion(q, qd);
-    let action = controller.act_with(t, &gait.at(controller, t), q, qd, &state, &motion)?;
+    let action = gait.with(controller, t, |gait| {
+        controller.act_with(t, gait, q, qd, &state, &motion)
+    })?;
     let qdd = plant.forward_dynamics_given(
         world,
         controller.nominal_model(),
@@ -232,28 +270,34 @@ pub(crate) fn live_rate<const N: usize, const J: usize, const D: usize>(
 
 /// `ẋ` for a held control output and the friction estimator's rates held with it (a digital
 /// controller's estimator, updated at its control instants).
-pub(crate) fn loop_rate<const N: usize, const J: usize, const D: usize>(
-    plant: &Snake<N, J, D>,
-    world: &impl LinkForceModel<Const<N>>,
+pub(crate) fn loop_rate<N: Links, J: Links, D: Dim>(
+    plant: &Model<N, J, D>,
+    world: &impl LinkForceModel<N>,
     x: &LoopState<D>,
     output: &ControlOutput<J>,
     friction: Option<FrictionEstimate>,
-) -> Result<LoopState<D>, SnakeError> {
+) -> Result<LoopState<D>, SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let qdd = plant.forward_dynamics_in(world, &x.plant.q, &x.plant.qd, &output.torques)?;
     Ok(rate_of(x, qdd, &output.action(), friction))
 }
 
 /// `ẋ` from the plant's accelerations `q̈`, the control action and the friction estimator's
 /// rates.
-fn rate_of<const J: usize, const D: usize>(
+fn rate_of<J: Dim, D: Dim>(
     x: &LoopState<D>,
-    qdd: SVector<f64, D>,
+    qdd: OVector<f64, D>,
     output: &ControlAction<J>,
     friction: Option<FrictionEstimate>,
-) -> LoopState<D> {
+) -> LoopState<D>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     LoopState {
-        plant: PlantState {
-            q: x.plant.qd,
+        plant: MechanicalState {
+            q: x.plant.qd.clone(),
             qd: qdd,
         },
         compensator: Compensator {
@@ -301,12 +345,15 @@ pub(crate) fn check_budget(time: f64, limits: &Limits, steps: u64) -> Result<(),
 }
 
 /// Fails with the first quantity that is non-finite or out of its bound.
-pub(crate) fn check_state<const D: usize>(
+pub(crate) fn check_state<D: Dim>(
     x: &LoopState<D>,
     time: f64,
     limits: &Limits,
     steps: u64,
-) -> Result<(), SnakeError> {
+) -> Result<(), SnakeError>
+where
+    DefaultAllocator: Allocator<D>,
+{
     let diverged = |quantity, value| {
         Err(SnakeError::Diverged {
             time,
@@ -330,7 +377,8 @@ pub(crate) fn check_state<const D: usize>(
         }
     }
     // |p| <= |p_x| + |p_y|: the distance is computed when that bound is not far inside the limit.
-    let (p_x, p_y) = (x.plant.q[D - 2], x.plant.q[D - 1]);
+    let d = x.plant.q.nrows();
+    let (p_x, p_y) = (x.plant.q[d - 2], x.plant.q[d - 1]);
     if libm::fabs(p_x) + libm::fabs(p_y) > 0.5 * limits.max_distance {
         let distance = libm::hypot(p_x, p_y);
         if distance > limits.max_distance {
@@ -405,11 +453,14 @@ impl<'a> GroundSchedule<'a> {
     }
 
     /// The plant of `valid` on the ground in force at `t`.
-    pub(crate) fn plant_at<const N: usize, const J: usize, const D: usize>(
+    pub(crate) fn plant_at<N: Links, J: Links, D: Dim>(
         &self,
-        valid: &ValidScenario<N, J, D>,
+        valid: &ValidScenarioOf<N, J, D>,
         t: f64,
-    ) -> Snake<N, J, D> {
+    ) -> Model<N, J, D>
+    where
+        DefaultAllocator: ModelStorage<N, J, D>,
+    {
         match self.in_force(t) {
             Some(ground) => valid.plant_on(ground),
             None => valid.plant(),

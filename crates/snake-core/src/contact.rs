@@ -21,11 +21,11 @@
 //! distance is computed. A robot far from every obstacle pays one box and one bisection.
 
 use crate::error::SnakeError;
-use crate::links::Links;
+use crate::links::{Links, PerLink};
 use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
-use nalgebra::{Const, Vector2};
+use nalgebra::Vector2;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -295,10 +295,11 @@ pub struct Contact<T = f64> {
 }
 
 /// What contact does to the robot at one instant, per link: for results and summaries.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactReport<const N: usize> {
-    /// The normal force `f_n` summed over each link's contacts, N.
-    pub normal_force: [f64; N],
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactReport<N: Links> {
+    /// The normal force `f_n` summed over each link's contacts, N (`[f64; N]` for a length
+    /// fixed at compile time).
+    pub normal_force: PerLink<N, f64>,
     /// The deepest penetration over every contact, m (0 without contact).
     pub max_depth: f64,
     /// The number of active contacts.
@@ -453,9 +454,9 @@ impl<S: AsRef<[Obstacle]>> Contacts<S> {
 
     /// The normal force per link, the deepest penetration and the number of contacts at the
     /// instant `links`.
-    pub fn report<const N: usize>(&self, links: &LinkKinematics<'_, Const<N>>) -> ContactReport<N> {
-        let mut report = ContactReport {
-            normal_force: [0.0; N],
+    pub fn report<N: Links>(&self, links: &LinkKinematics<'_, N>) -> ContactReport<N> {
+        let mut report = ContactReport::<N> {
+            normal_force: links.links().array(|_| 0.0),
             max_depth: 0.0,
             contacts: 0,
         };

@@ -9,7 +9,7 @@
 //! `sign` switching function contributes zero away from `s = 0` (it is constant there), and
 //! a torque limit that clips contributes zero for that torque.
 
-use crate::control::{ControlOutput, Controller, ControllerState};
+use crate::control::{ControlOutput, ControllerOf, ControllerState};
 use crate::error::SnakeError;
 use crate::ground::{GroundLaw, LinkLaw, ViscousLaw};
 use crate::links::Links;
@@ -17,7 +17,7 @@ use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::{Model, ModelStorage};
 use crate::real::Real;
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, SMatrix, SVector, U4};
+use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, U4};
 /// The dual number the derivatives are computed in (re-exported from `num-dual`): build a
 /// model or a controller in it with `cast::<Dual64>()` to differentiate anything else.
 pub use num_dual::Dual64;
@@ -43,15 +43,20 @@ impl<const J: usize, const D: usize> Copy for DynamicsJacobians<Const<J>, Const<
 
 /// The control law's torques `ψ(t, q, q̇)` at one point and their Jacobians, the controller's
 /// state (compensator, integral, projection) held.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControlJacobians<const J: usize, const D: usize> {
-    /// `ψ`, length `N − 1` ([`Controller::evaluate`]'s torques, in `f64`).
-    pub torques: SVector<f64, J>,
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlJacobians<J: Dim, D: Dim>
+where
+    DefaultAllocator: Allocator<J> + Allocator<J, D>,
+{
+    /// `ψ`, length `N − 1` ([`ControllerOf::evaluate`]'s torques, in `f64`).
+    pub torques: OVector<f64, J>,
     /// `∂ψ/∂q`, `(N − 1) × (N + 2)`.
-    pub wrt_q: SMatrix<f64, J, D>,
+    pub wrt_q: OMatrix<f64, J, D>,
     /// `∂ψ/∂q̇`, `(N − 1) × (N + 2)`.
-    pub wrt_qd: SMatrix<f64, J, D>,
+    pub wrt_qd: OMatrix<f64, J, D>,
 }
+
+impl<const J: usize, const D: usize> Copy for ControlJacobians<Const<J>, Const<D>> {}
 
 /// `v` as dual numbers, with unit derivative in entry `seed` (none for `None`).
 fn seeded<K: Dim>(v: &OVector<f64, K>, seed: Option<usize>) -> OVector<Dual64, K>
@@ -188,15 +193,19 @@ where
     }
 }
 
-impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
-    /// The torques of [`Controller::evaluate`] at `(t, q, q̇)` with the controller state
+impl<N: Links, J: Links, D: Dim> ControllerOf<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D> + Allocator<J, D>,
+{
+    /// The torques of [`ControllerOf::evaluate`] at `(t, q, q̇)` with the controller state
     /// `state`, and their exact Jacobians with respect to `q` and `q̇`: one `f64` evaluation and
-    /// `2(N + 2)` of the law in dual numbers. Fails as [`Controller::evaluate`] does.
+    /// `2(N + 2)` of the law in dual numbers (each `O(N)`, so `O(N²)` in all). Fails as
+    /// [`ControllerOf::evaluate`] does.
     pub fn control_jacobians(
         &self,
         t: f64,
-        q: &SVector<f64, D>,
-        qd: &SVector<f64, D>,
+        q: &OVector<f64, D>,
+        qd: &OVector<f64, D>,
         state: &ControllerState,
     ) -> Result<ControlJacobians<J, D>, SnakeError> {
         let torques = self.evaluate(t, q, qd, state)?.torques;
@@ -207,12 +216,14 @@ impl<const N: usize, const J: usize, const D: usize> Controller<N, J, D> {
             dual.evaluate(t, &seeded(q, dq), &seeded(qd, dqd), &dual_state)
                 .map(|output: ControlOutput<J, Dual64>| derivative(&output.torques))
         };
+        let model = self.nominal_model();
+        let shape = (model.joints(), model.coordinates());
         let mut out = ControlJacobians {
             torques,
-            wrt_q: SMatrix::zeros(),
-            wrt_qd: SMatrix::zeros(),
+            wrt_q: OMatrix::zeros_generic(shape.0, shape.1),
+            wrt_qd: OMatrix::zeros_generic(shape.0, shape.1),
         };
-        for k in 0..D {
+        for k in 0..shape.1.value() {
             out.wrt_q.set_column(k, &direction(Some(k), None)?);
             out.wrt_qd.set_column(k, &direction(None, Some(k))?);
         }

@@ -50,6 +50,19 @@ pub enum SnakeError {
         /// The `N` of the model type.
         expected: usize,
     },
+    /// A list in a configuration of a robot whose number of links is chosen at run time has
+    /// the wrong length for `robot.n_links` (a fixed-size document checks it as it is read).
+    #[error("`{field}` has {found} values, the robot needs {expected} ({entries})")]
+    ListLength {
+        /// Dotted path of the list from the scenario's root.
+        field: &'static str,
+        /// Its length.
+        found: usize,
+        /// `N − 1` for joint values, `N + 2` for coordinates.
+        expected: usize,
+        /// What the entries are (`"one per joint"`).
+        entries: &'static str,
+    },
     /// A vector argument of a run-time-sized model has the wrong length.
     #[error("`{argument}` has {found} entries, the model needs {expected}")]
     LengthMismatch {
@@ -131,8 +144,8 @@ impl core::fmt::Display for FieldPath {
 
 impl SnakeError {
     /// The configuration field an [`SnakeError::InvalidParameter`],
-    /// [`SnakeError::InvalidChoice`], [`SnakeError::CornerRadiusTooLarge`] or
-    /// [`SnakeError::LinkCountMismatch`] names; `None` for the other errors.
+    /// [`SnakeError::InvalidChoice`], [`SnakeError::ListLength`],
+    /// [`SnakeError::CornerRadiusTooLarge`] or [`SnakeError::LinkCountMismatch`] names; `None` for the other errors.
     pub const fn field_path(&self) -> Option<FieldPath> {
         match *self {
             Self::InvalidParameter { field, index, .. } => Some(FieldPath { path: field, index }),
@@ -142,6 +155,10 @@ impl SnakeError {
             }),
             Self::LinkCountMismatch { .. } => Some(FieldPath {
                 path: "robot.n_links",
+                index: None,
+            }),
+            Self::ListLength { field, .. } => Some(FieldPath {
+                path: field,
                 index: None,
             }),
             Self::CornerRadiusTooLarge { .. } => Some(FieldPath {

@@ -84,8 +84,10 @@ pub mod summary;
 mod validate;
 
 pub use contact::{Contact, ContactParams, ContactReport, Contacts, Obstacle};
+#[cfg(feature = "alloc")]
+pub use control::DynController;
 pub use control::{
-    Adaptation, Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig,
+    Adaptation, Compensator, ControlLaw, ControlOutput, Controller, ControllerConfig, ControllerOf,
     ControllerState, Envelope, FrictionAdaptation, FrictionEstimate, Gait, Guidance, HeadControl,
     HeadingReference, JointControl, MAX_WAYPOINTS, Path, PathFrame, PathProgress, Switching,
     Waypoints,
@@ -113,13 +115,17 @@ pub use model::{Model, ModelStorage, Snake};
 pub use params::{RobotParams, STANDARD_GRAVITY};
 pub use pfl::{MassMatrixBlocks, PartialLinearization};
 pub use real::Real;
+#[cfg(feature = "alloc")]
+pub use scenario::DynScenario;
 pub use scenario::{
-    ControlMode, InitialState, Integrator, Limits, PRESETS, Scenario, SimulationConfig,
-    ValidScenario, preset_link_count,
+    ControlMode, InitialState, Integrator, Limits, PRESETS, Scenario, ScenarioOf, SimulationConfig,
+    ValidScenario, ValidScenarioOf, preset_link_count,
 };
 pub use series::{Series, SeriesShape};
+#[cfg(feature = "alloc")]
+pub use simulate::DynSample;
 pub use simulate::{
-    Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, closed_loop_rate,
+    Evaluations, LoopState, Observer, PROGRESS_STEPS, RunStats, Sample, SampleOf, closed_loop_rate,
     closed_loop_rk4_step, closed_loop_rk4_step_in, rollout, rollout_in, simulate, simulate_in,
     simulate_observed,
 };

@@ -7,16 +7,18 @@
 //! dotted path from the document's root.
 
 use crate::control::{
-    Compensator, Controller, ControllerConfig, Envelope, Gait, Path, Switching, Waypoints,
+    Compensator, ControllerConfig, ControllerOf, Envelope, Gait, Path, Switching, Waypoints,
 };
 use crate::error::SnakeError;
 use crate::fluid::EllipticLinks;
 use crate::ground::Ground;
-use crate::model::Snake;
+use crate::links::Links;
+use crate::model::{Model, ModelStorage};
 use crate::params::RobotParams;
 use crate::validate::{check_each, check_finite, check_positive};
 use core::marker::PhantomData;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -213,15 +215,28 @@ impl Default for SimulationConfig {
     }
 }
 
-/// The initial closed-loop state `x(0) = [q, q̇, φ_o, φ̇_o]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The initial closed-loop state `x(0) = [q, q̇, φ_o, φ̇_o]`, for `D = N + 2` coordinates.
+///
+/// A document writes `q` and `qd` as plain lists whatever the storage.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(default = "InitialState::<D>::default", deny_unknown_fields)
+    derive(Deserialize),
+    serde(
+        default = "InitialState::<D>::default",
+        deny_unknown_fields,
+        bound = ""
+    )
 )]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct InitialState<const D: usize> {
+#[cfg_attr(
+    feature = "schemars",
+    derive(schemars::JsonSchema),
+    schemars(rename = "InitialState", bound = "OVector<f64, D>: serde::Serialize")
+)]
+pub struct InitialState<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// `q(0) = [φ_1 … φ_{N−1}, θ_N, p_x, p_y]`, rad and m, `N + 2` finite values. Default: straight,
     /// heading along +x, 5 m to the right of the x-axis (`p_y = −5`), the paper's start.
     #[cfg_attr(
@@ -229,35 +244,90 @@ pub struct InitialState<const D: usize> {
         serde(deserialize_with = "crate::spelling::coordinate_values")
     )]
     #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
-    pub q: SVector<f64, D>,
+    pub q: OVector<f64, D>,
     /// `q̇(0)`, rad/s and m/s, `N + 2` finite values. Default: at rest.
     #[cfg_attr(
         feature = "serde",
         serde(deserialize_with = "crate::spelling::coordinate_values")
     )]
     #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
-    pub qd: SVector<f64, D>,
+    pub qd: OVector<f64, D>,
     /// The compensator's `(φ_o, φ̇_o)` at `t = 0`, finite. Default zero.
     pub compensator: Compensator,
 }
 
-impl<const D: usize> Default for InitialState<D> {
-    /// The paper's start: at rest, straight, 5 m off the x-axis (`p_y = −5`).
+impl<const D: usize> Copy for InitialState<Const<D>> {}
+
+#[cfg(feature = "serde")]
+impl<D: Dim> Serialize for InitialState<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use crate::spelling::PlainList;
+        use serde::ser::SerializeStruct;
+        let mut table = serializer.serialize_struct("InitialState", 3)?;
+        table.serialize_field("q", &PlainList(&self.q))?;
+        table.serialize_field("qd", &PlainList(&self.qd))?;
+        table.serialize_field("compensator", &self.compensator)?;
+        table.end()
+    }
+}
+
+impl<D: Dim> Default for InitialState<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The paper's start: at rest, straight, 5 m off the x-axis (`p_y = −5`). A run-time
+    /// length starts with empty lists, which [`InitialState::for_coordinates`] fills once the
+    /// robot is known.
     fn default() -> Self {
-        let mut q = SVector::<f64, D>::zeros();
-        q[D - 1] = -5.0;
+        Self::for_length(D::try_to_usize().unwrap_or(0))
+    }
+}
+
+impl<D: Dim> InitialState<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The paper's start for `coordinates = N + 2` coordinates (none: empty lists).
+    fn for_length(coordinates: usize) -> Self {
+        let mut q = OVector::zeros_generic(D::from_usize(coordinates), U1);
+        if let Some(p_y) = coordinates.checked_sub(1) {
+            q[p_y] = -5.0;
+        }
         Self {
             q,
-            qd: SVector::zeros(),
+            qd: OVector::zeros_generic(D::from_usize(coordinates), U1),
             compensator: Compensator::default(),
+        }
+    }
+
+    /// The state for a robot of `coordinates = N + 2` coordinates: a list left empty (not
+    /// given in a run-time-sized document) takes the paper's start (`q`) or rest (`q̇`). A
+    /// compile-time length is never empty, so its state comes back as it is.
+    pub fn for_coordinates(self, coordinates: usize) -> Self {
+        let start = Self::for_length(coordinates);
+        let given = |values: OVector<f64, D>, default| {
+            if values.is_empty() { default } else { values }
+        };
+        Self {
+            q: given(self.q, start.q),
+            qd: given(self.qd, start.qd),
+            compensator: self.compensator,
         }
     }
 }
 
-/// Everything a closed-loop run needs. Write the type as `Scenario<N, N − 1, N + 2>`.
+/// Everything a closed-loop run needs, for a robot of `N` links, `J = N − 1` joints and
+/// `D = N + 2` coordinates, fixed at compile time ([`Scenario`]) or chosen at run time
+/// ([`DynScenario`], where `robot.n_links` sets them).
 ///
 /// Only `robot` is required in a document; every other section takes the paper's values (the
-/// controller of §VI, the robot at rest 5 m off the x-axis, a 1000 s run).
+/// controller of §VI, the robot at rest 5 m off the x-axis, a 1000 s run). In a run-time-sized
+/// document the per-joint and per-coordinate lists may be left out like any field: they take
+/// the paper's values for `robot.n_links` when the scenario is validated
+/// ([`ScenarioOf::validated`]).
 ///
 /// # Example
 /// A scenario built in code, checked once, then run:
@@ -273,18 +343,24 @@ impl<const D: usize> Default for InitialState<D> {
 /// assert_eq!(samples, 41); // every 50 ms, both ends included
 /// # Ok::<(), snake_core::SnakeError>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(deny_unknown_fields)
+    serde(deny_unknown_fields, bound = "")
 )]
 #[cfg_attr(
     feature = "schemars",
     derive(schemars::JsonSchema),
-    schemars(rename = "Scenario")
+    schemars(
+        rename = "Scenario",
+        bound = "OVector<f64, J>: serde::Serialize, OVector<f64, D>: serde::Serialize"
+    )
 )]
-pub struct Scenario<const N: usize, const J: usize, const D: usize> {
+pub struct ScenarioOf<N: Links, J: Links, D: Dim>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     /// The true robot (the plant) and its medium: a ground (viscous `ct`, `cn`, or `ground`), or
     /// a `fluid` to swim in. Required.
     pub robot: RobotParams,
@@ -299,10 +375,25 @@ pub struct Scenario<const N: usize, const J: usize, const D: usize> {
     pub simulation: SimulationConfig,
     #[cfg_attr(feature = "serde", serde(skip))]
     #[cfg_attr(feature = "schemars", schemars(skip))]
-    links: PhantomData<[(); N]>,
+    links: PhantomData<N>,
 }
 
-impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
+/// The scenario of a robot whose lengths are fixed at compile time: write the type as
+/// `Scenario<N, N − 1, N + 2>`.
+pub type Scenario<const N: usize, const J: usize, const D: usize> =
+    ScenarioOf<Const<N>, Const<J>, Const<D>>;
+
+/// The scenario of a robot whose number of links is chosen at run time (`robot.n_links`).
+/// Needs `alloc`.
+#[cfg(feature = "alloc")]
+pub type DynScenario = ScenarioOf<nalgebra::Dyn, nalgebra::Dyn, nalgebra::Dyn>;
+
+impl<const N: usize, const J: usize, const D: usize> Copy for Scenario<N, J, D> {}
+
+impl<N: Links, J: Links, D: Dim> ScenarioOf<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// A scenario from its parts.
     pub const fn new(
         robot: RobotParams,
@@ -319,45 +410,45 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         }
     }
 
-    /// The paper's scenario (docs/model.md §5) for `N` links (the paper has `N = 4`): true friction
-    /// `c_t = 2, c_n = 20`, nominal `1, 10`; at rest, straight, 5 m off the x-axis
-    /// (`p_y = −5`). The gait moves the robot at about 2 cm/s, so closing the 5 m error takes
-    /// several hundred seconds (within 5 cm after about 675 s): the run lasts 1000 s, with RK4
-    /// at 1 ms and output every 50 ms.
-    pub fn paper() -> Self {
+    /// The paper's scenario (docs/model.md §5) for `n_links` links (the paper has 4; a
+    /// compile-time `N` must be `n_links`): true friction `c_t = 2, c_n = 20`, nominal
+    /// `1, 10`; at rest, straight, 5 m off the x-axis (`p_y = −5`). The gait moves the robot
+    /// at about 2 cm/s, so closing the 5 m error takes several hundred seconds (within 5 cm
+    /// after about 675 s): the run lasts 1000 s, with RK4 at 1 ms and output every 50 ms.
+    pub fn paper_with_links(n_links: usize) -> Self {
         Self::on_robot(RobotParams {
-            n_links: N,
+            n_links,
             ..RobotParams::paper()
         })
     }
 
-    /// The `circle` preset: the paper's robot and controller, starting at rest at the origin
-    /// heading +x, 2 m outside the counter-clockwise circle of radius 3 m about `(0, 5)`; the
-    /// course preview is the distance from the centre of mass to the head, `(N − 1) l`, which
-    /// removes the steady offset the paper's law leaves on a curve (0.28 m outside here).
-    /// 1200 s: one lap and a quarter.
-    pub fn circle() -> Self {
-        let mut scenario = Self::paper();
-        scenario.initial.q[D - 1] = 0.0;
+    /// The `circle` preset for `n_links` links: the paper's robot and controller, starting at
+    /// rest at the origin heading +x, 2 m outside the counter-clockwise circle of radius 3 m
+    /// about `(0, 5)`; the course preview is the distance from the centre of mass to the head,
+    /// `(N − 1) l`, which removes the steady offset the paper's law leaves on a curve (0.28 m
+    /// outside here). 1200 s: one lap and a quarter.
+    pub fn circle_with_links(n_links: usize) -> Self {
+        let mut scenario = Self::paper_with_links(n_links);
+        scenario.initial.q[n_links + 1] = 0.0;
         let guidance = &mut scenario.controller.guidance;
         guidance.path = Path::Circle {
             center: [0.0, 5.0],
             radius: 3.0,
             clockwise: false,
         };
-        guidance.course_preview = (N - 1) as f64 * scenario.robot.half_length;
+        guidance.course_preview = n_links.saturating_sub(1) as f64 * scenario.robot.half_length;
         scenario.simulation.duration = 1200.0;
         scenario
     }
 
-    /// The `circuit` preset: the paper's robot round a closed 6 m × 4 m rectangle from `(0, 0)`
-    /// counter-clockwise, corners rounded to 1 m, starting at rest at `(1, −1)` heading +x
-    /// (1 m outside the first leg), with the course preview of [`Scenario::circle`]; 2000 s,
-    /// about two laps.
-    pub fn circuit() -> Self {
-        let mut scenario = Self::circle();
-        scenario.initial.q[D - 2] = 1.0;
-        scenario.initial.q[D - 1] = -1.0;
+    /// The `circuit` preset for `n_links` links: the paper's robot round a closed 6 m × 4 m
+    /// rectangle from `(0, 0)` counter-clockwise, corners rounded to 1 m, starting at rest at
+    /// `(1, −1)` heading +x (1 m outside the first leg), with the course preview of
+    /// [`ScenarioOf::circle_with_links`]; 2000 s, about two laps.
+    pub fn circuit_with_links(n_links: usize) -> Self {
+        let mut scenario = Self::circle_with_links(n_links);
+        scenario.initial.q[n_links] = 1.0;
+        scenario.initial.q[n_links + 1] = -1.0;
         scenario.controller.guidance.path = Path::Waypoints {
             points: Waypoints::from_array([[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]),
             corner_radius: 1.0,
@@ -367,32 +458,32 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         scenario
     }
 
-    /// The `swimming` preset (docs/model.md §11): Kelasidi's underwater snake robot (Kelasidi,
-    /// Pettersen, Liljebäck, Gravdahl, IEEE Robotics & Automation Magazine 23(1), 2016: links
-    /// of `2l = 0.14` m and `m = 0.6597` kg, neutrally buoyant, of elliptic cross-section with
-    /// semi-axes `a = 0.03` m in the plane of motion and `b = 0.05` m; her robot has `N = 10`)
-    /// in fresh water with the papers' coefficients ([`EllipticLinks::in_water`]) and a cross
-    /// current of 0.05 m/s towards +y. `J = m ((2l)²/12 + a²/4) = 1.226·10⁻³` kg m², the solid
-    /// elliptic cylinder of that mass about the vertical axis. The controller is the paper's
-    /// sliding mode with the water as its model (`nominal_fluid`, without the current),
-    /// boundary-layer switching (`saturation`, `ε = 0.05`: in water the paper's `sign` chatters,
-    /// with five times the RMS torque for the same path), the eel-like gait `α = 30°`,
-    /// `ω = 150°/s`, `δ = 40°` (the gentlest of the grid `α` ∈ {20, 30, 45}°,
-    /// `ω` ∈ {80, 150, 240}°/s, `δ` ∈ {40, 60, 120}° that swims at least 0.2 m/s, four times the
-    /// current: the lowest frequency, then the smallest amplitude; `examples/swimming.py
-    /// --gaits`), and integral line-of-sight guidance
-    /// `Δ = 1.5` m (about one body length), `σ = 0.1` m/s, the gain that settled within the
-    /// path band first among 0.05, 0.1, 0.2 and 0.4 m/s (`--gains`; plain LOS leaves the robot
-    /// `Δ V/√(U² − V²) ≈ 0.3` m downstream). At rest, straight, 2 m to the right of the x-axis;
-    /// 150 s.
-    pub fn swimming() -> Self {
+    /// The `swimming` preset (docs/model.md §11) for `n_links` links: Kelasidi's underwater
+    /// snake robot (Kelasidi, Pettersen, Liljebäck, Gravdahl, IEEE Robotics & Automation
+    /// Magazine 23(1), 2016: links of `2l = 0.14` m and `m = 0.6597` kg, neutrally buoyant, of
+    /// elliptic cross-section with semi-axes `a = 0.03` m in the plane of motion and
+    /// `b = 0.05` m; her robot has `N = 10`) in fresh water with the papers' coefficients
+    /// ([`EllipticLinks::in_water`]) and a cross current of 0.05 m/s towards +y.
+    /// `J = m ((2l)²/12 + a²/4) = 1.226·10⁻³` kg m², the solid elliptic cylinder of that mass
+    /// about the vertical axis. The controller is the paper's sliding mode with the water as
+    /// its model (`nominal_fluid`, without the current), boundary-layer switching
+    /// (`saturation`, `ε = 0.05`: in water the paper's `sign` chatters, with five times the
+    /// RMS torque for the same path), the eel-like gait `α = 30°`, `ω = 150°/s`, `δ = 40°`
+    /// (the gentlest of the grid `α` ∈ {20, 30, 45}°, `ω` ∈ {80, 150, 240}°/s,
+    /// `δ` ∈ {40, 60, 120}° that swims at least 0.2 m/s, four times the current: the lowest
+    /// frequency, then the smallest amplitude; `examples/swimming.py --gaits`), and integral
+    /// line-of-sight guidance `Δ = 1.5` m (about one body length), `σ = 0.1` m/s, the gain
+    /// that settled within the path band first among 0.05, 0.1, 0.2 and 0.4 m/s (`--gains`;
+    /// plain LOS leaves the robot `Δ V/√(U² − V²) ≈ 0.3` m downstream). At rest, straight,
+    /// 2 m to the right of the x-axis; 150 s.
+    pub fn swimming_with_links(n_links: usize) -> Self {
         const HALF_LENGTH: f64 = 0.07;
         const SEMI_AXES: (f64, f64) = (0.03, 0.05);
         const LINK_MASS: f64 = 0.6597;
         let length = 2.0 * HALF_LENGTH;
         let water = EllipticLinks::in_water(HALF_LENGTH, SEMI_AXES).coefficients();
         let robot = RobotParams {
-            n_links: N,
+            n_links,
             link_mass: LINK_MASS,
             half_length: HALF_LENGTH,
             link_inertia: LINK_MASS * (length * length / 12.0 + SEMI_AXES.0 * SEMI_AXES.0 / 4.0),
@@ -416,48 +507,38 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         };
         controller.guidance.look_ahead = 1.5;
         controller.guidance.integral_gain = 0.1;
-        scenario.initial.q[D - 1] = -2.0;
+        scenario.initial.q[n_links + 1] = -2.0;
         scenario.simulation.duration = 150.0;
         scenario
     }
 
-    /// The preset called `name` (one of [`PRESETS`]: [`Scenario::paper`], [`Scenario::circle`],
-    /// [`Scenario::circuit`], [`Scenario::swimming`]), or `None`.
-    ///
-    /// # Example
-    /// ```
-    /// use snake_core::{PRESETS, Scenario};
-    /// for name in PRESETS {
-    ///     let scenario = Scenario::<4, 3, 6>::preset(name).expect("a preset");
-    ///     assert!(scenario.validate().is_ok());
-    /// }
-    /// assert!(Scenario::<4, 3, 6>::preset("spiral").is_none());
-    /// ```
-    pub fn preset(name: &str) -> Option<Self> {
+    /// The preset called `name` (one of [`PRESETS`]) for `n_links` links (`n_links >= 2`; a
+    /// compile-time `N` must be `n_links`), or `None` for another name.
+    pub fn preset_with_links(name: &str, n_links: usize) -> Option<Self> {
         match name {
-            "paper" => Some(Self::paper()),
-            "circle" => Some(Self::circle()),
-            "circuit" => Some(Self::circuit()),
-            "swimming" => Some(Self::swimming()),
+            "paper" => Some(Self::paper_with_links(n_links)),
+            "circle" => Some(Self::circle_with_links(n_links)),
+            "circuit" => Some(Self::circuit_with_links(n_links)),
+            "swimming" => Some(Self::swimming_with_links(n_links)),
             _ => None,
         }
     }
 
-    /// The preset called `name` for a robot of `N` links, with the one change a robot of
-    /// another size than the preset's own ([`preset_link_count`]) needs: `sign` switching
-    /// becomes `saturation` with its default boundary layer (`ε = 0.05`). The gait and the
-    /// gains stay: the gains are accelerations, which the law turns into torques through the
-    /// joint-space mass matrix `M̄`, whose entries grow about as `N³` (the inertia of the body
-    /// on either side of a joint), so a longer robot needs no new gains; but `sign` switching
-    /// makes `M̄ γ` chatter at every step, and on a long robot that chatter, not the gait, sets
-    /// the torque: at `N = 20` the paper's preset peaks at 129 N m (2.6 times the robot's
-    /// [`holding_torque`](RobotParams::holding_torque)), the boundary layer at 23 N m, with the
-    /// same speed and path (the guide's "Robots of another length";
+    /// The preset called `name` for `n_links` links, with the one change a robot of another
+    /// size than the preset's own ([`preset_link_count`]) needs: `sign` switching becomes
+    /// `saturation` with its default boundary layer (`ε = 0.05`). The gait and the gains stay:
+    /// the gains are accelerations, which the law turns into torques through the joint-space
+    /// mass matrix `M̄`, whose entries grow about as `N³` (the inertia of the body on either
+    /// side of a joint), so a longer robot needs no new gains; but `sign` switching makes
+    /// `M̄ γ` chatter at every step, and on a long robot that chatter, not the gait, sets the
+    /// torque: at `N = 20` the paper's preset peaks at 129 N m (2.6 times the robot's
+    /// [`holding_torque`](RobotParams::holding_torque)), the boundary layer at 23 N m, with
+    /// the same speed and path (the guide's "Robots of another length";
     /// `examples/long_robots.py`). The preset's own `N` (and a preset that switches otherwise)
-    /// is [`Scenario::preset`] unchanged.
-    pub fn scaled_preset(name: &str) -> Option<Self> {
-        let mut scenario = Self::preset(name)?;
-        if preset_link_count(name) != Some(N)
+    /// is [`ScenarioOf::preset_with_links`] unchanged.
+    pub fn scaled_preset_with_links(name: &str, n_links: usize) -> Option<Self> {
+        let mut scenario = Self::preset_with_links(name, n_links)?;
+        if preset_link_count(name) != Some(n_links)
             && matches!(scenario.controller.switching, Switching::Sign)
         {
             scenario.controller.switching = Switching::Saturation {
@@ -467,12 +548,14 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
         Some(scenario)
     }
 
-    /// The paper's scenario on another robot: every section but `robot` at its default.
+    /// The paper's scenario on another robot: every section but `robot` at its default (for
+    /// `robot.n_links` links).
     pub fn on_robot(robot: RobotParams) -> Self {
+        let n = robot.n_links;
         Self::new(
             robot,
-            ControllerConfig::default(),
-            InitialState::default(),
+            ControllerConfig::default().for_joints(n.saturating_sub(1)),
+            InitialState::default().for_coordinates(n + 2),
             SimulationConfig::default(),
         )
     }
@@ -480,13 +563,30 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
     /// Checks every field; the error names the first invalid one by its dotted path.
     pub fn validate(&self) -> Result<(), SnakeError> {
         self.robot.validate()?;
-        if self.robot.n_links != N {
+        if let Some(expected) = N::try_to_usize()
+            && self.robot.n_links != expected
+        {
             return Err(SnakeError::LinkCountMismatch {
                 found: self.robot.n_links,
-                expected: N,
+                expected,
             });
         }
+        let n = self.robot.n_links;
         self.controller.validate()?;
+        self.controller.check_lengths(n - 1)?;
+        for (field, values) in [
+            ("initial.q", &self.initial.q),
+            ("initial.qd", &self.initial.qd),
+        ] {
+            if !values.is_empty() && values.len() != n + 2 {
+                return Err(SnakeError::ListLength {
+                    field,
+                    found: values.len(),
+                    expected: n + 2,
+                    entries: "[phi_1 .. phi_{N-1}, theta_N, p_x, p_y], robot.n_links + 2",
+                });
+            }
+        }
         check_each("initial.q", self.initial.q.as_slice(), check_finite)?;
         check_each("initial.qd", self.initial.qd.as_slice(), check_finite)?;
         check_finite("initial.compensator.phi_o", self.initial.compensator.phi_o)?;
@@ -510,6 +610,61 @@ impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
             ));
         }
         Ok(())
+    }
+
+    /// The scenario, checked: every field valid ([`ScenarioOf::validate`]'s errors), with the
+    /// lists a run-time-sized document left out filled for `robot.n_links`.
+    pub fn validated(self) -> Result<ValidScenarioOf<N, J, D>, SnakeError> {
+        self.validate()?;
+        let n = self.robot.n_links;
+        Ok(ValidScenarioOf(Self {
+            controller: self.controller.for_joints(n - 1),
+            initial: self.initial.for_coordinates(n + 2),
+            ..self
+        }))
+    }
+}
+
+impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
+    /// [`ScenarioOf::paper_with_links`] for `N` links.
+    pub fn paper() -> Self {
+        Self::paper_with_links(N)
+    }
+
+    /// [`ScenarioOf::circle_with_links`] for `N` links.
+    pub fn circle() -> Self {
+        Self::circle_with_links(N)
+    }
+
+    /// [`ScenarioOf::circuit_with_links`] for `N` links.
+    pub fn circuit() -> Self {
+        Self::circuit_with_links(N)
+    }
+
+    /// [`ScenarioOf::swimming_with_links`] for `N` links.
+    pub fn swimming() -> Self {
+        Self::swimming_with_links(N)
+    }
+
+    /// The preset called `name` for `N` links (one of [`PRESETS`]: [`Scenario::paper`],
+    /// [`Scenario::circle`], [`Scenario::circuit`], [`Scenario::swimming`]), or `None`.
+    ///
+    /// # Example
+    /// ```
+    /// use snake_core::{PRESETS, Scenario};
+    /// for name in PRESETS {
+    ///     let scenario = Scenario::<4, 3, 6>::preset(name).expect("a preset");
+    ///     assert!(scenario.validate().is_ok());
+    /// }
+    /// assert!(Scenario::<4, 3, 6>::preset("spiral").is_none());
+    /// ```
+    pub fn preset(name: &str) -> Option<Self> {
+        Self::preset_with_links(name, N)
+    }
+
+    /// [`ScenarioOf::scaled_preset_with_links`] for `N` links.
+    pub fn scaled_preset(name: &str) -> Option<Self> {
+        Self::scaled_preset_with_links(name, N)
     }
 }
 
@@ -640,38 +795,50 @@ pub const fn preset_link_count(name: &str) -> Option<usize> {
     }
 }
 
-/// A scenario whose every field has been checked, once ([`Scenario::validated`]): the closed
-/// loop and the learning environment take it and build their models from it without checking
-/// again (parse, don't validate). It cannot be made otherwise, nor changed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ValidScenario<const N: usize, const J: usize, const D: usize>(Scenario<N, J, D>);
+/// A scenario whose every field has been checked, once ([`ScenarioOf::validated`]): the
+/// closed loop and the learning environment take it and build their models from it without
+/// checking again (parse, don't validate). It cannot be made otherwise, nor changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidScenarioOf<N: Links, J: Links, D: Dim>(ScenarioOf<N, J, D>)
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>;
 
-impl<const N: usize, const J: usize, const D: usize> Scenario<N, J, D> {
-    /// The scenario, checked: every field valid ([`Scenario::validate`]'s errors).
-    pub fn validated(self) -> Result<ValidScenario<N, J, D>, SnakeError> {
-        self.validate()?;
-        Ok(ValidScenario(self))
-    }
-}
+/// A checked [`Scenario`] (lengths fixed at compile time).
+pub type ValidScenario<const N: usize, const J: usize, const D: usize> =
+    ValidScenarioOf<Const<N>, Const<J>, Const<D>>;
 
-impl<const N: usize, const J: usize, const D: usize> ValidScenario<N, J, D> {
+impl<const N: usize, const J: usize, const D: usize> Copy for ValidScenario<N, J, D> {}
+
+impl<N: Links, J: Links, D: Dim> ValidScenarioOf<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// The scenario.
-    pub const fn scenario(&self) -> &Scenario<N, J, D> {
+    pub const fn scenario(&self) -> &ScenarioOf<N, J, D> {
         &self.0
     }
 
+    /// The scenario, given back.
+    pub fn into_scenario(self) -> ScenarioOf<N, J, D> {
+        self.0
+    }
+
     /// The plant on the robot's initial ground (no check: the robot is valid).
-    pub fn plant(&self) -> Snake<N, J, D> {
-        Snake::from_valid(self.0.robot)
+    pub fn plant(&self) -> Model<N, J, D> {
+        Model::from_valid(self.0.robot)
     }
 
     /// The plant on `ground`, one of the scenario's (validated with it).
-    pub(crate) fn plant_on(&self, ground: Ground) -> Snake<N, J, D> {
-        Snake::from_valid(self.0.robot.with_ground(ground))
+    pub(crate) fn plant_on(&self, ground: Ground) -> Model<N, J, D> {
+        Model::from_valid(self.0.robot.with_ground(ground))
     }
 
     /// The scenario's controller at its initial compensator state.
-    pub(crate) fn controller(&self) -> Controller<N, J, D> {
-        Controller::from_valid(self.0.robot, self.0.controller, self.0.initial.compensator)
+    pub(crate) fn controller(&self) -> ControllerOf<N, J, D> {
+        ControllerOf::from_valid(
+            self.0.robot,
+            self.0.controller.clone(),
+            self.0.initial.compensator,
+        )
     }
 }

@@ -1,10 +1,12 @@
 //! The per-sample series of a run: one table ([`Series::ALL`]) with each series' name, shape,
-//! column names and meaning, and the one function that reads its values from a [`Sample`]
+//! column names and meaning, and the one function that reads its values from a [`SampleOf`]
 //! ([`Series::write`]). The Python result (`SimulationResult`), its `.npz` and CSV writers and
 //! the bindings that build its arrays all read this table; a new series is one variant here.
 
-use crate::model::Snake;
-use crate::simulate::Sample;
+use crate::links::Links;
+use crate::model::{Model, ModelStorage};
+use crate::simulate::SampleOf;
+use nalgebra::{DefaultAllocator, Dim};
 
 /// How many numbers a series holds per sample, for a robot of `N` links.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -234,12 +236,19 @@ impl Series {
     ///
     /// # Panics
     /// If `out` is shorter than the shape's length.
-    pub fn write<const N: usize, const J: usize, const D: usize>(
+    pub fn write<N: Links, J: Links, D: Dim>(
         self,
-        plant: &Snake<N, J, D>,
-        sample: &Sample<J, D>,
+        plant: &Model<N, J, D>,
+        sample: &SampleOf<J, D>,
         out: &mut [f64],
-    ) {
+    ) where
+        DefaultAllocator: ModelStorage<N, J, D>,
+    {
+        let (n, j, d) = (
+            plant.n_links(),
+            plant.joints().value(),
+            plant.coordinates().value(),
+        );
         let output = &sample.output;
         let frame = &output.heading.frame;
         let scalar = match self {
@@ -256,24 +265,24 @@ impl Series {
             Self::LosIntegral => sample.state.los_integral.unwrap_or(0.0),
             Self::BetaSum => output.beta_sum,
             Self::TorqueLimited => f64::from(u8::from(sample.evaluations.clipped > 0)),
-            Self::Coordinates => return out[..D].copy_from_slice(sample.state.plant.q.as_slice()),
+            Self::Coordinates => return out[..d].copy_from_slice(sample.state.plant.q.as_slice()),
             Self::Velocities => {
-                return out[..D].copy_from_slice(sample.state.plant.qd.as_slice());
+                return out[..d].copy_from_slice(sample.state.plant.qd.as_slice());
             }
-            Self::Torques => return out[..J].copy_from_slice(output.torques.as_slice()),
+            Self::Torques => return out[..j].copy_from_slice(output.torques.as_slice()),
             Self::JointReferences => {
-                return out[..J].copy_from_slice(output.joint_reference.as_slice());
+                return out[..j].copy_from_slice(output.joint_reference.as_slice());
             }
-            Self::JointErrors => return out[..J].copy_from_slice(output.joint_error.as_slice()),
+            Self::JointErrors => return out[..j].copy_from_slice(output.joint_error.as_slice()),
             Self::JointSurfaces => {
-                return out[..J].copy_from_slice(output.joint_surface.as_slice());
+                return out[..j].copy_from_slice(output.joint_surface.as_slice());
             }
             Self::FrictionEstimate => {
                 return out[..2].copy_from_slice(output.friction_estimate.as_slice());
             }
             Self::LinkPositions => {
                 let positions = plant.link_positions(&sample.state.plant.q);
-                for k in 0..N {
+                for k in 0..n {
                     out[2 * k] = positions[(k, 0)];
                     out[2 * k + 1] = positions[(k, 1)];
                 }

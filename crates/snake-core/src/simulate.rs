@@ -11,13 +11,14 @@ use crate::closed_loop::{
 };
 use crate::control::ControlOutput;
 use crate::error::SnakeError;
-use crate::integrate::{AdaptiveStepper, MechanicalState, PlantState, Tolerances, rk4_step};
+use crate::integrate::{AdaptiveStepper, MechanicalState, Tolerances, rk4_step};
 use crate::links::Links;
 use crate::loads::{LinkForceModel, NoLoads};
 use crate::model::{Model, ModelStorage};
-use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
+use crate::scenario::{ControlMode, Integrator, ScenarioOf, ValidScenarioOf};
 use core::cell::Cell;
 use core::ops::ControlFlow;
+use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -27,8 +28,11 @@ use serde::{Deserialize, Serialize};
 pub const PROGRESS_STEPS: u64 = 1024;
 
 /// One output sample: the time, the closed-loop state and the controller's output at it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample<const J: usize, const D: usize> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleOf<J: Dim, D: Dim>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     /// Time, s.
     pub t: f64,
     /// The closed-loop state.
@@ -39,6 +43,15 @@ pub struct Sample<const J: usize, const D: usize> {
     /// The control evaluations since the previous sample, this sample's own included.
     pub evaluations: Evaluations,
 }
+
+/// A sample of a robot whose lengths are fixed at compile time (`J = N − 1`, `D = N + 2`).
+pub type Sample<const J: usize, const D: usize> = SampleOf<Const<J>, Const<D>>;
+
+/// A sample of a robot whose number of links is chosen at run time.
+#[cfg(feature = "alloc")]
+pub type DynSample = SampleOf<nalgebra::Dyn, nalgebra::Dyn>;
+
+impl<const J: usize, const D: usize> Copy for Sample<J, D> {}
 
 /// What a run did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -56,11 +69,14 @@ pub struct RunStats {
 
 /// Where a run delivers its samples, and how it can be stopped.
 ///
-/// Any `FnMut(&Sample<J, D>)` closure is an observer that never stops the run.
+/// Any `FnMut(&SampleOf<J, D>)` closure is an observer that never stops the run.
 /// See [`simulate_observed`].
-pub trait Observer<const J: usize, const D: usize> {
+pub trait Observer<J: Dim, D: Dim>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     /// One output sample; samples arrive in time order.
-    fn sample(&mut self, sample: &Sample<J, D>);
+    fn sample(&mut self, sample: &SampleOf<J, D>);
 
     /// Called every [`PROGRESS_STEPS`] integrator steps with the simulation time, s:
     /// `ControlFlow::Break(())` stops the run with [`SnakeError::Interrupted`] (a binding
@@ -71,8 +87,11 @@ pub trait Observer<const J: usize, const D: usize> {
     }
 }
 
-impl<const J: usize, const D: usize, F: FnMut(&Sample<J, D>)> Observer<J, D> for F {
-    fn sample(&mut self, sample: &Sample<J, D>) {
+impl<J: Dim, D: Dim, F: FnMut(&SampleOf<J, D>)> Observer<J, D> for F
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
+    fn sample(&mut self, sample: &SampleOf<J, D>) {
         self(sample);
     }
 }
@@ -96,28 +115,34 @@ impl<const J: usize, const D: usize, F: FnMut(&Sample<J, D>)> Observer<J, D> for
 /// // The guidance turns the robot towards its path.
 /// assert!(p_y[200] > p_y[0]);
 /// ```
-pub fn simulate<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
-    mut observer: impl FnMut(&Sample<J, D>),
-) -> Result<RunStats, SnakeError> {
+pub fn simulate<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
+    mut observer: impl FnMut(&SampleOf<J, D>),
+) -> Result<RunStats, SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     simulate_observed(scenario, &mut observer)
 }
 
 /// [`simulate`] with an [`Observer`], which is also asked every [`PROGRESS_STEPS`] integrator
 /// steps whether to go on ([`Observer::progress`]; stopping returns
 /// [`SnakeError::Interrupted`]).
-pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub fn simulate_observed<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     observer: &mut impl Observer<J, D>,
-) -> Result<RunStats, SnakeError> {
-    simulate_in(&scenario.validated()?, &NoLoads, observer)
+) -> Result<RunStats, SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    simulate_in(&scenario.clone().validated()?, &NoLoads, observer)
 }
 
 /// [`simulate_observed`] with the wrenches and added inertia of `world` acting on the plant
 /// besides its ground (a fluid, contacts, a disturbance: any [`LinkForceModel`], asked at
 /// every evaluation of the plant's dynamics). The controller does not know of them: they are
 /// model error to it, as the ground's is. With [`NoLoads`] this is [`simulate_observed`], to
-/// the bit. It takes the scenario checked once ([`Scenario::validated`]), so a study that runs
+/// the bit. It takes the scenario checked once ([`ScenarioOf::validated`]), so a study that runs
 /// one scenario in many worlds checks it once.
 ///
 /// # Example
@@ -137,11 +162,14 @@ pub fn simulate_observed<const N: usize, const J: usize, const D: usize>(
 /// simulate_in(&scenario, &push, &mut |s: &Sample<3, 6>| last = Some(s.state.plant.q)).unwrap();
 /// assert!(last.unwrap().iter().all(|x| x.is_finite()));
 /// ```
-pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
-    valid: &ValidScenario<N, J, D>,
-    world: &impl LinkForceModel<Const<N>>,
+pub fn simulate_in<N: Links, J: Links, D: Dim>(
+    valid: &ValidScenarioOf<N, J, D>,
+    world: &impl LinkForceModel<N>,
     observer: &mut impl Observer<J, D>,
-) -> Result<RunStats, SnakeError> {
+) -> Result<RunStats, SnakeError>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let scenario = valid.scenario();
     let controller = valid.controller();
     let sim = &scenario.simulation;
@@ -161,16 +189,17 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
 
     let guidance = &scenario.controller.guidance;
     let mut x = LoopState {
-        plant: PlantState {
-            q: scenario.initial.q,
-            qd: scenario.initial.qd,
+        plant: MechanicalState {
+            q: scenario.initial.q.clone(),
+            qd: scenario.initial.qd.clone(),
         },
         compensator: scenario.initial.compensator,
         los_integral: guidance.has_integral().then_some(0.0),
         friction: controller.fresh_friction_estimate(&scenario.initial.q, &scenario.initial.qd),
     };
     // The tracked projection on the path, moved on after every step.
-    let position = |x: &LoopState<D>| nalgebra::Vector2::new(x.plant.q[N], x.plant.q[N + 1]);
+    let n = plant.n_links();
+    let position = |x: &LoopState<D>| nalgebra::Vector2::new(x.plant.q[n], x.plant.q[n + 1]);
     let progress = Cell::new(guidance.path.locate(&position(&x)));
     let mut t = 0.0;
     let mut stats = RunStats::default();
@@ -194,7 +223,7 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
     };
     // The evaluations since the last output sample.
     let mut interval = Evaluations::default();
-    let gait = GaitMemo::default();
+    let gait = GaitMemo::new();
     let evaluate = |t: f64, x: &LoopState<D>, interval: &mut Evaluations| {
         let output = controller
             .evaluate(
@@ -228,13 +257,13 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
             controls_done += 1;
         }
         if next_output <= t + tolerance || sim.duration <= t + tolerance {
-            let output = match held {
-                Some(output) => output,
+            let output = match &held {
+                Some(output) => output.clone(),
                 None => evaluate(t, &x, &mut interval)?,
             };
-            observer.sample(&Sample {
+            observer.sample(&SampleOf {
                 t,
-                state: x,
+                state: x.clone(),
                 output,
                 evaluations: interval,
             });
@@ -256,9 +285,9 @@ pub fn simulate_in<const N: usize, const J: usize, const D: usize>(
 
         // The closed-loop right-hand side: held or live control.
         let mut rhs = |ts: f64, s: &LoopState<D>| -> Result<LoopState<D>, SnakeError> {
-            match held {
+            match &held {
                 Some(output) => {
-                    loop_rate(&plant, world, s, &output, held_friction).map_err(|e| in_time(e, ts))
+                    loop_rate(&plant, world, s, output, held_friction).map_err(|e| in_time(e, ts))
                 }
                 None => {
                     let (rate, action) =
@@ -316,10 +345,13 @@ enum Stepping {
 }
 
 /// Asks the observer whether to go on.
-fn interrupt_check<const J: usize, const D: usize>(
+fn interrupt_check<J: Dim, D: Dim>(
     observer: &mut impl Observer<J, D>,
     time: f64,
-) -> Result<(), SnakeError> {
+) -> Result<(), SnakeError>
+where
+    DefaultAllocator: Allocator<J> + Allocator<D>,
+{
     match observer.progress(time) {
         ControlFlow::Continue(()) => Ok(()),
         ControlFlow::Break(()) => Err(SnakeError::Interrupted { time }),

@@ -2,18 +2,20 @@
 //! - an enum variant whose parameters all have defaults, as its bare name
 //!   (`switching = "saturation"` for `switching = { saturation = {} }`);
 //! - a fixed-length list, with a length error in the user's terms ("3 values, one per joint
-//!   for N = 4, got 2") instead of the generic one;
+//!   for N = 4, got 2") instead of the generic one (a run-time-sized list takes any length,
+//!   checked against the robot later), written back as a plain list;
 //! - a list of at most a fixed number of entries, stored inline ([`fill_from_seq`]).
 
 use core::fmt;
 use core::marker::PhantomData;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector, U1};
 use serde::de::value::{MapAccessDeserializer, MapDeserializer};
 use serde::de::{
     self, DeserializeSeed, Deserializer, EnumAccess, IgnoredAny, IntoDeserializer, MapAccess,
     SeqAccess, Unexpected, VariantAccess, Visitor,
 };
-use serde::{Deserialize, forward_to_deserialize_any};
+use serde::{Deserialize, Serialize, Serializer, forward_to_deserialize_any};
 
 /// Deserializes an externally tagged enum from its tagged form (`{variant = {…}}`) or from the
 /// bare variant name, which stands for the variant with every parameter at its default.
@@ -120,48 +122,81 @@ enum Entries {
     Coordinates,
 }
 
-/// A list of `N − 1` joint values (`J` entries).
-pub(crate) fn joint_values<'de, De: Deserializer<'de>, const J: usize>(
+/// A list of `N − 1` joint values (`J` entries; any number for a run-time `J`, checked
+/// against the robot when the scenario is validated).
+pub(crate) fn joint_values<'de, De: Deserializer<'de>, J: Dim>(
     deserializer: De,
-) -> Result<SVector<f64, J>, De::Error> {
-    deserializer.deserialize_seq(FixedList::<J>(Entries::Joints))
+) -> Result<OVector<f64, J>, De::Error>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    deserializer.deserialize_seq(ListOf::<J>(Entries::Joints, PhantomData))
 }
 
-/// A list of the `N + 2` generalised coordinates (`D` entries).
-pub(crate) fn coordinate_values<'de, De: Deserializer<'de>, const D: usize>(
+/// A list of the `N + 2` generalised coordinates (`D` entries; any number for a run-time `D`).
+pub(crate) fn coordinate_values<'de, De: Deserializer<'de>, D: Dim>(
     deserializer: De,
-) -> Result<SVector<f64, D>, De::Error> {
-    deserializer.deserialize_seq(FixedList::<D>(Entries::Coordinates))
+) -> Result<OVector<f64, D>, De::Error>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    deserializer.deserialize_seq(ListOf::<D>(Entries::Coordinates, PhantomData))
 }
 
-struct FixedList<const L: usize>(Entries);
+/// A list of numbers written as a plain list, whatever its storage (nalgebra writes a
+/// run-time-sized vector as a table of its data and shape).
+pub(crate) struct PlainList<'a, L: Dim>(pub(crate) &'a OVector<f64, L>)
+where
+    DefaultAllocator: Allocator<L>;
 
-impl<const L: usize> FixedList<L> {
-    fn describe(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl<L: Dim> Serialize for PlainList<'_, L>
+where
+    DefaultAllocator: Allocator<L>,
+{
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.0.iter())
+    }
+}
+
+struct ListOf<L>(Entries, PhantomData<L>);
+
+impl<L: Dim> ListOf<L> {
+    fn describe(&self, f: &mut fmt::Formatter<'_>, len: usize) -> fmt::Result {
         match self.0 {
-            Entries::Joints => write!(f, "{L} values, one per joint for N = {}", L + 1),
+            Entries::Joints => write!(f, "{len} values, one per joint for N = {}", len + 1),
             Entries::Coordinates => write!(
                 f,
-                "{L} values [phi_1 .. phi_{}, theta_N, p_x, p_y] for N = {}",
-                L.saturating_sub(3),
-                L.saturating_sub(2)
+                "{len} values [phi_1 .. phi_{}, theta_N, p_x, p_y] for N = {}",
+                len.saturating_sub(3),
+                len.saturating_sub(2)
             ),
         }
     }
 }
 
-impl<'de, const L: usize> Visitor<'de> for FixedList<L> {
-    type Value = SVector<f64, L>;
+impl<'de, L: Dim> Visitor<'de> for ListOf<L>
+where
+    DefaultAllocator: Allocator<L>,
+{
+    type Value = OVector<f64, L>;
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a list of ")?;
-        self.describe(f)
+        match L::try_to_usize() {
+            Some(len) => {
+                f.write_str("a list of ")?;
+                self.describe(f, len)
+            }
+            None => f.write_str("a list of numbers"),
+        }
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-        let mut out = SVector::<f64, L>::zeros();
+        let Some(len) = L::try_to_usize() else {
+            return any_length(seq);
+        };
+        let mut out = OVector::<f64, L>::zeros_generic(L::from_usize(len), U1);
         let mut count = 0usize;
-        while count < L {
+        while count < len {
             match seq.next_element::<f64>()? {
                 Some(value) => out[count] = value,
                 None => break,
@@ -171,23 +206,56 @@ impl<'de, const L: usize> Visitor<'de> for FixedList<L> {
         while seq.next_element::<IgnoredAny>()?.is_some() {
             count += 1;
         }
-        if count == L {
+        if count == len {
             Ok(out)
         } else {
-            Err(de::Error::custom(LengthMismatch { list: self, count }))
+            Err(de::Error::custom(LengthMismatch {
+                list: self,
+                len,
+                count,
+            }))
         }
     }
 }
 
-struct LengthMismatch<const L: usize> {
-    list: FixedList<L>,
+/// A run-time-sized list: every number given, in order.
+#[cfg(feature = "alloc")]
+fn any_length<'de, A: SeqAccess<'de>, L: Dim>(mut seq: A) -> Result<OVector<f64, L>, A::Error>
+where
+    DefaultAllocator: Allocator<L>,
+{
+    let mut items = alloc::vec::Vec::new();
+    while let Some(value) = seq.next_element::<f64>()? {
+        items.push(value);
+    }
+    Ok(OVector::from_iterator_generic(
+        L::from_usize(items.len()),
+        U1,
+        items,
+    ))
+}
+
+/// Without `alloc` every length is fixed at compile time (only those have storage).
+#[cfg(not(feature = "alloc"))]
+fn any_length<'de, A: SeqAccess<'de>, L: Dim>(_seq: A) -> Result<OVector<f64, L>, A::Error>
+where
+    DefaultAllocator: Allocator<L>,
+{
+    Err(de::Error::custom(
+        "a run-time-sized list needs the `alloc` feature",
+    ))
+}
+
+struct LengthMismatch<L> {
+    list: ListOf<L>,
+    len: usize,
     count: usize,
 }
 
-impl<const L: usize> fmt::Display for LengthMismatch<L> {
+impl<L: Dim> fmt::Display for LengthMismatch<L> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str("expected ")?;
-        self.list.describe(f)?;
+        self.list.describe(f, self.len)?;
         write!(f, ", got {}", self.count)
     }
 }

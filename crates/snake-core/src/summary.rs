@@ -2,7 +2,9 @@
 //! without allocation.
 
 use crate::control::Path;
-use crate::simulate::Sample;
+use crate::simulate::SampleOf;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -168,7 +170,10 @@ impl SummaryBuilder {
     }
 
     /// Takes one sample (samples must arrive in time order).
-    pub fn observe<const J: usize, const D: usize>(&mut self, sample: &Sample<J, D>) {
+    pub fn observe<J: Dim, D: Dim>(&mut self, sample: &SampleOf<J, D>)
+    where
+        DefaultAllocator: Allocator<J> + Allocator<D>,
+    {
         let s = &mut self.summary;
         let out = &sample.output;
         let t = sample.t;

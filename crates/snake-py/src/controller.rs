@@ -1,16 +1,17 @@
 //! `snakepf_rs.Controller`: the digital path-following controller, one step per call.
 
-use crate::convert::{finite, to_array1, to_array2, vector};
+use crate::convert::{finite, to_array1, to_array2, vector_of};
 use crate::errors::{config_err, to_py_err};
 use crate::scenario::{links_of, parse, scenario_value};
-use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix2, Matrix3x2, Vector2, Vector3};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
 use snakepf::{
-    Compensator, ControlOutput, Controller as CoreController, ControllerState, FrictionEstimate,
-    PathProgress,
+    Compensator, ControlOutput, ControllerOf, ControllerState, FrictionEstimate, Links,
+    ModelStorage, PathProgress,
 };
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -23,14 +24,21 @@ type TorqueJacobians<'py> = (
 );
 
 /// One sampled step of `controller` from Python arguments, validated.
-fn measured_step<const N: usize, const J: usize, const D: usize>(
-    controller: &mut CoreController<N, J, D>,
+fn measured_step<N: Links, J: Links, D: Dim>(
+    controller: &mut ControllerOf<N, J, D>,
     t: f64,
     q: Arg<'_, '_>,
     qd: Arg<'_, '_>,
     dt: f64,
-) -> PyResult<ControlOutput<J>> {
-    let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
+) -> PyResult<ControlOutput<J>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let coordinates = controller.nominal_model().coordinates();
+    let (q, qd) = (
+        vector_of("q", q, coordinates)?,
+        vector_of("qd", qd, coordinates)?,
+    );
     finite("t", t)?;
     if finite("dt", dt)? < 0.0 {
         return Err(config_err("dt", format!("`dt` must be >= 0, got {dt}")));
@@ -39,10 +47,13 @@ fn measured_step<const N: usize, const J: usize, const D: usize>(
 }
 
 /// Everything a control step computed, as a dict of floats and `(N-1,)` arrays.
-pub(crate) fn output_dict<'py, const J: usize>(
+pub(crate) fn output_dict<'py, J: Dim>(
     py: Python<'py>,
     out: &ControlOutput<J>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyDict>>
+where
+    DefaultAllocator: Allocator<J>,
+{
     let d = PyDict::new(py);
     d.set_item("torques", to_array1(py, "torques", &out.torques)?)?;
     let command = &out.joint_acceleration_command;
@@ -90,7 +101,7 @@ pub(crate) fn output_dict<'py, const J: usize>(
     d.set_item("beta_sum", out.beta_sum)?;
     d.set_item(
         "friction_estimate",
-        to_array1(py, "friction_estimate", &out.friction_estimate)?,
+        to_array1::<nalgebra::U2>(py, "friction_estimate", &out.friction_estimate)?,
     )?;
     Ok(d)
 }
@@ -138,7 +149,7 @@ fn progress_tuple(p: &PathProgress) -> Progress {
 }
 
 /// What `snakepf_rs.Controller` asks of the core's controller, for any number of links: one
-/// object-safe trait implemented once for [`CoreController`] of every size, held by the Python
+/// object-safe trait implemented once for [`ControllerOf`] of every size, held by the Python
 /// class as a `Box<dyn ControllerModel>`. Each method is the Python method of the same name.
 trait ControllerModel: Send + Sync {
     fn state(&self) -> ControllerState;
@@ -168,12 +179,16 @@ trait ControllerModel: Send + Sync {
     ) -> PyResult<TorqueJacobians<'py>>;
 }
 
-impl<const N: usize, const J: usize, const D: usize> ControllerModel for CoreController<N, J, D> {
+impl<N: Links, J: Links, D: Dim> ControllerModel for ControllerOf<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D> + Allocator<J, D>,
+    Self: Send + Sync,
+{
     fn state(&self) -> ControllerState {
-        *CoreController::state(self)
+        *ControllerOf::state(self)
     }
     fn set_state(&mut self, state: ControllerState) -> PyResult<()> {
-        CoreController::set_state(self, state).map_err(to_py_err)
+        ControllerOf::set_state(self, state).map_err(to_py_err)
     }
     fn step<'py>(
         &mut self,
@@ -204,9 +219,13 @@ impl<const N: usize, const J: usize, const D: usize> ControllerModel for CoreCon
         qd: Arg<'_, 'py>,
     ) -> PyResult<TorqueJacobians<'py>> {
         finite("t", t)?;
-        let (q, qd) = (vector::<D>("q", q)?, vector::<D>("qd", qd)?);
+        let coordinates = self.nominal_model().coordinates();
+        let (q, qd) = (
+            vector_of("q", q, coordinates)?,
+            vector_of("qd", qd, coordinates)?,
+        );
         let jac = self
-            .control_jacobians(t, &q, &qd, CoreController::state(self))
+            .control_jacobians(t, &q, &qd, ControllerOf::state(self))
             .map_err(to_py_err)?;
         Ok((
             to_array1(py, "torques", &jac.torques)?,
@@ -219,11 +238,15 @@ impl<const N: usize, const J: usize, const D: usize> ControllerModel for CoreCon
 /// The controller, its default period, and the complete scenario (JSON text, for pickling).
 type Built = (Box<dyn ControllerModel>, f64, String);
 
-fn build<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Built> {
+fn build<N: Links, J: Links, D: Dim>(value: Value) -> PyResult<Built>
+where
+    DefaultAllocator: ModelStorage<N, J, D> + Allocator<J, D>,
+    ControllerOf<N, J, D>: Send + Sync,
+{
     let scenario = parse::<N, J, D>(value)?;
-    let controller = CoreController::<N, J, D>::new(
+    let controller = ControllerOf::<N, J, D>::new(
         scenario.robot,
-        scenario.controller,
+        scenario.controller.clone(),
         scenario.initial.compensator,
     )
     .map_err(to_py_err)?;
@@ -251,7 +274,7 @@ impl Controller {
     fn new(scenario: &Bound<'_, PyAny>) -> PyResult<Self> {
         let value = scenario_value(scenario)?;
         let n_links = links_of(&value)?;
-        let (inner, period, scenario) = crate::dispatch::dispatch!(n_links, build(value))?;
+        let (inner, period, scenario) = crate::dispatch::dispatch_sized!(n_links, build(value))?;
         Ok(Self {
             inner,
             period,

@@ -44,7 +44,8 @@ pub(crate) fn build<const N: usize, const J: usize, const D: usize>(
     value: Value,
     config: EnvironmentConfig,
 ) -> PyResult<WorldEnvironment<N, J, D>> {
-    let (scenario, world) = parse_in_world::<N, J, D>(value)?;
+    let (scenario, world) =
+        parse_in_world::<nalgebra::Const<N>, nalgebra::Const<J>, nalgebra::Const<D>>(value)?;
     let contacts = world.contacts().map_err(to_py_err)?;
     CoreEnvironment::new_in(scenario, config, contacts).map_err(to_py_err)
 }

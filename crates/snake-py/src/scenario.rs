@@ -3,17 +3,18 @@
 //! offending field from the document's root.
 
 use crate::convert::LinkCount;
-use crate::dispatch::dispatch;
+use crate::dispatch::dispatch_sized;
 use crate::errors::{config_err, scenario_err, type_err};
+use nalgebra::{DefaultAllocator, Dim};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PySequence, PyString};
 use serde_json::Value;
-use snakepf::Scenario;
 use snakepf::World;
 use snakepf::io::{
     scenario_in_world_from_json_value, scenario_in_world_from_toml, scenario_in_world_to_json,
     scenario_in_world_to_toml, scenario_to_json,
 };
+use snakepf::{Links, ModelStorage, ScenarioOf};
 
 /// A scenario argument (a dict, or JSON text the user wrote) as a JSON value.
 pub(crate) fn scenario_value(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
@@ -129,67 +130,82 @@ pub(crate) fn links_of(value: &Value) -> PyResult<usize> {
 
 /// Parses and validates a scenario value for `N` links, for a use that has no obstacles to
 /// mind (a controller, the path): its `world` section, if any, is validated and left out.
-pub(crate) fn parse<const N: usize, const J: usize, const D: usize>(
-    value: Value,
-) -> PyResult<Scenario<N, J, D>> {
+pub(crate) fn parse<N: Links, J: Links, D: Dim>(value: Value) -> PyResult<ScenarioOf<N, J, D>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     Ok(parse_in_world(value)?.0)
 }
 
 /// Parses and validates a scenario value for `N` links and its optional `world` section.
-pub(crate) fn parse_in_world<const N: usize, const J: usize, const D: usize>(
+pub(crate) fn parse_in_world<N: Links, J: Links, D: Dim>(
     value: Value,
-) -> PyResult<(Scenario<N, J, D>, World)> {
+) -> PyResult<(ScenarioOf<N, J, D>, World)>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     scenario_in_world_from_json_value(value).map_err(scenario_err)
 }
 
 /// A scenario and its world as JSON text (the world only when it is not the empty default).
-pub(crate) fn in_world_json<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+pub(crate) fn in_world_json<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     world: &World,
-) -> PyResult<String> {
+) -> PyResult<String>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     scenario_in_world_to_json(scenario, world).map_err(scenario_err)
 }
 
 /// A scenario argument converted once, for whatever `N` its `robot.n_links` says:
-/// `with_scenario!(obj, f(extra…))` calls `f::<N, J, D>(value, extra…)` with the JSON value,
+/// `with_scenario!(obj, f(extra…))` calls `f::<N, J, D>(value, extra…)` with the JSON value
+/// (fixed lengths up to 20 links, run-time ones beyond: [`dispatch_sized`]),
 /// which `f` parses and validates with [`parse`].
 macro_rules! with_scenario {
     ($obj:expr, $func:ident($($arg:expr),* $(,)?)) => {{
         let value = $crate::scenario::scenario_value($obj)?;
         let n_links = $crate::scenario::links_of(&value)?;
-        $crate::dispatch::dispatch!(n_links, $func(value $(, $arg)*))
+        $crate::dispatch::dispatch_sized!(n_links, $func(value $(, $arg)*))
     }};
 }
 pub(crate) use with_scenario;
 
-fn normalized_json<const N: usize, const J: usize, const D: usize>(
-    value: Value,
-) -> PyResult<String> {
+fn normalized_json<N: Links, J: Links, D: Dim>(value: Value) -> PyResult<String>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let (scenario, world) = parse_in_world::<N, J, D>(value)?;
     in_world_json(&scenario, &world)
 }
 
-fn toml_to_json<const N: usize, const J: usize, const D: usize>(text: &str) -> PyResult<String> {
+fn toml_to_json<N: Links, J: Links, D: Dim>(text: &str) -> PyResult<String>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let (scenario, world) = scenario_in_world_from_toml::<N, J, D>(text).map_err(scenario_err)?;
     in_world_json(&scenario, &world)
 }
 
-fn json_to_toml<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<String> {
+fn json_to_toml<N: Links, J: Links, D: Dim>(value: Value) -> PyResult<String>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let (scenario, world) = parse_in_world::<N, J, D>(value)?;
     scenario_in_world_to_toml(&scenario, &world).map_err(scenario_err)
 }
 
-fn preset<const N: usize, const J: usize, const D: usize>(
-    name: &str,
-    scaled: bool,
-) -> PyResult<String> {
-    if let Some((scenario, world)) = snakepf::preset_in_world::<N, J, D>(name) {
+fn preset<N: Links, J: Links, D: Dim>(name: &str, scaled: bool, n_links: usize) -> PyResult<String>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    if let Some((scenario, world)) = snakepf::preset_in_world_with_links::<N, J, D>(name, n_links) {
         return in_world_json(&scenario, &world);
     }
     let scenario = if scaled {
-        Scenario::<N, J, D>::scaled_preset(name)
+        ScenarioOf::<N, J, D>::scaled_preset_with_links(name, n_links)
     } else {
-        Scenario::<N, J, D>::preset(name)
+        ScenarioOf::<N, J, D>::preset_with_links(name, n_links)
     };
     let scenario = scenario.ok_or_else(|| {
         config_err(
@@ -210,7 +226,7 @@ fn preset<const N: usize, const J: usize, const D: usize>(
 #[pyfunction]
 #[pyo3(signature = (n_links = LinkCount(4)), text_signature = "(n_links=4)")]
 pub(crate) fn paper_scenario_json(n_links: LinkCount) -> PyResult<String> {
-    dispatch!(n_links.0, preset("paper", false))
+    dispatch_sized!(n_links.0, preset("paper", false, n_links.0))
 }
 
 /// A preset scenario (one of `PRESETS`) for `n_links` links (default: the preset's own robot's,
@@ -231,13 +247,16 @@ pub(crate) fn preset_scenario_json(
             .or(snakepf::world_preset_link_count(name))
             .unwrap_or(4),
     };
-    dispatch!(links, preset(name, scaled))
+    dispatch_sized!(links, preset(name, scaled, links))
 }
 
-fn sample_path<const N: usize, const J: usize, const D: usize>(
+fn sample_path<N: Links, J: Links, D: Dim>(
     value: Value,
     along_track: &[f64],
-) -> PyResult<Vec<[f64; 2]>> {
+) -> PyResult<Vec<[f64; 2]>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let path = parse::<N, J, D>(value)?.controller.guidance.path;
     Ok(along_track
         .iter()
@@ -278,7 +297,7 @@ pub(crate) fn validate_scenario_json(scenario: &Bound<'_, PyAny>) -> PyResult<St
 #[pyfunction]
 pub(crate) fn scenario_toml_to_json(text: &str) -> PyResult<String> {
     let value: Value = snakepf::io::from_toml(text).map_err(scenario_err)?;
-    dispatch!(links_of(&value)?, toml_to_json(text))
+    dispatch_sized!(links_of(&value)?, toml_to_json(text))
 }
 
 /// A scenario (dict or JSON text) as TOML.

@@ -4,6 +4,7 @@
 use crate::errors::{ConfigError, config_err, is_interrupt, to_py_err};
 use crate::interrupt::{POLL_INTERVAL, Watch};
 use crate::scenario::{in_world_json, parse_in_world, with_scenario};
+use nalgebra::{DefaultAllocator, Dim};
 use numpy::IntoPyArray;
 use numpy::ndarray::ArrayD;
 use pyo3::exceptions::PyRuntimeError;
@@ -12,7 +13,10 @@ use pyo3::types::PyDict;
 use rayon::ThreadPoolBuilder;
 use rayon::prelude::*;
 use serde_json::Value;
-use snakepf::{Run, Sample, Scenario, SeriesShape, Snake, SnakeError, World, run_in_world};
+use snakepf::{
+    Links, Model, ModelStorage, Run, SampleOf, ScenarioOf, SeriesShape, SnakeError, World,
+    run_in_world,
+};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
@@ -30,18 +34,22 @@ type RunOutput<'py> = (
 
 /// The `(T, …)` array of `series` over `samples`: `(T,)` for a scalar, `(T, C)` for a vector,
 /// `(T, N, 2)` for link points.
-fn series_array<const N: usize, const J: usize, const D: usize>(
+fn series_array<N: Links, J: Links, D: Dim>(
     series: snakepf::Series,
-    plant: &Snake<N, J, D>,
-    samples: &[Sample<J, D>],
-) -> ArrayD<f64> {
-    let width = series.shape().len(N);
+    plant: &Model<N, J, D>,
+    samples: &[SampleOf<J, D>],
+) -> ArrayD<f64>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let n = plant.n_links();
+    let width = series.shape().len(n);
     let shape = match series.shape() {
         SeriesShape::Scalar => vec![samples.len()],
         SeriesShape::Coordinates | SeriesShape::Joints | SeriesShape::Friction => {
             vec![samples.len(), width]
         }
-        SeriesShape::LinkPoints => vec![samples.len(), N, 2],
+        SeriesShape::LinkPoints => vec![samples.len(), n, 2],
     };
     let mut array = ArrayD::zeros(shape);
     // Row-major: each sample's `width` numbers in turn.
@@ -70,10 +78,11 @@ struct Series {
 }
 
 /// The `(T, N)` normal contact force on each link (zeros without obstacles).
-fn contact_force_array<const N: usize, const J: usize, const D: usize>(
-    result: &Run<J, D>,
-) -> ArrayD<f64> {
-    let shape = vec![result.samples.len(), N];
+fn contact_force_array<J: Dim, D: Dim>(result: &Run<J, D>, n_links: usize) -> ArrayD<f64>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J> + nalgebra::allocator::Allocator<D>,
+{
+    let shape = vec![result.samples.len(), n_links];
     match &result.contact {
         // The record holds N forces a sample, so the shape always fits.
         Some(record) => ArrayD::from_shape_vec(shape.clone(), record.normal_force.clone())
@@ -82,18 +91,24 @@ fn contact_force_array<const N: usize, const J: usize, const D: usize>(
     }
 }
 
-fn series<const N: usize, const J: usize, const D: usize>(
-    scenario: &Scenario<N, J, D>,
+fn series<N: Links, J: Links, D: Dim>(
+    scenario: &ScenarioOf<N, J, D>,
     world: &World,
-    plant: &Snake<N, J, D>,
+    plant: &Model<N, J, D>,
     result: &Run<J, D>,
     wall_time: f64,
-) -> Series {
+) -> Series
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let mut arrays: Vec<_> = snakepf::Series::ALL
         .iter()
         .map(|&series| (series.name(), series_array(series, plant, &result.samples)))
         .collect();
-    arrays.push(("contact_force", contact_force_array::<N, J, D>(result)));
+    arrays.push((
+        "contact_force",
+        contact_force_array(result, plant.n_links()),
+    ));
     let summary = result.summary();
     Series {
         arrays,
@@ -144,13 +159,20 @@ trait Job: Send + Sync {
     fn duration(&self) -> f64;
 }
 
-struct TypedJob<const N: usize, const J: usize, const D: usize> {
-    scenario: Scenario<N, J, D>,
+struct TypedJob<N: Links, J: Links, D: Dim>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    scenario: ScenarioOf<N, J, D>,
     world: World,
-    plant: Snake<N, J, D>,
+    plant: Model<N, J, D>,
 }
 
-impl<const N: usize, const J: usize, const D: usize> Job for TypedJob<N, J, D> {
+impl<N: Links, J: Links, D: Dim> Job for TypedJob<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    ScenarioOf<N, J, D>: Send + Sync,
+{
     fn run(&self, mut watch: Watch<'_>) -> (Series, Option<PyErr>) {
         let started = std::time::Instant::now();
         let run = run_in_world(&self.scenario, &self.world, |time| watch.poll_at(time));
@@ -182,9 +204,13 @@ fn output(py: Python<'_>, series: Series) -> PyResult<RunOutput<'_>> {
     ))
 }
 
-fn job<const N: usize, const J: usize, const D: usize>(value: Value) -> PyResult<Box<dyn Job>> {
+fn job<N: Links, J: Links, D: Dim>(value: Value) -> PyResult<Box<dyn Job>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    ScenarioOf<N, J, D>: Send + Sync,
+{
     let (scenario, world) = parse_in_world::<N, J, D>(value)?;
-    let plant = Snake::<N, J, D>::new(scenario.robot).map_err(to_py_err)?;
+    let plant = Model::<N, J, D>::new(scenario.robot).map_err(to_py_err)?;
     Ok(Box::new(TypedJob {
         scenario,
         world,

@@ -18,10 +18,11 @@
 
 use crate::error::SnakeError;
 use crate::ground::Friction;
-use crate::model::{LinkMotion, Snake};
+use crate::links::Links;
+use crate::model::{LinkMotion, Model, ModelStorage};
 use crate::real::Real;
 use crate::validate::{check_each, check_non_negative, check_positive};
-use nalgebra::{Const, Matrix2, SMatrix, Vector2, Vector3};
+use nalgebra::{DefaultAllocator, Dim, Matrix2, SMatrix, Vector2, Vector3};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -260,12 +261,15 @@ impl<T: Real> FrictionObserver<T> {
 
     /// The estimator's rates at the robot's motion `motion` (module documentation), the
     /// coefficients' rate projected: zero where an estimate at a bound would leave it.
-    pub(crate) fn rate<const N: usize, const J: usize, const D: usize>(
+    pub(crate) fn rate<N: Links, J: Links, D: Dim>(
         &self,
-        model: &Snake<N, J, D, T>,
-        motion: &LinkMotion<Const<N>, T>,
+        model: &Model<N, J, D, T>,
+        motion: &LinkMotion<N, T>,
         estimate: &FrictionEstimate<T>,
-    ) -> FrictionEstimate<T> {
+    ) -> FrictionEstimate<T>
+    where
+        DefaultAllocator: ModelStorage<N, J, D>,
+    {
         let (momentum, regressor) = momentum_and_regressor(model, motion);
         // The regressor of the ratio r = c ./ c_0.
         let scaled = SMatrix::<T, 3, 2>::from_fn(|i, k| regressor[(i, k)] * self.nominal[k]);
@@ -273,7 +277,7 @@ impl<T: Real> FrictionObserver<T> {
         let z = (momentum - estimate.momentum) * lambda;
         let ratio = self.bounded(estimate).component_div(&self.nominal);
         let error = z - estimate.regressor * ratio;
-        let scale = T::of(N as f64) * model.half_length();
+        let scale = T::of(model.n_links() as f64) * model.half_length();
         let weights = Vector3::new(T::one() / (scale * scale), T::one(), T::one());
         let weighted = |v: &Vector3<T>| v.component_mul(&weights);
         let p = &estimate.covariance;
@@ -308,16 +312,19 @@ impl<T: Real> FrictionObserver<T> {
 /// The whole-body momentum `m = (H, P_x, P_y)` (kg m²/s, kg m/s) and the friction's regressor
 /// `Y` (`ṁ = Y c` on a viscous ground of coefficients `c = (c_t, c_n)`): column `k` is the
 /// torque about the centre of mass and the force of the ground on the robot per unit `c_k`.
-pub(crate) fn momentum_and_regressor<T: Real, const N: usize, const J: usize, const D: usize>(
-    model: &Snake<N, J, D, T>,
-    motion: &LinkMotion<Const<N>, T>,
-) -> (Vector3<T>, SMatrix<T, 3, 2>) {
+pub(crate) fn momentum_and_regressor<T: Real, N: Links, J: Links, D: Dim>(
+    model: &Model<N, J, D, T>,
+    motion: &LinkMotion<N, T>,
+) -> (Vector3<T>, SMatrix<T, 3, 2>)
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let links = &motion.links;
     let (mass, inertia) = (model.link_mass(), model.link_inertia());
     let offsets = model.link_offsets(links);
     let mut momentum = Vector3::zeros();
     let mut regressor = SMatrix::<T, 3, 2>::zeros();
-    for (i, r) in offsets.iter().enumerate() {
+    for (i, r) in offsets.as_ref().iter().enumerate() {
         let v = Vector2::new(motion.vx[i], motion.vy[i]);
         let (cos, sin) = (links.cos[i], links.sin[i]);
         momentum[0] += inertia * links.theta_dot[i] + mass * (r[0] * v[1] - r[1] * v[0]);

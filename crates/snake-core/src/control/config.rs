@@ -12,19 +12,35 @@ use crate::fluid::Fluid;
 use crate::ground::Friction;
 use crate::params::RobotParams;
 use crate::validate::{check_each, check_non_negative, check_positive};
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-/// Gains of the joint-tracking law `ϑ = q̈_ref + K Φ̇ + γ σ(s)`, `s = Φ̇ + K Φ` (eq. (40)–(46)).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Gains of the joint-tracking law `ϑ = q̈_ref + K Φ̇ + γ σ(s)`, `s = Φ̇ + K Φ` (eq. (40)–(46)),
+/// for `J = N − 1` joints (a compile-time [`Const`] or a run-time [`Dyn`](nalgebra::Dyn)
+/// length).
+///
+/// A document writes `k` and `gamma` as plain lists whatever the storage.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
-    derive(Serialize, Deserialize),
-    serde(default = "JointControl::<J>::default", deny_unknown_fields)
+    derive(Deserialize),
+    serde(
+        default = "JointControl::<J>::default",
+        deny_unknown_fields,
+        bound = ""
+    )
 )]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct JointControl<const J: usize> {
+#[cfg_attr(
+    feature = "schemars",
+    derive(schemars::JsonSchema),
+    schemars(rename = "JointControl", bound = "OVector<f64, J>: serde::Serialize")
+)]
+pub struct JointControl<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// `K = diag(k_i)`, 1/s, `N − 1` values each `> 0`: the slope of the sliding surface; on it
     /// the joint errors decay like `e^{−k_i t}`. Default 2 for every joint.
     #[cfg_attr(
@@ -32,7 +48,7 @@ pub struct JointControl<const J: usize> {
         serde(deserialize_with = "crate::spelling::joint_values")
     )]
     #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
-    pub k: SVector<f64, J>,
+    pub k: OVector<f64, J>,
     /// `γ = diag(γ_i)`, rad/s², `N − 1` values each `>= 0`: the robust gain, which must exceed
     /// the bound on the model error `‖G_i‖` (eq. (48)). Default 15 for every joint.
     #[cfg_attr(
@@ -40,20 +56,73 @@ pub struct JointControl<const J: usize> {
         serde(deserialize_with = "crate::spelling::joint_values")
     )]
     #[cfg_attr(feature = "schemars", schemars(with = "crate::schema::Values"))]
-    pub gamma: SVector<f64, J>,
+    pub gamma: OVector<f64, J>,
     /// Optional symmetric actuator limit: every torque is clamped to `±torque_limit`, N m,
     /// `> 0`. With a limit the linearisation is no longer exact while it is active; runs count
     /// the clipped evaluations. Default: none.
     pub torque_limit: Option<f64>,
 }
 
-impl<const J: usize> Default for JointControl<J> {
-    /// The paper's gains: `K = 2I`, `γ = 15I`, no torque limit.
+impl<const J: usize> Copy for JointControl<Const<J>> {}
+
+#[cfg(feature = "serde")]
+impl<J: Dim> Serialize for JointControl<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use crate::spelling::PlainList;
+        use serde::ser::SerializeStruct;
+        let mut table = serializer.serialize_struct("JointControl", 3)?;
+        table.serialize_field("k", &PlainList(&self.k))?;
+        table.serialize_field("gamma", &PlainList(&self.gamma))?;
+        table.serialize_field("torque_limit", &self.torque_limit)?;
+        table.end()
+    }
+}
+
+impl<J: Dim> Default for JointControl<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    /// The paper's gains: `K = 2I`, `γ = 15I`, no torque limit. A run-time length starts with
+    /// empty lists, which [`JointControl::for_joints`] fills once the robot is known.
     fn default() -> Self {
         Self {
-            k: SVector::repeat(2.0),
-            gamma: SVector::repeat(15.0),
+            k: per_joint(2.0),
+            gamma: per_joint(15.0),
             torque_limit: None,
+        }
+    }
+}
+
+/// `value` for every joint of a compile-time length; an empty list for a run-time one.
+fn per_joint<J: Dim>(value: f64) -> OVector<f64, J>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    OVector::from_element_generic(J::from_usize(J::try_to_usize().unwrap_or(0)), U1, value)
+}
+
+impl<J: Dim> JointControl<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    /// The gains for a robot of `joints` joints: a list left empty (not given in a run-time
+    /// sized document) becomes the paper's value for every joint. A compile-time length is
+    /// never empty, so its gains come back as they are.
+    pub fn for_joints(self, joints: usize) -> Self {
+        let filled = |values: OVector<f64, J>, value| {
+            if values.is_empty() && joints > 0 {
+                OVector::from_element_generic(J::from_usize(joints), U1, value)
+            } else {
+                values
+            }
+        };
+        Self {
+            k: filled(self.k, 2.0),
+            gamma: filled(self.gamma, 15.0),
+            torque_limit: self.torque_limit,
         }
     }
 }
@@ -88,15 +157,30 @@ impl Default for HeadControl {
     }
 }
 
-/// Everything the controller needs besides the robot's geometry and inertia.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Everything the controller needs besides the robot's geometry and inertia, for `J = N − 1`
+/// joints.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
     derive(Serialize, Deserialize),
-    serde(default = "ControllerConfig::<J>::default", deny_unknown_fields)
+    serde(
+        default = "ControllerConfig::<J>::default",
+        deny_unknown_fields,
+        bound = ""
+    )
 )]
-#[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
-pub struct ControllerConfig<const J: usize> {
+#[cfg_attr(
+    feature = "schemars",
+    derive(schemars::JsonSchema),
+    schemars(
+        rename = "ControllerConfig",
+        bound = "OVector<f64, J>: serde::Serialize"
+    )
+)]
+pub struct ControllerConfig<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The control law: `sliding_mode` (the paper's, the default), or the baselines `linear`
     /// (the same structure with linear feedback) and `pd` (model-free PD joint control with a
     /// proportional heading offset).
@@ -162,14 +246,22 @@ pub struct ControllerConfig<const J: usize> {
     pub adaptation: Adaptation,
 }
 
-impl<const J: usize> Default for ControllerConfig<J> {
+impl<const J: usize> Copy for ControllerConfig<Const<J>> {}
+
+impl<J: Dim> Default for ControllerConfig<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The paper's controller, [`ControllerConfig::paper`].
     fn default() -> Self {
         Self::paper()
     }
 }
 
-impl<const J: usize> ControllerConfig<J> {
+impl<J: Dim> ControllerConfig<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The paper's controller (§VI): nominal `c_t = 1`, `c_n = 10` (no fluid); `K = 2I`, `γ = 15I`,
     /// `Λ = 4`, `γ_θ = 10`, `Δ = 3 m`, `sgn`, no torque limit, `|Σβ| >= 1e-6`.
     pub fn paper() -> Self {
@@ -193,6 +285,35 @@ impl<const J: usize> ControllerConfig<J> {
             Some(fluid) => robot.in_fluid(fluid),
             None => robot.with_friction(self.nominal_friction),
         }
+    }
+
+    /// The configuration for a robot of `joints` joints: the joint gains left empty in a
+    /// run-time-sized document take the paper's values ([`JointControl::for_joints`]).
+    pub fn for_joints(self, joints: usize) -> Self {
+        Self {
+            joint_control: self.joint_control.for_joints(joints),
+            ..self
+        }
+    }
+
+    /// Checks that the joint lists have one value for each of `joints` joints, or none (a
+    /// run-time-sized list not given, which [`ControllerConfig::for_joints`] fills); a
+    /// compile-time length fixes them as the document is read.
+    pub fn check_lengths(&self, joints: usize) -> Result<(), SnakeError> {
+        for (field, values) in [
+            ("controller.joint_control.k", &self.joint_control.k),
+            ("controller.joint_control.gamma", &self.joint_control.gamma),
+        ] {
+            if !values.is_empty() && values.len() != joints {
+                return Err(SnakeError::ListLength {
+                    field,
+                    found: values.len(),
+                    expected: joints,
+                    entries: "one per joint, robot.n_links − 1",
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Checks every field; the error names the first invalid one.

@@ -11,13 +11,14 @@ pub(crate) use super::state::ControlAction;
 pub use super::state::{Compensator, ControlOutput, ControllerState};
 use crate::error::SnakeError;
 use crate::fluid::Fluid;
-use crate::model::{LinkMotion, Snake};
+use crate::links::Links;
+use crate::model::{LinkMotion, Model, ModelStorage};
 use crate::params::RobotParams;
 use crate::pfl::Linearized;
 use crate::real::Real;
 use crate::validate::check_non_negative;
 use crate::validate::ensure_finite;
-use nalgebra::{Const, SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, SMatrix, Vector2, Vector3};
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
@@ -51,17 +52,20 @@ use nalgebra::{Const, SMatrix, SVector, Vector2, Vector3};
 /// assert!(x.q[3] > 0.0);
 /// # Ok::<(), snake_core::SnakeError>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Controller<const N: usize, const J: usize, const D: usize, T = f64> {
-    nominal: Snake<N, J, D, T>,
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerOf<N: Links, J: Links, D: Dim, T: Real = f64>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    nominal: Model<N, J, D, T>,
     config: ControllerConfig<J>,
     /// The gait's turn by its phase shift, computed once.
     phase_step: PhaseStep<T>,
     /// The path's constant geometry, computed once.
     path: PreparedPath<T>,
     /// `K` and `γ` of the joint-tracking law in the scalar (`joint_control.k`, `.gamma`).
-    joint_k: SVector<T, J>,
-    joint_gamma: SVector<T, J>,
+    joint_k: OVector<T, J>,
+    joint_gamma: OVector<T, J>,
     /// The smallest `|Σβ|` the compensator divides by: the configured
     /// `head_control.min_beta_sum`, or the scalar's floor [`Real::MIN_BETA_SUM`] if larger.
     min_beta_sum: T,
@@ -70,7 +74,22 @@ pub struct Controller<const N: usize, const J: usize, const D: usize, T = f64> {
     state: ControllerState<T>,
 }
 
-impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D, T> {
+/// The controller of a robot whose lengths are fixed at compile time: `N` links, `J = N − 1`,
+/// `D = N + 2` (the `no_std`, allocation-free controller; `Copy`).
+pub type Controller<const N: usize, const J: usize, const D: usize, T = f64> =
+    ControllerOf<Const<N>, Const<J>, Const<D>, T>;
+
+/// The controller of a robot whose number of links is chosen at run time (`robot.n_links`,
+/// any `N ≥ 2`): the same law as [`Controller`], computed in heap vectors. Needs `alloc`.
+#[cfg(feature = "alloc")]
+pub type DynController<T = f64> = ControllerOf<nalgebra::Dyn, nalgebra::Dyn, nalgebra::Dyn, T>;
+
+impl<T: Real, const N: usize, const J: usize, const D: usize> Copy for Controller<N, J, D, T> {}
+
+impl<T: Real, N: Links, J: Links, D: Dim> ControllerOf<N, J, D, T>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// A controller for the robot `robot` (its geometry and inertia; its ground or fluid is
     /// replaced by `config.nominal_fluid` if given, else by the viscous ground
     /// `config.nominal_friction`), starting with the compensator state `compensator`.
@@ -79,9 +98,12 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         config: ControllerConfig<J>,
         compensator: Compensator<T>,
     ) -> Result<Self, SnakeError> {
+        let joints = robot.n_links.saturating_sub(1);
+        let config = config.for_joints(joints);
         config.validate()?;
         ensure_finite("compensator", &[compensator.phi_o, compensator.phi_o_dot])?;
-        let nominal = Snake::new(config.nominal_robot(robot))?;
+        let nominal = Model::new(config.nominal_robot(robot))?;
+        config.check_lengths(joints)?;
         Ok(Self::from_parts(nominal, config, compensator.into()))
     }
 
@@ -93,14 +115,14 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         config: ControllerConfig<J>,
         compensator: Compensator<T>,
     ) -> Self {
-        let nominal = Snake::from_valid(config.nominal_robot(robot));
+        let nominal = Model::from_valid(config.nominal_robot(robot));
         Self::from_parts(nominal, config, compensator.into())
     }
 
     /// The controller of a (validated) nominal model and configuration, with the derived
     /// constants worked out in the scalar.
     fn from_parts(
-        nominal: Snake<N, J, D, T>,
+        nominal: Model<N, J, D, T>,
         config: ControllerConfig<J>,
         mut state: ControllerState<T>,
     ) -> Self {
@@ -130,8 +152,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// The same controller computing in `U` (an `f32` copy of a validated `f64` controller,
     /// or a dual-number one for derivatives): the model and the state converted through their
     /// `f64` values, the derived constants worked out again in `U`.
-    pub fn cast<U: Real>(&self) -> Controller<N, J, D, U> {
-        Controller::from_parts(self.nominal.cast(), self.config, self.state.cast())
+    pub fn cast<U: Real>(&self) -> ControllerOf<N, J, D, U> {
+        ControllerOf::from_parts(self.nominal.cast(), self.config.clone(), self.state.cast())
     }
 
     /// Replaces the controller's state (restoring a saved controller, or a reset). An adaptive
@@ -164,8 +186,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// a controller that does not adapt.
     pub fn fresh_friction_estimate(
         &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
     ) -> Option<FrictionEstimate<T>> {
         self.observer.map(|observer| {
             let motion = self.nominal.link_motion(q, qd);
@@ -184,7 +206,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     }
 
     /// The nominal model the controller linearises.
-    pub const fn nominal_model(&self) -> &Snake<N, J, D, T> {
+    pub const fn nominal_model(&self) -> &Model<N, J, D, T> {
         &self.nominal
     }
 
@@ -200,8 +222,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     pub fn step(
         &mut self,
         t: T,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         dt: T,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         check_non_negative("dt", dt.to_f64())?;
@@ -237,8 +259,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     pub fn evaluate(
         &self,
         t: T,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         state: &ControllerState<T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         self.evaluate_with(t, q, qd, state, &self.nominal.link_motion(q, qd))
@@ -249,10 +271,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     pub(crate) fn evaluate_with(
         &self,
         t: T,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         state: &ControllerState<T>,
-        motion: &LinkMotion<Const<N>, T>,
+        motion: &LinkMotion<N, T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let gait = self.gait_reference(t);
         let friction = self.friction_used(state);
@@ -272,7 +294,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     fn with_estimate<R>(
         &self,
         state: &ControllerState<T>,
-        f: impl FnOnce(&Snake<N, J, D, T>) -> R,
+        f: impl FnOnce(&Model<N, J, D, T>) -> R,
     ) -> R {
         // One call of `f` (the whole control law, inlined), on whichever model applies.
         let adapted;
@@ -307,10 +329,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         &self,
         t: T,
         gait: &GaitReference<J, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         state: &ControllerState<T>,
-        motion: &LinkMotion<Const<N>, T>,
+        motion: &LinkMotion<N, T>,
     ) -> Result<ControlAction<J, T>, SnakeError> {
         match &self.nominal.params().fluid {
             None => {
@@ -360,7 +382,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// The gait's `S`, `Ṡ`, `S̈` at time `t`, s (eq. (37)).
     pub(crate) fn gait_reference(&self, t: T) -> GaitReference<J, T> {
         let gait = &self.config.gait;
-        gait.reference_turning(T::of(gait.frequency) * t, &self.phase_step)
+        gait.reference_turning(
+            self.nominal.joints(),
+            T::of(gait.frequency) * t,
+            &self.phase_step,
+        )
     }
 
     /// The control law of a controller whose nominal model swims. Out of line: the crawling
@@ -372,10 +398,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         fluid: &Fluid,
         t: T,
         gait_ref: &GaitReference<J, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         state: &ControllerState<T>,
-        motion: &LinkMotion<Const<N>, T>,
+        motion: &LinkMotion<N, T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let pfl = self.nominal.linearization_in_fluid(fluid, motion);
         self.law_linearized(t, gait_ref, q, qd, state, &pfl, Vector2::zeros())
@@ -390,10 +416,10 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         &self,
         t: T,
         gait_ref: &GaitReference<J, T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         state: &ControllerState<T>,
-        pfl: &impl Linearized<Const<J>, T>,
+        pfl: &impl Linearized<J, T>,
         friction_estimate: Vector2<T>,
     ) -> Result<ControlOutput<J, T>, SnakeError> {
         let compensator = &state.compensator;
@@ -404,21 +430,23 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
             ..
         } = &self.config;
         let (drift, beta) = (pfl.drift(), pfl.head_response());
+        // The indices of θ_N and p in q: N − 1 and N, N + 1.
+        let (j, n) = (self.nominal.joints().value(), self.nominal.n_links());
 
         // Guidance (eq. (59)); on a ground p̈ = (f_x, f_y) does not depend on the input (eq.
         // (30)–(31)). In a fluid it does (added mass): the drift is p̈ at ϑ = 0, and the part
         // the joints add is left to the robust gain (docs/model.md §11).
-        let p = Vector2::new(q[N], q[N + 1]);
+        let p = Vector2::new(q[n], q[n + 1]);
         let progress = state.progress.unwrap_or_else(|| guidance.path.locate(&p));
         let frame = self.path_frame(
             &progress,
             &p,
-            &Vector2::new(qd[N], qd[N + 1]),
+            &Vector2::new(qd[n], qd[n + 1]),
             &Vector2::new(drift[1], drift[2]),
         );
         let heading = guidance.heading(frame, state.los_integral);
-        let head_error = wrap_angle(heading.theta - q[J]);
-        let head_error_rate = heading.theta_dot - qd[J];
+        let head_error = wrap_angle(heading.theta - q[j]);
+        let head_error_rate = heading.theta_dot - qd[j];
         let lambda = T::of(head_control.lambda);
         let head_surface = head_error_rate + lambda * head_error;
 
@@ -427,7 +455,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         let composition = self.config.law.composition();
         let offset = match composition {
             Composition::ModelFree { heading_gain, .. } => {
-                let links = T::of(N as f64);
+                let links = T::of(n as f64);
                 let mean_angle = self.nominal.link_angles(q).sum() / links;
                 let mean_rate = self.nominal.link_angles(qd).sum() / links;
                 pd::offset(heading_gain, &heading, mean_angle, mean_rate)
@@ -446,7 +474,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         let (mut torques, joint_acceleration_command, phi_o_ddot) = match composition {
             Composition::ModelFree { kp, kd, .. } => (
                 pd::torques(kp, kd, &joint_error, &joint_error_rate),
-                SVector::zeros(),
+                self.nominal.joint_zeros(),
                 T::zero(),
             ),
             Composition::ModelBased(feedback) => {
@@ -487,7 +515,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         // in as `0 · x` (NaN for a non-finite x). Finite inputs so extreme that the law
         // overflowed (ω = 1e308) must not come out as NaN torques either.
         let invariant =
-            T::zero() * (compensator.phi_o + q[J] + q[N] + q[N + 1] + state.los_integral);
+            T::zero() * (compensator.phi_o + q[j] + q[n] + q[n + 1] + state.los_integral);
         if !(torques.sum() + phi_o_ddot + offset.phi_o + invariant).is_finite() {
             check_inputs(t, q, qd, state)?;
             return Err(SnakeError::Overflow {
@@ -503,7 +531,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
             torques,
             torque_limited,
             joint_acceleration_command,
-            gait: *gait_ref,
+            gait: gait_ref.clone(),
             joint_reference,
             joint_error,
             joint_error_rate,
@@ -533,9 +561,9 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         gait: &GaitReference<J, T>,
         offset: &Compensator<T>,
         offset_acceleration: T,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-    ) -> Result<SVector<T, J>, SnakeError> {
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+    ) -> Result<OVector<T, J>, SnakeError> {
         self.track_joints_with(
             gait,
             offset,
@@ -553,8 +581,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// that does not adapt, or a state without an estimate).
     pub fn friction_rate(
         &self,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
         state: &ControllerState<T>,
     ) -> Option<FrictionEstimate<T>> {
         self.friction_rate_with(&self.nominal.link_motion(q, qd), state)
@@ -563,7 +591,7 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
     /// [`Controller::friction_rate`] from the state's [`LinkMotion`].
     pub(crate) fn friction_rate_with(
         &self,
-        motion: &LinkMotion<Const<N>, T>,
+        motion: &LinkMotion<N, T>,
         state: &ControllerState<T>,
     ) -> Option<FrictionEstimate<T>> {
         match (&self.observer, &state.friction) {
@@ -582,11 +610,11 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         gait: &GaitReference<J, T>,
         offset: &Compensator<T>,
         offset_acceleration: T,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
-        motion: &LinkMotion<Const<N>, T>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
+        motion: &LinkMotion<N, T>,
         state: &ControllerState<T>,
-    ) -> Result<SVector<T, J>, SnakeError> {
+    ) -> Result<OVector<T, J>, SnakeError> {
         let tracking = self.joint_tracking(gait, offset, q, qd);
         let mut torques = match self.config.law.composition() {
             Composition::ModelFree { kp, kd, .. } => {
@@ -614,7 +642,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
                 }
             }
         };
-        if !(torques.sum() + T::zero() * (q[J] + q[N] + q[N + 1])).is_finite() {
+        let (j, n) = (self.nominal.joints().value(), self.nominal.n_links());
+        if !(torques.sum() + T::zero() * (q[j] + q[n] + q[n + 1])).is_finite() {
             ensure_finite("q", q.as_slice())?;
             ensure_finite("qd", qd.as_slice())?;
             ensure_finite(
@@ -636,15 +665,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         &self,
         gait: &GaitReference<J, T>,
         offset: &Compensator<T>,
-        q: &SVector<T, D>,
-        qd: &SVector<T, D>,
+        q: &OVector<T, D>,
+        qd: &OVector<T, D>,
     ) -> JointTracking<J, T> {
-        let phi = q.fixed_rows::<J>(0);
-        let phi_dot = qd.fixed_rows::<J>(0);
+        let joints = self.nominal.joints();
+        let phi = q.rows_generic(0, joints);
+        let phi_dot = qd.rows_generic(0, joints);
         let reference = gait.s.add_scalar(offset.phi_o);
-        let error = reference - phi;
+        let error = &reference - phi;
         let error_rate = gait.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
-        let surface = error_rate + self.joint_k.component_mul(&error);
+        let surface = &error_rate + self.joint_k.component_mul(&error);
         JointTracking {
             reference,
             error,
@@ -660,16 +690,16 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
         &self,
         feedback: Feedback,
         gait: &GaitReference<J, T>,
-        error_rate: &SVector<T, J>,
-        surface: &SVector<T, J>,
-    ) -> SVector<T, J> {
+        error_rate: &OVector<T, J>,
+        surface: &OVector<T, J>,
+    ) -> OVector<T, J> {
         let feedback = feedback.joint(&self.joint_gamma, &self.config.switching, surface);
-        gait.s_ddot + self.joint_k.component_mul(error_rate) + feedback
+        &gait.s_ddot + self.joint_k.component_mul(error_rate) + feedback
     }
 
     /// Clamps the torques to `±torque_limit` (if any); `true` when one was clipped.
     #[inline(always)]
-    fn limit_torques(&self, torques: &mut SVector<T, J>) -> bool {
+    fn limit_torques(&self, torques: &mut OVector<T, J>) -> bool {
         match self.config.joint_control.torque_limit {
             Some(limit) => {
                 let limit = T::of(limit);
@@ -683,27 +713,33 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Controller<N, J, D
 }
 
 /// The joint-tracking terms of [`Controller::joint_tracking`], each of length `N − 1`.
-struct JointTracking<const J: usize, T> {
+struct JointTracking<J: Dim, T: Real>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
     /// `φ_ref = S + φ_o`, rad.
-    reference: SVector<T, J>,
+    reference: OVector<T, J>,
     /// `Φ = φ_ref − φ`, rad.
-    error: SVector<T, J>,
+    error: OVector<T, J>,
     /// `Φ̇`, rad/s.
-    error_rate: SVector<T, J>,
+    error_rate: OVector<T, J>,
     /// `s = Φ̇ + KΦ`, rad/s.
-    surface: SVector<T, J>,
+    surface: OVector<T, J>,
 }
 
 /// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law
 /// (on error paths only).
 #[cold]
 #[inline(never)]
-fn check_inputs<T: Real, const D: usize>(
+fn check_inputs<T: Real, D: Dim>(
     t: T,
-    q: &SVector<T, D>,
-    qd: &SVector<T, D>,
+    q: &OVector<T, D>,
+    qd: &OVector<T, D>,
     state: &ControllerState<T>,
-) -> Result<(), SnakeError> {
+) -> Result<(), SnakeError>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<D>,
+{
     ensure_finite("t", &[t])?;
     ensure_finite("q", q.as_slice())?;
     ensure_finite("qd", qd.as_slice())?;

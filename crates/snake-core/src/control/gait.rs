@@ -3,7 +3,8 @@
 use crate::error::SnakeError;
 use crate::real::Real;
 use crate::validate::{check_finite, check_positive};
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, Scalar, U1};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -68,15 +69,20 @@ impl Default for Gait {
 /// The sinusoidal part of the joint references and its first two time derivatives, each of
 /// length `N − 1`: `S` (rad), `Ṡ` (rad/s), `S̈` (rad/s²) (`α` stands for `α g_i` with an
 /// envelope).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GaitReference<const J: usize, T = f64> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitReference<J: Dim, T: Scalar = f64>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// `S_i = α sin(ωt + (i − 1)δ)`.
-    pub s: SVector<T, J>,
+    pub s: OVector<T, J>,
     /// `Ṡ_i = αω cos(ωt + (i − 1)δ)`.
-    pub s_dot: SVector<T, J>,
+    pub s_dot: OVector<T, J>,
     /// `S̈_i = −αω² sin(ωt + (i − 1)δ)`.
-    pub s_ddot: SVector<T, J>,
+    pub s_ddot: OVector<T, J>,
 }
+
+impl<T: Scalar + Copy, const J: usize> Copy for GaitReference<Const<J>, T> {}
 
 impl Gait {
     /// The paper's gait (§VI): `α = π/6`, `ω = 80π/180 = 4π/9 rad/s`, `δ = 2π/3`, lateral
@@ -97,16 +103,23 @@ impl Gait {
         check_finite("controller.gait.phase_shift", self.phase_shift)
     }
 
-    /// `S`, `Ṡ`, `S̈` at time `t` (s) for `J` joints. Two `sincos` whatever `J`: joint `i + 1`'s
-    /// phase is joint `i`'s turned by `δ` (angle addition), which drifts by a few ulps per joint.
-    pub fn reference<const J: usize>(&self, t: f64) -> GaitReference<J> {
-        self.reference_at_phase(self.frequency * t)
+    /// `S`, `Ṡ`, `S̈` at time `t` (s) for `joints` joints (`Const::<3>` for a fixed `N = 4`,
+    /// `Dyn(n)` for any). Two `sincos` whatever the length: joint `i + 1`'s phase is joint
+    /// `i`'s turned by `δ` (angle addition), which drifts by a few ulps per joint.
+    pub fn reference<J: Dim>(&self, joints: J, t: f64) -> GaitReference<J>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
+        self.reference_at_phase(joints, self.frequency * t)
     }
 
     /// `S`, `Ṡ`, `S̈` when the first joint's phase is `phase` (rad; `ωt` for [`Gait::reference`]):
     /// for a gait whose frequency changes in time, where the phase is `∫ω dt`.
-    pub fn reference_at_phase<const J: usize>(&self, phase: f64) -> GaitReference<J> {
-        self.reference_turning(phase, &self.phase_step())
+    pub fn reference_at_phase<J: Dim>(&self, joints: J, phase: f64) -> GaitReference<J>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
+        self.reference_turning(joints, phase, &self.phase_step())
     }
 
     /// The turn by the phase shift `δ` between consecutive joints: constant for a gait, so a
@@ -123,50 +136,63 @@ impl Gait {
     /// [`Gait::reference_at_phase`] in any scalar, with the turn by `δ` given
     /// (`self.phase_step()`): one `sincos` whatever `J`.
     #[inline(always)]
-    pub(crate) fn reference_turning<T: Real, const J: usize>(
+    pub(crate) fn reference_turning<T: Real, J: Dim>(
         &self,
+        joints: J,
         phase: T,
         step: &PhaseStep<T>,
-    ) -> GaitReference<J, T> {
+    ) -> GaitReference<J, T>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
         match self.envelope {
             // The paper's gait keeps its arithmetic (no factor of one per joint) and its code.
             Envelope::Lateral => {
                 let alpha = T::of(self.amplitude);
-                self.swing(phase, step, |_| alpha)
+                self.swing(joints, phase, step, |_| alpha)
             }
-            Envelope::Eel => self.eel_reference(phase, step),
+            Envelope::Eel => self.eel_reference(joints, phase, step),
         }
     }
 
     /// [`Gait::reference_turning`] of the eel-like envelope; out of line.
     #[inline(never)]
-    fn eel_reference<T: Real, const J: usize>(
+    fn eel_reference<T: Real, J: Dim>(
         &self,
+        joints: J,
         phase: T,
         step: &PhaseStep<T>,
-    ) -> GaitReference<J, T> {
+    ) -> GaitReference<J, T>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
         let alpha = T::of(self.amplitude);
-        self.swing(phase, step, |joint| {
-            alpha * T::of(Envelope::Eel.factor(joint, J))
+        let count = joints.value();
+        self.swing(joints, phase, step, |joint| {
+            alpha * T::of(Envelope::Eel.factor(joint, count))
         })
     }
 
     /// `S`, `Ṡ`, `S̈` with the amplitude `amplitude(joint)` of each joint (0-based).
     #[inline(always)]
-    fn swing<T: Real, const J: usize>(
+    fn swing<T: Real, J: Dim>(
         &self,
+        joints: J,
         phase: T,
         step: &PhaseStep<T>,
         amplitude: impl Fn(usize) -> T,
-    ) -> GaitReference<J, T> {
+    ) -> GaitReference<J, T>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
         let omega = T::of(self.frequency);
         let (mut sin, mut cos) = Real::sincos(phase);
         let mut out = GaitReference {
-            s: SVector::zeros(),
-            s_dot: SVector::zeros(),
-            s_ddot: SVector::zeros(),
+            s: OVector::zeros_generic(joints, U1),
+            s_dot: OVector::zeros_generic(joints, U1),
+            s_ddot: OVector::zeros_generic(joints, U1),
         };
-        for i in 0..J {
+        for i in 0..joints.value() {
             let alpha = amplitude(i);
             out.s[i] = alpha * sin;
             out.s_dot[i] = alpha * omega * cos;

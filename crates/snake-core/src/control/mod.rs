@@ -14,9 +14,11 @@ pub mod switching;
 
 pub use adaptation::{Adaptation, FrictionAdaptation, FrictionEstimate};
 pub(crate) use controller::ControlAction;
+#[cfg(feature = "alloc")]
+pub use controller::DynController;
 pub use controller::{
-    Compensator, ControlOutput, Controller, ControllerConfig, ControllerState, HeadControl,
-    JointControl,
+    Compensator, ControlOutput, Controller, ControllerConfig, ControllerOf, ControllerState,
+    HeadControl, JointControl,
 };
 pub use gait::{Envelope, Gait, GaitReference};
 pub use guidance::{Guidance, HeadingReference};

@@ -9,7 +9,8 @@ use super::path::PathProgress;
 use crate::error::SnakeError;
 use crate::real::Real;
 use crate::validate::ensure_finite;
-use nalgebra::{SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, Scalar, Vector2};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -112,25 +113,28 @@ impl<T: Real> ControllerState<T> {
 
 /// One evaluation of the control law: the torques and everything a user plots.
 /// Vectors have length `N − 1`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControlOutput<const J: usize, T = f64> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlOutput<J: Dim, T: Scalar = f64>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// Joint torques `ψ` (eq. (26)), after the optional limit, N m.
-    pub torques: SVector<T, J>,
+    pub torques: OVector<T, J>,
     /// `true` when `torque_limit` clipped at least one of the torques.
     pub torque_limited: bool,
     /// The commanded joint accelerations `ϑ` (eq. (44)), rad/s² (zero for the PD law, which
     /// commands torques directly).
-    pub joint_acceleration_command: SVector<T, J>,
+    pub joint_acceleration_command: OVector<T, J>,
     /// The gait at this time.
     pub gait: GaitReference<J, T>,
     /// Joint references `φ_ref = S + φ_o` (eq. (50)), rad.
-    pub joint_reference: SVector<T, J>,
+    pub joint_reference: OVector<T, J>,
     /// Joint errors `Φ = φ_ref − φ` (eq. (39)), rad.
-    pub joint_error: SVector<T, J>,
+    pub joint_error: OVector<T, J>,
     /// `Φ̇`, rad/s.
-    pub joint_error_rate: SVector<T, J>,
+    pub joint_error_rate: OVector<T, J>,
     /// Joint sliding variables `s = Φ̇ + KΦ` (eq. (40)), rad/s.
-    pub joint_surface: SVector<T, J>,
+    pub joint_surface: OVector<T, J>,
     /// The LOS heading reference `θ_ref` with derivatives and the path frame.
     pub heading: HeadingReference<T>,
     /// Head-angle error `θ̃ = θ_ref − θ_N`, wrapped to `[−π, π)`, rad.
@@ -154,11 +158,16 @@ pub struct ControlOutput<const J: usize, T = f64> {
     pub friction_estimate: Vector2<T>,
 }
 
-impl<T: Real, const J: usize> ControlOutput<J, T> {
+impl<T: Scalar + Copy, const J: usize> Copy for ControlOutput<Const<J>, T> {}
+
+impl<T: Real, J: Dim> ControlOutput<J, T>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// What the closed loop integrates of this output.
     pub(crate) fn action(&self) -> ControlAction<J, T> {
         ControlAction {
-            torques: self.torques,
+            torques: self.torques.clone(),
             torque_limited: self.torque_limited,
             phi_o_ddot: self.phi_o_ddot,
             integral_rate: self.heading.integral_rate,
@@ -168,10 +177,13 @@ impl<T: Real, const J: usize> ControlOutput<J, T> {
 
 /// The part of a [`ControlOutput`] a closed loop integrates: the torques on the plant and the
 /// rates of the controller's states.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ControlAction<const J: usize, T = f64> {
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ControlAction<J: Dim, T: Scalar = f64>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// Joint torques `ψ`, N m.
-    pub(crate) torques: SVector<T, J>,
+    pub(crate) torques: OVector<T, J>,
     /// `true` when `torque_limit` clipped at least one of the torques.
     pub(crate) torque_limited: bool,
     /// The compensator input `φ̈_o`, rad/s².

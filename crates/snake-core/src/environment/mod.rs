@@ -155,7 +155,7 @@ pub struct EnvironmentState<const D: usize> {
     /// Steps taken since the reset; the time is `steps · control_period`.
     pub steps: u64,
     /// The closed-loop state (the compensator and `e_int` evolve in the `none` mode only).
-    pub state: LoopState<D>,
+    pub state: LoopState<Const<D>>,
     /// The tracked projection on the path.
     pub progress: PathProgress,
     /// The joint offset commanded by the last action (`offset`, `gait`), rad.
@@ -482,7 +482,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         let mut terms = RewardTerms::default();
         let mut failure = None;
         let mut t = start;
-        let gait = GaitMemo::default();
+        let gait = GaitMemo::new();
         'period: while end - t > tolerance {
             // Ground changes split the period; the plant changes at their times only.
             let grounds = schedule(&self.scenario, tolerance);
@@ -549,7 +549,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         h: f64,
         start: f64,
         hold: &Hold<J>,
-        gait: &GaitMemo<J>,
+        gait: &GaitMemo<Const<J>>,
         terms: &mut RewardTerms,
     ) -> Result<(), SnakeError> {
         let x = self.episode.state;
@@ -580,11 +580,11 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     fn rate(
         &self,
         t: f64,
-        s: &LoopState<D>,
+        s: &LoopState<Const<D>>,
         start: f64,
         hold: &Hold<J>,
-        gait: &GaitMemo<J>,
-    ) -> Result<(LoopState<D>, SVector<f64, J>), SnakeError> {
+        gait: &GaitMemo<Const<J>>,
+    ) -> Result<(LoopState<Const<D>>, SVector<f64, J>), SnakeError> {
         let (q, qd) = (&s.plant.q, &s.plant.qd);
         let (torques, qdd) = match *hold {
             Hold::Controller => {
@@ -619,8 +619,8 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
                     Some(phase) => phase + gait.frequency * (t - start),
                     None => gait.frequency * t,
                 };
-                let reference: GaitReference<J> =
-                    gait.reference_turning(phase, self.controller.phase_step());
+                let reference: GaitReference<Const<J>> =
+                    gait.reference_turning(Const::<J>, phase, self.controller.phase_step());
                 let model = self.controller.nominal_model();
                 let motion = model.link_motion(q, qd);
                 let torques = self.controller.track_joints_with(

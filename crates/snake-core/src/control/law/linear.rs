@@ -3,15 +3,19 @@
 //! like `e^{−k t}` instead of reaching zero in finite time.
 
 use crate::real::Real;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 /// `k_s s`, in place of `γσ(s)`: `joint_gain` `k_s` (1/s), `surface` the joints' sliding
 /// variables (rad/s).
 #[inline(always)]
-pub(crate) fn joint_feedback<T: Real, const J: usize>(
+pub(crate) fn joint_feedback<T: Real, J: Dim>(
     joint_gain: f64,
-    surface: &SVector<T, J>,
-) -> SVector<T, J> {
+    surface: &OVector<T, J>,
+) -> OVector<T, J>
+where
+    DefaultAllocator: Allocator<J>,
+{
     surface * T::of(joint_gain)
 }
 

@@ -16,7 +16,8 @@ use crate::control::switching::Switching;
 use crate::error::SnakeError;
 use crate::real::Real;
 use crate::validate::{check_non_negative, check_positive};
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -208,12 +209,15 @@ impl Feedback {
     /// The joint feedback term of `ϑ`: `gamma` the switching gains `γ_i`, `surface` the joint
     /// sliding variables.
     #[inline(always)]
-    pub(crate) fn joint<T: Real, const J: usize>(
+    pub(crate) fn joint<T: Real, J: Dim>(
         &self,
-        gamma: &SVector<T, J>,
+        gamma: &OVector<T, J>,
         switching: &Switching,
-        surface: &SVector<T, J>,
-    ) -> SVector<T, J> {
+        surface: &OVector<T, J>,
+    ) -> OVector<T, J>
+    where
+        DefaultAllocator: Allocator<J>,
+    {
         match *self {
             Self::SlidingMode => sliding_mode::joint_feedback(gamma, switching, surface),
             Self::Linear { joint_gain, .. } => linear::joint_feedback(joint_gain, surface),

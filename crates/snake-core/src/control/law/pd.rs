@@ -6,7 +6,8 @@ use crate::control::controller::Compensator;
 use crate::control::guidance::HeadingReference;
 use crate::control::path::wrap_angle;
 use crate::real::Real;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 /// The joint offset `φ_o = −k_φ (θ_ref − θ̄)`, `φ̇_o = −k_φ (θ̇_ref − mean θ̇)`, for the mean
 /// link angle `θ̄` and its rate (rad, rad/s): a positive offset turns the robot clockwise
@@ -27,11 +28,14 @@ pub(crate) fn offset<T: Real>(
 
 /// The joint torques `ψ = k_p Φ + k_d Φ̇` (N m) of the joint errors `Φ` (rad) and their rates.
 #[inline(always)]
-pub(crate) fn torques<T: Real, const J: usize>(
+pub(crate) fn torques<T: Real, J: Dim>(
     kp: f64,
     kd: f64,
-    error: &SVector<T, J>,
-    error_rate: &SVector<T, J>,
-) -> SVector<T, J> {
+    error: &OVector<T, J>,
+    error_rate: &OVector<T, J>,
+) -> OVector<T, J>
+where
+    DefaultAllocator: Allocator<J>,
+{
     error * T::of(kp) + error_rate * T::of(kd)
 }

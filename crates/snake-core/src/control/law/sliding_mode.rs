@@ -3,16 +3,20 @@
 
 use crate::control::switching::Switching;
 use crate::real::Real;
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 
 /// `γσ(s)`, joint by joint (eq. (44)): `gamma` the switching gains `γ_i` (rad/s²), `surface`
 /// the joints' sliding variables `s_i` (rad/s).
 #[inline(always)]
-pub(crate) fn joint_feedback<T: Real, const J: usize>(
-    gamma: &SVector<T, J>,
+pub(crate) fn joint_feedback<T: Real, J: Dim>(
+    gamma: &OVector<T, J>,
     switching: &Switching,
-    surface: &SVector<T, J>,
-) -> SVector<T, J> {
+    surface: &OVector<T, J>,
+) -> OVector<T, J>
+where
+    DefaultAllocator: Allocator<J>,
+{
     gamma.component_mul(&surface.map(|s| switching.apply(s)))
 }
 

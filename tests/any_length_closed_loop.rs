@@ -1,0 +1,274 @@
+//! The controllers, scenarios and closed-loop runs of a robot whose number of links is chosen
+//! at run time (`DynController`, `DynScenario`) against the fixed-size ones: the same law and
+//! the same run, to the bit, on every preset and in every mode of integration and control; and
+//! the run-time-sized document, whose per-joint and per-coordinate lists take their length from
+//! `robot.n_links`.
+
+use nalgebra::{DVector, Dyn, SVector};
+use snakepf::io::{scenario_from_json, scenario_to_json};
+use snakepf::{
+    Adaptation, ControlMode, Controller, ControllerState, DynController, DynScenario,
+    FrictionAdaptation, Integrator, PRESETS, Scenario, ScenarioOf, SnakeError, Switching, run,
+};
+
+/// `scenario` for a fixed `N` and its run-time twin: the same samples, bit for bit (time,
+/// state, torques, compensator, evaluations).
+fn same_run<const N: usize, const J: usize, const D: usize>(scenario: Scenario<N, J, D>) {
+    let twin = DynScenario::new(
+        scenario.robot,
+        snakepf::ControllerConfig {
+            joint_control: snakepf::JointControl {
+                k: DVector::from_column_slice(scenario.controller.joint_control.k.as_slice()),
+                gamma: DVector::from_column_slice(
+                    scenario.controller.joint_control.gamma.as_slice(),
+                ),
+                torque_limit: scenario.controller.joint_control.torque_limit,
+            },
+            law: scenario.controller.law,
+            nominal_friction: scenario.controller.nominal_friction,
+            nominal_fluid: scenario.controller.nominal_fluid,
+            gait: scenario.controller.gait,
+            head_control: scenario.controller.head_control,
+            switching: scenario.controller.switching,
+            guidance: scenario.controller.guidance,
+            adaptation: scenario.controller.adaptation,
+        },
+        snakepf::InitialState {
+            q: DVector::from_column_slice(scenario.initial.q.as_slice()),
+            qd: DVector::from_column_slice(scenario.initial.qd.as_slice()),
+            compensator: scenario.initial.compensator,
+        },
+        scenario.simulation,
+    );
+    let (fixed, dynamic) = (run(&scenario), run(&twin));
+    assert_eq!(fixed.outcome, dynamic.outcome, "N = {N}");
+    assert_eq!(fixed.samples.len(), dynamic.samples.len());
+    assert!(fixed.samples.len() > 10);
+    for (a, b) in fixed.samples.iter().zip(&dynamic.samples) {
+        assert_eq!(a.t, b.t);
+        assert_eq!(
+            a.state.plant.q.as_slice(),
+            b.state.plant.q.as_slice(),
+            "N = {N}, t = {}",
+            a.t
+        );
+        assert_eq!(a.state.plant.qd.as_slice(), b.state.plant.qd.as_slice());
+        assert_eq!(a.state.compensator, b.state.compensator);
+        assert_eq!(a.state.friction, b.state.friction);
+        assert_eq!(a.output.torques.as_slice(), b.output.torques.as_slice());
+        assert_eq!(
+            a.output.joint_surface.as_slice(),
+            b.output.joint_surface.as_slice()
+        );
+        assert_eq!(a.output.heading, b.output.heading);
+        assert_eq!(a.evaluations, b.evaluations);
+    }
+    assert_eq!(fixed.summary(), dynamic.summary());
+}
+
+/// Every preset (scaled to `N`), each for `duration` s, in each integration and control mode.
+fn every_mode<const N: usize, const J: usize, const D: usize>(duration: f64) {
+    for name in PRESETS {
+        let mut scenario = Scenario::<N, J, D>::scaled_preset(name).unwrap();
+        scenario.simulation.duration = duration;
+        same_run(scenario);
+    }
+    let mut paper = Scenario::<N, J, D>::paper();
+    paper.simulation.duration = duration;
+    // Sampled control with the friction estimator.
+    let mut sampled = paper;
+    sampled.simulation.control = ControlMode::Sampled { period: 0.01 };
+    sampled.controller.adaptation = Adaptation::Friction(FrictionAdaptation::default());
+    same_run(sampled);
+    // Dormand–Prince with boundary-layer switching and a torque limit.
+    let mut adaptive = paper;
+    adaptive.controller.switching = Switching::Saturation {
+        boundary_layer: 0.05,
+    };
+    adaptive.controller.joint_control.torque_limit = Some(0.5);
+    adaptive.simulation.integrator = Integrator::DormandPrince {
+        rtol: 1e-6,
+        atol: 1e-9,
+        max_step: 0.01,
+        min_step: 1e-9,
+    };
+    same_run(adaptive);
+    // The PD baseline, with the gains per joint differing.
+    let mut pd = paper;
+    pd.controller.law = snakepf::ControlLaw::pd();
+    pd.controller.joint_control.k = SVector::from_fn(|i, _| 1.0 + i as f64);
+    same_run(pd);
+}
+
+#[test]
+fn run_time_runs_are_the_fixed_runs_to_the_bit() {
+    every_mode::<4, 3, 6>(3.0);
+    every_mode::<10, 9, 12>(2.0);
+    every_mode::<20, 19, 22>(1.0);
+}
+
+#[test]
+fn a_thirty_link_run_is_the_same_in_both_cores() {
+    // The long robot of tests/long_robots.rs: one and a half waves on the body.
+    let mut scenario = Scenario::<30, 29, 32>::scaled_preset("paper").unwrap();
+    scenario.controller.gait.phase_shift = 2.0 * core::f64::consts::PI * 1.5 / 29.0;
+    scenario.controller.gait.amplitude = 0.2;
+    scenario.simulation.duration = 2.0;
+    same_run(scenario);
+}
+
+#[test]
+fn a_run_time_controller_steps_and_differentiates_as_the_fixed_one() {
+    let scenario = Scenario::<10, 9, 12>::circle();
+    let mut fixed =
+        Controller::<10, 9, 12>::new(scenario.robot, scenario.controller, Default::default())
+            .unwrap();
+    let dynamic_config = DynScenario::preset_with_links("circle", 10)
+        .unwrap()
+        .controller;
+    let mut dynamic =
+        DynController::new(scenario.robot, dynamic_config, Default::default()).unwrap();
+    let mut q = scenario.initial.q;
+    let mut qd = SVector::<f64, 12>::zeros();
+    for k in 0..50 {
+        let t = k as f64 * 0.01;
+        q[2] = 0.3 * t.sin();
+        qd[5] = 0.1 + 0.05 * t;
+        let (qv, qdv) = (
+            DVector::from_column_slice(q.as_slice()),
+            DVector::from_column_slice(qd.as_slice()),
+        );
+        let a = fixed.step(t, &q, &qd, 0.01).unwrap();
+        let b = dynamic.step(t, &qv, &qdv, 0.01).unwrap();
+        assert_eq!(a.torques.as_slice(), b.torques.as_slice(), "step {k}");
+        assert_eq!(a.phi_o_ddot, b.phi_o_ddot);
+        assert_eq!(fixed.state(), dynamic.state());
+    }
+    let state: ControllerState = *fixed.state();
+    let (qv, qdv) = (
+        DVector::from_column_slice(q.as_slice()),
+        DVector::from_column_slice(qd.as_slice()),
+    );
+    let a = fixed.control_jacobians(1.0, &q, &qd, &state).unwrap();
+    let b = dynamic.control_jacobians(1.0, &qv, &qdv, &state).unwrap();
+    assert_eq!(a.wrt_q.as_slice(), b.wrt_q.as_slice());
+    assert_eq!(a.wrt_qd.as_slice(), b.wrt_qd.as_slice());
+    assert_eq!(b.wrt_q.shape(), (9, 12));
+}
+
+/// A 30-link robot's document, with `extra` JSON fields in its `controller` section.
+fn document(extra: &str) -> String {
+    format!(
+        r#"{{"robot": {{"n_links": 30, "link_mass": 0.5, "half_length": 0.1,
+             "link_inertia": 0.0016, "ct": 2.0, "cn": 20.0}},
+            "controller": {{{extra}}}}}"#
+    )
+}
+
+#[test]
+fn a_run_time_document_takes_its_list_lengths_from_the_robot() {
+    // Lists left out take the paper's values for every joint and coordinate.
+    let scenario: DynScenario = scenario_from_json(&document("")).unwrap();
+    assert_eq!(
+        scenario.controller.joint_control.k,
+        DVector::repeat(29, 2.0)
+    );
+    assert_eq!(
+        scenario.controller.joint_control.gamma,
+        DVector::repeat(29, 15.0)
+    );
+    assert_eq!(scenario.initial.q.len(), 32);
+    assert_eq!(scenario.initial.q[31], -5.0);
+    assert_eq!(scenario.initial.qd, DVector::zeros(32));
+    // Written as plain lists, and read back to the same scenario.
+    let text = scenario_to_json(&scenario).unwrap();
+    assert!(!text.contains("nrows"), "{text}");
+    let again: DynScenario = scenario_from_json(&text).unwrap();
+    assert_eq!(again, scenario);
+    // The same document read for a fixed length is the same scenario.
+    let fixed: Scenario<30, 29, 32> = scenario_from_json(&document("")).unwrap();
+    assert_eq!(
+        fixed.controller.joint_control.k.as_slice(),
+        scenario.controller.joint_control.k.as_slice()
+    );
+    assert_eq!(fixed.initial.q.as_slice(), scenario.initial.q.as_slice());
+    // Gains given per joint are kept.
+    let gains: DynScenario = scenario_from_json(&document(&format!(
+        r#""joint_control": {{"k": {:?}}}"#,
+        vec![3.0; 29]
+    )))
+    .unwrap();
+    assert_eq!(gains.controller.joint_control.k, DVector::repeat(29, 3.0));
+    assert_eq!(
+        gains.controller.joint_control.gamma,
+        DVector::repeat(29, 15.0)
+    );
+}
+
+#[test]
+fn a_run_time_list_of_the_wrong_length_is_an_error_naming_it() {
+    let short = document(r#""joint_control": {"k": [2.0, 2.0, 2.0]}"#);
+    let error = scenario_from_json::<Dyn, Dyn, Dyn>(&short).unwrap_err();
+    let message = error.to_string();
+    assert!(message.contains("controller.joint_control.k"), "{message}");
+    assert!(
+        message.contains("has 3 values, the robot needs 29"),
+        "{message}"
+    );
+    let state = document("").replace(
+        r#""controller": {}"#,
+        r#""controller": {}, "initial": {"qd": [0.0, 0.0]}"#,
+    );
+    let message = scenario_from_json::<Dyn, Dyn, Dyn>(&state)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("initial.qd"), "{message}");
+    // The controller checks its lists the same way.
+    let mut config = DynScenario::paper_with_links(30).controller;
+    config.joint_control.gamma = DVector::repeat(5, 15.0);
+    match DynController::<f64>::new(
+        snakepf::RobotParams {
+            n_links: 30,
+            ..snakepf::RobotParams::paper()
+        },
+        config,
+        Default::default(),
+    ) {
+        Err(SnakeError::ListLength {
+            field,
+            found,
+            expected,
+            ..
+        }) => {
+            assert_eq!(
+                (field, found, expected),
+                ("controller.joint_control.gamma", 5, 29)
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // Too many links is the robot's error, before any list is built.
+    let huge = document("").replace(r#""n_links": 30"#, r#""n_links": 1000000000"#);
+    let message = scenario_from_json::<Dyn, Dyn, Dyn>(&huge)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("n_links"), "{message}");
+}
+
+#[test]
+fn a_fixed_scenario_is_its_run_time_scenarios_presets() {
+    for name in PRESETS {
+        for n in [4, 10] {
+            let fixed = match n {
+                4 => scenario_to_json(&Scenario::<4, 3, 6>::scaled_preset(name).unwrap()),
+                _ => scenario_to_json(&Scenario::<10, 9, 12>::scaled_preset(name).unwrap()),
+            }
+            .unwrap();
+            let dynamic = scenario_to_json(
+                &ScenarioOf::<Dyn, Dyn, Dyn>::scaled_preset_with_links(name, n).unwrap(),
+            )
+            .unwrap();
+            assert_eq!(fixed, dynamic, "{name}, N = {n}");
+        }
+    }
+}
