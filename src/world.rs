@@ -2,10 +2,10 @@
 //! the scenario's optional top-level `world` section (docs/model.md §12).
 
 use crate::{
-    ContactParams, ContactReport, Contacts, ControlLaw, InitialState, Links, Model, ModelStorage,
-    Obstacle, SampleOf, Scenario, ScenarioOf, SnakeError, contact,
+    ContactParams, ContactReport, Contacts, ControlLaw, Links, Model, ModelStorage, Obstacle,
+    SampleOf, Scenario, ScenarioOf, SnakeError, contact,
 };
-use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+use nalgebra::{DefaultAllocator, Dim};
 
 /// The obstacles a scenario's robot moves among, and the contact law. Both fields are
 /// optional: the default world is the empty plane, and a run in it is the run without a world,
@@ -171,10 +171,8 @@ where
     };
     scenario.controller.gait.amplitude = 0.6;
     scenario.controller.gait.phase_shift = -0.6;
-    scenario.initial = InitialState {
-        q: OVector::zeros_generic(D::from_usize(n_links + 2), U1),
-        ..InitialState::default().for_coordinates(n_links + 2)
-    };
+    // At rest (the paper's start), straight at the origin.
+    scenario.initial.q.fill(0.0);
     scenario.simulation.duration = 60.0;
     scenario.simulation.output_interval = 0.05;
     let count = (40.0 / spacing).ceil() as usize;
@@ -201,10 +199,8 @@ where
     DefaultAllocator: ModelStorage<N, J, D>,
 {
     let mut scenario = ScenarioOf::<N, J, D>::paper_with_links(n_links);
-    scenario.initial = InitialState {
-        q: OVector::zeros_generic(D::from_usize(n_links + 2), U1),
-        ..InitialState::default().for_coordinates(n_links + 2)
-    };
+    // At rest (the paper's start), straight at the origin.
+    scenario.initial.q.fill(0.0);
     scenario.simulation.duration = 60.0;
     scenario.simulation.output_interval = 0.05;
     let walls = [-0.07, 0.07].map(|y| Obstacle::Segment {

@@ -272,3 +272,31 @@ fn a_fixed_scenario_is_its_run_time_scenarios_presets() {
         }
     }
 }
+
+#[test]
+fn a_fixed_scenario_of_another_length_is_an_error_not_a_panic() {
+    // The generic constructors take the number of links; a fixed type of another `N` gives a
+    // scenario that validation refuses.
+    let robot = snakepf::RobotParams {
+        n_links: 10,
+        ..snakepf::RobotParams::paper()
+    };
+    let scenarios = [
+        Scenario::<4, 3, 6>::on_robot(robot),
+        Scenario::<4, 3, 6>::circle_with_links(10),
+        Scenario::<4, 3, 6>::circuit_with_links(10),
+        Scenario::<4, 3, 6>::swimming_with_links(10),
+        snakepf::preset_in_world_with_links::<nalgebra::U4, nalgebra::U3, nalgebra::U6>("pegs", 10)
+            .unwrap()
+            .0,
+    ];
+    for scenario in scenarios {
+        assert!(matches!(
+            scenario.validate(),
+            Err(SnakeError::LinkCountMismatch {
+                found: 10,
+                expected: 4
+            })
+        ));
+    }
+}

@@ -307,6 +307,9 @@ where
     /// given in a run-time-sized document) takes the paper's start (`q`) or rest (`q̇`). A
     /// compile-time length is never empty, so its state comes back as it is.
     pub fn for_coordinates(self, coordinates: usize) -> Self {
+        if !self.q.is_empty() && !self.qd.is_empty() {
+            return self;
+        }
         let start = Self::for_length(coordinates);
         let given = |values: OVector<f64, D>, default| {
             if values.is_empty() { default } else { values }
@@ -429,7 +432,10 @@ where
     /// outside here). 1200 s: one lap and a quarter.
     pub fn circle_with_links(n_links: usize) -> Self {
         let mut scenario = Self::paper_with_links(n_links);
-        scenario.initial.q[n_links + 1] = 0.0;
+        // Indexed from the end of the state (`p_y`), which a fixed `N` that is not `n_links`
+        // also has (that scenario then fails validation, rather than here).
+        let d = scenario.initial.q.len();
+        scenario.initial.q[d - 1] = 0.0;
         let guidance = &mut scenario.controller.guidance;
         guidance.path = Path::Circle {
             center: [0.0, 5.0],
@@ -447,8 +453,9 @@ where
     /// [`ScenarioOf::circle_with_links`]; 2000 s, about two laps.
     pub fn circuit_with_links(n_links: usize) -> Self {
         let mut scenario = Self::circle_with_links(n_links);
-        scenario.initial.q[n_links] = 1.0;
-        scenario.initial.q[n_links + 1] = -1.0;
+        let d = scenario.initial.q.len();
+        scenario.initial.q[d - 2] = 1.0;
+        scenario.initial.q[d - 1] = -1.0;
         scenario.controller.guidance.path = Path::Waypoints {
             points: Waypoints::from_array([[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]]),
             corner_radius: 1.0,
@@ -507,7 +514,8 @@ where
         };
         controller.guidance.look_ahead = 1.5;
         controller.guidance.integral_gain = 0.1;
-        scenario.initial.q[n_links + 1] = -2.0;
+        let d = scenario.initial.q.len();
+        scenario.initial.q[d - 1] = -2.0;
         scenario.simulation.duration = 150.0;
         scenario
     }
