@@ -2,44 +2,22 @@
 //! at run time (`DynController`, `DynScenario`) against the fixed-size ones: the same law and
 //! the same run, to the bit, on every preset and in every mode of integration and control; and
 //! the run-time-sized document, whose per-joint and per-coordinate lists take their length from
-//! `robot.n_links`.
+//! `robot.n_links`; and the learning environments of both cores, step for step in every action
+//! mode, with ground changes, among obstacles and with autoreset.
 
 use nalgebra::{DVector, Dyn, SVector};
 use snakepf::io::{scenario_from_json, scenario_to_json};
 use snakepf::{
-    Adaptation, ControlMode, Controller, ControllerState, DynController, DynScenario,
-    FrictionAdaptation, Integrator, PRESETS, Scenario, ScenarioOf, SnakeError, Switching, run,
+    ActionMode, Adaptation, AutoReset, AutoResettingOf, ControlMode, Controller, ControllerState,
+    DynController, DynEnvironment, DynScenario, EnvironmentConfig, EnvironmentOf, Friction,
+    FrictionAdaptation, Ground, GroundChange, GroundChanges, Integrator, LinkForceModel,
+    Observation, PRESETS, Scenario, ScenarioOf, SnakeError, Switching, run,
 };
 
 /// `scenario` for a fixed `N` and its run-time twin: the same samples, bit for bit (time,
 /// state, torques, compensator, evaluations).
 fn same_run<const N: usize, const J: usize, const D: usize>(scenario: Scenario<N, J, D>) {
-    let twin = DynScenario::new(
-        scenario.robot,
-        snakepf::ControllerConfig {
-            joint_control: snakepf::JointControl {
-                k: DVector::from_column_slice(scenario.controller.joint_control.k.as_slice()),
-                gamma: DVector::from_column_slice(
-                    scenario.controller.joint_control.gamma.as_slice(),
-                ),
-                torque_limit: scenario.controller.joint_control.torque_limit,
-            },
-            law: scenario.controller.law,
-            nominal_friction: scenario.controller.nominal_friction,
-            nominal_fluid: scenario.controller.nominal_fluid,
-            gait: scenario.controller.gait,
-            head_control: scenario.controller.head_control,
-            switching: scenario.controller.switching,
-            guidance: scenario.controller.guidance,
-            adaptation: scenario.controller.adaptation,
-        },
-        snakepf::InitialState {
-            q: DVector::from_column_slice(scenario.initial.q.as_slice()),
-            qd: DVector::from_column_slice(scenario.initial.qd.as_slice()),
-            compensator: scenario.initial.compensator,
-        },
-        scenario.simulation,
-    );
+    let twin = scenario.to_run_time();
     let (fixed, dynamic) = (run(&scenario), run(&twin));
     assert_eq!(fixed.outcome, dynamic.outcome, "N = {N}");
     assert_eq!(fixed.samples.len(), dynamic.samples.len());
@@ -298,5 +276,201 @@ fn a_fixed_scenario_of_another_length_is_an_error_not_a_panic() {
                 expected: 4
             })
         ));
+    }
+}
+
+/// An observation laid out flat, whatever its storage.
+fn flat<J: nalgebra::Dim>(observation: &Observation<J>) -> Vec<f64>
+where
+    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
+    let mut out = vec![0.0; Observation::<J>::flat_len(observation.joint_angles.len())];
+    observation.write_to(&mut out);
+    out
+}
+
+/// The action of step `k` in `mode` for a robot of `joints` joints: values that move, some
+/// beyond their bounds (clipped alike in both cores).
+fn action(mode: ActionMode, joints: usize, k: usize) -> Vec<f64> {
+    let wave = (k as f64 * 0.7).sin();
+    match mode {
+        ActionMode::None => vec![],
+        ActionMode::Offset => vec![0.4 * wave],
+        ActionMode::Gait => vec![0.3 * wave, 0.5 + 0.2 * wave, 1.4 + 3.0 * wave],
+        ActionMode::Torque => (0..joints)
+            .map(|i| 0.3 * (wave + i as f64).cos() * if k == 3 { 100.0 } else { 1.0 })
+            .collect(),
+    }
+}
+
+/// A fixed environment and its run-time twin (the same scenario and world) reset to the same
+/// start and stepped with the same actions: every transition and the final state to the bit.
+fn same_episodes<const N: usize, const J: usize, const D: usize, W>(
+    scenario: Scenario<N, J, D>,
+    world: W,
+    config: EnvironmentConfig,
+    steps: usize,
+) where
+    W: LinkForceModel<nalgebra::Const<N>> + LinkForceModel<Dyn> + Clone,
+{
+    let mut fixed = EnvironmentOf::new_in(scenario, config, world.clone()).unwrap();
+    let mut dynamic: DynEnvironment<W> =
+        EnvironmentOf::new_in(scenario.to_run_time(), config, world).unwrap();
+    assert_eq!(flat(&fixed.observation()), flat(&dynamic.observation()));
+    assert_eq!(
+        flat(&fixed.reset(0.3, -0.2).unwrap()),
+        flat(&dynamic.reset(0.3, -0.2).unwrap())
+    );
+    let (low, high) = fixed.observation_bounds();
+    let (dyn_low, dyn_high) = dynamic.observation_bounds();
+    assert_eq!((flat(&low), flat(&high)), (flat(&dyn_low), flat(&dyn_high)));
+    for i in 0..=J {
+        assert_eq!(fixed.action_bound(i), dynamic.action_bound(i));
+    }
+    for k in 0..steps {
+        let a = action(config.action, J, k);
+        let (f, d) = (fixed.step(&a).unwrap(), dynamic.step(&a).unwrap());
+        let mode = config.action;
+        assert_eq!(
+            flat(&f.observation),
+            flat(&d.observation),
+            "{mode:?}, N = {N}, step {k}"
+        );
+        assert_eq!((f.reward, f.terms), (d.reward, d.terms));
+        assert_eq!((f.termination, f.truncated), (d.termination, d.truncated));
+    }
+    let (f, d) = (fixed.state(), dynamic.state());
+    assert_eq!(f.state.plant.q.as_slice(), d.state.plant.q.as_slice());
+    assert_eq!(f.state.plant.qd.as_slice(), d.state.plant.qd.as_slice());
+    assert_eq!(
+        (f.steps, f.progress, f.offset, f.gait, f.phase),
+        (d.steps, d.progress, d.offset, d.gait, d.phase)
+    );
+    assert_eq!(f.state.compensator, d.state.compensator);
+    // A saved state restores in the twin.
+    let mut restored = d.clone();
+    restored.steps = 0;
+    dynamic.set_state(restored).unwrap();
+    assert_eq!(dynamic.time(), 0.0);
+}
+
+const MODES: [ActionMode; 4] = [
+    ActionMode::None,
+    ActionMode::Offset,
+    ActionMode::Gait,
+    ActionMode::Torque,
+];
+
+fn every_action_mode<const N: usize, const J: usize, const D: usize>() {
+    let mut scenario = Scenario::<N, J, D>::scaled_preset("paper").unwrap();
+    // A heavier ground from 0.0374 s on: it splits a control period.
+    let change = GroundChange {
+        at: 0.0374,
+        ground: Ground::viscous(Friction { ct: 4.0, cn: 40.0 }),
+    };
+    scenario.robot.ground_changes = GroundChanges::new(&[change]).unwrap();
+    for action in MODES {
+        let config = EnvironmentConfig {
+            action,
+            corridor: 10.0,
+            ..EnvironmentConfig::default()
+        };
+        same_episodes(scenario, snakepf::NoLoads, config, 12);
+    }
+}
+
+#[test]
+fn run_time_environments_step_as_the_fixed_ones_to_the_bit() {
+    every_action_mode::<4, 3, 6>();
+    every_action_mode::<10, 9, 12>();
+    every_action_mode::<20, 19, 22>();
+    // Among the pegs, whose contacts act on the links.
+    let (pegs, world) = snakepf::preset_in_world::<8, 7, 10>("pegs").unwrap();
+    let contacts = world.contacts().unwrap();
+    for action in MODES {
+        let config = EnvironmentConfig {
+            action,
+            ..EnvironmentConfig::default()
+        };
+        same_episodes(pegs, contacts.clone(), config, 8);
+    }
+}
+
+#[test]
+fn a_thirty_link_environment_in_the_none_mode_is_its_simulation() {
+    let mut scenario = Scenario::<30, 29, 32>::scaled_preset("paper").unwrap();
+    scenario.controller.gait.phase_shift = 2.0 * core::f64::consts::PI * 1.5 / 29.0;
+    scenario.controller.gait.amplitude = 0.2;
+    let mut scenario = scenario.to_run_time();
+    let config = EnvironmentConfig {
+        action: ActionMode::None,
+        corridor: 10.0,
+        ..EnvironmentConfig::default()
+    };
+    let mut env = DynEnvironment::new(scenario.clone(), config).unwrap();
+    scenario.simulation.output_interval = config.control_period;
+    scenario.simulation.duration = 20.0 * config.control_period;
+    let mut expected = Vec::new();
+    snakepf::simulate(&scenario, |s| expected.push(s.state.plant.clone())).unwrap();
+    assert_eq!(expected.len(), 21);
+    for (k, want) in expected.iter().enumerate().skip(1) {
+        let step = env.step(&[]).unwrap();
+        assert!(step.termination.is_none());
+        assert_eq!(env.state().state.plant, *want, "after {k} steps");
+    }
+    assert_eq!(env.observation().joint_angles.len(), 29);
+    // A torque action has one component per joint.
+    let mut torques = DynEnvironment::new(
+        scenario,
+        EnvironmentConfig {
+            action: ActionMode::Torque,
+            ..config
+        },
+    )
+    .unwrap();
+    assert!(torques.step(&[0.0; 28]).is_err());
+    assert!(torques.step(&[0.0; 29]).is_ok());
+}
+
+#[test]
+fn run_time_autoreset_resets_as_the_fixed_one() {
+    let config = EnvironmentConfig {
+        time_limit: 0.2,
+        ..EnvironmentConfig::default()
+    };
+    let scenario = Scenario::<6, 5, 8>::scaled_preset("paper").unwrap();
+    for mode in [AutoReset::NextStep, AutoReset::SameStep] {
+        let mut fixed = AutoResettingOf::new(EnvironmentOf::new(scenario, config).unwrap(), mode);
+        let mut dynamic = AutoResettingOf::new(
+            DynEnvironment::new(scenario.to_run_time(), config).unwrap(),
+            mode,
+        );
+        // On the path (the preset starts beyond the default corridor), four steps an episode.
+        assert_eq!(
+            flat(&fixed.reset(0.0, 0.0).unwrap()),
+            flat(&dynamic.reset(0.0, 0.0).unwrap())
+        );
+        fixed.set_next_start(0.3, 0.1);
+        dynamic.set_next_start(0.3, 0.1);
+        let mut resets = 0;
+        for k in 0..11 {
+            let a = [0.1 * k as f64];
+            let (f, d) = (fixed.step(&a).unwrap(), dynamic.step(&a).unwrap());
+            assert_eq!(
+                flat(&f.observation),
+                flat(&d.observation),
+                "{mode:?}, step {k}"
+            );
+            assert_eq!(
+                f.final_observation.as_ref().map(flat),
+                d.final_observation.as_ref().map(flat)
+            );
+            assert_eq!(
+                (f.reward, f.truncated, f.reset),
+                (d.reward, d.truncated, d.reset)
+            );
+            resets += usize::from(d.reset);
+        }
+        assert_eq!(resets, 2, "{mode:?}");
     }
 }

@@ -34,8 +34,8 @@ __all__ = [
 __version__: str
 #: The fewest links of any robot (2).
 MIN_LINKS: int
-#: The most links of a learning environment (20, for now), and of the sizes compiled in: a
-#: `Robot`, `Controller` or simulation takes up to 10,000 (beyond 20 in the run-time-sized core).
+#: The largest size compiled in (20): a `Robot`, `Controller`, simulation or learning environment
+#: takes up to 10,000 links, beyond 20 in the run-time-sized core (the same numbers, to the bit).
 MAX_LINKS: int
 #: The names of the preset scenarios.
 PRESETS: List[str]

@@ -1,8 +1,11 @@
 """Robots longer than the bindings' compiled sizes (``n_links`` > 20): the run-time-sized core
 behind ``Robot`` against the independent NumPy model, the model's identities, the Jacobians,
-integration, loads, and the errors for link counts no robot can have."""
+integration, loads, closed-loop runs, the learning environments, and the errors for link counts
+no robot can have."""
 
 from __future__ import annotations
+
+import pickle
 
 import numpy as np
 import pytest
@@ -236,12 +239,49 @@ def test_run_time_documents_fill_and_check_their_lists() -> None:
     assert "49" in str(info.value)
 
 
-def test_environments_of_long_robots_say_what_they_support() -> None:
+def test_a_thirty_link_environment_is_its_simulation_and_pickles() -> None:
+    """The learning environment beyond the compiled sizes (the run-time core): in the `none`
+    mode it is the simulation step for step, its spaces have one entry per joint, it pickles and
+    continues to the bit, and a vector of them steps as the single environments do."""
     gym = pytest.importorskip("snakepf_rs.gym")
-    scenario = sp.preset_scenario("paper", n_links=21, scaled=True)
-    with pytest.raises(sp.ConfigError, match="2 to 20") as info:
-        gym.PathFollowingEnv(scenario)
-    assert info.value.field == "robot.n_links"
+    n = 30
+    scenario = long_robot_scenario(n, 1.0)
+    scenario["simulation"]["output_interval"] = 0.05
+    result = sp.simulate(scenario)
+    env = gym.PathFollowingEnv(scenario, action="none", corridor=10.0)
+    env.reset(seed=0)
+    env.unwrapped._env.reset_to(result.q[0], result.qd[0])
+    for k in range(1, len(result.t)):
+        env.step(np.zeros(0))
+        q, qd = env.state
+        np.testing.assert_array_equal(q, result.q[k])
+        np.testing.assert_array_equal(qd, result.qd[k])
+
+    options = {"action": "torque", "time_limit": 2.0, "torque_bound": 0.5}
+    torque = gym.PathFollowingEnv(scenario, **options)
+    assert torque.n_links == n
+    assert torque.action_space.shape == (n - 1,)
+    assert torque.observation_space.shape == (2 * (n - 1) + 4,)
+    torque.reset(seed=3)
+    action = 0.2 * np.sin(np.arange(n - 1))
+    for _ in range(3):
+        torque.step(action)
+    clone = pickle.loads(pickle.dumps(torque))
+    for _ in range(3):
+        a, b = torque.step(-action), clone.step(-action)
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+    with pytest.raises(ValueError, match="action"):
+        torque.step(action[:-1])
+
+    vector = gym.PathFollowingVectorEnv(2, scenario, threads=2, **options)
+    singles = [gym.PathFollowingEnv(scenario, **options) for _ in range(2)]
+    observations, _ = vector.reset(seed=[5, 6])
+    for i, single in enumerate(singles):
+        np.testing.assert_array_equal(observations[i], single.reset(seed=5 + i)[0])
+    stepped = vector.step(np.stack([action, -action]))
+    for i, single in enumerate(singles):
+        np.testing.assert_array_equal(stepped[0][i], single.step(action * (1 - 2 * i))[0])
 
 
 def test_contacts_act_on_a_long_robot() -> None:
@@ -267,7 +307,6 @@ def test_contacts_act_on_a_long_robot() -> None:
 
 def test_a_long_robot_pickles_and_copies() -> None:
     import copy
-    import pickle
 
     robot = sp.Robot(n_links=120, link_mass=0.2)
     for clone in (pickle.loads(pickle.dumps(robot)), copy.deepcopy(robot)):

@@ -20,10 +20,10 @@
 //! lengths give [`DynSnake`] (feature `alloc`, on with `std`), any `N` from 2 to
 //! [`RobotParams::MAX_LINKS`], its vectors `DVector`s, the same numbers as the fixed model to the
 //! bit. A fixed model built from parameters of another `N` (or a hand-written triple with
-//! `J != N − 1`) is a [`SnakeError::LinkCountMismatch`]. The fixed model's kinematics, dynamics,
-//! mass and damping matrices and energies are the run-time model's; its controllers, closed
-//! loop and the analysis tensors (the mass matrix's derivatives, the Christoffel symbols) are
-//! fixed-size only, for now.
+//! `J != N − 1`) is a [`SnakeError::LinkCountMismatch`]. Everything built on the model is
+//! written over the same lengths: the controllers ([`ControllerOf`]: [`Controller`],
+//! [`DynController`]), the scenarios ([`ScenarioOf`]), the closed-loop runs and the learning
+//! environments ([`EnvironmentOf`]: [`Environment`], [`DynEnvironment`]).
 //!
 //! ## Fast formulation
 //! All model terms use the absolute-angle closed form (Liljebäck et al. 2013) and the block
@@ -94,9 +94,12 @@ pub use control::{
 };
 #[cfg(feature = "autodiff")]
 pub use derivatives::{ControlJacobians, Dual64, DynamicsJacobians};
+#[cfg(feature = "alloc")]
+pub use environment::DynEnvironment;
 pub use environment::{
-    ActionMode, AutoReset, AutoResetting, AutoStep, Environment, EnvironmentConfig,
-    EnvironmentState, Observation, RewardTerms, RewardWeights, Termination, Transition,
+    ActionMode, AutoReset, AutoResetting, AutoResettingOf, AutoStep, Environment,
+    EnvironmentConfig, EnvironmentOf, EnvironmentState, Observation, RewardTerms, RewardWeights,
+    Termination, Transition,
 };
 pub use error::{FieldPath, SnakeError};
 pub use fluid::{Drag, DragCoefficients, EllipticLinks, Fluid, FluidTorque};

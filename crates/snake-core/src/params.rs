@@ -26,9 +26,8 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 )]
 #[cfg_attr(feature = "schemars", derive(schemars::JsonSchema))]
 pub struct RobotParams {
-    /// Number of links `N`, 2 to 10,000 (link 1 is the tail, link `N` the head; the Python
-    /// bindings' learning environments support 2 to 20). Required, like every field of
-    /// `robot`.
+    /// Number of links `N`, 2 to 10,000 (link 1 is the tail, link `N` the head). Required, like
+    /// every field of `robot`.
     pub n_links: usize,
     /// Mass `m` of each link, kg, `> 0`. Required.
     pub link_mass: f64,

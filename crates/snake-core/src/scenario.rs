@@ -320,6 +320,16 @@ where
             compensator: self.compensator,
         }
     }
+
+    /// The same state in vectors sized at run time.
+    #[cfg(feature = "alloc")]
+    pub fn to_run_time(&self) -> InitialState<nalgebra::Dyn> {
+        InitialState::<nalgebra::Dyn> {
+            q: nalgebra::DVector::from_column_slice(self.q.as_slice()),
+            qd: nalgebra::DVector::from_column_slice(self.qd.as_slice()),
+            compensator: self.compensator,
+        }
+    }
 }
 
 /// Everything a closed-loop run needs, for a robot of `N` links, `J = N − 1` joints and
@@ -411,6 +421,18 @@ where
             simulation,
             links: PhantomData,
         }
+    }
+
+    /// The same scenario with its lists in vectors sized at run time: a fixed-size scenario's
+    /// [`DynScenario`], which runs to the same bits.
+    #[cfg(feature = "alloc")]
+    pub fn to_run_time(&self) -> DynScenario {
+        DynScenario::new(
+            self.robot,
+            self.controller.to_run_time(),
+            self.initial.to_run_time(),
+            self.simulation,
+        )
     }
 
     /// The paper's scenario (docs/model.md §5) for `n_links` links (the paper has 4; a

@@ -2,24 +2,17 @@
 
 use crate::errors::{config_err, type_err};
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, OMatrix, OVector, SVector, U1};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector, U1};
 use numpy::ndarray::Array2;
 use numpy::{
     AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
-/// Reads a 1-D float vector of length `D` from any array-like (NumPy array of any float or int
-/// dtype, list, tuple), strided or not. Wrong length or dimension and non-finite values are a
-/// `ConfigError` (a `ValueError`) naming `name`; a non-numeric object is a `TypeError`.
-pub(crate) fn vector<const D: usize>(
-    name: &str,
-    obj: &Bound<'_, PyAny>,
-) -> PyResult<SVector<f64, D>> {
-    vector_of(name, obj, Const::<D>)
-}
-
-/// [`vector`] of the length `len`, fixed or chosen at run time.
+/// Reads a 1-D float vector of length `len` (fixed or chosen at run time) from any array-like
+/// (NumPy array of any float or int dtype, list, tuple), strided or not. Wrong length or
+/// dimension and non-finite values are a `ConfigError` (a `ValueError`) naming `name`; a
+/// non-numeric object is a `TypeError`.
 pub(crate) fn vector_of<K: Dim>(
     name: &str,
     obj: &Bound<'_, PyAny>,

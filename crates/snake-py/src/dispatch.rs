@@ -1,44 +1,13 @@
 //! Run-time dispatch on the number of links: the one list of the sizes the bindings compile.
 //! Each Python class holds its core value behind an object-safe trait implemented generically
 //! over the size (`RobotModel`, `ControllerModel`, `EnvironmentModel`, `Members`); its
-//! constructor calls `dispatch!` once to pick the size, and every method after that is one call
-//! through the trait.
+//! constructor calls `dispatch_sized!` once to pick the size, and every method after that is
+//! one call through the trait.
 
-/// The numbers of links the bindings compile a fixed-size core for: every size of the
-/// learning environments, and the `Robot`s, controllers and simulations up to 20 links (beyond
-/// that these compute in the run-time-sized core: `snakepf::DynSnake`, `DynController`,
-/// `DynScenario`).
+/// The numbers of links the bindings compile a fixed-size core for; a longer robot computes in
+/// the run-time-sized core (`snakepf::DynSnake`, `DynController`, `DynScenario`,
+/// `DynEnvironment`).
 pub(crate) const LINKS: core::ops::RangeInclusive<usize> = 2..=20;
-
-/// `dispatch!(n, f(args…))` calls `f::<N, N − 1, N + 2>(args…)` for `n = N` in [`LINKS`], and
-/// returns a `ConfigError` naming `robot.n_links` otherwise.
-macro_rules! dispatch {
-    ($n:expr, $func:ident($($arg:expr),* $(,)?)) => {
-        match $n {
-            2 => $func::<2, 1, 4>($($arg),*),
-            3 => $func::<3, 2, 5>($($arg),*),
-            4 => $func::<4, 3, 6>($($arg),*),
-            5 => $func::<5, 4, 7>($($arg),*),
-            6 => $func::<6, 5, 8>($($arg),*),
-            7 => $func::<7, 6, 9>($($arg),*),
-            8 => $func::<8, 7, 10>($($arg),*),
-            9 => $func::<9, 8, 11>($($arg),*),
-            10 => $func::<10, 9, 12>($($arg),*),
-            11 => $func::<11, 10, 13>($($arg),*),
-            12 => $func::<12, 11, 14>($($arg),*),
-            13 => $func::<13, 12, 15>($($arg),*),
-            14 => $func::<14, 13, 16>($($arg),*),
-            15 => $func::<15, 14, 17>($($arg),*),
-            16 => $func::<16, 15, 18>($($arg),*),
-            17 => $func::<17, 16, 19>($($arg),*),
-            18 => $func::<18, 17, 20>($($arg),*),
-            19 => $func::<19, 18, 21>($($arg),*),
-            20 => $func::<20, 19, 22>($($arg),*),
-            n => Err($crate::dispatch::link_count_error(n)),
-        }
-    };
-}
-pub(crate) use dispatch;
 
 /// `dispatch_sized!(n, f(args…))` calls `f::<Const<N>, Const<N − 1>, Const<N + 2>>(args…)`
 /// for `n = N` in [`LINKS`] (the fixed-size core) and `f::<Dyn, Dyn, Dyn>(args…)` for any
@@ -81,21 +50,6 @@ pub(crate) fn link_range_error(n: usize) -> pyo3::PyErr {
         "robot.n_links",
         format!(
             "`robot.n_links` = {n}: a robot has 2 to {} links",
-            snakepf::RobotParams::MAX_LINKS,
-        ),
-    )
-}
-
-/// The error for an unsupported `n_links`.
-pub(crate) fn link_count_error(n: usize) -> pyo3::PyErr {
-    crate::errors::config_err(
-        "robot.n_links",
-        format!(
-            "`robot.n_links` = {n}: learning environments support {} to {} links for now (a \
-             `Robot`, `Controller` or simulation takes {} to {})",
-            LINKS.start(),
-            LINKS.end(),
-            LINKS.start(),
             snakepf::RobotParams::MAX_LINKS,
         ),
     )

@@ -4,21 +4,22 @@
 //! description of both classes.
 
 use crate::controller::{PickledFriction, Reduced, pickled_friction, unpickled_friction};
-use crate::convert::{finite, vector};
-use crate::dispatch::dispatch;
+use crate::convert::{finite, vector_of};
+use crate::dispatch::dispatch_sized;
 use crate::errors::{config_err, scenario_err, to_py_err, type_err};
 use crate::scenario::{
     in_world_json, json_text, links_of, parse_in_world, scenario_value, to_json,
 };
-use nalgebra::SVector;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OVector};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt, PyString, PyTuple};
 use serde_json::Value;
 use snakepf::{
-    ActionMode, Compensator, Contacts, Environment as CoreEnvironment, EnvironmentConfig,
-    EnvironmentState, Gait, LoopState, Observation, Obstacle, PathProgress, PlantState, Transition,
-    World,
+    ActionMode, Compensator, Contacts, EnvironmentConfig, EnvironmentOf as CoreEnvironment,
+    EnvironmentState, Gait, Links, LoopState, MechanicalState, ModelStorage, Observation, Obstacle,
+    PathProgress, Transition, World,
 };
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
@@ -37,24 +38,39 @@ pub(crate) fn config_of(config: Option<Arg<'_, '_>>) -> PyResult<EnvironmentConf
 
 /// The core environment among a scenario's obstacles (none: the empty plane, whose contacts
 /// never act).
-pub(crate) type WorldEnvironment<const N: usize, const J: usize, const D: usize> =
-    CoreEnvironment<N, J, D, Contacts<Vec<Obstacle>>>;
+pub(crate) type WorldEnvironment<N, J, D> = CoreEnvironment<N, J, D, Contacts<Vec<Obstacle>>>;
 
-pub(crate) fn build<const N: usize, const J: usize, const D: usize>(
+pub(crate) fn build<N: Links, J: Links, D: Dim>(
     value: Value,
     config: EnvironmentConfig,
-) -> PyResult<WorldEnvironment<N, J, D>> {
-    let (scenario, world) =
-        parse_in_world::<nalgebra::Const<N>, nalgebra::Const<J>, nalgebra::Const<D>>(value)?;
+) -> PyResult<WorldEnvironment<N, J, D>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    let (scenario, world) = parse_in_world::<N, J, D>(value)?;
     let contacts = world.contacts().map_err(to_py_err)?;
     CoreEnvironment::new_in(scenario, config, contacts).map_err(to_py_err)
 }
 
-fn boxed<const N: usize, const J: usize, const D: usize>(
+fn boxed<N: Links, J: Links, D: Dim>(
     value: Value,
     config: EnvironmentConfig,
-) -> PyResult<Box<dyn EnvironmentModel>> {
+) -> PyResult<Box<dyn EnvironmentModel>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    WorldEnvironment<N, J, D>: Send + Sync,
+{
     Ok(Box::new(build::<N, J, D>(value, config)?))
+}
+
+/// The number of joints `N − 1` of an environment.
+pub(crate) fn joints_of<N: Links, J: Links, D: Dim>(
+    environment: &WorldEnvironment<N, J, D>,
+) -> usize
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    environment.scenario().robot.n_links - 1
 }
 
 /// `(observation, info)` of a reset.
@@ -88,8 +104,10 @@ trait EnvironmentModel: Send + Sync {
     fn step<'py>(&mut self, py: Python<'py>, action: Arg<'_, 'py>) -> PyResult<StepTuple<'py>>;
 }
 
-impl<const N: usize, const J: usize, const D: usize> EnvironmentModel
-    for WorldEnvironment<N, J, D>
+impl<N: Links, J: Links, D: Dim> EnvironmentModel for WorldEnvironment<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    Self: Send + Sync,
 {
     fn describe(&self) -> PyResult<Description> {
         describe(self)
@@ -99,11 +117,12 @@ impl<const N: usize, const J: usize, const D: usize> EnvironmentModel
     }
     fn unpickle(&mut self, state: PickledEpisode) -> PyResult<()> {
         let gait = self.scenario().controller.gait;
-        self.set_state(unpickled::<D>(state, gait)?)
+        let coordinates = D::from_usize(self.scenario().robot.n_links + 2);
+        self.set_state(unpickled(state, gait, coordinates)?)
             .map_err(to_py_err)
     }
     fn action_bounds(&self) -> (Vec<f64>, Vec<f64>) {
-        (0..self.config().action.dimension(J))
+        (0..self.config().action.dimension(joints_of(self)))
             .filter_map(|i| self.action_bound(i))
             .unzip()
     }
@@ -142,16 +161,17 @@ impl<const N: usize, const J: usize, const D: usize> EnvironmentModel
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<ResetPair<'py>> {
-        let initial = PlantState {
-            q: vector::<D>("q", q)?,
-            qd: vector::<D>("qd", qd)?,
+        let coordinates = D::from_usize(self.scenario().robot.n_links + 2);
+        let initial = MechanicalState {
+            q: vector_of("q", q, coordinates)?,
+            qd: vector_of("qd", qd, coordinates)?,
         };
         let observation = CoreEnvironment::reset_to(self, &initial).map_err(to_py_err)?;
         Ok((flat(&observation).into_pyarray(py), info_dict(py, self)?))
     }
     fn step<'py>(&mut self, py: Python<'py>, action: Arg<'_, 'py>) -> PyResult<StepTuple<'py>> {
         let mode = self.config().action;
-        let values = action_values("action", action, mode, mode.dimension(J))?;
+        let values = action_values("action", action, mode, mode.dimension(joints_of(self)))?;
         let step = CoreEnvironment::step(self, &values).map_err(to_py_err)?;
         transition_tuple(py, self, &step)
     }
@@ -167,26 +187,35 @@ pub(crate) struct Description {
     pub(crate) config_json: String,
 }
 
-pub(crate) fn describe<const N: usize, const J: usize, const D: usize>(
+pub(crate) fn describe<N: Links, J: Links, D: Dim>(
     environment: &WorldEnvironment<N, J, D>,
-) -> PyResult<Description> {
+) -> PyResult<Description>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let contacts = environment.world();
     let world = World {
         obstacles: contacts.obstacles().to_vec(),
         contact: *contacts.params(),
     };
     Ok(Description {
-        n_links: N,
+        n_links: environment.scenario().robot.n_links,
         action: environment.config().action,
-        action_dimension: environment.config().action.dimension(J),
+        action_dimension: environment
+            .config()
+            .action
+            .dimension(joints_of(environment)),
         scenario_json: in_world_json(environment.scenario(), &world)?,
         config_json: snakepf::io::environment_to_json(environment.config())
             .map_err(scenario_err)?,
     })
 }
 
-pub(crate) fn flat<const J: usize>(observation: &Observation<J>) -> Vec<f64> {
-    let mut out = vec![0.0; Observation::<J>::LEN];
+pub(crate) fn flat<J: Dim>(observation: &Observation<J>) -> Vec<f64>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    let mut out = vec![0.0; Observation::<J>::flat_len(observation.joint_angles.len())];
     observation.write_to(&mut out);
     out
 }
@@ -238,7 +267,10 @@ type PickledEpisode = (
 /// The length of an episode pickled before the friction estimate existed (no last entry).
 const EARLIER_EPISODE_LEN: usize = 11;
 
-fn pickled<const D: usize>(e: &EnvironmentState<D>) -> PickledEpisode {
+fn pickled<D: Dim>(e: &EnvironmentState<D>) -> PickledEpisode
+where
+    DefaultAllocator: Allocator<D>,
+{
     let x = &e.state;
     let p = &e.progress;
     (
@@ -258,8 +290,16 @@ fn pickled<const D: usize>(e: &EnvironmentState<D>) -> PickledEpisode {
 }
 
 /// The episode of a pickled state, in an environment whose scenario's gait is `gait` (the
-/// phase shift and envelope, which a policy does not change).
-fn unpickled<const D: usize>(state: PickledEpisode, gait: Gait) -> PyResult<EnvironmentState<D>> {
+/// phase shift and envelope, which a policy does not change) and whose `q` has `coordinates`
+/// entries.
+fn unpickled<D: Dim>(
+    state: PickledEpisode,
+    gait: Gait,
+    coordinates: D,
+) -> PyResult<EnvironmentState<D>>
+where
+    DefaultAllocator: Allocator<D>,
+{
     let (
         steps,
         q,
@@ -275,17 +315,22 @@ fn unpickled<const D: usize>(state: PickledEpisode, gait: Gait) -> PyResult<Envi
         friction,
     ) = state;
     let length = |name: &str, v: &[f64]| {
-        if v.len() == D {
-            Ok(SVector::<f64, D>::from_column_slice(v))
+        let d = coordinates.value();
+        if v.len() == d {
+            Ok(OVector::<f64, D>::from_column_slice_generic(
+                coordinates,
+                nalgebra::U1,
+                v,
+            ))
         } else {
-            Err(config_err(name, format!("`{name}` must have length {D}")))
+            Err(config_err(name, format!("`{name}` must have length {d}")))
         }
     };
     let (piece, piece_start, piece_course, along_track) = progress;
     Ok(EnvironmentState {
         steps,
         state: LoopState {
-            plant: PlantState {
+            plant: MechanicalState {
                 q: length("state.q", &q)?,
                 qd: length("state.qd", &qd)?,
             },
@@ -311,11 +356,14 @@ fn unpickled<const D: usize>(state: PickledEpisode, gait: Gait) -> PyResult<Envi
 
 /// One environment's step as Python values: `(observation, reward, terminated, truncated,
 /// info)`.
-fn transition_tuple<'py, const N: usize, const J: usize, const D: usize>(
+fn transition_tuple<'py, N: Links, J: Links, D: Dim>(
     py: Python<'py>,
     environment: &WorldEnvironment<N, J, D>,
     step: &Transition<J>,
-) -> PyResult<StepTuple<'py>> {
+) -> PyResult<StepTuple<'py>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let info = info_dict(py, environment)?;
     info.set_item("progress", step.terms.progress)?;
     info.set_item("squared_cross_track", step.terms.cross_track)?;
@@ -341,10 +389,13 @@ type StepTuple<'py> = (
 );
 
 /// The info of the current state: `time`, `along_track`, `cross_track`.
-fn info_dict<'py, const N: usize, const J: usize, const D: usize>(
+fn info_dict<'py, N: Links, J: Links, D: Dim>(
     py: Python<'py>,
     environment: &WorldEnvironment<N, J, D>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyDict>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     let info = PyDict::new(py);
     info.set_item("time", environment.time())?;
     info.set_item("along_track", environment.frame().along_track)?;
@@ -368,7 +419,7 @@ impl Environment {
         let value = scenario_value(scenario)?;
         let n_links = links_of(&value)?;
         let config = config_of(config)?;
-        let inner = dispatch!(n_links, boxed(value, config))?;
+        let inner = dispatch_sized!(n_links, boxed(value, config))?;
         let description = inner.describe()?;
         Ok(Self { inner, description })
     }

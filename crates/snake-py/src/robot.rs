@@ -39,8 +39,8 @@ type RobotArguments<'py> = (
 ///
 /// Any `n_links` from 2 to 10,000: up to `MAX_LINKS` (20) the model is compiled for its size;
 /// a longer robot computes the same terms in vectors sized at run time (every method, the same
-/// numbers; forward dynamics stays `O(N)`). Controllers, simulations and environments take
-/// `MIN_LINKS` to `MAX_LINKS` links for now.
+/// numbers; forward dynamics stays `O(N)`). Controllers, simulations and environments take the
+/// same range.
 ///
 /// The ground is viscous with `ct`, `cn` (N s/m; 2 and 20 when neither they nor `ground` are
 /// given), or `ground`, a dict like a scenario's `robot.ground` (docs/model.md §7):

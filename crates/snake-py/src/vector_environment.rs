@@ -4,11 +4,14 @@
 //! core's (`snakepf::AutoResetting`), from starts the Python side drew beforehand.
 
 use crate::convert::count;
-use crate::dispatch::dispatch;
-use crate::environment::{Description, action_layout, build, config_of, describe, flat, floats};
+use crate::dispatch::dispatch_sized;
+use crate::environment::{
+    Description, action_layout, build, config_of, describe, flat, floats, joints_of,
+};
 use crate::errors::{config_err, to_py_err, type_err};
 use crate::scenario::{links_of, scenario_value};
 use crate::team::Team;
+use nalgebra::{DefaultAllocator, Dim};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
     AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike2, PyUntypedArrayMethods,
@@ -16,20 +19,29 @@ use numpy::{
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use serde_json::Value;
-use snakepf::{AutoReset, AutoResetting, AutoStep, EnvironmentConfig, Observation, SnakeError};
+use snakepf::{
+    AutoReset, AutoResettingOf, AutoStep, EnvironmentConfig, Links, ModelStorage, Observation,
+    SnakeError,
+};
 
 type Arg<'a, 'py> = &'a Bound<'py, PyAny>;
 
 /// One environment of a vector and its part of a step: the action it takes and what the step
 /// gave.
-struct Slot<const N: usize, const J: usize, const D: usize> {
-    episodes: AutoResetting<N, J, D, snakepf::Contacts<Vec<snakepf::Obstacle>>>,
+struct Slot<N: Links, J: Links, D: Dim>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    episodes: AutoResettingOf<N, J, D, snakepf::Contacts<Vec<snakepf::Obstacle>>>,
     action: Vec<f64>,
     outcome: Option<Result<AutoStep<J>, SnakeError>>,
 }
 
 /// A slot's part of a vector step (on a worker thread).
-fn slot_step<const N: usize, const J: usize, const D: usize>(slot: &mut Slot<N, J, D>) {
+fn slot_step<N: Links, J: Links, D: Dim>(slot: &mut Slot<N, J, D>)
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     slot.outcome = Some(slot.episodes.step(&slot.action));
 }
 
@@ -68,7 +80,11 @@ trait Members: Send + Sync {
     ) -> PyResult<Gathered<'py>>;
 }
 
-impl<const N: usize, const J: usize, const D: usize> Members for Team<Slot<N, J, D>> {
+impl<N: Links, J: Links, D: Dim> Members for Team<Slot<N, J, D>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    Slot<N, J, D>: Send + Sync + 'static,
+{
     fn describe(&self) -> PyResult<Description> {
         let first = self
             .slots()
@@ -86,7 +102,7 @@ impl<const N: usize, const J: usize, const D: usize> Members for Team<Slot<N, J,
         headings: &[f64],
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = offsets.len();
-        let row = Observation::<J>::LEN;
+        let row = self.observation_len();
         let mut out = vec![0.0; n * row];
         for ((i, mut slot), target) in self.slots().enumerate().zip(out.chunks_mut(row)) {
             let observation = slot
@@ -125,7 +141,7 @@ impl<const N: usize, const J: usize, const D: usize> Members for Team<Slot<N, J,
             slot.action.copy_from_slice(&action[..dimension]);
         }
         py.detach(|| self.run()).map_err(PyRuntimeError::new_err)?;
-        let row = Observation::<J>::LEN;
+        let row = self.observation_len();
         let n = self.len();
         let mut observations = vec![0.0; n * row];
         let mut outcomes = Vec::with_capacity(n);
@@ -153,6 +169,19 @@ impl<const N: usize, const J: usize, const D: usize> Members for Team<Slot<N, J,
             outcomes,
             finals,
         ))
+    }
+}
+
+impl<N: Links, J: Links, D: Dim> Team<Slot<N, J, D>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    Slot<N, J, D>: Send + 'static,
+{
+    /// The flattened length of a member's observation, `2N + 2`.
+    fn observation_len(&mut self) -> usize {
+        self.slots().next().map_or(0, |slot| {
+            Observation::<J>::flat_len(joints_of(slot.episodes.environment()))
+        })
     }
 }
 
@@ -188,15 +217,19 @@ pub(crate) struct VectorEnvironment {
     num_envs: usize,
 }
 
-fn members<const N: usize, const J: usize, const D: usize>(
+fn members<N: Links, J: Links, D: Dim>(
     value: Value,
     config: EnvironmentConfig,
     num_envs: usize,
     threads: usize,
     mode: AutoReset,
-) -> PyResult<Box<dyn Members>> {
-    let episodes = AutoResetting::new(build::<N, J, D>(value, config)?, mode);
-    let dimension = config.action.dimension(J);
+) -> PyResult<Box<dyn Members>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    Slot<N, J, D>: Send + Sync + 'static,
+{
+    let episodes = AutoResettingOf::new(build::<N, J, D>(value, config)?, mode);
+    let dimension = config.action.dimension(joints_of(episodes.environment()));
     let slots = (0..num_envs)
         .map(|_| Slot {
             episodes: episodes.clone(),
@@ -251,7 +284,7 @@ impl VectorEnvironment {
         } else {
             AutoReset::NextStep
         };
-        let members = dispatch!(n_links, members(value, config, num_envs, threads, mode))?;
+        let members = dispatch_sized!(n_links, members(value, config, num_envs, threads, mode))?;
         let description = members.describe()?;
         Ok(Self {
             members,

@@ -125,6 +125,16 @@ where
             torque_limit: self.torque_limit,
         }
     }
+
+    /// The same gains in vectors sized at run time (for a [`DynController`](crate::DynController)).
+    #[cfg(feature = "alloc")]
+    pub fn to_run_time(&self) -> JointControl<nalgebra::Dyn> {
+        JointControl::<nalgebra::Dyn> {
+            k: nalgebra::DVector::from_column_slice(self.k.as_slice()),
+            gamma: nalgebra::DVector::from_column_slice(self.gamma.as_slice()),
+            torque_limit: self.torque_limit,
+        }
+    }
 }
 
 /// Gains of the head-angle law `s_θ = θ̃̇ + Λθ̃` (eq. (52)) and its compensator (eq. (57)).
@@ -293,6 +303,22 @@ where
         Self {
             joint_control: self.joint_control.for_joints(joints),
             ..self
+        }
+    }
+
+    /// The same configuration with its joint lists in vectors sized at run time.
+    #[cfg(feature = "alloc")]
+    pub fn to_run_time(&self) -> ControllerConfig<nalgebra::Dyn> {
+        ControllerConfig::<nalgebra::Dyn> {
+            law: self.law,
+            nominal_friction: self.nominal_friction,
+            nominal_fluid: self.nominal_fluid,
+            gait: self.gait,
+            joint_control: self.joint_control.to_run_time(),
+            head_control: self.head_control,
+            switching: self.switching,
+            guidance: self.guidance,
+            adaptation: self.adaptation,
         }
     }
 

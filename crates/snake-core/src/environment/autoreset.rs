@@ -4,10 +4,13 @@
 //! default), or in the step that ends it, its last observation kept aside
 //! ([`AutoReset::SameStep`]).
 
-use super::{Environment, Observation, Termination};
+use super::{EnvironmentOf, Observation, Termination};
 use crate::error::SnakeError;
+use crate::links::Links;
 use crate::loads::{LinkForceModel, NoLoads};
-use nalgebra::Const;
+use crate::model::ModelStorage;
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim};
 
 /// When an ended episode starts again.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -21,8 +24,11 @@ pub enum AutoReset {
 }
 
 /// What one step of an [`AutoResetting`] environment returns.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AutoStep<const J: usize> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoStep<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The observation after the step (the new episode's first when it reset).
     pub observation: Observation<J>,
     /// The step's reward (0 for a next-step reset).
@@ -37,10 +43,16 @@ pub struct AutoStep<const J: usize> {
     pub final_observation: Option<Observation<J>>,
 }
 
-/// An [`Environment`] that starts a new episode when one ends (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AutoResetting<const N: usize, const J: usize, const D: usize, W = NoLoads> {
-    environment: Environment<N, J, D, W>,
+impl<const J: usize> Copy for AutoStep<Const<J>> {}
+
+/// An [`EnvironmentOf`] that starts a new episode when one ends (see the module
+/// documentation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoResettingOf<N: Links, J: Links, D: Dim, W = NoLoads>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    environment: EnvironmentOf<N, J, D, W>,
     mode: AutoReset,
     /// `true` when the episode ended in the last step and has not started again.
     ended: bool,
@@ -48,12 +60,19 @@ pub struct AutoResetting<const N: usize, const J: usize, const D: usize, W = NoL
     next_start: (f64, f64),
 }
 
-impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>>
-    AutoResetting<N, J, D, W>
+/// [`AutoResettingOf`] of a robot of `N` links fixed at compile time: a plain value.
+pub type AutoResetting<const N: usize, const J: usize, const D: usize, W = NoLoads> =
+    AutoResettingOf<Const<N>, Const<J>, Const<D>, W>;
+
+impl<const N: usize, const J: usize, const D: usize, W: Copy> Copy for AutoResetting<N, J, D, W> {}
+
+impl<N: Links, J: Links, D: Dim, W: LinkForceModel<N>> AutoResettingOf<N, J, D, W>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
 {
     /// `environment`, resetting as `mode` says; the first automatic reset starts on the path's
     /// start, on its course, unless [`Self::set_next_start`] says otherwise.
-    pub const fn new(environment: Environment<N, J, D, W>, mode: AutoReset) -> Self {
+    pub const fn new(environment: EnvironmentOf<N, J, D, W>, mode: AutoReset) -> Self {
         Self {
             environment,
             mode,
@@ -63,11 +82,11 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     }
 
     /// The environment.
-    pub const fn environment(&self) -> &Environment<N, J, D, W> {
+    pub const fn environment(&self) -> &EnvironmentOf<N, J, D, W> {
         &self.environment
     }
 
-    /// Starts an episode now ([`Environment::reset`]), whatever the last step did.
+    /// Starts an episode now ([`EnvironmentOf::reset`]), whatever the last step did.
     pub fn reset(&mut self, offset: f64, heading: f64) -> Result<Observation<J>, SnakeError> {
         self.ended = false;
         self.environment.reset(offset, heading)
@@ -79,7 +98,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         self.next_start = (offset, heading);
     }
 
-    /// One step under `action` ([`Environment::step`]), or the reset of an episode that ended
+    /// One step under `action` ([`EnvironmentOf::step`]), or the reset of an episode that ended
     /// in the previous step ([`AutoReset::NextStep`]); with [`AutoReset::SameStep`] an episode
     /// that ends in this step resets at once.
     pub fn step(&mut self, action: &[f64]) -> Result<AutoStep<J>, SnakeError> {
@@ -96,6 +115,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
             });
         }
         let step = self.environment.step(action)?;
+        let ended = step.termination.is_some() || step.truncated;
         let mut out = AutoStep {
             observation: step.observation,
             reward: step.reward,
@@ -104,11 +124,11 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
             reset: false,
             final_observation: None,
         };
-        if step.termination.is_some() || step.truncated {
+        if ended {
             match self.mode {
                 AutoReset::NextStep => self.ended = true,
                 AutoReset::SameStep => {
-                    out.final_observation = Some(step.observation);
+                    out.final_observation = Some(out.observation.clone());
                     out.observation = self.environment.reset(offset, heading)?;
                     out.reset = true;
                 }

@@ -12,34 +12,39 @@
 mod autoreset;
 mod config;
 
-pub use autoreset::{AutoReset, AutoResetting, AutoStep};
+pub use autoreset::{AutoReset, AutoResetting, AutoResettingOf, AutoStep};
 pub use config::{ActionMode, EnvironmentConfig, RewardWeights};
 
 use crate::closed_loop::{
     GaitMemo, GroundSchedule, LoopState, check_state, fitted_steps, in_time, live_rate,
 };
-use crate::control::Controller;
+use crate::control::ControllerOf;
 use crate::control::path::wrap_angle;
 use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
 use crate::error::SnakeError;
-use crate::integrate::{PlantState, rk4_step};
+use crate::integrate::{MechanicalState, rk4_step};
+use crate::links::Links;
 use crate::loads::{LinkForceModel, NoLoads};
-use crate::model::Snake;
-use crate::scenario::{ControlMode, Integrator, Scenario, ValidScenario};
+use crate::model::{Model, ModelStorage};
+use crate::scenario::{ControlMode, Integrator, ScenarioOf, ValidScenarioOf};
 use crate::validate::ensure_finite;
 use crate::validate::{check_finite, check_non_negative};
 use core::f64::consts::PI;
-use nalgebra::{Const, SVector, Vector2};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1, Vector2};
 
 /// What the policy sees after a step (or a reset), in this order when flattened
 /// ([`Observation::write_to`], `2(N − 1) + 4` numbers). Values are clipped to
-/// [`Environment::observation_bounds`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Observation<const J: usize> {
+/// [`EnvironmentOf::observation_bounds`]. `J` is the number of joints, `Const<J>` or `Dyn`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The joint angles `φ`, rad, within `±π`.
-    pub joint_angles: SVector<f64, J>,
+    pub joint_angles: OVector<f64, J>,
     /// The joint rates `φ̇`, rad/s, within `±simulation.limits.max_rate`.
-    pub joint_rates: SVector<f64, J>,
+    pub joint_rates: OVector<f64, J>,
     /// The head angle relative to the path's course at the projection, `θ_N − χ` wrapped to
     /// `[−π, π)`, rad.
     pub head_angle: f64,
@@ -52,16 +57,29 @@ pub struct Observation<const J: usize> {
     pub along_track_speed: f64,
 }
 
-impl<const J: usize> Observation<J> {
-    /// The flattened length, `2J + 4`.
+impl<const J: usize> Copy for Observation<Const<J>> {}
+
+impl<const J: usize> Observation<Const<J>> {
+    /// The flattened length, `2J + 4`, of a fixed-size observation.
     pub const LEN: usize = 2 * J + 4;
+}
+
+impl<J: Dim> Observation<J>
+where
+    DefaultAllocator: Allocator<J>,
+{
+    /// The flattened length of an observation of `joints` joints, `2 joints + 4`.
+    pub const fn flat_len(joints: usize) -> usize {
+        2 * joints + 4
+    }
 
     /// Writes the observation into `out[..2J + 4]`: joint angles, joint rates, head angle,
     /// cross-track error, its rate, speed along the path.
     pub fn write_to(&self, out: &mut [f64]) {
-        out[..J].copy_from_slice(self.joint_angles.as_slice());
-        out[J..2 * J].copy_from_slice(self.joint_rates.as_slice());
-        out[2 * J..Self::LEN].copy_from_slice(&[
+        let j = self.joint_angles.len();
+        out[..j].copy_from_slice(self.joint_angles.as_slice());
+        out[j..2 * j].copy_from_slice(self.joint_rates.as_slice());
+        out[2 * j..Self::flat_len(j)].copy_from_slice(&[
             self.head_angle,
             self.cross_track,
             self.cross_track_rate,
@@ -134,8 +152,11 @@ impl core::fmt::Display for Termination {
 }
 
 /// What one step returns.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Transition<const J: usize> {
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transition<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The observation after the step.
     pub observation: Observation<J>,
     /// The weighted reward.
@@ -148,14 +169,19 @@ pub struct Transition<const J: usize> {
     pub truncated: bool,
 }
 
+impl<const J: usize> Copy for Transition<Const<J>> {}
+
 /// Everything that changes during an episode: with the scenario and the configuration, it
-/// determines the environment (for saving and restoring one).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EnvironmentState<const D: usize> {
+/// determines the environment (for saving and restoring one). `D = N + 2`, `Const<D>` or `Dyn`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvironmentState<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// Steps taken since the reset; the time is `steps · control_period`.
     pub steps: u64,
     /// The closed-loop state (the compensator and `e_int` evolve in the `none` mode only).
-    pub state: LoopState<Const<D>>,
+    pub state: LoopState<D>,
     /// The tracked projection on the path.
     pub progress: PathProgress,
     /// The joint offset commanded by the last action (`offset`, `gait`), rad.
@@ -166,17 +192,24 @@ pub struct EnvironmentState<const D: usize> {
     pub phase: f64,
 }
 
+impl<const D: usize> Copy for EnvironmentState<Const<D>> {}
+
 /// A scenario's robot on its ground, following its path, one control period per
-/// [`Environment::step`] (see the module documentation); `W` is the world's loads on the links
-/// beyond the ground ([`LinkForceModel`]: a fluid, contacts), none by default.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Environment<const N: usize, const J: usize, const D: usize, W = NoLoads> {
-    scenario: ValidScenario<N, J, D>,
+/// [`EnvironmentOf::step`] (see the module documentation); `W` is the world's loads on the links
+/// beyond the ground ([`LinkForceModel`]: a fluid, contacts), none by default. The lengths
+/// `N`, `J = N − 1`, `D = N + 2` are `Const` (the fixed-size [`Environment`], a plain value)
+/// or `Dyn` ([`DynEnvironment`], any number of links, with `alloc`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvironmentOf<N: Links, J: Links, D: Dim, W = NoLoads>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    scenario: ValidScenarioOf<N, J, D>,
     world: W,
     config: EnvironmentConfig,
-    controller: Controller<N, J, D>,
+    controller: ControllerOf<N, J, D>,
     /// The plant on the ground in force at the current time.
-    plant: Snake<N, J, D>,
+    plant: Model<N, J, D>,
     episode: EnvironmentState<D>,
     /// The path frame of the current state (zero path acceleration).
     frame: PathFrame,
@@ -184,8 +217,23 @@ pub struct Environment<const N: usize, const J: usize, const D: usize, W = NoLoa
     step: f64,
 }
 
+/// The environment of a robot of `N` links fixed at compile time (`J = N − 1`, `D = N + 2`):
+/// no allocation, so a vector of environments is a plain array of these.
+pub type Environment<const N: usize, const J: usize, const D: usize, W = NoLoads> =
+    EnvironmentOf<Const<N>, Const<J>, Const<D>, W>;
+
+/// The environment of a robot whose number of links is chosen at run time (`robot.n_links`).
+#[cfg(feature = "alloc")]
+pub type DynEnvironment<W = NoLoads> =
+    EnvironmentOf<nalgebra::Dyn, nalgebra::Dyn, nalgebra::Dyn, W>;
+
+impl<const N: usize, const J: usize, const D: usize, W: Copy> Copy for Environment<N, J, D, W> {}
+
 /// What holds over one control period.
-enum Hold<const J: usize> {
+enum Hold<J: Dim>
+where
+    DefaultAllocator: Allocator<J>,
+{
     /// The scenario's controller.
     Controller,
     /// The joint law tracks `gait` (the scenario's phase shift; at phase `phase + ω(t − start)`,
@@ -197,30 +245,38 @@ enum Hold<const J: usize> {
         phase: Option<f64>,
     },
     /// Joint torques.
-    Torques(SVector<f64, J>),
+    Torques(OVector<f64, J>),
 }
 
-impl<const N: usize, const J: usize, const D: usize> Environment<N, J, D> {
+impl<N: Links, J: Links, D: Dim> EnvironmentOf<N, J, D>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     /// The environment of `scenario` (its robot, ground and ground changes, controller, path,
     /// limits and RK4 step; its `simulation.duration` and `output_interval` are unused), at the
     /// scenario's initial state. The scenario must use continuous control and RK4.
-    pub fn new(scenario: Scenario<N, J, D>, config: EnvironmentConfig) -> Result<Self, SnakeError> {
+    pub fn new(
+        scenario: ScenarioOf<N, J, D>,
+        config: EnvironmentConfig,
+    ) -> Result<Self, SnakeError> {
         Self::new_in(scenario, config, NoLoads)
     }
 }
 
-impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>>
-    Environment<N, J, D, W>
+impl<N: Links, J: Links, D: Dim, W: LinkForceModel<N>> EnvironmentOf<N, J, D, W>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
 {
-    /// [`Environment::new`] in a world: `world`'s wrenches and added inertia act on the links
+    /// [`EnvironmentOf::new`] in a world: `world`'s wrenches and added inertia act on the links
     /// besides the ground, in every mode (as in [`simulate_in`](crate::simulate_in)).
     pub fn new_in(
-        scenario: Scenario<N, J, D>,
+        scenario: ScenarioOf<N, J, D>,
         config: EnvironmentConfig,
         world: W,
     ) -> Result<Self, SnakeError> {
         let valid = scenario.validated()?;
         config.validate()?;
+        let scenario = valid.scenario();
         let step = match scenario.simulation.integrator {
             Integrator::Rk4 { step } => step,
             Integrator::DormandPrince { .. } => {
@@ -239,10 +295,12 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         }
         let controller = valid.controller();
         let plant = valid.plant();
-        let initial = PlantState {
-            q: scenario.initial.q,
-            qd: scenario.initial.qd,
+        let initial = MechanicalState {
+            q: scenario.initial.q.clone(),
+            qd: scenario.initial.qd.clone(),
         };
+        let gait = scenario.controller.gait;
+        let friction = controller.fresh_friction_estimate(&initial.q, &initial.qd);
         let mut environment = Self {
             scenario: valid,
             world,
@@ -252,14 +310,14 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
             episode: EnvironmentState {
                 steps: 0,
                 state: LoopState {
-                    plant: initial,
+                    plant: initial.clone(),
                     compensator: Compensator::default(),
                     los_integral: None,
-                    friction: controller.fresh_friction_estimate(&initial.q, &initial.qd),
+                    friction,
                 },
                 progress: PathProgress::default(),
                 offset: 0.0,
-                gait: scenario.controller.gait,
+                gait,
                 phase: 0.0,
             },
             frame: PathFrame::default(),
@@ -270,7 +328,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     }
 
     /// The scenario.
-    pub const fn scenario(&self) -> &Scenario<N, J, D> {
+    pub const fn scenario(&self) -> &ScenarioOf<N, J, D> {
         self.scenario.scenario()
     }
 
@@ -308,7 +366,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
             (ActionMode::Offset | ActionMode::Gait, 0) => Some((-offset, offset)),
             (ActionMode::Gait, 1) => Some((0.0, 2.0 * gait.amplitude)),
             (ActionMode::Gait, 2) => Some((0.0, 2.0 * gait.frequency)),
-            (ActionMode::Torque, i) if i < J => {
+            (ActionMode::Torque, i) if i < self.plant.joints().value() => {
                 let bound = self.torque_bound();
                 Some((-bound, bound))
             }
@@ -328,17 +386,18 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     /// The bounds `(low, high)` observations are clipped to.
     pub fn observation_bounds(&self) -> (Observation<J>, Observation<J>) {
         let rate = self.scenario().simulation.limits.max_rate;
+        let joints = self.plant.joints();
         let high = Observation {
-            joint_angles: SVector::repeat(PI),
-            joint_rates: SVector::repeat(rate),
+            joint_angles: OVector::repeat_generic(joints, U1, PI),
+            joint_rates: OVector::repeat_generic(joints, U1, rate),
             head_angle: PI,
             cross_track: self.config.corridor,
             cross_track_rate: rate,
             along_track_speed: rate,
         };
         let low = Observation {
-            joint_angles: -high.joint_angles,
-            joint_rates: -high.joint_rates,
+            joint_angles: -&high.joint_angles,
+            joint_rates: -&high.joint_rates,
             head_angle: -PI,
             cross_track: -high.cross_track,
             cross_track_rate: -rate,
@@ -351,10 +410,11 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     pub fn observation(&self) -> Observation<J> {
         let x = &self.episode.state.plant;
         let (low, high) = self.observation_bounds();
+        let joints = self.plant.joints();
         Observation {
-            joint_angles: x.q.fixed_rows::<J>(0).into_owned(),
-            joint_rates: x.qd.fixed_rows::<J>(0).into_owned(),
-            head_angle: wrap_angle(x.q[J] - self.frame.course),
+            joint_angles: x.q.rows_generic(0, joints).into_owned(),
+            joint_rates: x.qd.rows_generic(0, joints).into_owned(),
+            head_angle: wrap_angle(x.q[joints.value()] - self.frame.course),
             cross_track: self.frame.cross_track,
             cross_track_rate: self.frame.cross_track_rate,
             along_track_speed: self.frame.along_track_rate,
@@ -373,25 +433,26 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         let (course, _) = path.course_ahead(&path.locate(&start), 0.0);
         let left = Vector2::new(-libm::sin(course), libm::cos(course));
         let p = start + left * offset;
-        let mut q = SVector::<f64, D>::zeros();
-        q[J] = course + heading;
-        q[N] = p.x;
-        q[N + 1] = p.y;
-        self.reset_to(&PlantState {
+        let mut q = self.plant.coordinate_zeros();
+        let n = self.plant.n_links();
+        q[n - 1] = course + heading;
+        q[n] = p.x;
+        q[n + 1] = p.y;
+        self.reset_to(&MechanicalState {
             q,
-            qd: SVector::zeros(),
+            qd: self.plant.coordinate_zeros(),
         })
     }
 
     /// Starts an episode from the robot state `initial`, with the scenario's initial
     /// compensator, no integral LOS state and the gait of the scenario.
-    pub fn reset_to(&mut self, initial: &PlantState<D>) -> Result<Observation<J>, SnakeError> {
+    pub fn reset_to(&mut self, initial: &MechanicalState<D>) -> Result<Observation<J>, SnakeError> {
         let compensator = self.scenario().initial.compensator;
         let guidance = &self.scenario().controller.guidance;
         self.set_state(EnvironmentState {
             steps: 0,
             state: LoopState {
-                plant: *initial,
+                plant: initial.clone(),
                 compensator,
                 los_integral: guidance.has_integral().then_some(0.0),
                 friction: self
@@ -439,7 +500,8 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     /// ([`Termination::Failed`]) with the state before the failure.
     pub fn step(&mut self, action: &[f64]) -> Result<Transition<J>, SnakeError> {
         let mode = self.config.action;
-        if action.len() != mode.dimension(J) {
+        let joints = self.plant.joints();
+        if action.len() != mode.dimension(joints.value()) {
             return Err(SnakeError::invalid(
                 "action",
                 action.len() as f64,
@@ -452,7 +514,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
             let (low, high) = self.action_bound(i).unwrap_or((f64::MIN, f64::MAX));
             action[i].clamp(low, high)
         };
-        let episode = self.episode;
+        let episode = &self.episode;
         let hold = match mode {
             ActionMode::None => Hold::Controller,
             ActionMode::Offset => Hold::Joints {
@@ -471,12 +533,14 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
                 },
                 phase: Some(episode.phase),
             },
-            ActionMode::Torque => Hold::Torques(SVector::from_fn(|i, _| clipped(i))),
+            ActionMode::Torque => {
+                Hold::Torques(OVector::from_fn_generic(joints, U1, |i, _| clipped(i)))
+            }
         };
 
         let period = self.config.control_period;
-        let start = episode.steps as f64 * period;
-        let end = (episode.steps + 1) as f64 * period;
+        let start = self.episode.steps as f64 * period;
+        let end = (self.episode.steps + 1) as f64 * period;
         let tolerance = 1e-9 * period.min(self.step);
         let start_along = self.frame.along_track;
         let mut terms = RewardTerms::default();
@@ -549,12 +613,12 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         h: f64,
         start: f64,
         hold: &Hold<J>,
-        gait: &GaitMemo<Const<J>>,
+        gait: &GaitMemo<J>,
         terms: &mut RewardTerms,
     ) -> Result<(), SnakeError> {
-        let x = self.episode.state;
+        let x = &self.episode.state;
         let mut torques = None;
-        let next = rk4_step(t, &x, h, |ts, s| {
+        let next = rk4_step(t, x, h, |ts, s| {
             let (rate, applied) = self
                 .rate(ts, s, start, hold, gait)
                 .map_err(|e| in_time(e, ts))?;
@@ -562,9 +626,12 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
             Ok(rate)
         })?;
         check_state(&next, t + h, &self.scenario().simulation.limits, 0)?;
-        let power = torques.map_or(0.0, |tau: SVector<f64, J>| {
-            tau.zip_map(&x.plant.qd.fixed_rows::<J>(0), |a, b| libm::fabs(a * b))
-                .sum()
+        let joints = self.plant.joints();
+        let power = torques.map_or(0.0, |tau: OVector<f64, J>| {
+            tau.zip_map(&x.plant.qd.rows_generic(0, joints), |a, b| {
+                libm::fabs(a * b)
+            })
+            .sum()
         });
         terms.energy += h * power;
         terms.cross_track += h * self.frame.cross_track * self.frame.cross_track;
@@ -580,13 +647,13 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
     fn rate(
         &self,
         t: f64,
-        s: &LoopState<Const<D>>,
+        s: &LoopState<D>,
         start: f64,
         hold: &Hold<J>,
-        gait: &GaitMemo<Const<J>>,
-    ) -> Result<(LoopState<Const<D>>, SVector<f64, J>), SnakeError> {
+        gait: &GaitMemo<J>,
+    ) -> Result<(LoopState<D>, OVector<f64, J>), SnakeError> {
         let (q, qd) = (&s.plant.q, &s.plant.qd);
-        let (torques, qdd) = match *hold {
+        let (torques, qdd) = match hold {
             Hold::Controller => {
                 let (rate, action) = live_rate(
                     &self.plant,
@@ -600,9 +667,9 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
                 return Ok((rate, action.torques));
             }
             Hold::Torques(torques) => (
-                torques,
+                torques.clone(),
                 self.plant
-                    .forward_dynamics_in(&self.world, q, qd, &torques)?,
+                    .forward_dynamics_in(&self.world, q, qd, torques)?,
             ),
             Hold::Joints {
                 from,
@@ -610,6 +677,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
                 gait,
                 phase,
             } => {
+                let (from, to, gait, phase) = (*from, *to, *gait, *phase);
                 let slope = (to - from) / self.config.control_period;
                 let offset = Compensator {
                     phi_o: from + (t - start) * slope,
@@ -619,8 +687,11 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
                     Some(phase) => phase + gait.frequency * (t - start),
                     None => gait.frequency * t,
                 };
-                let reference: GaitReference<Const<J>> =
-                    gait.reference_turning(Const::<J>, phase, self.controller.phase_step());
+                let reference: GaitReference<J> = gait.reference_turning(
+                    self.plant.joints(),
+                    phase,
+                    self.controller.phase_step(),
+                );
                 let model = self.controller.nominal_model();
                 let motion = model.link_motion(q, qd);
                 let torques = self.controller.track_joints_with(
@@ -650,7 +721,10 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
                 .friction_rate_with(&motion, &s.controller_state(self.episode.progress))
         });
         let rate = LoopState {
-            plant: PlantState { q: *qd, qd: qdd },
+            plant: MechanicalState {
+                q: qd.clone(),
+                qd: qdd,
+            },
             compensator: Compensator::default(),
             los_integral: s.los_integral.map(|_| 0.0),
             friction,
@@ -660,7 +734,7 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
 
     /// The plant on the ground in force at time `t` (s): the robot's ground, replaced by every
     /// `robot.ground_changes` entry at or before `t`.
-    fn plant_at(&self, t: f64) -> Snake<N, J, D> {
+    fn plant_at(&self, t: f64) -> Model<N, J, D> {
         let tolerance = 1e-9 * self.config.control_period.min(self.step);
         self.grounds(tolerance).plant_at(&self.scenario, t)
     }
@@ -670,25 +744,33 @@ impl<const N: usize, const J: usize, const D: usize, W: LinkForceModel<Const<N>>
         GroundSchedule::new(&self.scenario().robot.ground_changes, tolerance)
     }
 
-    fn frame_of(&self, x: &PlantState<D>, progress: &PathProgress) -> PathFrame {
+    fn frame_of(&self, x: &MechanicalState<D>, progress: &PathProgress) -> PathFrame {
+        let n = self.plant.n_links();
         self.controller.path_frame(
             progress,
             &position(x),
-            &Vector2::new(x.qd[N], x.qd[N + 1]),
+            &Vector2::new(x.qd[n], x.qd[n + 1]),
             &Vector2::zeros(),
         )
     }
 }
 
 /// The ground changes of `scenario` as events, times closer than `tolerance` (s) one.
-fn schedule<const N: usize, const J: usize, const D: usize>(
-    scenario: &ValidScenario<N, J, D>,
+fn schedule<N: Links, J: Links, D: Dim>(
+    scenario: &ValidScenarioOf<N, J, D>,
     tolerance: f64,
-) -> GroundSchedule<'_> {
+) -> GroundSchedule<'_>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
     GroundSchedule::new(&scenario.scenario().robot.ground_changes, tolerance)
 }
 
 /// The centre of mass `p` of a state.
-fn position<const D: usize>(x: &PlantState<D>) -> Vector2<f64> {
-    Vector2::new(x.q[D - 2], x.q[D - 1])
+fn position<D: Dim>(x: &MechanicalState<D>) -> Vector2<f64>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let d = x.q.len();
+    Vector2::new(x.q[d - 2], x.q[d - 1])
 }

@@ -187,20 +187,18 @@ pub(crate) trait RobotModel: Send + Sync {
 }
 
 /// The model of a robot of `params.n_links` links: one of the fixed sizes the bindings compile
-/// (`dispatch::LINKS`), or sized at run time beyond them (any `n_links` the core accepts,
-/// `RobotParams::MAX_LINKS` at most; a `ConfigError` naming `robot.n_links` otherwise).
+/// (`dispatch::LINKS`), or sized at run time beyond them (`RobotParams::MAX_LINKS` at most; a
+/// `ConfigError` naming `robot.n_links` otherwise).
 pub(crate) fn robot_model(params: RobotParams) -> PyResult<Box<dyn RobotModel>> {
-    if crate::dispatch::LINKS.contains(&params.n_links) {
-        crate::dispatch::dispatch!(params.n_links, boxed(params))
-    } else {
-        Ok(Box::new(DynSnake::new(params).map_err(to_py_err)?))
-    }
+    crate::dispatch::dispatch_sized!(params.n_links, boxed(params))
 }
 
-fn boxed<const N: usize, const J: usize, const D: usize>(
-    params: RobotParams,
-) -> PyResult<Box<dyn RobotModel>> {
-    Ok(Box::new(Snake::<N, J, D>::new(params).map_err(to_py_err)?))
+fn boxed<N: Links, J: Links, D: Dim>(params: RobotParams) -> PyResult<Box<dyn RobotModel>>
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+    Model<N, J, D>: RobotModel + 'static,
+{
+    Ok(Box::new(Model::<N, J, D>::new(params).map_err(to_py_err)?))
 }
 
 /// The analysis tensors, whose core methods return a stack array for a fixed size and a
