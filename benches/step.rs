@@ -1,5 +1,6 @@
 //! Criterion benchmarks: the cost of every control step, for N = 4, 10, 20, and forward dynamics
-//! of the fixed-size and the run-time-sized model up to N = 100 (group `any_length`).
+//! and the control step of the fixed-size and the run-time-sized model up to N = 100 (group
+//! `any_length`).
 //!
 //! `cargo bench -p snake-benches` (full), `cargo bench -p snake-benches -- --quick --noplot`
 //! (seconds). Inputs are seeded, so runs are comparable.
@@ -9,8 +10,8 @@ use nalgebra::{DVector, SVector};
 use snakepf::fluid::{EllipticLinks, Fluid};
 use snakepf::{
     ActionMode, Compensator, ContactParams, Contacts, Controller, ControllerConfig,
-    ControllerState, DynSnake, Environment, EnvironmentConfig, LoopState, Obstacle, Path,
-    PlantState, RobotParams, Scenario, Snake, closed_loop_rk4_step, closed_loop_rk4_step_in,
+    ControllerState, DynController, DynSnake, Environment, EnvironmentConfig, LoopState, Obstacle,
+    Path, PlantState, RobotParams, Scenario, Snake, closed_loop_rk4_step, closed_loop_rk4_step_in,
     simulate,
 };
 use std::hint::black_box;
@@ -361,6 +362,31 @@ fn any_length<const N: usize, const J: usize, const D: usize>(c: &mut Criterion)
     });
     group.bench_with_input(BenchmarkId::new("dyn", N), &N, |b, _| {
         b.iter(|| run_time.forward_dynamics(black_box(&dq), black_box(&dqd), black_box(&dtorques)))
+    });
+    // The control step (the paper's controller, the state above on the x-axis path).
+    let params = *fixed.params();
+    let controller =
+        Controller::<N, J, D>::new(params, ControllerConfig::paper(), Compensator::default())
+            .unwrap();
+    let run_time_controller =
+        DynController::<f64>::new(params, ControllerConfig::paper(), Compensator::default())
+            .unwrap();
+    let state = ControllerState {
+        compensator: Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.05,
+        },
+        los_integral: 0.0,
+        progress: Some(Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
+        friction: None,
+    };
+    group.bench_with_input(BenchmarkId::new("control_step_fixed", N), &N, |b, _| {
+        b.iter(|| controller.evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state))
+    });
+    group.bench_with_input(BenchmarkId::new("control_step_dyn", N), &N, |b, _| {
+        b.iter(|| {
+            run_time_controller.evaluate(black_box(1.5), black_box(&dq), black_box(&dqd), &state)
+        })
     });
     group.finish();
 }

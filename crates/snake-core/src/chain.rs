@@ -218,6 +218,16 @@ where
     x * inertia + (sin.component_mul(&v.column(0)) + cos.component_mul(&v.column(1))) * ml2
 }
 
+/// One joint's row of [`solve_chain`]'s elimination: the inverse pivot `P_k⁻¹`, the reduced
+/// right-hand side `z_k` (the joint's force `h_k` once back substitution has run) and the block
+/// `B_k = (k, k+1)` beside the diagonal that the row forms for the next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EliminatedRow<T: Real> {
+    pivot_inv: Matrix2<T>,
+    z: Vector2<T>,
+    coupling: Matrix2<T>,
+}
+
 /// `M_θ⁻¹ r` in `O(N)`, one pass: with `U = [S Aᵀ, C Aᵀ]`, `M_θ = J I + m l² U blockdiag(L⁻¹, L⁻¹) Uᵀ`,
 /// so `M_θ⁻¹ r = (r − U y)/J` where `(J/(m l²) blockdiag(L, L) + UᵀU) y = Uᵀ r`. Grouping `y`
 /// per joint makes that matrix block tridiagonal with 2 × 2 blocks
@@ -250,32 +260,32 @@ where
         )
     };
     // Forward elimination: the inverse pivots P_k⁻¹, the reduced right-hand sides z_k and the
-    // blocks B_k = (k, k+1) above the diagonal (symmetric, as is the matrix: block (k+1, k)
-    // is B_k too). The first row needs no elimination; each E_i is formed once.
-    let mut pivots_inv = joints.array(|_| Matrix2::<T>::zeros());
-    let mut z = joints.array(|_| Vector2::<T>::zeros());
-    let mut couplings = joints.array(|_| Matrix2::<T>::zeros());
-    let mut e_next = outer(1);
-    pivots_inv[0] =
-        (Matrix2::identity() * (T::of(2.0) * ratio) + outer(0) + e_next).try_inverse()?;
-    z[0] = rhs_at(0);
+    // blocks B_{k−1} = (k−1, k) beside the diagonal (symmetric, as is the matrix). Each row
+    // starts as its own unreduced terms, then is reduced in place: no zeros are written first,
+    // which for a long robot were `memset`s of their own (`benches/callgrind.sh --profile
+    // forward_dynamics_fixed_n100`).
+    let mut pivots_inv =
+        joints.array(|k| Matrix2::identity() * (T::of(2.0) * ratio) + outer(k) + outer(k + 1));
+    // (Row 0 has no block before it.)
+    let couplings = joints.array(|k| match k {
+        0 => Matrix2::zeros(),
+        _ => Matrix2::identity() * -ratio + outer(k),
+    });
+    let mut z = joints.array(rhs_at);
+    pivots_inv[0] = pivots_inv[0].try_inverse()?;
     for k in 1..j {
-        let e_k = e_next;
-        e_next = outer(k + 1);
-        let coupling_prev = Matrix2::identity() * -ratio + e_k;
-        couplings[k - 1] = coupling_prev;
-        let factor = coupling_prev * pivots_inv[k - 1];
-        let pivot =
-            Matrix2::identity() * (T::of(2.0) * ratio) + e_k + e_next - factor * coupling_prev;
-        pivots_inv[k] = pivot.try_inverse()?;
-        z[k] = rhs_at(k) - factor * z[k - 1];
+        let factor = couplings[k] * pivots_inv[k - 1];
+        pivots_inv[k] = (pivots_inv[k] - factor * couplings[k]).try_inverse()?;
+        let before = z[k - 1];
+        z[k] -= factor * before;
     }
-    // Back substitution: y_k = P_k⁻¹ (z_k − B_k y_{k+1}).
-    let mut y = joints.array(|_| Vector2::<T>::zeros());
-    y[j - 1] = pivots_inv[j - 1] * z[j - 1];
+    // Back substitution, in place: y_k = P_k⁻¹ (z_k − B_k y_{k+1}), `B_k` row `k + 1`'s block.
+    z[j - 1] = pivots_inv[j - 1] * z[j - 1];
     for k in (0..j - 1).rev() {
-        y[k] = pivots_inv[k] * (z[k] - couplings[k] * y[k + 1]);
+        let next = z[k + 1];
+        z[k] = pivots_inv[k] * (z[k] - couplings[k + 1] * next);
     }
+    let y = z;
     // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
     Some(r.shape_generic().0.vector(|i| {
         let mut acc = Vector2::zeros();
@@ -353,38 +363,53 @@ where
     let centripetal = |i: usize| Vector2::new(cos[i], sin[i]) * (l * theta_dot[i] * theta_dot[i]);
     // Joint k's equation −P_k h_k + B_{k−1} h_{k−1} + B_k h_{k+1} = g_k, with
     // g_k = (W_k f_k + s_k − e_k) − (W_{k+1} f_{k+1} − s_{k+1} + e_{k+1}); as P h − B h = −g.
+    // Forward elimination row by row as the array is filled (in order of the rows), so that no
+    // zeros are written first: a long robot's rows would be a `memset` of their own.
     let j = joints.value();
-    let mut pivots_inv = joints.array(|_| Matrix2::<T>::zeros());
-    let mut couplings = joints.array(|_| Matrix2::<T>::zeros());
-    let mut z = joints.array(|_| Vector2::<T>::zeros());
+    let mut singular = false;
     let mut q_next = q(0);
-    for k in 0..j {
+    let mut previous = EliminatedRow {
+        pivot_inv: Matrix2::<T>::zeros(),
+        z: Vector2::zeros(),
+        coupling: Matrix2::zeros(),
+    };
+    let mut rows = joints.array(|k| {
         let q_k = q_next;
         q_next = q(k + 1);
         let diagonal = mobility[k].0 + mobility[k + 1].0 + q_k + q_next;
         let rhs = -((free(k) + spin(k) - centripetal(k))
             - (free(k + 1) - spin(k + 1) + centripetal(k + 1)));
-        let (pivot, reduced) = if k == 0 {
+        let (pivot, z) = if k == 0 {
             (diagonal, rhs)
         } else {
-            let factor = couplings[k - 1] * pivots_inv[k - 1];
+            let factor = previous.coupling * previous.pivot_inv;
             (
-                diagonal - factor * couplings[k - 1],
-                rhs + factor * z[k - 1],
+                diagonal - factor * previous.coupling,
+                rhs + factor * previous.z,
             )
         };
-        pivots_inv[k] = pivot.try_inverse()?;
-        z[k] = reduced;
-        couplings[k] = mobility[k + 1].0 - q_next;
+        previous = EliminatedRow {
+            pivot_inv: pivot.try_inverse().unwrap_or_else(|| {
+                singular = true;
+                Matrix2::zeros()
+            }),
+            z,
+            coupling: mobility[k + 1].0 - q_next,
+        };
+        previous
+    });
+    if singular {
+        return None;
     }
-    // Back substitution: h_k = P_k⁻¹ (z_k + B_k h_{k+1}).
-    let mut h = joints.array(|_| Vector2::<T>::zeros());
-    h[j - 1] = pivots_inv[j - 1] * z[j - 1];
+    // Back substitution, in place: h_k = P_k⁻¹ (z_k + B_k h_{k+1}).
+    rows[j - 1].z = rows[j - 1].pivot_inv * rows[j - 1].z;
     for k in (0..j - 1).rev() {
-        h[k] = pivots_inv[k] * (z[k] + couplings[k] * h[k + 1]);
+        let next = rows[k + 1].z;
+        rows[k].z = rows[k].pivot_inv * (rows[k].z + rows[k].coupling * next);
     }
-    let ahead = |i: usize| if i < j { h[i] } else { Vector2::zeros() };
-    let behind = |i: usize| if i > 0 { h[i - 1] } else { Vector2::zeros() };
+    let h = |i: usize| rows[i].z;
+    let ahead = |i: usize| if i < j { h(i) } else { Vector2::zeros() };
+    let behind = |i: usize| if i > 0 { h(i - 1) } else { Vector2::zeros() };
     let links = torque.shape_generic().0;
     let theta_ddot =
         links.vector(|i| mobility[i].1 * (torque[i] + normal(i).dot(&(ahead(i) + behind(i))) * l));
