@@ -2,7 +2,7 @@
 //! sliding-mode joint tracking (eq. (40)–(46)) and the sliding-mode head-angle compensator
 //! (eq. (52)–(57)) steered by line-of-sight guidance (eq. (59)).
 
-use super::adaptation::{FrictionEstimate, FrictionObserver, momentum_and_regressor};
+use super::adaptation::{FrictionObserver, momentum_and_regressor};
 pub use super::config::{ControllerConfig, HeadControl, JointControl};
 use super::gait::{GaitReference, PhaseStep};
 use super::law::{Composition, Feedback, pd};
@@ -19,6 +19,8 @@ use crate::real::Real;
 use crate::validate::check_non_negative;
 use crate::validate::ensure_finite;
 use nalgebra::{Const, DefaultAllocator, Dim, OVector, SMatrix, Vector2, Vector3};
+
+mod adaptive;
 
 /// The path-following controller: the control law plus, for sampled use, the compensator state.
 ///
@@ -181,20 +183,6 @@ where
         Ok(())
     }
 
-    /// The estimator's state of a controller that starts adapting at the robot state
-    /// `(q, q̇)`: `nominal_friction`, the filter started at the measured momentum; `None` for
-    /// a controller that does not adapt.
-    pub fn fresh_friction_estimate(
-        &self,
-        q: &OVector<T, D>,
-        qd: &OVector<T, D>,
-    ) -> Option<FrictionEstimate<T>> {
-        self.observer.map(|observer| {
-            let motion = self.nominal.link_motion(q, qd);
-            observer.fresh(momentum_and_regressor(&self.nominal, &motion).0)
-        })
-    }
-
     /// The whole state [`Controller::step`] carries.
     pub const fn state(&self) -> &ControllerState<T> {
         &self.state
@@ -284,41 +272,6 @@ where
                 self.law_linearized(t, &gait, q, qd, state, &pfl, friction)
             }),
             Some(fluid) => self.law_in_fluid(fluid, t, &gait, q, qd, state, motion),
-        }
-    }
-
-    /// The model the law linearises at `state`: the nominal one, on the estimated ground when
-    /// the controller adapts (handed to `f`, so that a controller that does not adapt uses its
-    /// nominal model in place).
-    #[inline(always)]
-    fn with_estimate<R>(
-        &self,
-        state: &ControllerState<T>,
-        f: impl FnOnce(&Model<N, J, D, T>) -> R,
-    ) -> R {
-        // One call of `f` (the whole control law, inlined), on whichever model applies.
-        let adapted;
-        let model = match (&self.observer, &state.friction) {
-            (Some(observer), Some(estimate)) => {
-                adapted = self.nominal.on_viscous_ground(observer.bounded(estimate));
-                &adapted
-            }
-            _ => &self.nominal,
-        };
-        f(model)
-    }
-
-    /// The friction the law uses at `state`: the bounded estimate, or `nominal_friction`
-    /// (zero for a model that swims).
-    #[inline(always)]
-    fn friction_used(&self, state: &ControllerState<T>) -> Vector2<T> {
-        match (&self.observer, &state.friction) {
-            (Some(observer), Some(estimate)) => observer.bounded(estimate),
-            _ if self.nominal.params().fluid.is_some() => Vector2::zeros(),
-            _ => {
-                let nominal = self.config.nominal_friction;
-                Vector2::new(T::of(nominal.ct), T::of(nominal.cn))
-            }
         }
     }
 
@@ -573,33 +526,6 @@ where
             &self.nominal.link_motion(q, qd),
             &self.state,
         )
-    }
-
-    /// The rates of an adaptive controller's friction estimator (`ĉ̇`, `ṁ_f`, `Ẏ_f`, `Ṗ`,
-    /// docs/model.md §13) at the robot state `(q, q̇)` and the controller state `state`: what a
-    /// loop of one's own integrates beside [`Controller::evaluate`] (`None` for a controller
-    /// that does not adapt, or a state without an estimate).
-    pub fn friction_rate(
-        &self,
-        q: &OVector<T, D>,
-        qd: &OVector<T, D>,
-        state: &ControllerState<T>,
-    ) -> Option<FrictionEstimate<T>> {
-        self.friction_rate_with(&self.nominal.link_motion(q, qd), state)
-    }
-
-    /// [`Controller::friction_rate`] from the state's [`LinkMotion`].
-    pub(crate) fn friction_rate_with(
-        &self,
-        motion: &LinkMotion<N, T>,
-        state: &ControllerState<T>,
-    ) -> Option<FrictionEstimate<T>> {
-        match (&self.observer, &state.friction) {
-            (Some(observer), Some(estimate)) => {
-                Some(observer.rate(&self.nominal, motion, estimate))
-            }
-            _ => None,
-        }
     }
 
     /// [`Controller::track_joints`] from the state's [`LinkMotion`], linearised on the
