@@ -134,6 +134,48 @@ fn a_run_time_controller_steps_and_differentiates_as_the_fixed_one() {
     assert_eq!(b.wrt_q.shape(), (9, 12));
 }
 
+/// The control law of the fixed controller of `N` links and of its run-time twin at a state
+/// that bends every joint and moves every coordinate: the same output, to the bit.
+fn same_law<const N: usize, const J: usize, const D: usize>() {
+    let scenario = Scenario::<N, J, D>::scaled_preset("circle").unwrap();
+    let fixed = Controller::<N, J, D>::new(scenario.robot, scenario.controller, Default::default())
+        .unwrap();
+    let dynamic = DynController::<f64>::new(
+        scenario.robot,
+        scenario.controller.to_run_time(),
+        Default::default(),
+    )
+    .unwrap();
+    let q = SVector::<f64, D>::from_fn(|i, _| {
+        if i < J {
+            0.4 * (0.7 * i as f64).sin()
+        } else {
+            0.3 + i as f64 * 0.01
+        }
+    });
+    let qd = SVector::<f64, D>::from_fn(|i, _| 0.2 * (1.3 * i as f64).cos());
+    let (qv, qdv) = (
+        DVector::from_column_slice(q.as_slice()),
+        DVector::from_column_slice(qd.as_slice()),
+    );
+    let state = ControllerState::default();
+    let a = fixed.evaluate(2.5, &q, &qd, &state).unwrap();
+    let b = dynamic.evaluate(2.5, &qv, &qdv, &state).unwrap();
+    assert_eq!(a.torques.as_slice(), b.torques.as_slice(), "N = {N}");
+    assert_eq!(a.joint_surface.as_slice(), b.joint_surface.as_slice());
+    assert_eq!((a.phi_o_ddot, a.beta_sum), (b.phi_o_ddot, b.beta_sum));
+    assert_eq!(a.heading, b.heading);
+    assert!(a.torques.iter().all(|tau| tau.is_finite() && *tau != 0.0));
+}
+
+#[test]
+fn the_control_law_of_long_robots_is_the_fixed_law_to_the_bit() {
+    same_law::<21, 20, 23>();
+    same_law::<50, 49, 52>();
+    same_law::<100, 99, 102>();
+    same_law::<200, 199, 202>();
+}
+
 /// A 30-link robot's document, with `extra` JSON fields in its `controller` section.
 fn document(extra: &str) -> String {
     format!(
