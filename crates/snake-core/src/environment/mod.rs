@@ -1,7 +1,8 @@
 //! A path-following task for learning controllers (the core of the Python package's Gymnasium
 //! environment, `snakepf_rs.gym`): a scenario's robot, ground and path, advanced one control
-//! period per action, with an observation, a reward and the end of an episode. No allocation:
-//! a vector of environments is a plain array of these.
+//! period per action, with an observation, a reward and the end of an episode. The fixed-size
+//! environment allocates nothing (a vector of environments is a plain array of them); the
+//! run-time-sized one holds its vectors on the heap.
 //!
 //! One [`Environment::step`] integrates the closed loop over `environment.control_period` with
 //! the scenario's RK4 step (continuous control, as `simulate`), the action held over the period
