@@ -90,6 +90,20 @@ fn model_terms<const N: usize, const J: usize, const D: usize>(c: &mut Criterion
     group.finish();
 }
 
+/// The controller's state the control-step benchmarks evaluate at: a compensator in motion
+/// and the projection on the x-axis path of the centre of mass `position`.
+fn controller_state(position: nalgebra::Vector2<f64>) -> ControllerState {
+    ControllerState {
+        compensator: Compensator {
+            phi_o: 0.1,
+            phi_o_dot: -0.05,
+        },
+        los_integral: 0.0,
+        progress: Some(Path::x_axis().locate(&position)),
+        friction: None,
+    }
+}
+
 fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
     let params = RobotParams {
         n_links: N,
@@ -100,18 +114,8 @@ fn control<const N: usize, const J: usize, const D: usize>(c: &mut Criterion) {
         Controller::<N, J, D>::new(params, ControllerConfig::paper(), Compensator::default())
             .unwrap();
     let (q, qd) = state::<D>(7 * N as u64);
-    let compensator = Compensator {
-        phi_o: 0.1,
-        phi_o_dot: -0.05,
-    };
-    let position = nalgebra::Vector2::new(q[N], q[N + 1]);
-    let progress = Path::x_axis().locate(&position);
-    let state = ControllerState {
-        compensator,
-        los_integral: 0.0,
-        progress: Some(progress),
-        friction: None,
-    };
+    let state = controller_state(nalgebra::Vector2::new(q[N], q[N + 1]));
+    let (compensator, progress) = (state.compensator, state.progress.unwrap());
     let mut group = c.benchmark_group("control");
     group.bench_with_input(BenchmarkId::new("control_step", N), &N, |b, _| {
         b.iter(|| {
@@ -371,15 +375,7 @@ fn any_length<const N: usize, const J: usize, const D: usize>(c: &mut Criterion)
     let run_time_controller =
         DynController::<f64>::new(params, ControllerConfig::paper(), Compensator::default())
             .unwrap();
-    let state = ControllerState {
-        compensator: Compensator {
-            phi_o: 0.1,
-            phi_o_dot: -0.05,
-        },
-        los_integral: 0.0,
-        progress: Some(Path::x_axis().locate(&nalgebra::Vector2::new(q[N], q[N + 1]))),
-        friction: None,
-    };
+    let state = controller_state(nalgebra::Vector2::new(q[N], q[N + 1]));
     group.bench_with_input(BenchmarkId::new("control_step_fixed", N), &N, |b, _| {
         b.iter(|| controller.evaluate(black_box(1.5), black_box(&q), black_box(&qd), &state))
     });

@@ -12,9 +12,11 @@
 
 mod autoreset;
 mod config;
+mod observation;
 
 pub use autoreset::{AutoReset, AutoResetting, AutoResettingOf, AutoStep};
 pub use config::{ActionMode, EnvironmentConfig, RewardWeights};
+pub use observation::Observation;
 
 use crate::closed_loop::{
     GaitMemo, GroundSchedule, LoopState, check_state, fitted_steps, in_time, live_rate,
@@ -33,87 +35,6 @@ use crate::validate::{check_finite, check_non_negative};
 use core::f64::consts::PI;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1, Vector2};
-
-/// What the policy sees after a step (or a reset), in this order when flattened
-/// ([`Observation::write_to`], `2(N − 1) + 4` numbers). Values are clipped to
-/// [`EnvironmentOf::observation_bounds`]. `J` is the number of joints, `Const<J>` or `Dyn`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Observation<J: Dim>
-where
-    DefaultAllocator: Allocator<J>,
-{
-    /// The joint angles `φ`, rad, within `±π`.
-    pub joint_angles: OVector<f64, J>,
-    /// The joint rates `φ̇`, rad/s, within `±simulation.limits.max_rate`.
-    pub joint_rates: OVector<f64, J>,
-    /// The head angle relative to the path's course at the projection, `θ_N − χ` wrapped to
-    /// `[−π, π)`, rad.
-    pub head_angle: f64,
-    /// The cross-track error `e` of the centre of mass (positive to the left of the path),
-    /// m, within `±environment.corridor`.
-    pub cross_track: f64,
-    /// `ė`, m/s, within `±simulation.limits.max_rate`.
-    pub cross_track_rate: f64,
-    /// The speed along the path `ṡ`, m/s, within `±simulation.limits.max_rate`.
-    pub along_track_speed: f64,
-}
-
-impl<const J: usize> Copy for Observation<Const<J>> {}
-
-impl<const J: usize> Observation<Const<J>> {
-    /// The flattened length, `2J + 4`, of a fixed-size observation.
-    pub const LEN: usize = 2 * J + 4;
-}
-
-impl<J: Dim> Observation<J>
-where
-    DefaultAllocator: Allocator<J>,
-{
-    /// The flattened length of an observation of `joints` joints, `2 joints + 4`.
-    pub const fn flat_len(joints: usize) -> usize {
-        2 * joints + 4
-    }
-
-    /// Writes the observation into `out[..2J + 4]`: joint angles, joint rates, head angle,
-    /// cross-track error, its rate, speed along the path.
-    pub fn write_to(&self, out: &mut [f64]) {
-        let j = self.joint_angles.len();
-        out[..j].copy_from_slice(self.joint_angles.as_slice());
-        out[j..2 * j].copy_from_slice(self.joint_rates.as_slice());
-        out[2 * j..Self::flat_len(j)].copy_from_slice(&[
-            self.head_angle,
-            self.cross_track,
-            self.cross_track_rate,
-            self.along_track_speed,
-        ]);
-    }
-
-    fn clamped(&self, low: &Self, high: &Self) -> Self {
-        let clamp = |v: f64, lo: f64, hi: f64| v.clamp(lo, hi);
-        Self {
-            joint_angles: self.joint_angles.zip_zip_map(
-                &low.joint_angles,
-                &high.joint_angles,
-                clamp,
-            ),
-            joint_rates: self
-                .joint_rates
-                .zip_zip_map(&low.joint_rates, &high.joint_rates, clamp),
-            head_angle: clamp(self.head_angle, low.head_angle, high.head_angle),
-            cross_track: clamp(self.cross_track, low.cross_track, high.cross_track),
-            cross_track_rate: clamp(
-                self.cross_track_rate,
-                low.cross_track_rate,
-                high.cross_track_rate,
-            ),
-            along_track_speed: clamp(
-                self.along_track_speed,
-                low.along_track_speed,
-                high.along_track_speed,
-            ),
-        }
-    }
-}
 
 /// The unweighted terms of one step's reward.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -409,18 +330,21 @@ where
 
     /// The observation of the current state.
     pub fn observation(&self) -> Observation<J> {
+        // Clipped to `observation_bounds`, whose bounds are symmetric and the same for every
+        // joint: each value is clamped to its scalar bound.
         let x = &self.episode.state.plant;
-        let (low, high) = self.observation_bounds();
+        let rate = self.scenario().simulation.limits.max_rate;
+        let corridor = self.config.corridor;
         let joints = self.plant.joints();
+        let frame = &self.frame;
         Observation {
-            joint_angles: x.q.rows_generic(0, joints).into_owned(),
-            joint_rates: x.qd.rows_generic(0, joints).into_owned(),
-            head_angle: wrap_angle(x.q[joints.value()] - self.frame.course),
-            cross_track: self.frame.cross_track,
-            cross_track_rate: self.frame.cross_track_rate,
-            along_track_speed: self.frame.along_track_rate,
+            joint_angles: x.q.rows_generic(0, joints).map(|v| v.clamp(-PI, PI)),
+            joint_rates: x.qd.rows_generic(0, joints).map(|v| v.clamp(-rate, rate)),
+            head_angle: wrap_angle(x.q[joints.value()] - frame.course).clamp(-PI, PI),
+            cross_track: frame.cross_track.clamp(-corridor, corridor),
+            cross_track_rate: frame.cross_track_rate.clamp(-rate, rate),
+            along_track_speed: frame.along_track_rate.clamp(-rate, rate),
         }
-        .clamped(&low, &high)
     }
 
     /// Starts an episode with the robot at rest and straight, its centre of mass `offset` m to
