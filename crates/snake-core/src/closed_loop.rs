@@ -364,7 +364,10 @@ where
     let phi_o = x.compensator.phi_o;
     // One sum is finite when every term is (a sum of finite terms may also overflow: then the
     // terms are looked at one by one and found finite), so a healthy step pays one pass.
-    let sum = x.plant.q.sum() + x.plant.qd.sum() + phi_o + x.compensator.phi_o_dot;
+    let sum = crate::links::sum(&x.plant.q)
+        + crate::links::sum(&x.plant.qd)
+        + phi_o
+        + x.compensator.phi_o_dot;
     if !sum.is_finite() {
         if let Some(&value) = x.plant.q.iter().find(|v| !v.is_finite()) {
             return diverged("q", value);

@@ -139,3 +139,15 @@ impl Links for nalgebra::Dyn {
         (k + 1) as f64 / (k + 2) as f64
     }
 }
+
+/// `Σ_i v_i`, added in index order from zero: nalgebra's `sum` (the same additions, the same
+/// bits), over the contiguous slice rather than nalgebra's strided iterator, which a long
+/// fixed or run-time length does not optimise (`benches/callgrind.sh --profile
+/// control_step_fixed_n100`: about 12 instructions an entry).
+#[inline(always)]
+pub(crate) fn sum<T: Real, R: Dim>(v: &OVector<T, R>) -> T
+where
+    DefaultAllocator: Allocator<R>,
+{
+    v.as_slice().iter().fold(T::zero(), |total, &x| total + x)
+}

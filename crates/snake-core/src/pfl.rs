@@ -22,7 +22,7 @@
 
 use crate::chain::{LinkPairs, apply_kt, apply_link_inertia};
 use crate::fluid::Fluid;
-use crate::links::{Links, PerLink};
+use crate::links::{Links, PerLink, sum};
 use crate::loads::{LinkForceModel, LinkKinematics, LinkWrenches};
 use crate::model::{LinkMotion, LinkState, Model, ModelStorage, Snake};
 use crate::real::Real;
@@ -219,7 +219,7 @@ where
         let accelerations = model.link_accelerations(&self.links, sigma, &model.link_zeros());
         let (torque, force) =
             model.link_space_inertial(&self.links, &self.inertia, sigma, &accelerations);
-        let projected = Vector3::new(torque.sum(), force.x, force.y);
+        let projected = Vector3::new(sum(&torque), force.x, force.y);
         (torque, self.f - self.inverse * projected)
     }
 }
@@ -409,7 +409,7 @@ where
             model: self,
             links: motion.links.clone(),
             f: Vector3::new(
-                -link_bias.sum() / rotation_inertia.sum(),
+                -sum(&link_bias) / sum(&rotation_inertia),
                 -planar[0] / self.total_mass(),
                 -planar[1] / self.total_mass(),
             ),
@@ -466,9 +466,9 @@ where
         let (along_x, force_x) = along(Vector2::x());
         let (along_y, force_y) = along(Vector2::y());
         let g_uu = Matrix3::new(
-            turn.sum(),
-            along_x.sum(),
-            along_y.sum(),
+            sum(&turn),
+            sum(&along_x),
+            sum(&along_y),
             turn_force.x,
             force_x.x,
             force_y.x,
@@ -480,7 +480,7 @@ where
         let inverse = g_uu
             .try_inverse()
             .unwrap_or_else(|| Matrix3::repeat(T::of(f64::NAN)));
-        let f = -(inverse * Vector3::new(bias_torques.sum(), bias_force.x, bias_force.y));
+        let f = -(inverse * Vector3::new(sum(&bias_torques), bias_force.x, bias_force.y));
         // β_k = −(G_uu⁻¹ G_ua)_{0k}, G_ua's column k the sum over links i <= k of the columns'
         // r_θ (M is symmetric).
         let head_row = inverse.row(0);
@@ -578,7 +578,7 @@ fn beta_from<T: Real, N: Dim, J: Dim>(joints: J, rotation_inertia: &OVector<T, N
 where
     DefaultAllocator: nalgebra::allocator::Allocator<N> + nalgebra::allocator::Allocator<J>,
 {
-    let total = rotation_inertia.sum();
+    let total = sum(rotation_inertia);
     let mut beta = OVector::<T, J>::zeros_generic(joints, U1);
     let mut running = T::zero();
     for k in 0..joints.value() {

@@ -11,7 +11,7 @@ pub(crate) use super::state::ControlAction;
 pub use super::state::{Compensator, ControlOutput, ControllerState};
 use crate::error::SnakeError;
 use crate::fluid::Fluid;
-use crate::links::Links;
+use crate::links::{Links, sum};
 use crate::model::{LinkMotion, Model, ModelStorage};
 use crate::params::RobotParams;
 use crate::pfl::Linearized;
@@ -409,8 +409,8 @@ where
         let offset = match composition {
             Composition::ModelFree { heading_gain, .. } => {
                 let links = T::of(n as f64);
-                let mean_angle = self.nominal.link_angles(q).sum() / links;
-                let mean_rate = self.nominal.link_angles(qd).sum() / links;
+                let mean_angle = sum(&self.nominal.link_angles(q)) / links;
+                let mean_rate = sum(&self.nominal.link_angles(qd)) / links;
                 pd::offset(heading_gain, &heading, mean_angle, mean_rate)
             }
             Composition::ModelBased(_) => *compensator,
@@ -422,7 +422,7 @@ where
             error_rate: joint_error_rate,
             surface: joint_surface,
         } = self.joint_tracking(gait_ref, &offset, q, qd);
-        let beta_sum = beta.sum();
+        let beta_sum = sum(beta);
 
         let (mut torques, joint_acceleration_command, phi_o_ddot) = match composition {
             Composition::ModelFree { kp, kd, .. } => (
@@ -458,7 +458,10 @@ where
                         + lambda * head_error_rate
                         + head_feedback)
                         / beta_sum;
-                let command = acceleration_without_offset.add_scalar(phi_o_ddot);
+                let command = self
+                    .nominal
+                    .joints()
+                    .vector(|k| acceleration_without_offset[k] + phi_o_ddot);
                 (pfl.joint_torques(&command), command, phi_o_ddot)
             }
         };
@@ -469,7 +472,7 @@ where
         // overflowed (ω = 1e308) must not come out as NaN torques either.
         let invariant =
             T::zero() * (compensator.phi_o + q[j] + q[n] + q[n + 1] + state.los_integral);
-        if !(torques.sum() + phi_o_ddot + offset.phi_o + invariant).is_finite() {
+        if !(sum(&torques) + phi_o_ddot + offset.phi_o + invariant).is_finite() {
             check_inputs(t, q, qd, state)?;
             return Err(SnakeError::Overflow {
                 quantity: if phi_o_ddot.is_finite() {
@@ -569,7 +572,7 @@ where
             }
         };
         let (j, n) = (self.nominal.joints().value(), self.nominal.n_links());
-        if !(torques.sum() + T::zero() * (q[j] + q[n] + q[n + 1])).is_finite() {
+        if !(sum(&torques) + T::zero() * (q[j] + q[n] + q[n + 1])).is_finite() {
             ensure_finite("q", q.as_slice())?;
             ensure_finite("qd", qd.as_slice())?;
             ensure_finite(
@@ -594,13 +597,13 @@ where
         q: &OVector<T, D>,
         qd: &OVector<T, D>,
     ) -> JointTracking<J, T> {
+        // Entry by entry, over the joints (`q`'s first `N − 1` entries are `φ`): nalgebra's
+        // whole-vector operations iterate slowly at a long length (`Links::vector`).
         let joints = self.nominal.joints();
-        let phi = q.rows_generic(0, joints);
-        let phi_dot = qd.rows_generic(0, joints);
-        let reference = gait.s.add_scalar(offset.phi_o);
-        let error = &reference - phi;
-        let error_rate = gait.s_dot.add_scalar(offset.phi_o_dot) - phi_dot;
-        let surface = &error_rate + self.joint_k.component_mul(&error);
+        let reference = joints.vector(|k| gait.s[k] + offset.phi_o);
+        let error = joints.vector(|k| reference[k] - q[k]);
+        let error_rate = joints.vector(|k| (gait.s_dot[k] + offset.phi_o_dot) - qd[k]);
+        let surface = joints.vector(|k| error_rate[k] + self.joint_k[k] * error[k]);
         JointTracking {
             reference,
             error,

@@ -3,12 +3,12 @@
 
 use super::{LinkMotion, LinkState, Model, ModelStorage, cumsum};
 use crate::chain::{
-    LinkPairs, Pair, apply_k, apply_link_inertia, apply_v, solve_chain, solve_link_inertia,
+    LinkPairs, apply_k, apply_link_inertia, apply_v, solve_chain, solve_link_inertia,
 };
 use crate::error::SnakeError;
 use crate::fluid::Fluid;
 use crate::integrate::MechanicalState;
-use crate::links::{Links, PerLink};
+use crate::links::{Links, PerLink, sum};
 use crate::loads::{AddedInertia, LinkForceModel, LinkKinematics, LinkWrenches, NoLoads};
 use crate::real::Real;
 use crate::validate::ensure_finite;
@@ -392,10 +392,12 @@ where
 
     /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
     pub(crate) fn link_coriolis(&self, ls: &LinkState<N, T>) -> OVector<T, N> {
-        let w2 = ls.theta_dot.component_mul(&ls.theta_dot);
+        let trig = [&ls.cos, &ls.sin];
         let v = apply_v(
             self.joints(),
-            &Pair::<N, T>::from_columns(&[ls.cos.component_mul(&w2), ls.sin.component_mul(&w2)]),
+            &self
+                .links()
+                .pair(|i, c| trig[c][i] * (ls.theta_dot[i] * ls.theta_dot[i])),
         );
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
@@ -419,7 +421,7 @@ where
             &motion.links,
             &self.links().array(|i| Vector2::new(fx[i], fy[i])),
         );
-        (theta_part, Vector2::new(-fx.sum(), -fy.sum()))
+        (theta_part, Vector2::new(-sum(&fx), -sum(&fy)))
     }
 
     /// The link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` of the negated generalised
@@ -472,7 +474,7 @@ where
         qdd[n] = planar.x;
         qdd[n + 1] = planar.y;
         let (q, qd, torques, loads_finite) = inputs;
-        if !(qdd.sum() + T::zero() * q[n] + T::zero() * q[n + 1]).is_finite() {
+        if !(sum(&qdd) + T::zero() * q[n] + T::zero() * q[n + 1]).is_finite() {
             return Err(forward_dynamics_failure(q, qd, torques, loads_finite));
         }
         Ok(qdd)
