@@ -6,7 +6,12 @@
 
 /// The numbers of links the bindings compile a fixed-size core for; a longer robot computes in
 /// the run-time-sized core (`snakepf::DynSnake`, `DynController`, `DynScenario`,
-/// `DynEnvironment`).
+/// `DynEnvironment`). Every one of these sizes pays for its build time: at 20 links the
+/// run-time core costs 3.1× the fixed one's instructions for forward dynamics, 4.6× for the
+/// control step and 4.0× for a closed-loop RK4 step (`benches/callgrind.sh`, the `_dyn_n20`
+/// and fixed `_n20` rows), a factor a `simulate` call would pay whole. The ratio falls with
+/// the length (forward dynamics 2.1× at 50 links, 1.9× at 100), and beyond 20 a size of its
+/// own would add to the bindings' build for fewer users.
 pub(crate) const LINKS: core::ops::RangeInclusive<usize> = 2..=20;
 
 /// `dispatch_sized!(n, f(args…))` calls `f::<Const<N>, Const<N − 1>, Const<N + 2>>(args…)`
