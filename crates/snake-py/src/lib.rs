@@ -20,6 +20,11 @@ mod world;
 
 use pyo3::prelude::*;
 
+/// The extension's Rust allocations (the run-time-sized core's vectors above all) go through
+/// mimalloc rather than the C library's `malloc`: NumPy's arrays keep NumPy's allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[pymodule]
 mod _snakepf_rs {
     #[pymodule_export]
