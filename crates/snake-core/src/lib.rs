@@ -50,6 +50,9 @@
 #![no_std]
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
+// The docs name the run-time-sized types (`DynSnake`, `DynController`, …) wherever they say what
+// the lengths can be; without `alloc` those types do not exist, and the names stay plain text.
+#![cfg_attr(not(feature = "alloc"), allow(rustdoc::broken_intra_doc_links))]
 
 #[cfg(feature = "alloc")]
 extern crate alloc;

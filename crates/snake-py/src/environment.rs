@@ -73,6 +73,14 @@ where
     environment.scenario().robot.n_links - 1
 }
 
+/// The length `N + 2` of an environment's coordinates, as its `D`.
+fn coordinates_of<N: Links, J: Links, D: Dim>(environment: &WorldEnvironment<N, J, D>) -> D
+where
+    DefaultAllocator: ModelStorage<N, J, D>,
+{
+    D::from_usize(environment.scenario().robot.n_links + 2)
+}
+
 /// `(observation, info)` of a reset.
 type ResetPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>);
 
@@ -117,7 +125,7 @@ where
     }
     fn unpickle(&mut self, state: PickledEpisode) -> PyResult<()> {
         let gait = self.scenario().controller.gait;
-        let coordinates = D::from_usize(self.scenario().robot.n_links + 2);
+        let coordinates = coordinates_of(self);
         self.set_state(unpickled(state, gait, coordinates)?)
             .map_err(to_py_err)
     }
@@ -161,7 +169,7 @@ where
         q: Arg<'_, 'py>,
         qd: Arg<'_, 'py>,
     ) -> PyResult<ResetPair<'py>> {
-        let coordinates = D::from_usize(self.scenario().robot.n_links + 2);
+        let coordinates = coordinates_of(self);
         let initial = MechanicalState {
             q: vector_of("q", q, coordinates)?,
             qd: vector_of("qd", qd, coordinates)?,

@@ -63,6 +63,11 @@ pub type Snake<const N: usize, const J: usize, const D: usize, T = f64> =
 
 /// The model with its number of links chosen at run time (`robot.n_links`, any `N ≥ 2`): the
 /// same terms as [`Snake`], computed in heap vectors ([`nalgebra::DVector`]). Needs `alloc`.
+///
+/// Each call allocates its intermediate vectors, so the program's allocator matters: with the C
+/// library's `malloc`, allocation is about a third of a closed-loop RK4 step at 20 links
+/// (`benches/callgrind.sh --profile closed_loop_rk4_step_dyn_n20`); the Python extension
+/// links mimalloc for that reason (`#[global_allocator]`), and a Rust program can do the same.
 #[cfg(feature = "alloc")]
 pub type DynSnake<T = f64> = Model<nalgebra::Dyn, nalgebra::Dyn, nalgebra::Dyn, T>;
 
