@@ -417,7 +417,7 @@ where
     Some((theta_ddot, accelerations))
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "alloc"))]
 mod tests {
     use super::*;
     use nalgebra::{Const, DMatrix, Dyn};

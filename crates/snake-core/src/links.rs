@@ -151,3 +151,26 @@ where
 {
     v.as_slice().iter().fold(T::zero(), |total, &x| total + x)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::sum;
+    use nalgebra::SVector;
+
+    /// `sum` is nalgebra's `sum` to the bit: the same additions from `+0`, in index order,
+    /// whatever the magnitudes (a reordering would round differently) and signs of zero.
+    #[test]
+    fn sum_adds_in_nalgebras_order() {
+        let cases = [
+            SVector::<f64, 5>::new(1e16, 1.0, -1e16, 1.0, 0.5),
+            SVector::<f64, 5>::new(-0.0, -0.0, -0.0, -0.0, -0.0),
+            SVector::<f64, 5>::new(0.1, 0.2, 0.3, -0.6, 1e-17),
+        ];
+        for v in cases {
+            assert_eq!(sum(&v).to_bits(), v.sum().to_bits(), "{v:?}");
+        }
+        // The first case rounds: in index order 1e16 + 1 is 1e16, so the total is 1.5, where
+        // the exact sum is 2.5.
+        assert_eq!(sum(&cases[0]), 1.5);
+    }
+}
