@@ -22,7 +22,6 @@ use crate::closed_loop::{
     GaitMemo, GroundSchedule, LoopState, check_state, fitted_steps, in_time, live_rate,
 };
 use crate::control::ControllerOf;
-use crate::control::path::wrap_angle;
 use crate::control::{Compensator, Gait, GaitReference, PathFrame, PathProgress};
 use crate::error::SnakeError;
 use crate::integrate::{MechanicalState, rk4_step};
@@ -32,7 +31,6 @@ use crate::model::{Model, ModelStorage};
 use crate::scenario::{ControlMode, Integrator, ScenarioOf, ValidScenarioOf};
 use crate::validate::ensure_finite;
 use crate::validate::{check_finite, check_non_negative};
-use core::f64::consts::PI;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OVector, U1, Vector2};
 
@@ -305,48 +303,6 @@ where
             .unwrap_or(1.0)
     }
 
-    /// The bounds `(low, high)` observations are clipped to.
-    pub fn observation_bounds(&self) -> (Observation<J>, Observation<J>) {
-        let rate = self.scenario().simulation.limits.max_rate;
-        let joints = self.plant.joints();
-        let high = Observation {
-            joint_angles: OVector::repeat_generic(joints, U1, PI),
-            joint_rates: OVector::repeat_generic(joints, U1, rate),
-            head_angle: PI,
-            cross_track: self.config.corridor,
-            cross_track_rate: rate,
-            along_track_speed: rate,
-        };
-        let low = Observation {
-            joint_angles: -&high.joint_angles,
-            joint_rates: -&high.joint_rates,
-            head_angle: -PI,
-            cross_track: -high.cross_track,
-            cross_track_rate: -rate,
-            along_track_speed: -rate,
-        };
-        (low, high)
-    }
-
-    /// The observation of the current state.
-    pub fn observation(&self) -> Observation<J> {
-        // Clipped to `observation_bounds`, whose bounds are symmetric and the same for every
-        // joint: each value is clamped to its scalar bound.
-        let x = &self.episode.state.plant;
-        let rate = self.scenario().simulation.limits.max_rate;
-        let corridor = self.config.corridor;
-        let joints = self.plant.joints();
-        let frame = &self.frame;
-        Observation {
-            joint_angles: x.q.rows_generic(0, joints).map(|v| v.clamp(-PI, PI)),
-            joint_rates: x.qd.rows_generic(0, joints).map(|v| v.clamp(-rate, rate)),
-            head_angle: wrap_angle(x.q[joints.value()] - frame.course).clamp(-PI, PI),
-            cross_track: frame.cross_track.clamp(-corridor, corridor),
-            cross_track_rate: frame.cross_track_rate.clamp(-rate, rate),
-            along_track_speed: frame.along_track_rate.clamp(-rate, rate),
-        }
-    }
-
     /// Starts an episode with the robot at rest and straight, its centre of mass `offset` m to
     /// the left of the path's start (looking along the path), every link at `heading` rad from
     /// the path's course there.
@@ -551,12 +507,12 @@ where
             Ok(rate)
         })?;
         check_state(&next, t + h, &self.scenario().simulation.limits, 0)?;
-        let joints = self.plant.joints();
+        // `Σ |τ_k φ̇_k|` over the joints (`q̇`'s first entries), in index order from zero.
         let power = torques.map_or(0.0, |tau: OVector<f64, J>| {
-            tau.zip_map(&x.plant.qd.rows_generic(0, joints), |a, b| {
-                libm::fabs(a * b)
-            })
-            .sum()
+            let rates = &x.plant.qd.as_slice()[..tau.len()];
+            tau.iter()
+                .zip(rates)
+                .fold(0.0, |total, (a, b)| total + libm::fabs(a * b))
         });
         terms.energy += h * power;
         terms.cross_track += h * self.frame.cross_track * self.frame.cross_track;
