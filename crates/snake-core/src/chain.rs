@@ -248,6 +248,8 @@ where
     DefaultAllocator: Allocator<N> + Allocator<U2> + Allocator<U2, U2>,
 {
     let j = joints.value();
+    let links = r.shape_generic().0;
+    let (sin, cos, r) = (N::entries(sin), N::entries(cos), N::entries(r));
     let ratio = inertia / ml2;
     let outer = |i: usize| {
         let (s, c) = (sin[i], cos[i]);
@@ -287,7 +289,7 @@ where
     }
     let y = z;
     // M_θ⁻¹ r = (r − U y)/J with (U y)_i = sin_i (y_{i−1} + y_i)_x + cos_i (y_{i−1} + y_i)_y.
-    Some(r.shape_generic().0.vector(|i| {
+    Some(links.vector(|i| {
         let mut acc = Vector2::zeros();
         if i > 0 {
             acc += y[i - 1];

@@ -44,6 +44,20 @@ pub trait Links: Dim {
     where
         DefaultAllocator: Allocator<Self, U2>;
 
+    /// What [`Links::entries`] returns: `[T; N]` for [`Const<N>`], `[T]` for
+    /// [`Dyn`](nalgebra::Dyn).
+    type Entries<T: Real>: ?Sized + Index<usize, Output = T>;
+
+    /// A vector's entries, to index in a sweep: a fixed length's array, a run-time length's
+    /// slice. A slice's index is one bounds check, where nalgebra's index of a run-time-sized
+    /// vector also tests its shape (`benches/callgrind.sh`: run-time forward dynamics counts
+    /// 4 % fewer instructions at `N = 20`, 6 % fewer at `N = 100`). A fixed length keeps its
+    /// array type: the same sweeps over a slice of it counted more (742 more instructions of
+    /// forward dynamics at `N = 20`).
+    fn entries<T: Real>(v: &OVector<T, Self>) -> &Self::Entries<T>
+    where
+        DefaultAllocator: Allocator<Self>;
+
     /// `1/pivot_k = (k + 1)/(k + 2)`, `k < self.value()`: the inverse pivots of the chain's
     /// Laplacian `L = tridiag(−1, 2, −1)` of this size, the Thomas algorithm's factors (`chain`
     /// module). A compile-time length reads a table built at compile time; a run-time one
@@ -77,6 +91,12 @@ impl<const J: usize> LaplacianPivots<J> {
 
 impl<const L: usize> Links for Const<L> {
     type Array<E: Copy + PartialEq + Debug> = [E; L];
+    type Entries<T: Real> = [T; L];
+
+    #[inline(always)]
+    fn entries<T: Real>(v: &OVector<T, Self>) -> &[T; L] {
+        &v.data.0[0]
+    }
 
     #[inline(always)]
     fn array<E: Copy + PartialEq + Debug>(self, item: impl FnMut(usize) -> E) -> [E; L] {
@@ -119,6 +139,11 @@ impl<const L: usize> Links for Const<L> {
 #[cfg(feature = "alloc")]
 impl Links for nalgebra::Dyn {
     type Array<E: Copy + PartialEq + Debug> = alloc::vec::Vec<E>;
+    type Entries<T: Real> = [T];
+
+    fn entries<T: Real>(v: &OVector<T, Self>) -> &[T] {
+        v.as_slice()
+    }
 
     fn array<E: Copy + PartialEq + Debug>(
         self,
@@ -136,6 +161,9 @@ impl Links for nalgebra::Dyn {
     }
 
     fn inverse_pivot(self, k: usize) -> f64 {
+        // Through `i64`: x86-64 converts a signed integer in one instruction and an unsigned
+        // one in several; the values (below 2⁵³) are the same.
+        let k = k as i64;
         (k + 1) as f64 / (k + 2) as f64
     }
 }

@@ -234,11 +234,14 @@ where
     ) -> Result<OVector<T, D>, SnakeError> {
         let ls = &motion.links;
         let j = self.joints().value();
-        let mut link_torques = self.links().vector(|i| {
-            let ahead = if i < j { torques[i] } else { T::zero() };
-            let behind = if i > 0 { torques[i - 1] } else { T::zero() };
-            ahead - behind
-        });
+        let mut link_torques = {
+            let torques = J::entries(torques);
+            self.links().vector(|i| {
+                let ahead = if i < j { torques[i] } else { T::zero() };
+                let behind = if i > 0 { torques[i - 1] } else { T::zero() };
+                ahead - behind
+            })
+        };
         let mut loads_finite = true;
         let (diss_theta, diss_p) = if world.acts() {
             let links = LinkKinematics::new(motion, self.half_length);
@@ -392,12 +395,13 @@ where
 
     /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
     pub(crate) fn link_coriolis(&self, ls: &LinkState<N, T>) -> OVector<T, N> {
-        let trig = [&ls.cos, &ls.sin];
+        let trig = [N::entries(&ls.cos), N::entries(&ls.sin)];
+        let theta_dot = N::entries(&ls.theta_dot);
         let v = apply_v(
             self.joints(),
             &self
                 .links()
-                .pair(|i, c| trig[c][i] * (ls.theta_dot[i] * ls.theta_dot[i])),
+                .pair(|i, c| trig[c][i] * (theta_dot[i] * theta_dot[i])),
         );
         (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
     }
@@ -406,6 +410,7 @@ where
     #[inline(always)]
     pub(crate) fn ground_forces(&self, motion: &LinkMotion<N, T>) -> LinkPairs<N, T> {
         let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
+        let (fx, fy) = (N::entries(&fx), N::entries(&fy));
         self.links().array(|i| Vector2::new(fx[i], fy[i]))
     }
 
@@ -417,10 +422,10 @@ where
         motion: &LinkMotion<N, T>,
     ) -> (OVector<T, N>, Vector2<T>) {
         let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
-        let theta_part = self.force_dissipation(
-            &motion.links,
-            &self.links().array(|i| Vector2::new(fx[i], fy[i])),
-        );
+        let theta_part = self.force_dissipation(&motion.links, &{
+            let (fx, fy) = (N::entries(&fx), N::entries(&fy));
+            self.links().array(|i| Vector2::new(fx[i], fy[i]))
+        });
         (theta_part, Vector2::new(-sum(&fx), -sum(&fy)))
     }
 
@@ -435,8 +440,9 @@ where
     ) -> OVector<T, N> {
         let l = self.half_length;
         let kf = apply_k(self.links(), self.joints(), forces);
+        let (sin, cos) = (N::entries(&ls.sin), N::entries(&ls.cos));
         self.links()
-            .vector(|i| (ls.cos[i] * kf[i].y - ls.sin[i] * kf[i].x) * l)
+            .vector(|i| (cos[i] * kf[i].y - sin[i] * kf[i].x) * l)
     }
 }
 
@@ -467,6 +473,7 @@ where
     ) -> Result<OVector<T, D>, SnakeError> {
         let (j, n) = (self.joints().value(), self.n_links());
         let mut qdd = self.coordinate_zeros();
+        let theta_ddot = N::entries(theta_ddot);
         for i in 0..j {
             qdd[i] = theta_ddot[i] - theta_ddot[i + 1];
         }
