@@ -88,15 +88,16 @@ where
     })
 }
 
-/// `L⁻¹ y` for `L = tridiag(−1, 2, −1)`, by the Thomas algorithm with tabulated pivots.
+/// `L⁻¹ y` for `L = tridiag(−1, 2, −1)`, by the Thomas algorithm with tabulated pivots, in
+/// place of `y`.
 #[inline(always)]
-fn solve_laplacian<T: Real, J: Links>(y: &Pair<J, T>) -> Pair<J, T>
+fn solve_laplacian<T: Real, J: Links>(y: Pair<J, T>) -> Pair<J, T>
 where
     DefaultAllocator: Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
 {
     let joints = y.shape_generic().0;
     let j = joints.value();
-    let mut x = y.clone();
+    let mut x = y;
     // Forward sweep: z_k = (y_k + z_{k−1}) / pivot_k.
     for k in 0..j {
         for c in 0..2 {
@@ -122,7 +123,7 @@ where
 {
     spread_sum(
         x.shape_generic().0,
-        &solve_laplacian(&sum_adjacent(joints, x)),
+        &solve_laplacian(sum_adjacent(joints, x)),
     )
 }
 

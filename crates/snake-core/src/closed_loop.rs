@@ -265,7 +265,10 @@ where
         Some(_) => controller.friction_rate_with(&motion, &state),
         None => None,
     };
-    Ok((rate_of(x, qdd, &action, friction), action))
+    Ok((
+        rate_of(x, qdd, action.phi_o_ddot, action.integral_rate, friction),
+        action,
+    ))
 }
 
 /// `ẋ` for a held control output and the friction estimator's rates held with it (a digital
@@ -281,19 +284,26 @@ where
     DefaultAllocator: ModelStorage<N, J, D>,
 {
     let qdd = plant.forward_dynamics_in(world, &x.plant.q, &x.plant.qd, &output.torques)?;
-    Ok(rate_of(x, qdd, &output.action(), friction))
+    Ok(rate_of(
+        x,
+        qdd,
+        output.phi_o_ddot,
+        output.heading.integral_rate,
+        friction,
+    ))
 }
 
-/// `ẋ` from the plant's accelerations `q̈`, the control action and the friction estimator's
-/// rates.
-fn rate_of<J: Dim, D: Dim>(
+/// `ẋ` from the plant's accelerations `q̈`, the controller's rates (the compensator input `φ̈_o`,
+/// rad/s², and the integral LOS state's `ė_int`) and the friction estimator's rates.
+fn rate_of<D: Dim>(
     x: &LoopState<D>,
     qdd: OVector<f64, D>,
-    output: &ControlAction<J>,
+    phi_o_ddot: f64,
+    integral_rate: f64,
     friction: Option<FrictionEstimate>,
 ) -> LoopState<D>
 where
-    DefaultAllocator: Allocator<J> + Allocator<D>,
+    DefaultAllocator: Allocator<D>,
 {
     LoopState {
         plant: MechanicalState {
@@ -302,9 +312,9 @@ where
         },
         compensator: Compensator {
             phi_o: x.compensator.phi_o_dot,
-            phi_o_dot: output.phi_o_ddot,
+            phi_o_dot: phi_o_ddot,
         },
-        los_integral: x.los_integral.map(|_| output.integral_rate),
+        los_integral: x.los_integral.map(|_| integral_rate),
         friction,
     }
 }

@@ -79,6 +79,30 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Copy
 {
 }
 
+/// The link state a linearisation reads: borrowed from the control loop, which computed it for
+/// the plant and the controller of one stage, or owned by a [`PartialLinearization`] given to
+/// its caller (which outlives the state it was computed from). Borrowing saves the run-time
+/// control step three of its heap vectors (`tests/allocations.rs`) and the fixed one a copy.
+#[derive(Debug, Clone)]
+enum Held<'a, X> {
+    Borrowed(&'a X),
+    Owned(X),
+}
+
+impl<X: Copy> Copy for Held<'_, X> {}
+
+impl<X> core::ops::Deref for Held<'_, X> {
+    type Target = X;
+
+    #[inline(always)]
+    fn deref(&self) -> &X {
+        match self {
+            Self::Borrowed(x) => x,
+            Self::Owned(x) => x,
+        }
+    }
+}
+
 /// The linearisation of a model on its ground or in its fluid.
 #[derive(Debug, Clone)]
 enum Medium<'a, N: Links, J: Links, D: Dim, T: Real>
@@ -110,7 +134,7 @@ where
     DefaultAllocator: ModelStorage<N, J, D>,
 {
     model: &'a Model<N, J, D, T>,
-    links: LinkState<N, T>,
+    links: Held<'a, LinkState<N, T>>,
     /// `u = M_θ 1`.
     rotation_inertia: OVector<T, N>,
     /// `c_θ + F_θ`: the link-space bias force.
@@ -127,7 +151,7 @@ where
     DefaultAllocator: ModelStorage<N, J, D>,
 {
     model: &'a Model<N, J, D, T>,
-    links: LinkState<N, T>,
+    links: Held<'a, LinkState<N, T>>,
     /// Each link's mass matrix `m I + R A Rᵀ` (global frame, `A = diag(0, μ_n)` in the link
     /// frame) and rotational inertia `J + λ1`.
     inertia: LinkInertia<N, T>,
@@ -377,12 +401,13 @@ where
     ) -> PartialLinearization<'_, N, J, D, T> {
         let (medium, f, beta) = match &self.params().fluid {
             None => {
-                let ground = self.linearization_on_ground(motion);
+                let ground = self.linearize_on_ground(motion, Held::Owned(motion.links.clone()));
                 let (f, beta) = (ground.f, ground.beta.clone());
                 (Medium::Ground(ground), f, beta)
             }
             Some(fluid) => {
-                let water = self.linearization_in_fluid(fluid, motion);
+                let water =
+                    self.linearize_in_fluid(fluid, motion, Held::Owned(motion.links.clone()));
                 let (f, beta) = (water.f, water.beta.clone());
                 (Medium::Fluid(water), f, beta)
             }
@@ -396,18 +421,28 @@ where
     }
 
     /// The linearisation on the model's ground (of a model that does not swim), from the
-    /// state's [`LinkMotion`].
+    /// state's [`LinkMotion`], which it borrows.
     #[inline(always)]
-    pub(crate) fn linearization_on_ground(
-        &self,
+    pub(crate) fn linearization_on_ground<'a>(
+        &'a self,
+        motion: &'a LinkMotion<N, T>,
+    ) -> OnGround<'a, N, J, D, T> {
+        self.linearize_on_ground(motion, Held::Borrowed(&motion.links))
+    }
+
+    /// [`Model::linearization_on_ground`], holding `links` (the link state of `motion`).
+    #[inline(always)]
+    fn linearize_on_ground<'a>(
+        &'a self,
         motion: &LinkMotion<N, T>,
-    ) -> OnGround<'_, N, J, D, T> {
+        links: Held<'a, LinkState<N, T>>,
+    ) -> OnGround<'a, N, J, D, T> {
         let rotation_inertia = self.rotation_inertia(&motion.links);
         let (dissipation, planar) = self.link_dissipation(motion);
         let link_bias = &motion.coriolis + dissipation;
         OnGround {
             model: self,
-            links: motion.links.clone(),
+            links,
             f: Vector3::new(
                 -sum(&link_bias) / sum(&rotation_inertia),
                 -planar[0] / self.total_mass(),
@@ -420,12 +455,22 @@ where
     }
 
     /// The linearisation in the model's fluid `fluid` (module documentation), from the state's
-    /// [`LinkMotion`].
-    pub(crate) fn linearization_in_fluid(
-        &self,
+    /// [`LinkMotion`], which it borrows.
+    pub(crate) fn linearization_in_fluid<'a>(
+        &'a self,
+        fluid: &Fluid,
+        motion: &'a LinkMotion<N, T>,
+    ) -> InFluid<'a, N, J, D, T> {
+        self.linearize_in_fluid(fluid, motion, Held::Borrowed(&motion.links))
+    }
+
+    /// [`Model::linearization_in_fluid`], holding `held` (the link state of `motion`).
+    fn linearize_in_fluid<'a>(
+        &'a self,
         fluid: &Fluid,
         motion: &LinkMotion<N, T>,
-    ) -> InFluid<'_, N, J, D, T> {
+        held: Held<'a, LinkState<N, T>>,
+    ) -> InFluid<'a, N, J, D, T> {
         let links = &motion.links;
         let kinematics = LinkKinematics::new(motion, self.half_length());
         let (mass, inertia) = (self.link_mass(), self.link_inertia());
@@ -492,7 +537,7 @@ where
         }
         InFluid {
             model: self,
-            links: links.clone(),
+            links: held,
             inertia,
             columns: [turn, along_x, along_y],
             inverse,

@@ -293,12 +293,12 @@ where
                 self.with_estimate(state, |model| {
                     let pfl = model.linearization_on_ground(motion);
                     self.law_linearized(t, gait, q, qd, state, &pfl, friction)
-                        .map(|output| output.action())
+                        .map(ControlOutput::into_action)
                 })
             }
             Some(fluid) => self
                 .law_in_fluid(fluid, t, gait, q, qd, state, motion)
-                .map(|output| output.action()),
+                .map(ControlOutput::into_action),
         }
     }
 

@@ -165,9 +165,9 @@ where
     DefaultAllocator: Allocator<J>,
 {
     /// What the closed loop integrates of this output.
-    pub(crate) fn action(&self) -> ControlAction<J, T> {
+    pub(crate) fn into_action(self) -> ControlAction<J, T> {
         ControlAction {
-            torques: self.torques.clone(),
+            torques: self.torques,
             torque_limited: self.torque_limited,
             phi_o_ddot: self.phi_o_ddot,
             integral_rate: self.heading.integral_rate,

@@ -57,17 +57,21 @@ pub struct Model<N: Links, J: Links, D: Dim, T = f64> {
 
 /// The model with its lengths fixed at compile time: `N` links, `J = N − 1`, `D = N + 2`
 /// (stable Rust cannot write `N − 1` in a type; [`snake!`](crate::snake) spells it from `N`).
-/// Its vectors are `SVector`s (`Copy`, on the stack) and nothing allocates.
+/// Its vectors are `SVector`s (`Copy`, on the stack) and nothing allocates (the repository's
+/// `tests/allocations.rs` counts forward dynamics, the control step and the closed-loop RK4 step
+/// under a counting allocator).
 pub type Snake<const N: usize, const J: usize, const D: usize, T = f64> =
     Model<Const<N>, Const<J>, Const<D>, T>;
 
 /// The model with its number of links chosen at run time (`robot.n_links`, any `N ≥ 2`): the
 /// same terms as [`Snake`], computed in heap vectors ([`nalgebra::DVector`]). Needs `alloc`.
 ///
-/// Each call allocates its intermediate vectors, so the program's allocator matters: with the C
-/// library's `malloc`, allocation is about a third of a closed-loop RK4 step at 20 links
-/// (`benches/callgrind.sh --profile closed_loop_rk4_step_dyn_n20`); the Python extension
-/// links mimalloc for that reason (`#[global_allocator]`), and a Rust program can do the same.
+/// Each call allocates its intermediate vectors, as many whatever the number of links (26 for
+/// forward dynamics, 55 for the control step, 287 for a closed-loop RK4 step: the repository's
+/// `tests/allocations.rs`), so the program's allocator matters: with the C library's `malloc`,
+/// allocation is about a third of a closed-loop RK4 step at 20 links (`benches/callgrind.sh
+/// --profile closed_loop_rk4_step_dyn_n20`); the Python extension links mimalloc for that
+/// reason (`#[global_allocator]`), and a Rust program can do the same.
 #[cfg(feature = "alloc")]
 pub type DynSnake<T = f64> = Model<nalgebra::Dyn, nalgebra::Dyn, nalgebra::Dyn, T>;
 
