@@ -212,9 +212,11 @@ where
     DefaultAllocator:
         Allocator<N> + Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
 {
+    let links = x.shape_generic().0;
+    let (s, c, e) = (N::entries(sin), N::entries(cos), N::entries(x));
     let v = apply_v(
         joints,
-        &Pair::<N, T>::from_columns(&[sin.component_mul(x), cos.component_mul(x)]),
+        &links.pair(|i, column| if column == 0 { s[i] * e[i] } else { c[i] * e[i] }),
     );
     x * inertia + (sin.component_mul(&v.column(0)) + cos.component_mul(&v.column(1))) * ml2
 }
