@@ -198,7 +198,8 @@ pub(crate) fn apply_kt<T: Real, N: Links, J: Links>(
     )
 }
 
-/// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`.
+/// `M_θ x = J x + m l² (sin ∘ V(sin ∘ x) + cos ∘ V(cos ∘ x))`, in place of `x` (which every
+/// caller builds for it).
 #[inline(always)]
 pub(crate) fn apply_link_inertia<T: Real, N: Links, J: Links>(
     joints: J,
@@ -206,18 +207,26 @@ pub(crate) fn apply_link_inertia<T: Real, N: Links, J: Links>(
     ml2: T,
     sin: &OVector<T, N>,
     cos: &OVector<T, N>,
-    x: &OVector<T, N>,
+    x: OVector<T, N>,
 ) -> OVector<T, N>
 where
     DefaultAllocator:
         Allocator<N> + Allocator<N, U2> + Allocator<J, U2> + Allocator<U2> + Allocator<U2, U2>,
 {
     let links = x.shape_generic().0;
-    let (s, c, e) = (N::entries(sin), N::entries(cos), N::entries(x));
-    let v = apply_v(
-        joints,
-        &links.pair(|i, column| if column == 0 { s[i] * e[i] } else { c[i] * e[i] }),
-    );
+    let v = {
+        let (s, c, e) = (N::entries(sin), N::entries(cos), N::entries(&x));
+        apply_v(
+            joints,
+            &links.pair(|i, column| {
+                if column == 0 {
+                    s[i] * e[i]
+                } else {
+                    c[i] * e[i]
+                }
+            }),
+        )
+    };
     x * inertia + (sin.component_mul(&v.column(0)) + cos.component_mul(&v.column(1))) * ml2
 }
 
@@ -327,7 +336,7 @@ where
     if inertia >= T::of(T::REFINE_BELOW) * ml2 {
         return Some(x);
     }
-    let residual = r - apply_link_inertia(joints, inertia, ml2, sin, cos, &x);
+    let residual = r - apply_link_inertia(joints, inertia, ml2, sin, cos, x.clone());
     Some(x + solve_link_inertia_once(joints, inertia, ml2, sin, cos, &residual)?)
 }
 

@@ -218,16 +218,22 @@ where
         let model = self.model;
         let theta_ddot_head = self.f[0] + self.beta.dot(joint_acceleration_command);
         let sigma = joint_part(model.links(), joint_acceleration_command);
-        let link_torques = &self.rotation_inertia * theta_ddot_head
-            + apply_link_inertia(
-                model.joints(),
-                model.link_inertia(),
-                model.ml2(),
-                &self.links.sin,
-                &self.links.cos,
-                &sigma,
-            )
-            + &self.link_bias;
+        let mut link_torques = apply_link_inertia(
+            model.joints(),
+            model.link_inertia(),
+            model.ml2(),
+            &self.links.sin,
+            &self.links.cos,
+            sigma,
+        );
+        // u θ̈_N + M_θ σ + c_θ + F_θ, added in that order, in place.
+        let (u, bias) = (
+            N::entries(&self.rotation_inertia),
+            N::entries(&self.link_bias),
+        );
+        for (i, torque) in link_torques.as_mut_slice().iter_mut().enumerate() {
+            *torque = (u[i] * theta_ddot_head + *torque) + bias[i];
+        }
         prefix_torques(model.joints(), &link_torques)
     }
 }
@@ -439,7 +445,8 @@ where
     ) -> OnGround<'a, N, J, D, T> {
         let rotation_inertia = self.rotation_inertia(&motion.links);
         let (dissipation, planar) = self.link_dissipation(motion);
-        let link_bias = &motion.coriolis + dissipation;
+        // (The sum in this order reuses the dissipation's vector; addition commutes exactly.)
+        let link_bias = dissipation + &motion.coriolis;
         OnGround {
             model: self,
             links,
@@ -613,7 +620,7 @@ where
             self.ml2(),
             &links.sin,
             &links.cos,
-            &self.links().vector(|_| T::one()),
+            self.links().vector(|_| T::one()),
         )
     }
 }

@@ -458,10 +458,7 @@ where
                         + lambda * head_error_rate
                         + head_feedback)
                         / beta_sum;
-                let command = self
-                    .nominal
-                    .joints()
-                    .vector(|k| acceleration_without_offset[k] + phi_o_ddot);
+                let command = with_offset_acceleration(acceleration_without_offset, phi_o_ddot);
                 (pfl.joint_torques(&command), command, phi_o_ddot)
             }
         };
@@ -550,14 +547,15 @@ where
                 pd::torques(kp, kd, &tracking.error, &tracking.error_rate)
             }
             Composition::ModelBased(feedback) => {
-                let command = self
-                    .acceleration_without_offset(
+                let command = with_offset_acceleration(
+                    self.acceleration_without_offset(
                         feedback,
                         gait,
                         &tracking.error_rate,
                         &tracking.surface,
-                    )
-                    .add_scalar(offset_acceleration);
+                    ),
+                    offset_acceleration,
+                );
                 match &self.nominal.params().fluid {
                     None => self.with_estimate(state, |model| {
                         model
@@ -654,6 +652,22 @@ where
     error_rate: OVector<T, J>,
     /// `s = Φ̇ + KΦ`, rad/s.
     surface: OVector<T, J>,
+}
+
+/// The commanded joint accelerations `ϑ = (S̈ + KΦ̇ + γσ(s)) + φ̈_o` (eq. (44)): the offset's
+/// acceleration added to every joint's, in place.
+#[inline(always)]
+fn with_offset_acceleration<T: Real, J: Dim>(
+    mut acceleration: OVector<T, J>,
+    offset_acceleration: T,
+) -> OVector<T, J>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<J>,
+{
+    for joint in acceleration.as_mut_slice() {
+        *joint += offset_acceleration;
+    }
+    acceleration
 }
 
 /// [`SnakeError::NonFiniteInput`] naming the first non-finite argument of the control law

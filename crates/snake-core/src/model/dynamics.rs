@@ -352,7 +352,7 @@ where
             self.ml2(),
             &ls.sin,
             &ls.cos,
-            &self.link_angles(qdd),
+            self.link_angles(qdd),
         );
         let n = self.n_links();
         let planar = Vector2::new(qdd[n], qdd[n + 1]) * self.total_mass() + diss_p;
