@@ -67,9 +67,9 @@ pub type Snake<const N: usize, const J: usize, const D: usize, T = f64> =
 /// same terms as [`Snake`], computed in heap vectors ([`nalgebra::DVector`]). Needs `alloc`.
 ///
 /// Each call allocates its intermediate vectors, as many whatever the number of links (26 for
-/// forward dynamics, 55 for the control step, 287 for a closed-loop RK4 step: the repository's
+/// forward dynamics, 47 for the control step, 251 for a closed-loop RK4 step: the repository's
 /// `tests/allocations.rs`), so the program's allocator matters: with the C library's `malloc`,
-/// allocation is about a third of a closed-loop RK4 step at 20 links (`benches/callgrind.sh
+/// allocation is about 30 % of a closed-loop RK4 step at 20 links (`benches/callgrind.sh
 /// --profile closed_loop_rk4_step_dyn_n20`); the Python extension links mimalloc for that
 /// reason (`#[global_allocator]`), and a Rust program can do the same.
 #[cfg(feature = "alloc")]
