@@ -403,7 +403,9 @@ where
                 .links()
                 .pair(|i, c| trig[c][i] * (theta_dot[i] * theta_dot[i])),
         );
-        (ls.sin.component_mul(&v.column(0)) - ls.cos.component_mul(&v.column(1))) * self.ml2()
+        let (sin, cos, ml2) = (trig[1], trig[0], self.ml2());
+        self.links()
+            .vector(|i| (sin[i] * v[(i, 0)] - cos[i] * v[(i, 1)]) * ml2)
     }
 
     /// The ground's force on every link's centre of mass at `motion` (global frame, N).
