@@ -7,10 +7,10 @@
 /// The numbers of links the bindings compile a fixed-size core for; a longer robot computes in
 /// the run-time-sized core (`snakepf::DynSnake`, `DynController`, `DynScenario`,
 /// `DynEnvironment`). Every one of these sizes pays for its build time: at 20 links the
-/// run-time core costs 3.1× the fixed one's instructions for forward dynamics, 4.6× for the
-/// control step and 4.0× for a closed-loop RK4 step (`benches/callgrind.sh`, the `_dyn_n20`
+/// run-time core costs 2.8× the fixed one's instructions for forward dynamics, 3.8× for the
+/// control step and 3.4× for a closed-loop RK4 step (`benches/callgrind.sh`, the `_dyn_n20`
 /// and fixed `_n20` rows), a factor a `simulate` call would pay whole. The ratio falls with
-/// the length (forward dynamics 2.1× at 50 links, 1.9× at 100), and beyond 20 a size of its
+/// the length (forward dynamics 1.9× at 50 links, 1.7× at 100), and beyond 20 a size of its
 /// own would add to the bindings' build for fewer users.
 pub(crate) const LINKS: core::ops::RangeInclusive<usize> = 2..=20;
 

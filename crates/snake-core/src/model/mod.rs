@@ -66,8 +66,8 @@ pub type Snake<const N: usize, const J: usize, const D: usize, T = f64> =
 /// The model with its number of links chosen at run time (`robot.n_links`, any `N ≥ 2`): the
 /// same terms as [`Snake`], computed in heap vectors ([`nalgebra::DVector`]). Needs `alloc`.
 ///
-/// Each call allocates its intermediate vectors, as many whatever the number of links (26 for
-/// forward dynamics, 47 for the control step, 251 for a closed-loop RK4 step: the repository's
+/// Each call allocates its intermediate vectors, as many whatever the number of links (25 for
+/// forward dynamics, 46 for the control step, 247 for a closed-loop RK4 step: the repository's
 /// `tests/allocations.rs`), so the program's allocator matters: with the C library's `malloc`,
 /// allocation is about 30 % of a closed-loop RK4 step at 20 links (`benches/callgrind.sh
 /// --profile closed_loop_rk4_step_dyn_n20`); the Python extension links mimalloc for that
