@@ -82,7 +82,8 @@ impl<T: Real, const N: usize, const J: usize, const D: usize> Copy
 /// The link state a linearisation reads: borrowed from the control loop, which computed it for
 /// the plant and the controller of one stage, or owned by a [`PartialLinearization`] given to
 /// its caller (which outlives the state it was computed from). Borrowing saves the run-time
-/// control step three of its heap vectors (`tests/allocations.rs`) and the fixed one a copy.
+/// control step three of its heap vectors (`tests/allocations.rs`); the fixed one counted the
+/// same either way (`benches/callgrind.sh`).
 #[derive(Debug, Clone)]
 enum Held<'a, X> {
     Borrowed(&'a X),
