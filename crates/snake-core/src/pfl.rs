@@ -408,13 +408,17 @@ where
     ) -> PartialLinearization<'_, N, J, D, T> {
         let (medium, f, beta) = match &self.params().fluid {
             None => {
-                let ground = self.linearize_on_ground(motion, Held::Owned(motion.links.clone()));
+                let ground =
+                    self.linearization_on_ground_holding(motion, Held::Owned(motion.links.clone()));
                 let (f, beta) = (ground.f, ground.beta.clone());
                 (Medium::Ground(ground), f, beta)
             }
             Some(fluid) => {
-                let water =
-                    self.linearize_in_fluid(fluid, motion, Held::Owned(motion.links.clone()));
+                let water = self.linearization_in_fluid_holding(
+                    fluid,
+                    motion,
+                    Held::Owned(motion.links.clone()),
+                );
                 let (f, beta) = (water.f, water.beta.clone());
                 (Medium::Fluid(water), f, beta)
             }
@@ -434,15 +438,16 @@ where
         &'a self,
         motion: &'a LinkMotion<N, T>,
     ) -> OnGround<'a, N, J, D, T> {
-        self.linearize_on_ground(motion, Held::Borrowed(&motion.links))
+        self.linearization_on_ground_holding(motion, Held::Borrowed(&motion.links))
     }
 
-    /// [`Model::linearization_on_ground`], holding `links` (the link state of `motion`).
+    /// [`Model::linearization_on_ground`], holding `held` (the link state of `motion`, borrowed
+    /// or owned).
     #[inline(always)]
-    fn linearize_on_ground<'a>(
+    fn linearization_on_ground_holding<'a>(
         &'a self,
         motion: &LinkMotion<N, T>,
-        links: Held<'a, LinkState<N, T>>,
+        held: Held<'a, LinkState<N, T>>,
     ) -> OnGround<'a, N, J, D, T> {
         let rotation_inertia = self.rotation_inertia(&motion.links);
         let (dissipation, planar) = self.link_dissipation(motion);
@@ -450,7 +455,7 @@ where
         let link_bias = dissipation + &motion.coriolis;
         OnGround {
             model: self,
-            links,
+            links: held,
             f: Vector3::new(
                 -sum(&link_bias) / sum(&rotation_inertia),
                 -planar[0] / self.total_mass(),
@@ -469,11 +474,12 @@ where
         fluid: &Fluid,
         motion: &'a LinkMotion<N, T>,
     ) -> InFluid<'a, N, J, D, T> {
-        self.linearize_in_fluid(fluid, motion, Held::Borrowed(&motion.links))
+        self.linearization_in_fluid_holding(fluid, motion, Held::Borrowed(&motion.links))
     }
 
-    /// [`Model::linearization_in_fluid`], holding `held` (the link state of `motion`).
-    fn linearize_in_fluid<'a>(
+    /// [`Model::linearization_in_fluid`], holding `held` (the link state of `motion`, borrowed
+    /// or owned).
+    fn linearization_in_fluid_holding<'a>(
         &'a self,
         fluid: &Fluid,
         motion: &LinkMotion<N, T>,

@@ -510,7 +510,8 @@ where
         // `Σ |τ_k φ̇_k|` over the joints (`q̇`'s first entries), in index order from zero.
         let power = torques.map_or(0.0, |tau: OVector<f64, J>| {
             let rates = &x.plant.qd.as_slice()[..tau.len()];
-            tau.iter()
+            tau.as_slice()
+                .iter()
                 .zip(rates)
                 .fold(0.0, |total, (a, b)| total + libm::fabs(a * b))
         });

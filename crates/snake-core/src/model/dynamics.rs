@@ -395,15 +395,16 @@ where
 
     /// Coriolis force in link space, `W θ̇² = m l² (sin ∘ V(cos ∘ θ̇²) − cos ∘ V(sin ∘ θ̇²))`, `O(N)`.
     pub(crate) fn link_coriolis(&self, ls: &LinkState<N, T>) -> OVector<T, N> {
-        let trig = [N::entries(&ls.cos), N::entries(&ls.sin)];
+        let (sin, cos) = (N::entries(&ls.sin), N::entries(&ls.cos));
         let theta_dot = N::entries(&ls.theta_dot);
+        let trig = [cos, sin];
         let v = apply_v(
             self.joints(),
             &self
                 .links()
                 .pair(|i, c| trig[c][i] * (theta_dot[i] * theta_dot[i])),
         );
-        let (sin, cos, ml2) = (trig[1], trig[0], self.ml2());
+        let ml2 = self.ml2();
         self.links()
             .vector(|i| (sin[i] * v[(i, 0)] - cos[i] * v[(i, 1)]) * ml2)
     }
@@ -423,12 +424,13 @@ where
         &self,
         motion: &LinkMotion<N, T>,
     ) -> (OVector<T, N>, Vector2<T>) {
-        let (fx, fy) = self.law.link_forces(&motion.links, &motion.vx, &motion.vy);
-        let theta_part = self.force_dissipation(&motion.links, &{
-            let (fx, fy) = (N::entries(&fx), N::entries(&fy));
-            self.links().array(|i| Vector2::new(fx[i], fy[i]))
-        });
-        (theta_part, Vector2::new(-sum(&fx), -sum(&fy)))
+        let forces = self.ground_forces(motion);
+        // `Σ f` component by component, from zero in link order (as `links::sum` of a column).
+        let total = forces
+            .as_ref()
+            .iter()
+            .fold(Vector2::zeros(), |total, f| total + f);
+        (self.force_dissipation(&motion.links, &forces), -total)
     }
 
     /// The link-angle part `−l (sin θ ∘ K f_x − cos θ ∘ K f_y)` of the negated generalised
